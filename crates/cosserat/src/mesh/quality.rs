@@ -1,0 +1,1 @@
+//! Mesh quality measures: triangle areas, angles, the worst triangle, valence histograms.
