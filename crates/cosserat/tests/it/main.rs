@@ -1,0 +1,5 @@
+//! The library's integration tests: one test binary, shared fixtures.
+
+mod analytic;
+mod estimators;
+mod mesh;
