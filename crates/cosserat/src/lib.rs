@@ -12,6 +12,10 @@
 //! Index conventions: Greek indices are 0-based in code (α, β ∈ {0, 1}); the paper's a_1, a_2 are
 //! columns 0 and 1 of [`geometry::Frame::tangents`], and the normal a_3 is index 2.
 #![warn(missing_docs)]
+// `!(x > t)` is deliberate throughout: it is true for NaN, so non-finite values are rejected.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Index loops over tensor components read like the equations they implement.
+#![allow(clippy::needless_range_loop)]
 
 pub mod analytic;
 pub mod error;
@@ -20,7 +24,7 @@ pub mod ids;
 pub mod math;
 pub mod mesh;
 
-pub use error::MeshError;
+pub use error::{MeshError, ReferenceError};
 pub use ids::{FaceId, VertexId};
 pub use math::{Contravariant2, Covariant2, Mat2, Mixed2, Point3, Real, Vec2, Vec3};
 pub use mesh::{Mesh, MeshTopology};

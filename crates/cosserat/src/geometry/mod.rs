@@ -1,2 +1,29 @@
-//! Per-vertex discrete geometry (paper §5.1–5.2): convected basis, normal, metric, Christoffel
-//! symbols and curvature tensor.
+//! Per-vertex discrete geometry (paper §5.1–5.2, the first boxes of its Fig. 1): convected basis
+//! a_α, normal a_3, metric a_αβ, Christoffel symbols Γ and curvature tensor b_αβ.
+//!
+//! Data flow: [`ReferenceGeometry::new`] builds the fitting operators once from the rest state
+//! in a [`MaterialChart`] and evaluates the rest geometry with them; every step,
+//! [`Estimator::update`] refills a preallocated [`StepGeometry`]. Two estimator sets are
+//! selectable through [`EstimatorKind`]: the quadratic jet (default) and the paper's.
+
+pub mod chart;
+pub mod christoffel;
+pub mod curvature;
+pub mod estimator;
+pub mod frame;
+pub mod metric;
+pub mod reference;
+pub mod stencil;
+
+pub use chart::MaterialChart;
+pub use christoffel::Christoffel;
+pub use curvature::{
+    gaussian_curvature, mean_curvature, principal_at, LocalFrame, PrincipalCurvatures,
+};
+pub use estimator::{
+    jet_at, Estimator, EstimatorKind, EstimatorOptions, StepGeometry, VertexGeometry,
+};
+pub use frame::Frame;
+pub use metric::Metric;
+pub use reference::ReferenceGeometry;
+pub use stencil::JetStencil;

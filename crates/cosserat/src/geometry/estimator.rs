@@ -1,0 +1,367 @@
+//! The two per-vertex estimator sets and the per-step geometry buffers.
+//!
+//! * [`EstimatorKind::Jet`] (default): a quadratic least-squares fit of positions in material
+//!   coordinates (spec §3.2–3.6 R). One pass gives a_α = r_,α, r_,αβ, the normal
+//!   a_3 = a_0 × a_1/|a_0 × a_1| (eq 13), the metric, b_αβ = a_3 · r_,αβ (eq 10) and
+//!   Γ^γ_αβ = a^γ · r_,αβ. Exact on quadratic patches; O(h²) in regular interiors, O(h) at
+//!   boundaries and on irregular meshes.
+//! * [`EstimatorKind::Paper`]: the paper as written (§5.1–5.2): a_α from two reference-neighbour
+//!   edges, Max-weighted vertex normal, a_α rotated into the plane normal to it, metric from the
+//!   rotated a_α, Christoffel symbols by LSQ-1 finite differences of the metric over the
+//!   one-ring, and b_αβ by the Batagelo–Wu least squares on normal variation in {t, b, n},
+//!   converted to the a_α basis. Kept for reproduction and comparison; it does not converge at
+//!   boundaries or on irregular meshes (spec §5.1, §5.3).
+
+use crate::ids::VertexId;
+use crate::math::{Covariant2, Mat2, Mat3x2, Point3, Real, Vec2, Vec3};
+use crate::mesh::MeshTopology;
+
+use super::christoffel::Christoffel;
+use super::curvature::{
+    batagelo_wu, ring_samples, shape_operator_to_covariant, vertex_normals_max, LocalFrame,
+};
+use super::frame::{minimal_rotation, Frame};
+use super::metric::Metric;
+use super::stencil::{
+    build_gradient_operator, build_jet_operator, ChartIncrements, GradientOperator, JetOperator,
+    JetStencil,
+};
+use crate::error::ReferenceError;
+
+/// Which estimator set computes the per-vertex geometry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EstimatorKind {
+    /// Quadratic least-squares fits in material coordinates (the default; measures best).
+    #[default]
+    Jet,
+    /// The paper's estimators (§5.1–5.2), for reproduction.
+    Paper,
+}
+
+impl EstimatorKind {
+    /// Name used in tables and JSON: `"jet"` or `"paper"`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Jet => "jet",
+            Self::Paper => "paper",
+        }
+    }
+}
+
+/// Options of an [`Estimator`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct EstimatorOptions {
+    /// The estimator set (default [`EstimatorKind::Jet`]).
+    pub kind: EstimatorKind,
+    /// Jet stencil rule (default [`JetStencil::Adaptive`]); ignored by the paper's set.
+    pub stencil: JetStencil,
+    /// Shifts every arbitrary "reference edge" choice by this many one-ring positions: the
+    /// Batagelo–Wu frame edge t (§5.2) and the first of the paper's two a_α edges (§5.1).
+    /// Default 0. Invariants must not depend on it (tested).
+    pub reference_shift: usize,
+}
+
+/// Everything estimated at one vertex.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VertexGeometry {
+    /// Convected basis a_α and normal a_3.
+    pub frame: Frame,
+    /// a_αβ, a^αβ, a.
+    pub metric: Metric,
+    /// b_αβ, covariant, in the a_α basis (b = a_3 · r_,αβ; sphere with outward normal: −a/R).
+    pub curvature: Covariant2,
+    /// Γ_αβγ and Γ^γ_αβ.
+    pub christoffel: Christoffel,
+    /// Jet second derivatives `[r_,00, r_,01, r_,11]` (zero for the paper's set).
+    pub hessian: [Vec3; 3],
+}
+
+/// Per-step geometry of every vertex, refilled by [`Estimator::update`] into the same buffers
+/// (allocated once; no lazy caches).
+#[derive(Debug, Clone, Default)]
+pub struct StepGeometry {
+    /// One entry per vertex, indexed by [`VertexId`].
+    pub vertices: Vec<VertexGeometry>,
+    /// Vertices whose estimate was degenerate in the last update (singular normal or
+    /// Batagelo–Wu system, folded frame); their values are NaN or the fallback documented on the
+    /// estimator, and the list is sorted.
+    pub degenerate: Vec<VertexId>,
+    normals: Vec<Vec3>,
+}
+
+impl StepGeometry {
+    /// Buffers for `n` vertices.
+    #[must_use]
+    pub fn new(n: usize) -> Self {
+        Self {
+            vertices: vec![VertexGeometry::default(); n],
+            degenerate: Vec::new(),
+            normals: vec![Vec3::zeros(); n],
+        }
+    }
+}
+
+/// The paper's two reference-neighbour edges per vertex (§5.1):
+/// a = [r_j0 − r_i, r_j1 − r_i] · D⁻¹ with D = [dx_ij0, dx_ij1].
+#[derive(Debug, Clone)]
+pub struct ReferenceEdges {
+    /// (j0, j1) per vertex.
+    pub neighbours: Vec<[VertexId; 2]>,
+    /// D⁻¹ per vertex.
+    pub inverse: Vec<Mat2>,
+    /// The Batagelo–Wu frame edge neighbour per vertex (§5.2).
+    pub frame_edge: Vec<VertexId>,
+}
+
+/// Precomputed fitting operators of one estimator set (depends only on the rest state).
+#[derive(Debug, Clone)]
+pub struct Estimator {
+    /// The options it was built with.
+    pub options: EstimatorOptions,
+    /// Jet weights (jet set only).
+    pub jet: Option<JetOperator>,
+    /// LSQ-1 one-ring gradient weights (paper set; also used by the paper's force assembly).
+    pub gradient: Option<GradientOperator>,
+    /// The paper's reference edges (paper set only).
+    pub edges: Option<ReferenceEdges>,
+}
+
+fn singular(what: &'static str) -> impl Fn((VertexId, usize)) -> ReferenceError {
+    move |(vertex, stencil)| ReferenceError::SingularFit {
+        vertex,
+        what,
+        stencil,
+    }
+}
+
+impl Estimator {
+    /// Builds the operators for `options` from the topology and the chart increments.
+    pub(crate) fn new(
+        topo: &MeshTopology,
+        chart: &impl ChartIncrements,
+        options: EstimatorOptions,
+    ) -> Result<Self, ReferenceError> {
+        match options.kind {
+            EstimatorKind::Jet => Ok(Self {
+                options,
+                jet: Some(
+                    build_jet_operator(topo, chart, options.stencil)
+                        .map_err(singular("quadratic jet"))?,
+                ),
+                gradient: None,
+                edges: None,
+            }),
+            EstimatorKind::Paper => Ok(Self {
+                options,
+                jet: None,
+                gradient: Some(
+                    build_gradient_operator(topo, chart).map_err(singular("linear gradient"))?,
+                ),
+                edges: Some(reference_edges(topo, chart, options.reference_shift)?),
+            }),
+        }
+    }
+
+    /// Recomputes the geometry of every vertex at `positions` into `out`, in a fixed order.
+    pub fn update(&self, topo: &MeshTopology, positions: &[Point3], out: &mut StepGeometry) {
+        let n = topo.n_vertices();
+        if out.vertices.len() != n {
+            *out = StepGeometry::new(n);
+        }
+        out.degenerate.clear();
+        match self.options.kind {
+            EstimatorKind::Jet => {
+                let jet = self
+                    .jet
+                    .as_ref()
+                    .expect("jet operator built for the jet set");
+                for_each_vertex(&mut out.vertices, |i, g| {
+                    *g = jet_at(jet, positions, i);
+                });
+            }
+            EstimatorKind::Paper => self.update_paper(topo, positions, out),
+        }
+        for (i, g) in out.vertices.iter().enumerate() {
+            let ok = g.metric.det > 0.0
+                && g.curvature.0.iter().all(|c| c.is_finite())
+                && g.frame.normal.iter().all(|c| c.is_finite());
+            if !ok {
+                out.degenerate.push(VertexId(i as u32));
+            }
+        }
+    }
+
+    fn update_paper(&self, topo: &MeshTopology, positions: &[Point3], out: &mut StepGeometry) {
+        let edges = self.edges.as_ref().expect("edges built for the paper set");
+        let grad = self
+            .gradient
+            .as_ref()
+            .expect("gradient built for the paper set");
+        // Pass 1: Max-weighted vertex normals (face scatter).
+        vertex_normals_max(topo, positions, &mut out.normals);
+        let normals = &out.normals;
+        // Pass 2: reference-edge tangents rotated into the normal plane, metric.
+        for_each_vertex(&mut out.vertices, |i, g| {
+            let [j0, j1] = edges.neighbours[i];
+            let e = Mat3x2::from_columns(&[
+                positions[j0.idx()] - positions[i],
+                positions[j1.idx()] - positions[i],
+            ]);
+            let a = e * edges.inverse[i];
+            let n = normals[i];
+            let m = a.column(0).cross(&a.column(1));
+            let tangents = match minimal_rotation(&m.normalize(), &n) {
+                Some(rot) => rot * a,
+                None => Mat3x2::from_element(Real::NAN),
+            };
+            g.frame = Frame {
+                tangents,
+                normal: n,
+            };
+            g.metric = g.frame.metric_or_nan();
+            g.hessian = [Vec3::zeros(); 3];
+        });
+        // Pass 3: Christoffel symbols from LSQ-1 differences of the metric; Batagelo–Wu b_αβ.
+        let snapshot: Vec<Metric> = out.vertices.iter().map(|g| g.metric).collect();
+        for_each_vertex(&mut out.vertices, |i, g| {
+            let (nb, w) = grad.stencil(i);
+            let mut dm = [Mat2::zeros(); 2];
+            for (j, c) in nb.iter().zip(w) {
+                let d = snapshot[j.idx()].lower.0 - snapshot[i].lower.0;
+                dm[0] += d * c[0];
+                dm[1] += d * c[1];
+            }
+            g.christoffel = Christoffel::from_metric_derivatives(&dm, &g.metric);
+            let v = VertexId(i as u32);
+            let n = normals[i];
+            let f = edges.frame_edge[i];
+            g.curvature = LocalFrame::from_edge(&n, &(positions[f.idx()] - positions[i]))
+                .and_then(|frame| {
+                    let s = batagelo_wu(
+                        &frame,
+                        &positions[i],
+                        &n,
+                        ring_samples(topo, positions, normals, v),
+                    )?;
+                    Some(shape_operator_to_covariant(&frame, &g.frame.tangents, &s))
+                })
+                .unwrap_or(Covariant2(Mat2::from_element(Real::NAN)));
+        });
+    }
+}
+
+/// The jet estimate at vertex `i` (the immediate counterpart of [`Estimator::update`]).
+///
+/// a_α and r_,αβ from the weights, a_3 = a_0 × a_1/|·| (NaN when the tangents are parallel),
+/// a_αβ, b_αβ = a_3 · r_,αβ, Γ^γ_αβ = a^γ · r_,αβ.
+#[must_use]
+pub fn jet_at(jet: &JetOperator, positions: &[Point3], i: usize) -> VertexGeometry {
+    let (nb, w) = jet.stencil(i);
+    let ri = positions[i];
+    let mut d = [Vec3::zeros(); 5];
+    for (j, c) in nb.iter().zip(w) {
+        let e = positions[j.idx()] - ri;
+        for k in 0..5 {
+            d[k] += e * c[k];
+        }
+    }
+    let tangents = Mat3x2::from_columns(&[d[0], d[1]]);
+    let normal = d[0].cross(&d[1]).normalize();
+    let hessian = [d[2], d[3], d[4]];
+    let metric = Metric::from_lower_or_nan(Covariant2(tangents.transpose() * tangents));
+    let curvature = Covariant2(Mat2::new(
+        normal.dot(&hessian[0]),
+        normal.dot(&hessian[1]),
+        normal.dot(&hessian[1]),
+        normal.dot(&hessian[2]),
+    ));
+    let christoffel = Christoffel::from_second_derivatives(&tangents, &metric, &hessian);
+    VertexGeometry {
+        frame: Frame { tangents, normal },
+        metric,
+        curvature,
+        christoffel,
+        hessian,
+    }
+}
+
+fn reference_edges(
+    topo: &MeshTopology,
+    chart: &impl ChartIncrements,
+    shift: usize,
+) -> Result<ReferenceEdges, ReferenceError> {
+    let n = topo.n_vertices();
+    let mut out = ReferenceEdges {
+        neighbours: Vec::with_capacity(n),
+        inverse: Vec::with_capacity(n),
+        frame_edge: Vec::with_capacity(n),
+    };
+    for i in 0..n {
+        let v = VertexId(i as u32);
+        let ring = topo.one_ring(v);
+        let dx: Vec<Vec2> = ring.iter().map(|j| chart.dx(i, j.idx())).collect();
+        // j0: the neighbour most aligned with +x^0 (the grid's "east"), or ring[shift] when the
+        // choice is shifted; j1: the neighbour most orthogonal to j0, ties towards +x^1.
+        let k0 = if shift == 0 {
+            (0..ring.len())
+                .max_by(|&a, &b| {
+                    let ca = dx[a].x / dx[a].norm();
+                    let cb = dx[b].x / dx[b].norm();
+                    ca.total_cmp(&cb).then(b.cmp(&a))
+                })
+                .unwrap_or(0)
+        } else {
+            shift % ring.len()
+        };
+        let u0 = dx[k0] / dx[k0].norm();
+        let k1 = (0..ring.len()).filter(|&k| k != k0).max_by(|&a, &b| {
+            let score = |k: usize| {
+                let u = dx[k] / dx[k].norm();
+                let s = (u0.x * u.y - u0.y * u.x).abs();
+                (s * 1e9).round() * 4.0 + u.y
+            };
+            score(a).total_cmp(&score(b)).then(b.cmp(&a))
+        });
+        let Some(k1) = k1 else {
+            return Err(ReferenceError::SingularFit {
+                vertex: v,
+                what: "reference edges",
+                stencil: ring.len(),
+            });
+        };
+        let d = Mat2::from_columns(&[dx[k0], dx[k1]]);
+        let inv = d
+            .try_inverse()
+            .filter(|_| d.determinant().abs() > 1e-9 * dx[k0].norm() * dx[k1].norm());
+        let Some(inv) = inv else {
+            return Err(ReferenceError::SingularFit {
+                vertex: v,
+                what: "reference edges",
+                stencil: ring.len(),
+            });
+        };
+        out.neighbours.push([ring[k0], ring[k1]]);
+        out.inverse.push(inv);
+        out.frame_edge.push(ring[shift % ring.len()]);
+    }
+    Ok(out)
+}
+
+/// Runs `f(i, &mut item)` for every vertex, in parallel with the `parallel` feature. Each call
+/// writes only its own vertex, so the result is identical for any thread count.
+fn for_each_vertex<T: Send>(items: &mut [T], f: impl Fn(usize, &mut T) + Sync + Send) {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        items
+            .par_iter_mut()
+            .with_min_len(256)
+            .enumerate()
+            .for_each(|(i, t)| f(i, t));
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        items.iter_mut().enumerate().for_each(|(i, t)| f(i, t));
+    }
+}

@@ -1,0 +1,287 @@
+//! Local fitting operators, precomputed once in the material chart (spec §3.2).
+//!
+//! Every operator is linear in the data: for a vertex i with stencil S_i and material increments
+//! dx_ij = x_j − x_i (in i's chart), a derivative is estimated as Σ_j c_ij (f_j − f_i). The
+//! weights c_ij depend only on the rest state, so the per-step cost is a weighted sum. Linearity
+//! gives exact invariance under rigid motions and exact reproduction of affine (LSQ-1) or
+//! quadratic (jet) fields.
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::ids::VertexId;
+use crate::math::{Real, Vec2};
+use crate::mesh::MeshTopology;
+
+type Mat5 = SMatrix<Real, 5, 5>;
+type Vec5 = SVector<Real, 5>;
+
+/// Largest accepted condition number of a jet's normal matrix before the stencil is grown.
+pub const MAX_JET_CONDITION: Real = 1e8;
+
+/// Which neighbours a vertex's quadratic fit uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum JetStencil {
+    /// The one-ring for interior vertices with at least 6 neighbours, otherwise the two-ring
+    /// (spec §3.2 "adaptive"). The default.
+    #[default]
+    Adaptive,
+    /// The two-ring for every vertex (spec §3.2, recommended for energies on irregular meshes).
+    TwoRing,
+}
+
+/// A compressed (CSR) per-vertex list of neighbours, each with `K` weights.
+#[derive(Debug, Clone, Default)]
+pub struct Operator<const K: usize> {
+    offsets: Vec<u32>,
+    neighbours: Vec<VertexId>,
+    weights: Vec<[Real; K]>,
+}
+
+impl<const K: usize> Operator<K> {
+    fn with_capacity(n: usize) -> Self {
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0);
+        Self {
+            offsets,
+            neighbours: Vec::new(),
+            weights: Vec::new(),
+        }
+    }
+
+    fn push_vertex(&mut self, entries: impl IntoIterator<Item = (VertexId, [Real; K])>) {
+        for (j, w) in entries {
+            self.neighbours.push(j);
+            self.weights.push(w);
+        }
+        self.offsets.push(self.neighbours.len() as u32);
+    }
+
+    /// The stencil of vertex `i`: neighbour ids and their weights c_ij (the centre's weight is
+    /// implicitly c_ii = −Σ_j c_ij).
+    #[must_use]
+    #[inline]
+    pub fn stencil(&self, i: usize) -> (&[VertexId], &[[Real; K]]) {
+        let (a, b) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
+        (&self.neighbours[a..b], &self.weights[a..b])
+    }
+
+    /// Number of vertices covered.
+    #[must_use]
+    pub fn n_vertices(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// Total number of stencil entries (for memory accounting).
+    #[must_use]
+    pub fn n_entries(&self) -> usize {
+        self.neighbours.len()
+    }
+}
+
+/// Quadratic least-squares fit ("jet", spec §3.2): weights for
+/// `[∂_0 f, ∂_1 f, ∂_00 f, ∂_01 f, ∂_11 f](i) ≈ Σ_j C_ij (f_j − f_i)`, in that order.
+pub type JetOperator = Operator<5>;
+/// Linear least-squares gradient (LSQ-1, spec §3.2): weights for
+/// `[∂_0 f, ∂_1 f](i) ≈ Σ_j c_ij (f_j − f_i)` over the one-ring.
+pub type GradientOperator = Operator<2>;
+
+/// Material increments of a vertex's neighbours in its chart.
+pub trait ChartIncrements {
+    /// dx_ij = x_j − x_i in the chart of vertex i.
+    fn dx(&self, i: usize, j: usize) -> Vec2;
+}
+
+/// Jet weights for the increments `dx` (one per neighbour), or `None` when fewer than five
+/// points or a condition number above [`MAX_JET_CONDITION`].
+///
+/// Basis row p = [dx⁰, dx¹, ½(dx⁰)², dx⁰dx¹, ½(dx¹)²] scaled column-wise by
+/// [1/h, 1/h, 1/h², 1/h², 1/h²] with h the RMS increment length; weights w = 1/|dx|².
+#[must_use]
+pub fn jet_weights(dx: &[Vec2]) -> Option<Vec<[Real; 5]>> {
+    if dx.len() < 5 {
+        return None;
+    }
+    let h = (dx.iter().map(|d| d.norm_squared()).sum::<Real>() / dx.len() as Real).sqrt();
+    if !(h.is_finite() && h > 0.0) {
+        return None;
+    }
+    let rows: Vec<(Vec5, Real)> = dx
+        .iter()
+        .map(|d| {
+            let (x, y) = (d.x / h, d.y / h);
+            let w = 1.0 / (x * x + y * y);
+            (Vec5::new(x, y, 0.5 * x * x, x * y, 0.5 * y * y), w)
+        })
+        .collect();
+    let mut g = Mat5::zeros();
+    for (p, w) in &rows {
+        g += *p * p.transpose() * *w;
+    }
+    let eig = g.symmetric_eigenvalues();
+    let (lo, hi) = (eig.min(), eig.max());
+    if !(lo > 0.0 && hi / lo <= MAX_JET_CONDITION) {
+        return None;
+    }
+    let chol = g.cholesky()?;
+    let unscale = Vec5::new(
+        1.0 / h,
+        1.0 / h,
+        1.0 / (h * h),
+        1.0 / (h * h),
+        1.0 / (h * h),
+    );
+    Some(
+        rows.iter()
+            .map(|(p, w)| {
+                let c = chol.solve(&(*p * *w)).component_mul(&unscale);
+                [c[0], c[1], c[2], c[3], c[4]]
+            })
+            .collect(),
+    )
+}
+
+/// LSQ-1 gradient weights c_ij = G⁻¹ w_ij dx_ij with G = Σ w dx dxᵀ, w = 1/|dx|²; `None` when G
+/// is singular (the increments do not span two directions).
+#[must_use]
+pub fn gradient_weights(dx: &[Vec2]) -> Option<Vec<[Real; 2]>> {
+    let mut g = nalgebra::Matrix2::<Real>::zeros();
+    for d in dx {
+        g += d * d.transpose() / d.norm_squared();
+    }
+    let ginv = g.try_inverse()?;
+    if !(g.determinant() > 1e-12 * g.trace().powi(2)) {
+        return None;
+    }
+    Some(
+        dx.iter()
+            .map(|d| {
+                let c = ginv * d / d.norm_squared();
+                [c.x, c.y]
+            })
+            .collect(),
+    )
+}
+
+/// Builds the jet operator for every vertex. Stencil growth: adaptive or two-ring start, then
+/// grown one ring at a time (up to four rings) while the fit is ill-conditioned.
+///
+/// # Errors
+/// The first vertex whose four-ring fit is still singular, with its stencil size.
+pub fn build_jet_operator(
+    topo: &MeshTopology,
+    chart: &impl ChartIncrements,
+    stencil: JetStencil,
+) -> Result<JetOperator, (VertexId, usize)> {
+    let n = topo.n_vertices();
+    let mut op = JetOperator::with_capacity(n);
+    for i in 0..n {
+        let v = VertexId(i as u32);
+        let start = match stencil {
+            JetStencil::Adaptive if !topo.is_boundary(v) && topo.valence(v) >= 6 => 1,
+            _ => 2,
+        };
+        let mut found = None;
+        let mut last = 0;
+        for rings in start..=4 {
+            let nb = topo.k_ring(v, rings);
+            last = nb.len();
+            let dx: Vec<Vec2> = nb.iter().map(|j| chart.dx(i, j.idx())).collect();
+            if let Some(w) = jet_weights(&dx) {
+                found = Some((nb, w));
+                break;
+            }
+        }
+        let (nb, w) = found.ok_or((v, last))?;
+        op.push_vertex(nb.into_iter().zip(w));
+    }
+    Ok(op)
+}
+
+/// Builds the LSQ-1 gradient operator over one-rings (two-rings where the one-ring is
+/// degenerate).
+///
+/// # Errors
+/// The first vertex whose two-ring gradient fit is singular.
+pub fn build_gradient_operator(
+    topo: &MeshTopology,
+    chart: &impl ChartIncrements,
+) -> Result<GradientOperator, (VertexId, usize)> {
+    let n = topo.n_vertices();
+    let mut op = GradientOperator::with_capacity(n);
+    for i in 0..n {
+        let v = VertexId(i as u32);
+        let mut found = None;
+        let mut last = 0;
+        for rings in 1..=2 {
+            let nb = topo.k_ring(v, rings);
+            last = nb.len();
+            let dx: Vec<Vec2> = nb.iter().map(|j| chart.dx(i, j.idx())).collect();
+            if let Some(w) = gradient_weights(&dx) {
+                found = Some((nb, w));
+                break;
+            }
+        }
+        let (nb, w) = found.ok_or((v, last))?;
+        op.push_vertex(nb.into_iter().zip(w));
+    }
+    Ok(op)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hexagon() -> Vec<Vec2> {
+        (0..6)
+            .map(|k| {
+                let t = k as Real * std::f64::consts::PI / 3.0;
+                Vec2::new(t.cos(), t.sin()) * 0.1
+            })
+            .collect()
+    }
+
+    #[test]
+    fn jet_reproduces_quadratics_exactly() {
+        let dx = hexagon();
+        let w = jet_weights(&dx).unwrap();
+        // f = 3x − 2y + 0.5·4x² + 1.5xy + 0.5·(−3)y²: derivatives (3, −2, 4, 1.5, −3).
+        let f =
+            |d: &Vec2| 3.0 * d.x - 2.0 * d.y + 2.0 * d.x * d.x + 1.5 * d.x * d.y - 1.5 * d.y * d.y;
+        let mut est = [0.0; 5];
+        for (d, c) in dx.iter().zip(&w) {
+            for k in 0..5 {
+                est[k] += c[k] * f(d);
+            }
+        }
+        let exact = [3.0, -2.0, 4.0, 1.5, -3.0];
+        for k in 0..5 {
+            assert!(
+                (est[k] - exact[k]).abs() < 1e-10,
+                "row {k}: {} vs {}",
+                est[k],
+                exact[k]
+            );
+        }
+    }
+
+    #[test]
+    fn jet_refuses_collinear_points() {
+        let dx: Vec<Vec2> = (1..8).map(|k| Vec2::new(k as Real, 0.0)).collect();
+        assert!(jet_weights(&dx).is_none());
+        assert!(jet_weights(&hexagon()[..4]).is_none());
+    }
+
+    #[test]
+    fn gradient_reproduces_affine_fields() {
+        let dx = [
+            Vec2::new(1.0, 0.0),
+            Vec2::new(0.0, 2.0),
+            Vec2::new(-1.0, -1.0),
+        ];
+        let w = gradient_weights(&dx).unwrap();
+        let f = |d: &Vec2| 0.7 * d.x - 1.3 * d.y;
+        let gx: Real = dx.iter().zip(&w).map(|(d, c)| c[0] * f(d)).sum();
+        let gy: Real = dx.iter().zip(&w).map(|(d, c)| c[1] * f(d)).sum();
+        assert!((gx - 0.7).abs() < 1e-14 && (gy + 1.3).abs() < 1e-14);
+    }
+}
