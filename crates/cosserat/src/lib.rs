@@ -23,6 +23,7 @@ pub mod geometry;
 pub mod ids;
 pub mod math;
 pub mod mesh;
+pub mod validation;
 
 pub use error::{MeshError, ReferenceError};
 pub use ids::{FaceId, VertexId};
