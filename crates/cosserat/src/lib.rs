@@ -23,6 +23,7 @@ pub mod geometry;
 pub mod ids;
 pub mod math;
 pub mod mesh;
+mod parallel;
 pub mod validation;
 
 pub use error::{MeshError, ReferenceError};

@@ -27,6 +27,7 @@ use super::stencil::{
     JetStencil,
 };
 use crate::error::ReferenceError;
+use crate::parallel::par_for_each;
 
 /// Which estimator set computes the per-vertex geometry.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -121,7 +122,8 @@ pub struct Estimator {
     pub options: EstimatorOptions,
     /// Jet weights (jet set only).
     pub jet: Option<JetOperator>,
-    /// LSQ-1 one-ring gradient weights (paper set; also used by the paper's force assembly).
+    /// LSQ-1 one-ring gradient weights (the paper's Christoffel symbols and its force assembly;
+    /// built for both sets).
     pub gradient: Option<GradientOperator>,
     /// The paper's reference edges (paper set only).
     pub edges: Option<ReferenceEdges>,
@@ -149,7 +151,9 @@ impl Estimator {
                     build_jet_operator(topo, chart, options.stencil)
                         .map_err(singular("quadratic jet"))?,
                 ),
-                gradient: None,
+                gradient: Some(
+                    build_gradient_operator(topo, chart).map_err(singular("linear gradient"))?,
+                ),
                 edges: None,
             }),
             EstimatorKind::Paper => Ok(Self {
@@ -176,7 +180,7 @@ impl Estimator {
                     .jet
                     .as_ref()
                     .expect("jet operator built for the jet set");
-                for_each_vertex(&mut out.vertices, |i, g| {
+                par_for_each(&mut out.vertices, |i, g| {
                     *g = jet_at(jet, positions, i);
                 });
             }
@@ -202,7 +206,7 @@ impl Estimator {
         vertex_normals_max(topo, positions, &mut out.normals);
         let normals = &out.normals;
         // Pass 2: reference-edge tangents rotated into the normal plane, metric.
-        for_each_vertex(&mut out.vertices, |i, g| {
+        par_for_each(&mut out.vertices, |i, g| {
             let [j0, j1] = edges.neighbours[i];
             let e = Mat3x2::from_columns(&[
                 positions[j0.idx()] - positions[i],
@@ -224,7 +228,7 @@ impl Estimator {
         });
         // Pass 3: Christoffel symbols from LSQ-1 differences of the metric; Batagelo–Wu b_αβ.
         let snapshot: Vec<Metric> = out.vertices.iter().map(|g| g.metric).collect();
-        for_each_vertex(&mut out.vertices, |i, g| {
+        par_for_each(&mut out.vertices, |i, g| {
             let (nb, w) = grad.stencil(i);
             let mut dm = [Mat2::zeros(); 2];
             for (j, c) in nb.iter().zip(w) {
@@ -346,22 +350,4 @@ fn reference_edges(
         out.frame_edge.push(ring[shift % ring.len()]);
     }
     Ok(out)
-}
-
-/// Runs `f(i, &mut item)` for every vertex, in parallel with the `parallel` feature. Each call
-/// writes only its own vertex, so the result is identical for any thread count.
-fn for_each_vertex<T: Send>(items: &mut [T], f: impl Fn(usize, &mut T) + Sync + Send) {
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        items
-            .par_iter_mut()
-            .with_min_len(256)
-            .enumerate()
-            .for_each(|(i, t)| f(i, t));
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        items.iter_mut().enumerate().for_each(|(i, t)| f(i, t));
-    }
 }

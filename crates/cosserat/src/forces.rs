@@ -1,0 +1,381 @@
+//! Internal forces of the Cosserat surface: the energy gradient (default) and the paper's
+//! covariant divergence.
+//!
+//! * [`ForceScheme::Variational`] (default; spec §5.4(d), "nodal-jet energy"): the discrete
+//!   energy E_h = Σ_i A_i W(ε_i, κ_i) with the jet estimates at every vertex, and the exact nodal
+//!   forces F = −∂E_h/∂r:
+//!   ```text
+//!   F_j = − Σ_{i : j ∈ S_i ∪ {i}} A_i [ N′^αβ_i c^β_ij a_α(i) − M^αβ_i (d^αβ_ij − Γ^γ_αβ(i) c^γ_ij) a_3(i) ]
+//!   ```
+//!   with c_ij, d_ij the jet's first- and second-derivative weights (c_ii = −Σ_j c_ij). It
+//!   follows from δε_αβ = sym(a_α · δa_β), δa_3 = −a^γ (a_3 · δa_γ) and δb_αβ =
+//!   a_3 · (δr_,αβ − Γ^γ_αβ δa_γ), the discrete analogue of the virtual-work derivation of
+//!   spec §1.6. Consequences: energy-consistent forces (checked by finite differences),
+//!   symmetric stiffness, exact linear and angular momentum balance, and free edges with no
+//!   special treatment (traction-free and M_nn = 0 are natural conditions).
+//! * [`ForceScheme::PaperDivergence`] (paper §5.3–5.4, spec §3.9 X-form): per vertex N^αβ =
+//!   N′^αβ − b^α_γ M^γβ (eq 28), N^3β = M^βα|_α through the chart-free identity (X2), the force
+//!   vectors N^β = N^αβ a_α + N^3β a_3 (eq 26), and the force density N^α|_α through (X1), each
+//!   derivative by the LSQ-1 one-ring gradient; the nodal force is the density times the dual
+//!   area. Kept for reproduction: it has zero-energy and growing modes near fixed boundaries
+//!   (spec §5.1–5.2).
+//!
+//! Units: nodal forces in N (force per vertex, not densities). Energies in J.
+
+use crate::constitutive::{
+    constitutive, curvature_mixed, energy_density, membrane_resultant, ConstitutiveStress,
+    EnergyDensity, Strain,
+};
+use crate::geometry::{ReferenceGeometry, StepGeometry};
+use crate::ids::VertexId;
+use crate::material::CosseratMaterial;
+use crate::math::{Contravariant2, Mat3, Real, Vec2, Vec3};
+use crate::mesh::MeshTopology;
+use crate::parallel::{par_for_each, par_for_each_pair};
+
+/// How internal forces are assembled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ForceScheme {
+    /// Exact negative gradient of the discrete jet energy (default; requires the jet estimators).
+    #[default]
+    Variational,
+    /// The paper's covariant divergence of the stress vectors (for reproduction).
+    PaperDivergence,
+}
+
+impl ForceScheme {
+    /// `"variational"` or `"paper"`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Variational => "variational",
+            Self::PaperDivergence => "paper",
+        }
+    }
+}
+
+/// Area-weighted totals of the internal energy, by term (J).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InternalEnergy {
+    /// Σ A_i ½ζ C(ε, ε).
+    pub stretch: Real,
+    /// Σ A_i ½ξ C(κ, κ).
+    pub bend: Real,
+    /// Σ A_i φ C(ε, κ).
+    pub coupling: Real,
+}
+
+impl InternalEnergy {
+    /// stretch + bend + coupling.
+    #[must_use]
+    pub fn total(&self) -> Real {
+        self.stretch + self.bend + self.coupling
+    }
+}
+
+/// Per-vertex strain and stress of the last evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VertexStress {
+    /// ε_αβ, κ_αβ (eq 17).
+    pub strain: Strain,
+    /// N′^αβ, M^αβ (eq 27).
+    pub constitutive: ConstitutiveStress,
+    /// N^αβ = N′^αβ − b^α_γ M^γβ (eq 28), not symmetric, first index = component.
+    pub membrane: Contravariant2,
+    /// N^3β = M^βα|_α (eq 28); computed by the paper's scheme only (zero otherwise).
+    pub transverse: Vec2,
+    /// W per unit rest area, by term (J/m²).
+    pub density: EnergyDensity,
+}
+
+/// Transposed jet stencils: for every vertex j, the (i, weights) pairs with j ∈ S_i, in
+/// increasing i, so that forces can be gathered in a fixed order (identical for any thread
+/// count).
+#[derive(Debug, Clone, Default)]
+struct Transpose {
+    offsets: Vec<u32>,
+    sources: Vec<(u32, [Real; 5])>,
+    /// Σ_l w_jl per vertex j (= −c_jj).
+    centre: Vec<[Real; 5]>,
+}
+
+/// Internal-force evaluator with its preallocated buffers.
+#[derive(Debug, Clone)]
+pub struct InternalForces {
+    scheme: ForceScheme,
+    transpose: Transpose,
+    /// Per-vertex A_i G_k (variational) or tensor fields (paper), reused every step.
+    generalized: Vec<[Vec3; 5]>,
+    moments: Vec<Mat3>,
+    fluxes: Vec<Mat3>,
+    /// Per-vertex strain, stress and energy density of the last evaluation.
+    pub stresses: Vec<VertexStress>,
+}
+
+/// Why an internal-force evaluator cannot be built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum ForceSetupError {
+    /// The variational scheme differentiates the jet fit; the paper's estimators have none.
+    #[error("the variational force scheme needs the jet estimators; use estimator = \"jet\" or force scheme \"paper\"")]
+    VariationalNeedsJet,
+    /// The paper's divergence needs the LSQ-1 gradient operator.
+    #[error("the paper's divergence scheme needs the linear gradient operator")]
+    MissingGradient,
+}
+
+impl InternalForces {
+    /// Prepares the evaluator for a rest state.
+    ///
+    /// # Errors
+    /// [`ForceSetupError`] when the scheme does not fit the estimator set.
+    pub fn new(
+        topo: &MeshTopology,
+        reference: &ReferenceGeometry,
+        scheme: ForceScheme,
+    ) -> Result<Self, ForceSetupError> {
+        let n = topo.n_vertices();
+        let transpose = match scheme {
+            ForceScheme::Variational => {
+                let jet = reference
+                    .estimator
+                    .jet
+                    .as_ref()
+                    .ok_or(ForceSetupError::VariationalNeedsJet)?;
+                let mut counts = vec![0u32; n + 1];
+                for i in 0..n {
+                    for j in jet.stencil(i).0 {
+                        counts[j.idx() + 1] += 1;
+                    }
+                }
+                for k in 0..n {
+                    counts[k + 1] += counts[k];
+                }
+                let mut fill = counts.clone();
+                let mut sources = vec![(0u32, [0.0; 5]); counts[n] as usize];
+                let mut centre = vec![[0.0; 5]; n];
+                for i in 0..n {
+                    let (nb, w) = jet.stencil(i);
+                    for (j, c) in nb.iter().zip(w) {
+                        let slot = &mut fill[j.idx()];
+                        sources[*slot as usize] = (i as u32, *c);
+                        *slot += 1;
+                        for k in 0..5 {
+                            centre[i][k] += c[k];
+                        }
+                    }
+                }
+                Transpose {
+                    offsets: counts,
+                    sources,
+                    centre,
+                }
+            }
+            ForceScheme::PaperDivergence => {
+                if reference.estimator.gradient.is_none() {
+                    return Err(ForceSetupError::MissingGradient);
+                }
+                Transpose::default()
+            }
+        };
+        Ok(Self {
+            scheme,
+            transpose,
+            generalized: vec![[Vec3::zeros(); 5]; n],
+            moments: vec![Mat3::zeros(); n],
+            fluxes: vec![Mat3::zeros(); n],
+            stresses: vec![VertexStress::default(); n],
+        })
+    }
+
+    /// The scheme in use.
+    #[must_use]
+    pub fn scheme(&self) -> ForceScheme {
+        self.scheme
+    }
+
+    /// Evaluates strains, stresses, energies and the internal nodal forces at the geometry
+    /// `geometry` (already updated for the current positions). `forces` (one entry per vertex,
+    /// N) is overwritten. Returns the area-weighted energy by term.
+    pub fn compute(
+        &mut self,
+        reference: &ReferenceGeometry,
+        material: &CosseratMaterial,
+        geometry: &StepGeometry,
+        forces: &mut [Vec3],
+    ) -> InternalEnergy {
+        // Pass 1: strains, stresses, densities (independent per vertex).
+        let rest = &reference.rest.vertices;
+        par_for_each(&mut self.stresses, |i, s| {
+            let g = &geometry.vertices[i];
+            let r = &rest[i];
+            let strain = Strain::from_geometry(
+                &g.metric.lower,
+                &g.curvature,
+                &r.metric.lower,
+                &r.curvature,
+            );
+            let c = constitutive(material, &r.metric.upper, &strain);
+            let b_mixed = curvature_mixed(&g.metric.upper, &g.curvature);
+            *s = VertexStress {
+                strain,
+                constitutive: c,
+                membrane: membrane_resultant(&c.effective_membrane, &b_mixed, &c.bending),
+                transverse: Vec2::zeros(),
+                density: energy_density(material, &r.metric.upper, &strain),
+            };
+        });
+        match self.scheme {
+            ForceScheme::Variational => self.variational(reference, geometry, forces),
+            ForceScheme::PaperDivergence => self.paper(reference, geometry, forces),
+        }
+        let mut e = InternalEnergy::default();
+        for (s, a) in self.stresses.iter().zip(&reference.rest_areas) {
+            e.stretch += a * s.density.stretch;
+            e.bend += a * s.density.bend;
+            e.coupling += a * s.density.coupling;
+        }
+        e
+    }
+
+    fn variational(
+        &mut self,
+        reference: &ReferenceGeometry,
+        geometry: &StepGeometry,
+        forces: &mut [Vec3],
+    ) {
+        let areas = &reference.rest_areas;
+        let stresses = &self.stresses;
+        // Pass 2: generalized stresses H_k(i) = A_i G_k(i) with ∂W_i/∂r_j = Σ_k G_k w_ijk.
+        par_for_each(&mut self.generalized, |i, h| {
+            let g = &geometry.vertices[i];
+            let s = &stresses[i];
+            let n_eff = s.constitutive.effective_membrane.0;
+            let m = s.constitutive.bending.0;
+            let a3 = g.frame.normal;
+            // P_β = N′^αβ a_α (column β of a · N′).
+            let p = g.frame.tangents * n_eff;
+            // m_γ = M^αβ Γ^γ_αβ.
+            let mg = [
+                m.component_mul(&g.christoffel.second_kind[0]).sum(),
+                m.component_mul(&g.christoffel.second_kind[1]).sum(),
+            ];
+            let a = areas[i];
+            *h = [
+                (p.column(0) + a3 * mg[0]) * a,
+                (p.column(1) + a3 * mg[1]) * a,
+                a3 * (-m[(0, 0)] * a),
+                a3 * (-(m[(0, 1)] + m[(1, 0)]) * a),
+                a3 * (-m[(1, 1)] * a),
+            ];
+        });
+        // Pass 3: gather F_j = −Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk.
+        let h = &self.generalized;
+        let t = &self.transpose;
+        par_for_each(forces, |j, f| {
+            let (a, b) = (t.offsets[j] as usize, t.offsets[j + 1] as usize);
+            let mut acc = Vec3::zeros();
+            for (i, w) in &t.sources[a..b] {
+                let hi = &h[*i as usize];
+                for k in 0..5 {
+                    acc -= hi[k] * w[k];
+                }
+            }
+            let hj = &h[j];
+            for k in 0..5 {
+                acc += hj[k] * t.centre[j][k];
+            }
+            *f = acc;
+        });
+    }
+
+    fn paper(&mut self, reference: &ReferenceGeometry, geometry: &StepGeometry, forces: &mut [Vec3]) {
+        let grad = reference
+            .estimator
+            .gradient
+            .as_ref()
+            .expect("checked in InternalForces::new");
+        let verts = &geometry.vertices;
+        // MM_i = a M aᵀ (3×3, chart-free moment tensor, spec §3.8 X).
+        {
+            let stresses = &self.stresses;
+            par_for_each(&mut self.moments, |i, mm| {
+                let t = verts[i].frame.tangents;
+                *mm = t * stresses[i].constitutive.bending.0 * t.transpose();
+            });
+        }
+        // N^3β = a^β · Σ_γ [Σ_j c^γ_ij (MM_j − MM_i)] a^γ, then T_i = Σ_β N^β ⊗ a_β.
+        {
+            let moments = &self.moments;
+            let stresses = &mut self.stresses;
+            let fluxes = &mut self.fluxes;
+            par_for_each_pair(stresses, fluxes, |i, s, flux| {
+                let g = &verts[i];
+                let dual = g.frame.dual(&g.metric);
+                let (nb, w) = grad.stencil(i);
+                let mut d = Vec3::zeros();
+                let mut dm = [Mat3::zeros(); 2];
+                for (j, c) in nb.iter().zip(w) {
+                    let diff = moments[j.idx()] - moments[i];
+                    dm[0] += diff * c[0];
+                    dm[1] += diff * c[1];
+                }
+                for gam in 0..2 {
+                    d += dm[gam] * dual.column(gam);
+                }
+                let n3 = Vec2::new(dual.column(0).dot(&d), dual.column(1).dot(&d));
+                s.transverse = n3;
+                let nab = s.membrane.0;
+                let a = g.frame.tangents;
+                let mut tt = Mat3::zeros();
+                for beta in 0..2 {
+                    let nvec = a.column(0) * nab[(0, beta)]
+                        + a.column(1) * nab[(1, beta)]
+                        + g.frame.normal * n3[beta];
+                    tt += nvec * a.column(beta).transpose();
+                }
+                *flux = tt;
+            });
+        }
+        // f_i = Σ_γ [Σ_j c^γ_ij (T_j − T_i)] a^γ(i) (= N^α|_α, identity X1); F_i = f_i A_i.
+        let fluxes = &self.fluxes;
+        let areas = &reference.rest_areas;
+        par_for_each(forces, |i, f| {
+            let g = &verts[i];
+            let dual = g.frame.dual(&g.metric);
+            let (nb, w) = grad.stencil(i);
+            let mut dt = [Mat3::zeros(); 2];
+            for (j, c) in nb.iter().zip(w) {
+                let diff = fluxes[j.idx()] - fluxes[i];
+                dt[0] += diff * c[0];
+                dt[1] += diff * c[1];
+            }
+            *f = (dt[0] * dual.column(0) + dt[1] * dual.column(1)) * areas[i];
+        });
+    }
+}
+
+/// The vertex whose energy density is largest, with the dominant term's name (for blow-up
+/// reports): `(vertex, "stretch" | "bend" | "coupling")`.
+#[must_use]
+pub fn dominant_term(stresses: &[VertexStress]) -> Option<(VertexId, &'static str)> {
+    let mut best: Option<(usize, Real)> = None;
+    for (i, s) in stresses.iter().enumerate() {
+        let d = &s.density;
+        let mag = d.stretch.abs() + d.bend.abs() + d.coupling.abs();
+        let mag = if mag.is_nan() { Real::INFINITY } else { mag };
+        if best.is_none_or(|(_, m)| mag > m) {
+            best = Some((i, mag));
+        }
+    }
+    best.map(|(i, _)| {
+        let d = &stresses[i].density;
+        let term = if !d.stretch.is_finite() || (d.stretch.abs() >= d.bend.abs() && d.stretch.abs() >= d.coupling.abs()) {
+            "stretch"
+        } else if !d.bend.is_finite() || d.bend.abs() >= d.coupling.abs() {
+            "bend"
+        } else {
+            "coupling"
+        };
+        (VertexId(i as u32), term)
+    })
+}

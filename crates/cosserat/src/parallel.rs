@@ -1,0 +1,47 @@
+//! Deterministic data-parallel loops over per-vertex arrays.
+//!
+//! Each closure call writes only its own element and reads shared inputs, so the results are
+//! bitwise identical for any number of threads. Without the `parallel` feature the loops are
+//! sequential.
+
+/// `f(i, &mut items[i])` for every i.
+pub(crate) fn par_for_each<T: Send>(items: &mut [T], f: impl Fn(usize, &mut T) + Sync + Send) {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        items
+            .par_iter_mut()
+            .with_min_len(256)
+            .enumerate()
+            .for_each(|(i, t)| f(i, t));
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        items.iter_mut().enumerate().for_each(|(i, t)| f(i, t));
+    }
+}
+
+/// `f(i, &mut a[i], &mut b[i])` for every i; `a` and `b` have equal lengths.
+pub(crate) fn par_for_each_pair<A: Send, B: Send>(
+    a: &mut [A],
+    b: &mut [B],
+    f: impl Fn(usize, &mut A, &mut B) + Sync + Send,
+) {
+    debug_assert_eq!(a.len(), b.len());
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        a.par_iter_mut()
+            .zip(b.par_iter_mut())
+            .with_min_len(256)
+            .enumerate()
+            .for_each(|(i, (x, y))| f(i, x, y));
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        a.iter_mut()
+            .zip(b.iter_mut())
+            .enumerate()
+            .for_each(|(i, (x, y))| f(i, x, y));
+    }
+}
