@@ -141,3 +141,78 @@ pub enum MeshError {
         vertices: usize,
     },
 }
+
+/// A material rejected by [`crate::material::CosseratMaterial::try_new`], its `with_*` builders,
+/// [`crate::material::CosseratMaterial::validate`] or the engineering-constant constructors.
+///
+/// `parameter` names the offending constant with its symbol, e.g. `"stretch ζ"`, `"density μ"`,
+/// `"tensile stiffness Eh"`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MaterialError {
+    /// A constant is NaN or infinite.
+    ///
+    /// # How to fix
+    /// Give a finite value; note that text such as `"inf"`, `"nan"` or `"1e400"` parses to a
+    /// non-finite `f64` without error.
+    #[error("material {parameter} = {value} is not finite; give a finite value")]
+    NonFinite {
+        /// The constant, with its symbol.
+        parameter: &'static str,
+        /// The value given.
+        value: Real,
+    },
+    /// A constant that must be strictly positive is zero or negative: the stretch modulus ζ
+    /// (no membrane stiffness leaves the effective thickness and the stable time step undefined),
+    /// the density μ (the acceleration is force / μ), or the tensile stiffness Eh.
+    ///
+    /// # How to fix
+    /// Give a value `> 0`; typical cloth has ζ ~ 10–1000 N/m and μ ~ 0.05–0.5 kg/m².
+    #[error("material {parameter} = {value:e} must be > 0; give a positive value")]
+    NotPositive {
+        /// The constant, with its symbol.
+        parameter: &'static str,
+        /// The value given.
+        value: Real,
+    },
+    /// A constant that must be non-negative is negative: the bending modulus ξ, the damping ϱ,
+    /// or the bending stiffness D.
+    ///
+    /// # How to fix
+    /// Give a value `>= 0` (0 switches the term off).
+    #[error("material {parameter} = {value:e} must be >= 0; give a non-negative value (0 switches it off)")]
+    Negative {
+        /// The constant, with its symbol.
+        parameter: &'static str,
+        /// The value given.
+        value: Real,
+    },
+    /// The coupling φ is too large: with `φ² ≥ ζ ξ` the stored energy
+    /// W = ½ζ C(ε,ε) + ½ξ C(κ,κ) + φ C(ε,κ) is not positive definite (a strain pair with
+    /// `κ = −(φ/ξ) ε` has W ≤ 0), so the sheet can gain energy by deforming.
+    ///
+    /// # How to fix
+    /// Keep `|φ| < √(ζ ξ)` (`bound`), e.g. reduce |φ| or raise ζ or ξ. With ξ = 0 only φ = 0 is
+    /// allowed. Use φ = 0 for every classical plate comparison.
+    #[error("material coupling φ = {coupling:e} makes the energy indefinite: need |φ| < √(ζ ξ) = {bound:e} (ζ = {stretch:e}, ξ = {bend:e}), or φ = 0; reduce |φ| or raise ζ or ξ")]
+    IndefiniteCoupling {
+        /// The coupling φ given.
+        coupling: Real,
+        /// The stretch modulus ζ.
+        stretch: Real,
+        /// The bending modulus ξ.
+        bend: Real,
+        /// The bound √(ζ ξ) that |φ| must stay below.
+        bound: Real,
+    },
+    /// A Poisson ratio other than 1/3 was asked for. The paper's isotropic tensor (eq 19) has
+    /// equal Lamé-like constants, which fixes ν = 1/3 for both stretching and bending.
+    ///
+    /// # How to fix
+    /// Use ν = 1/3 (or [`crate::material::CosseratMaterial::from_engineering`], which assumes
+    /// it); a free ν needs the two-constant tensors of spec §2.4, not implemented here.
+    #[error("Poisson ratio ν = {poisson} is not supported: this model fixes ν = 1/3 (paper eq 19, λ = μ); use ν = 1/3")]
+    UnsupportedPoisson {
+        /// The Poisson ratio given.
+        poisson: Real,
+    },
+}

@@ -14,9 +14,11 @@
 #![warn(missing_docs)]
 
 pub mod analytic;
+pub mod constitutive;
 pub mod error;
 pub mod geometry;
 pub mod ids;
+pub mod material;
 pub mod math;
 pub mod mesh;
 

@@ -60,7 +60,10 @@ pub trait ParametricSurface: Send + Sync {
     /// Inverse metric a^αβ.
     fn inverse_metric(&self, uv: Vec2) -> Contravariant2 {
         let g = self.metric(uv).0;
-        Contravariant2(g.try_inverse().unwrap_or_else(|| Mat2::from_element(Real::NAN)))
+        Contravariant2(
+            g.try_inverse()
+                .unwrap_or_else(|| Mat2::from_element(Real::NAN)),
+        )
     }
     /// Curvature tensor b_αβ = a_3 · r_,αβ (paper eq 10; spec D1 sign).
     fn curvature(&self, uv: Vec2) -> Covariant2 {
