@@ -34,13 +34,13 @@
 use crate::material::CosseratMaterial;
 use crate::math::{Contravariant2, Covariant2, Mixed2, Real};
 
-/// C[X]: the isotropic tensor of paper eq 19 applied to a covariant tensor,
+/// `C[X]`: the isotropic tensor of paper eq 19 applied to a covariant tensor,
 /// `(C[X])^αβ = C^αβγδ X_γδ = tr(Ai X) A^αβ + (Ai X Ai)^αβ + (Ai Xᵀ Ai)^αβ`, with `Ai = [A^αβ]`
 /// the rest inverse metric `rest_inv`.
 ///
 /// For symmetric X (every strain of the model) this is `tr(Ai X) Ai + 2 Ai X Ai`; for general X
 /// it is the exact eq-19 contraction, which depends only on sym(X). Output: contravariant,
-/// symmetric, element (α, β) = (C[X])^αβ; units of X. Linear in X.
+/// symmetric, element (α, β) = `(C[X])^αβ`; units of X. Linear in X.
 #[must_use]
 pub fn c_apply(rest_inv: &Contravariant2, x: &Covariant2) -> Contravariant2 {
     let ai = rest_inv.0;
@@ -148,10 +148,10 @@ pub fn energy_density(
 /// The constitutive resultants of paper eq 27 at one point.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct ConstitutiveStress {
-    /// N′^αβ = ζ C[ε] + φ C[κ] = ∂W/∂ε_αβ: the symmetric "effective" membrane resultant,
+    /// `N′^αβ = ζ C[ε] + φ C[κ] = ∂W/∂ε_αβ`: the symmetric "effective" membrane resultant,
     /// contravariant, N/m. Positive = tension.
     pub effective_membrane: Contravariant2,
-    /// M^αβ = ξ C[κ] + φ C[ε] = ∂W/∂κ_αβ: the symmetric moment (director couple) resultant,
+    /// `M^αβ = ξ C[κ] + φ C[ε] = ∂W/∂κ_αβ`: the symmetric moment (director couple) resultant,
     /// contravariant, N (N·m per unit length). Same sign as κ for φ = 0.
     pub bending: Contravariant2,
 }
