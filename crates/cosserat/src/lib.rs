@@ -18,9 +18,11 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analytic;
+pub mod constitutive;
 pub mod error;
 pub mod geometry;
 pub mod ids;
+pub mod material;
 pub mod math;
 pub mod mesh;
 mod parallel;
