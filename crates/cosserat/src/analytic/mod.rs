@@ -146,7 +146,10 @@ pub trait ParametricSurface: Send + Sync {
     /// Inverse metric a^αβ.
     fn inverse_metric(&self, uv: Vec2) -> Contravariant2 {
         let g = self.metric(uv).0;
-        Contravariant2(g.try_inverse().unwrap_or_else(|| Mat2::from_element(Real::NAN)))
+        Contravariant2(
+            g.try_inverse()
+                .unwrap_or_else(|| Mat2::from_element(Real::NAN)),
+        )
     }
     /// Curvature tensor b_αβ = a_3 · r_,αβ (paper eq 10; spec D1 sign).
     fn curvature(&self, uv: Vec2) -> Covariant2 {
@@ -232,7 +235,11 @@ pub trait ParametricSurface: Send + Sync {
 
 /// Principal curvatures and directions from a frame, its metric and its curvature tensor (the
 /// body of [`ParametricSurface::principal`]). NaN fields where `metric` is not positive definite.
-fn principal_from_forms(tangents: &Mat3x2, metric: &Covariant2, curvature: &Covariant2) -> Principal {
+fn principal_from_forms(
+    tangents: &Mat3x2,
+    metric: &Covariant2,
+    curvature: &Covariant2,
+) -> Principal {
     let g = metric.0;
     let b = curvature.0;
     // Cholesky a = L Lᵀ: the columns of Q = T L⁻ᵀ are the Gram–Schmidt frame {e_0, e_1}.

@@ -143,11 +143,7 @@ fn invalid_parameters_are_typed_errors() {
         }) => assert_eq!((s, p), (surface, parameter)),
         Ok(()) => panic!("{surface}.{parameter} accepted"),
     };
-    bad(
-        SphereCap::try_new(-1.0).map(|_| ()),
-        "sphere",
-        "radius",
-    );
+    bad(SphereCap::try_new(-1.0).map(|_| ()), "sphere", "radius");
     bad(Cylinder::try_new(0.0).map(|_| ()), "cylinder", "radius");
     bad(
         Torus::try_new(1.0, 2.0).map(|_| ()),
@@ -173,7 +169,10 @@ fn invalid_parameters_are_typed_errors() {
     assert!(Saddle::try_new(0.0).is_ok());
     assert!(Torus::default().validate().is_ok());
     let msg = Torus::try_new(1.0, 2.0).unwrap_err().to_string();
-    assert!(msg.contains("torus") && msg.contains("major_radius"), "{msg}");
+    assert!(
+        msg.contains("torus") && msg.contains("major_radius"),
+        "{msg}"
+    );
 }
 
 /// a_α = ∂r/∂x^α against 6th-order differences of `position` (h = 1e-2: truncation ~1e-14,
@@ -187,7 +186,7 @@ fn tangents_match_finite_differences_of_position() {
             for g in 0..2 {
                 let fd = d1_6(&pos, p, g, 1e-2);
                 let name = format!("{} a_{g} at {p:?}", s.name());
-                assert_vec(&name, &t.column(g).into_owned(), &fd, 1e-11);
+                assert_vec(&name, &t.column(g).into_owned(), &fd, 1e-12);
             }
         }
     }
@@ -204,15 +203,15 @@ fn second_derivatives_match_finite_differences() {
         for p in smooth_samples(s.as_ref(), 7) {
             let [ruu, ruv, rvv] = s.second_derivatives(p);
             let name = |q: &str| format!("{} {q} at {p:?}", s.name());
-            assert_vec(&name("r_uu (a_0)"), &ruu, &d1_6(&a0, p, 0, 1e-2), 1e-11);
-            assert_vec(&name("r_uv (a_0)"), &ruv, &d1_6(&a0, p, 1, 1e-2), 1e-11);
-            assert_vec(&name("r_vu (a_1)"), &ruv, &d1_6(&a1, p, 0, 1e-2), 1e-11);
-            assert_vec(&name("r_vv (a_1)"), &rvv, &d1_6(&a1, p, 1, 1e-2), 1e-11);
-            // Straight from the position: round-off ~ε|r|/h² ≈ 1e-11 at h = 2e-2.
-            assert_vec(&name("r_uu (r)"), &ruu, &d2_6(&pos, p, 0, 2e-2), 1e-9);
-            assert_vec(&name("r_vv (r)"), &rvv, &d2_6(&pos, p, 1, 2e-2), 1e-9);
+            assert_vec(&name("r_uu (a_0)"), &ruu, &d1_6(&a0, p, 0, 1e-2), 1e-12);
+            assert_vec(&name("r_uv (a_0)"), &ruv, &d1_6(&a0, p, 1, 1e-2), 1e-12);
+            assert_vec(&name("r_vu (a_1)"), &ruv, &d1_6(&a1, p, 0, 1e-2), 1e-12);
+            assert_vec(&name("r_vv (a_1)"), &rvv, &d1_6(&a1, p, 1, 1e-2), 1e-12);
+            // Straight from the position: round-off ~ε|r|/h² ≈ 1e-12 at h = 2e-2 (measured ≤ 3e-12).
+            assert_vec(&name("r_uu (r)"), &ruu, &d2_6(&pos, p, 0, 2e-2), 1e-10);
+            assert_vec(&name("r_vv (r)"), &rvv, &d2_6(&pos, p, 1, 2e-2), 1e-10);
             let ru = |q: Vec2| d1_6(&pos, q, 0, 2e-2);
-            assert_vec(&name("r_uv (r)"), &ruv, &d1_6(&ru, p, 1, 2e-2), 1e-9);
+            assert_vec(&name("r_uv (r)"), &ruv, &d1_6(&ru, p, 1, 2e-2), 1e-10);
         }
     }
 }
@@ -232,7 +231,7 @@ fn christoffel_symbols_match_metric_derivatives() {
                     for b in 0..2 {
                         let want = 0.5 * (da[b][(a, g)] + da[a][(b, g)] - da[g][(a, b)]);
                         let name = format!("{} Γ_{a}{b}{g} at {p:?}", s.name());
-                        assert_close(&name, first[g][(a, b)], want, 1e-10);
+                        assert_close(&name, first[g][(a, b)], want, 1e-11);
                         let raised: Real = (0..2).map(|l| ginv[(g, l)] * first[l][(a, b)]).sum();
                         let name = format!("{} Γ^{g}_{a}{b} at {p:?}", s.name());
                         assert_close(&name, second[g][(a, b)], raised, 1e-12);
@@ -261,7 +260,7 @@ fn codazzi_mainardi_holds() {
             };
             for a in 0..2 {
                 let name = format!("{} b_{a}0;1 vs b_{a}1;0 at {p:?}", s.name());
-                assert_close(&name, cov(a, 0, 1), cov(a, 1, 0), 1e-10);
+                assert_close(&name, cov(a, 0, 1), cov(a, 1, 0), 5e-11);
             }
         }
     }
@@ -308,7 +307,12 @@ fn sphere_closed_forms() {
         assert_vec(&name("a_3 outward"), &s.normal(p), &out, 1e-12);
         // ∂_v b_00 = ∂_v(−R cos² v) = 2R sin v cos v, ∂_v a_00 = −2R² sin v cos v.
         let db = s.curvature_derivative(p);
-        assert_close(&name("∂_v b_00"), db[1][(0, 0)], 2.0 * r * v.sin() * v.cos(), 1e-11);
+        assert_close(
+            &name("∂_v b_00"),
+            db[1][(0, 0)],
+            2.0 * r * v.sin() * v.cos(),
+            1e-11,
+        );
         assert_mat(&name("∂_u b"), &db[0], &Mat2::zeros(), 1e-11);
         let da = s.metric_derivative(p);
         assert_close(
@@ -340,7 +344,12 @@ fn cylinder_closed_forms() {
         }
         // Outward normal: a_3 = (x, y, 0)/R.
         let q = s.position(p).coords;
-        assert_vec(&name("a_3 outward"), &s.normal(p), &(Vec3::new(q.x, q.y, 0.0) / r), 1e-12);
+        assert_vec(
+            &name("a_3 outward"),
+            &s.normal(p),
+            &(Vec3::new(q.x, q.y, 0.0) / r),
+            1e-12,
+        );
         // Principal: k1 = −1/R around (along a_0), k2 = 0 along the axis.
         let pr = s.principal(p);
         assert_close(&name("k1"), pr.k1, -1.0 / r, 1e-12);
@@ -381,7 +390,12 @@ fn torus_closed_forms() {
             &Mat2::new(-w * v.cos(), 0.0, 0.0, -rho),
             1e-12,
         );
-        assert_close(&name("K"), s.gaussian_curvature(p), v.cos() / (rho * w), 1e-12);
+        assert_close(
+            &name("K"),
+            s.gaussian_curvature(p),
+            v.cos() / (rho * w),
+            1e-12,
+        );
         let h = -(w + rho * v.cos()) / (2.0 * rho * w);
         assert_close(&name("H"), s.mean_curvature(p), h, 1e-12);
         let gam = s.christoffel_second(p);
@@ -392,7 +406,12 @@ fn torus_closed_forms() {
         }
         // ∂_v a_00 = −2ρ w sin v; ∂_v b_00 = ∂_v(−w cos v) = (ρ cos v + w) sin v.
         let da = s.metric_derivative(p);
-        assert_close(&name("∂_v a_00"), da[1][(0, 0)], -2.0 * rho * w * v.sin(), 1e-11);
+        assert_close(
+            &name("∂_v a_00"),
+            da[1][(0, 0)],
+            -2.0 * rho * w * v.sin(),
+            1e-11,
+        );
         let db = s.curvature_derivative(p);
         let want = (rho * v.cos() + w) * v.sin();
         assert_close(&name("∂_v b_00"), db[1][(0, 0)], want, 1e-11);
@@ -418,7 +437,9 @@ fn torus_gaussian_curvature_changes_sign() {
         assert_close(&format!("torus K at v={v}"), k, want, 1e-12);
     }
     // Inside the meshed domain |v| ≤ 1.5 < π/2, so K > 0 there.
-    assert!(samples(&s, 9).iter().all(|&p| s.gaussian_curvature(p) > 0.0));
+    assert!(samples(&s, 9)
+        .iter()
+        .all(|&p| s.gaussian_curvature(p) > 0.0));
 }
 
 /// Graph formulas of spec §6.1 on every HeightField: a = δ + h_a h_b, b = h_ab/W,
@@ -488,7 +509,12 @@ fn saddle_and_paraboloid_at_origin() {
             &(Mat2::identity() * (2.0 * c)),
             1e-15,
         );
-        assert_close("paraboloid K(0)", p.gaussian_curvature(o), 4.0 * c * c, 1e-14);
+        assert_close(
+            "paraboloid K(0)",
+            p.gaussian_curvature(o),
+            4.0 * c * c,
+            1e-14,
+        );
         assert_close("paraboloid H(0)", p.mean_curvature(o), 2.0 * c, 1e-14);
     }
     // Saddle z = u² − v² at a generic point: h = 1.0·(0.3² − 0.6²).
@@ -523,16 +549,45 @@ fn flat_then_parabola_jump_and_band() {
     }
     // The band |u − u0| < 2h.
     let h = 0.1;
-    assert!(ParametricSurface::near_singularity(&s, Vec2::new(0.19, 0.7), h));
-    assert!(ParametricSurface::near_singularity(&s, Vec2::new(-0.19, -0.7), h));
-    assert!(!ParametricSurface::near_singularity(&s, Vec2::new(0.21, 0.0), h));
-    assert!(!ParametricSurface::near_singularity(&s, Vec2::new(-0.21, 0.0), h));
+    assert!(ParametricSurface::near_singularity(
+        &s,
+        Vec2::new(0.19, 0.7),
+        h
+    ));
+    assert!(ParametricSurface::near_singularity(
+        &s,
+        Vec2::new(-0.19, -0.7),
+        h
+    ));
+    assert!(!ParametricSurface::near_singularity(
+        &s,
+        Vec2::new(0.21, 0.0),
+        h
+    ));
+    assert!(!ParametricSurface::near_singularity(
+        &s,
+        Vec2::new(-0.21, 0.0),
+        h
+    ));
     let moved = FlatThenParabola::new(0.5, 0.5);
-    assert!(ParametricSurface::near_singularity(&moved, Vec2::new(0.45, 0.0), h));
-    assert!(!ParametricSurface::near_singularity(&moved, Vec2::new(0.0, 0.0), h));
+    assert!(ParametricSurface::near_singularity(
+        &moved,
+        Vec2::new(0.45, 0.0),
+        h
+    ));
+    assert!(!ParametricSurface::near_singularity(
+        &moved,
+        Vec2::new(0.0, 0.0),
+        h
+    ));
     // Other surfaces have no singular band.
-    for t in all_surfaces().iter().filter(|t| t.name() != "flat-then-parabola") {
-        assert!(samples(t.as_ref(), 5).iter().all(|&p| !t.near_singularity(p, 0.5)));
+    for t in all_surfaces()
+        .iter()
+        .filter(|t| t.name() != "flat-then-parabola")
+    {
+        assert!(samples(t.as_ref(), 5)
+            .iter()
+            .all(|&p| !t.near_singularity(p, 0.5)));
     }
 }
 
@@ -546,11 +601,26 @@ fn principal_curvatures_are_consistent() {
             let n = s.normal(p);
             let name = |q: &str| format!("{} {q} at {p:?}", s.name());
             assert!(pr.k1 <= pr.k2, "{}", name("k1 ≤ k2"));
-            assert_close(&name("k1+k2"), pr.k1 + pr.k2, 2.0 * s.mean_curvature(p), 1e-12);
-            assert_close(&name("k1 k2"), pr.k1 * pr.k2, s.gaussian_curvature(p), 1e-12);
+            assert_close(
+                &name("k1+k2"),
+                pr.k1 + pr.k2,
+                2.0 * s.mean_curvature(p),
+                1e-12,
+            );
+            assert_close(
+                &name("k1 k2"),
+                pr.k1 * pr.k2,
+                s.gaussian_curvature(p),
+                1e-12,
+            );
             let mixed = s.curvature_mixed(p);
             assert_close(&name("tr b^a_b"), mixed.trace(), pr.k1 + pr.k2, 1e-12);
-            assert_close(&name("det b^a_b"), mixed.determinant(), pr.k1 * pr.k2, 1e-12);
+            assert_close(
+                &name("det b^a_b"),
+                mixed.determinant(),
+                pr.k1 * pr.k2,
+                1e-12,
+            );
             assert_close(&name("|d1|"), pr.d1.norm(), 1.0, 1e-12);
             assert_close(&name("|d2|"), pr.d2.norm(), 1.0, 1e-12);
             assert_close(&name("d1·a_3"), pr.d1.dot(&n), 0.0, 1e-12);
