@@ -192,6 +192,9 @@ pub enum ReferenceError {
         vertex: VertexId,
         /// det(A_αβ) found.
         det: Real,
+    },
+}
+
 /// A material rejected by [`crate::material::CosseratMaterial::try_new`], its `with_*` builders,
 /// [`crate::material::CosseratMaterial::validate`] or the engineering-constant constructors.
 ///

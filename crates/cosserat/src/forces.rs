@@ -208,12 +208,8 @@ impl InternalForces {
         par_for_each(&mut self.stresses, |i, s| {
             let g = &geometry.vertices[i];
             let r = &rest[i];
-            let strain = Strain::from_geometry(
-                &g.metric.lower,
-                &g.curvature,
-                &r.metric.lower,
-                &r.curvature,
-            );
+            let strain =
+                Strain::from_geometry(&g.metric.lower, &g.curvature, &r.metric.lower, &r.curvature);
             let c = constitutive(material, &r.metric.upper, &strain);
             let b_mixed = curvature_mixed(&g.metric.upper, &g.curvature);
             *s = VertexStress {
@@ -288,7 +284,12 @@ impl InternalForces {
         });
     }
 
-    fn paper(&mut self, reference: &ReferenceGeometry, geometry: &StepGeometry, forces: &mut [Vec3]) {
+    fn paper(
+        &mut self,
+        reference: &ReferenceGeometry,
+        geometry: &StepGeometry,
+        forces: &mut [Vec3],
+    ) {
         let grad = reference
             .estimator
             .gradient
@@ -369,7 +370,9 @@ pub fn dominant_term(stresses: &[VertexStress]) -> Option<(VertexId, &'static st
     }
     best.map(|(i, _)| {
         let d = &stresses[i].density;
-        let term = if !d.stretch.is_finite() || (d.stretch.abs() >= d.bend.abs() && d.stretch.abs() >= d.coupling.abs()) {
+        let term = if !d.stretch.is_finite()
+            || (d.stretch.abs() >= d.bend.abs() && d.stretch.abs() >= d.coupling.abs())
+        {
             "stretch"
         } else if !d.bend.is_finite() || d.bend.abs() >= d.coupling.abs() {
             "bend"

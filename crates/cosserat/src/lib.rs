@@ -20,6 +20,7 @@
 pub mod analytic;
 pub mod constitutive;
 pub mod error;
+pub mod forces;
 pub mod geometry;
 pub mod ids;
 pub mod material;
