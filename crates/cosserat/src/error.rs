@@ -269,3 +269,137 @@ pub enum MaterialError {
         poisson: Real,
     },
 }
+
+/// A simulation that cannot be set up or cannot go on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// The mesh was rejected.
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    /// The rest state was rejected.
+    #[error(transparent)]
+    Reference(#[from] ReferenceError),
+    /// The material was rejected.
+    #[error(transparent)]
+    Material(#[from] MaterialError),
+    /// The force scheme does not fit the estimators.
+    #[error(transparent)]
+    ForceSetup(#[from] crate::forces::ForceSetupError),
+    /// The time step is not a positive finite number.
+    ///
+    /// # How to fix
+    /// Give dt > 0.
+    #[error("time step dt = {dt} must be positive and finite")]
+    InvalidTimeStep {
+        /// The value given.
+        dt: Real,
+    },
+    /// The time step is above the estimated explicit stability limit.
+    ///
+    /// # How to fix
+    /// Use dt ≤ the safe value, or enable sub-stepping.
+    #[error("time step dt = {dt:.3e} exceeds the stable limit: estimated critical dt = {critical:.3e} (safe dt = 0.9 × that = {safe:.3e}); lower dt or enable sub-stepping")]
+    TimeStepTooLarge {
+        /// The value given.
+        dt: Real,
+        /// Estimated critical dt = 2/ω_max.
+        critical: Real,
+        /// 0.9 × critical.
+        safe: Real,
+    },
+    /// A constrained or loaded vertex index is out of range.
+    ///
+    /// # How to fix
+    /// Use indices in 0..n_vertices.
+    #[error("{what}: vertex index {index} is out of range (mesh has {n_vertices} vertices)")]
+    VertexOutOfRange {
+        /// Which pin group or load.
+        what: String,
+        /// The index given.
+        index: usize,
+        /// Number of vertices.
+        n_vertices: usize,
+    },
+    /// A vertex is pinned by two groups.
+    ///
+    /// # How to fix
+    /// Put every vertex in at most one pin group.
+    #[error("{vertex} is pinned by two groups ({first} and {second}); put it in one group only")]
+    DoublyPinned {
+        /// The vertex.
+        vertex: crate::ids::VertexId,
+        /// First group index.
+        first: usize,
+        /// Second group index.
+        second: usize,
+    },
+    /// A load or motion parameter is not finite or out of range.
+    ///
+    /// # How to fix
+    /// See the message; all parameters must be finite.
+    #[error("invalid {what}: {why}")]
+    InvalidParameter {
+        /// Which parameter.
+        what: String,
+        /// Why it was refused.
+        why: String,
+    },
+    /// A NaN or infinite value appeared during a step; the state was left at the last good step.
+    ///
+    /// # How to fix
+    /// Lower dt, raise damping, or check loads; the named term is the largest energy term at the
+    /// vertex.
+    #[error("step {step} (t = {time:.6e}): non-finite {quantity} at {vertex} (dominant term: {term}); state kept at the last good step — lower dt or check the loads")]
+    NonFinite {
+        /// The step that failed (0-based count of completed steps before it).
+        step: u64,
+        /// Simulated time at the start of that step.
+        time: Real,
+        /// The first offending vertex.
+        vertex: crate::ids::VertexId,
+        /// `"position"`, `"velocity"` or `"force"`.
+        quantity: &'static str,
+        /// `"stretch"`, `"bend"`, `"coupling"` or `"external"`.
+        term: &'static str,
+    },
+    /// The mechanical energy grew beyond what the loads supplied: an instability.
+    ///
+    /// # How to fix
+    /// Lower dt (the message gives the stable estimate), or raise damping.
+    #[error("step {step} (t = {time:.6e}): energy blow-up, mechanical energy {energy:.3e} exceeds the supplied budget {budget:.3e} by more than 10% (largest density at {vertex}, term {term}); state kept at the last good step — lower dt")]
+    EnergyBlowUp {
+        /// The step that failed.
+        step: u64,
+        /// Simulated time.
+        time: Real,
+        /// The vertex with the largest energy density.
+        vertex: crate::ids::VertexId,
+        /// Its dominant term.
+        term: &'static str,
+        /// Mechanical energy found (J).
+        energy: Real,
+        /// Initial mechanical energy plus external and pin work (J).
+        budget: Real,
+    },
+    /// A triangle collapsed during the motion (deformed metric determinant ≤ 1e-8 × rest).
+    ///
+    /// # How to fix
+    /// Lower dt or the loads; the sheet was crushed at this vertex.
+    #[error("step {step} (t = {time:.6e}): the surface collapsed at {vertex} (area ratio a/A = {ratio:.3e}); state kept at the last good step — lower dt or the loads")]
+    Collapsed {
+        /// The step that failed.
+        step: u64,
+        /// Simulated time.
+        time: Real,
+        /// The vertex.
+        vertex: crate::ids::VertexId,
+        /// det(a)/det(A) found.
+        ratio: Real,
+    },
+    /// `step` was called again after an error.
+    #[error("the simulation stopped at step {step} after an error; build a new one to continue")]
+    Stopped {
+        /// The step at which it stopped.
+        step: u64,
+    },
+}

@@ -27,9 +27,10 @@ pub mod material;
 pub mod math;
 pub mod mesh;
 mod parallel;
+pub mod sim;
 pub mod validation;
 
-pub use error::{MeshError, ReferenceError};
+pub use error::{MaterialError, MeshError, ReferenceError, SimError};
 pub use ids::{FaceId, VertexId};
 pub use math::{Contravariant2, Covariant2, Mat2, Mixed2, Point3, Real, Vec2, Vec3};
 pub use mesh::{Mesh, MeshTopology};

@@ -1,0 +1,813 @@
+//! Time stepping: explicit symplectic Euler with implicit damping (paper eq 29 with the damping
+//! term of eq 1; spec §3.11, D9, D10), loads, pins that move, the stable-step estimate and
+//! blow-up detection.
+//!
+//! Per step of size h, for every free vertex i with lumped mass m_i = μ A_i and damping
+//! c_i = ϱ A_i:
+//! ```text
+//! v_i ← (m_i v_i + h (F_i^int + F_i^ext)) / (m_i + h c_i)      (damping implicit: stable for any ϱ)
+//! r_i ← r_i + h v_i                                             (uses the NEW velocity)
+//! ```
+//! Pinned vertices follow their prescribed motion. Forward Euler (r updated with the old v) is
+//! unconditionally unstable for undamped oscillators and is not offered.
+//!
+//! The explicit step is limited by dt < 2/ω_max with ω_max² = λ_max(M⁻¹K) (spec §5.5).
+//! [`Simulation::estimate_critical_dt`] finds λ_max by power iteration with matrix-free
+//! directional differences of the forces; a dt above 0.9 × that is refused, or sub-stepped when
+//! the caller opts in.
+
+use crate::error::SimError;
+use crate::forces::{dominant_term, ForceScheme, InternalEnergy, InternalForces};
+use crate::geometry::{
+    EstimatorKind, EstimatorOptions, MaterialChart, ReferenceGeometry, StepGeometry,
+};
+use crate::ids::VertexId;
+use crate::material::CosseratMaterial;
+use crate::math::{Point3, Real, Vec3};
+use crate::mesh::Mesh;
+use crate::mesh::MeshTopology;
+
+/// Positions, velocities and time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// r_i (m).
+    pub positions: Vec<Point3>,
+    /// v_i = dr_i/dt (m/s).
+    pub velocities: Vec<Vec3>,
+    /// Simulated time (s).
+    pub time: Real,
+    /// Completed steps.
+    pub step: u64,
+}
+
+impl State {
+    /// The first vertex with a non-finite position or velocity.
+    #[must_use]
+    pub fn first_non_finite(&self) -> Option<(VertexId, &'static str)> {
+        for (i, (p, v)) in self.positions.iter().zip(&self.velocities).enumerate() {
+            if !p.iter().all(|c| c.is_finite()) {
+                return Some((VertexId(i as u32), "position"));
+            }
+            if !v.iter().all(|c| c.is_finite()) {
+                return Some((VertexId(i as u32), "velocity"));
+            }
+        }
+        None
+    }
+}
+
+/// A prescribed motion of a pin group, as a function of time t (s) applied to each vertex's
+/// anchor position p₀ (its position at t = 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PinMotion {
+    /// p(t) = p₀.
+    Fixed,
+    /// p(t) = p₀ + v t.
+    Linear {
+        /// Velocity (m/s).
+        velocity: Vec3,
+    },
+    /// p(t) = p₀ + A sin(2π f t).
+    Sinusoidal {
+        /// Amplitude vector A (m).
+        amplitude: Vec3,
+        /// Frequency f (Hz).
+        frequency: Real,
+    },
+    /// p(t) = c + Rot(axis, ω t)(p₀ − c).
+    Rotation {
+        /// Centre c of the rotation.
+        center: Point3,
+        /// Rotation axis (normalized on use).
+        axis: Vec3,
+        /// Angular velocity ω (rad/s).
+        angular_velocity: Real,
+    },
+}
+
+impl PinMotion {
+    /// The position at time t of a vertex anchored at p₀.
+    #[must_use]
+    pub fn position(&self, anchor: &Point3, t: Real) -> Point3 {
+        match *self {
+            Self::Fixed => *anchor,
+            Self::Linear { velocity } => anchor + velocity * t,
+            Self::Sinusoidal {
+                amplitude,
+                frequency,
+            } => anchor + amplitude * (std::f64::consts::TAU * frequency * t).sin(),
+            Self::Rotation {
+                center,
+                axis,
+                angular_velocity,
+            } => {
+                let rot = nalgebra::Rotation3::from_axis_angle(
+                    &nalgebra::Unit::new_normalize(axis),
+                    angular_velocity * t,
+                );
+                center + rot * (anchor - center)
+            }
+        }
+    }
+
+    fn validate(&self, what: &str) -> Result<(), SimError> {
+        let finite = match *self {
+            Self::Fixed => true,
+            Self::Linear { velocity } => velocity.iter().all(|c| c.is_finite()),
+            Self::Sinusoidal {
+                amplitude,
+                frequency,
+            } => amplitude.iter().all(|c| c.is_finite()) && frequency.is_finite(),
+            Self::Rotation {
+                center,
+                axis,
+                angular_velocity,
+            } => {
+                center.iter().all(|c| c.is_finite())
+                    && axis.iter().all(|c| c.is_finite())
+                    && angular_velocity.is_finite()
+                    && axis.norm() > 0.0
+            }
+        };
+        if finite {
+            Ok(())
+        } else {
+            Err(SimError::InvalidParameter {
+                what: what.to_string(),
+                why: "pin motion parameters must be finite (and a rotation axis non-zero)".into(),
+            })
+        }
+    }
+}
+
+/// A set of vertices that follow one prescribed motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PinGroup {
+    /// Name used in messages (e.g. `"top corners"`).
+    pub name: String,
+    /// The pinned vertices.
+    pub vertices: Vec<VertexId>,
+    /// Their motion.
+    pub motion: PinMotion,
+}
+
+/// An external load.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Load {
+    /// Body force per unit mass F (eq 1), e.g. gravity (0, 0, −9.81): nodal force m_i g.
+    Gravity {
+        /// Acceleration g (m/s²).
+        acceleration: Vec3,
+    },
+    /// A total force spread over a vertex set in proportion to rest area, active for
+    /// `start ≤ t < end` (the paper's pull at the centre, then release).
+    Region {
+        /// Name used in messages.
+        name: String,
+        /// Loaded vertices.
+        vertices: Vec<VertexId>,
+        /// Total force (N).
+        force: Vec3,
+        /// Start time (s).
+        start: Real,
+        /// End time (s); may be infinite.
+        end: Real,
+    },
+    /// Aerodynamic drag on the sheet's normal motion relative to a wind (a flag):
+    /// F_i = k A_i ((w − v_i) · n_i) n_i, with n_i the current vertex normal.
+    Wind {
+        /// Wind velocity w (m/s).
+        velocity: Vec3,
+        /// Drag coefficient k (kg/(m² s)).
+        drag: Real,
+    },
+}
+
+/// Options of [`Simulation::try_new`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimOptions {
+    /// Material chart (default: the mesh's (x, y) projection is NOT assumed; give
+    /// [`MaterialChart::Global`] for flat patterns or [`MaterialChart::Tangent`]).
+    pub chart: MaterialChart,
+    /// Estimators (default jet, adaptive stencil).
+    pub estimator: EstimatorOptions,
+    /// Force assembly (default variational).
+    pub scheme: ForceScheme,
+    /// Time step (s).
+    pub dt: Real,
+    /// Sub-step when dt is above the stable estimate instead of refusing it (default false).
+    pub substep: bool,
+    /// Skip the stable-step check entirely (for reproducing unstable runs; default false).
+    pub skip_stability_check: bool,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        Self {
+            chart: MaterialChart::Tangent { reference_shift: 0 },
+            estimator: EstimatorOptions::default(),
+            scheme: ForceScheme::Variational,
+            dt: 1e-3,
+            substep: false,
+            skip_stability_check: false,
+        }
+    }
+}
+
+/// Energies of the current state (J).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Energies {
+    /// ½ Σ m_i |v_i|².
+    pub kinetic: Real,
+    /// Internal energy by term.
+    pub internal: InternalEnergy,
+    /// Potential of the gravity loads, −Σ m_i g · r_i.
+    pub gravity: Real,
+}
+
+impl Energies {
+    /// kinetic + internal + gravity.
+    #[must_use]
+    pub fn total(&self) -> Real {
+        self.kinetic + self.internal.total() + self.gravity
+    }
+}
+
+/// What one call of [`Simulation::step`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// Completed steps after this one.
+    pub step: u64,
+    /// Time after this step.
+    pub time: Real,
+    /// Sub-steps taken.
+    pub substeps: u32,
+    /// Energies at the start of the last sub-step (internal at r_n, kinetic at v_n).
+    pub energies: Energies,
+    /// Largest vertex speed after the step.
+    pub max_speed: Real,
+    /// Vertices with a degenerate geometry estimate in the last sub-step.
+    pub degenerate_vertices: usize,
+}
+
+/// A simulation: every piece of state in `pub` fields, so callers can borrow what they need
+/// (the topology, the rest state, the current geometry) while the bundle owns the buffers.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    /// Connectivity.
+    pub topology: MeshTopology,
+    /// Rest state and fitting operators.
+    pub reference: ReferenceGeometry,
+    /// Material.
+    pub material: CosseratMaterial,
+    /// Current state.
+    pub state: State,
+    /// Pin groups.
+    pub pins: Vec<PinGroup>,
+    /// Loads.
+    pub loads: Vec<Load>,
+    /// The requested step (s).
+    pub dt: Real,
+    /// Sub-steps per step (1 unless sub-stepping was needed).
+    pub substeps: u32,
+    /// Critical dt estimated at setup (s), `None` when the check was skipped.
+    pub critical_dt: Option<Real>,
+    /// Geometry at the current positions (refilled every step).
+    pub geometry: StepGeometry,
+    /// Internal-force evaluator (stresses and energy densities of the last evaluation).
+    pub internal: InternalForces,
+    /// Internal nodal forces of the last evaluation (N).
+    pub internal_forces: Vec<Vec3>,
+    /// Lumped masses m_i = μ A_i (kg).
+    pub masses: Vec<Real>,
+    pinned: Vec<Option<u32>>,
+    anchors: Vec<Point3>,
+    external: Vec<Vec3>,
+    backup: (Vec<Point3>, Vec<Vec3>),
+    budget: Real,
+    peak_energy_scale: Real,
+    failed: bool,
+}
+
+impl Simulation {
+    /// Builds a simulation at rest at the mesh's positions (which are the rest shape).
+    ///
+    /// # Errors
+    /// Mesh, rest-state, material or force-scheme errors; invalid pins or loads; a dt that is
+    /// not positive, or above the stable estimate without `substep`.
+    pub fn try_new(
+        mesh: Mesh,
+        material: CosseratMaterial,
+        pins: Vec<PinGroup>,
+        loads: Vec<Load>,
+        options: &SimOptions,
+    ) -> Result<Self, SimError> {
+        material.validate()?;
+        if !(options.dt > 0.0 && options.dt.is_finite()) {
+            return Err(SimError::InvalidTimeStep { dt: options.dt });
+        }
+        let Mesh {
+            positions,
+            topology,
+        } = mesh;
+        let n = topology.n_vertices();
+        let reference =
+            ReferenceGeometry::new(&topology, &positions, &options.chart, options.estimator)?;
+        let internal = InternalForces::new(&topology, &reference, options.scheme)?;
+        let mut pinned = vec![None; n];
+        for (g, group) in pins.iter().enumerate() {
+            group
+                .motion
+                .validate(&format!("pin group `{}`", group.name))?;
+            for v in &group.vertices {
+                if v.idx() >= n {
+                    return Err(SimError::VertexOutOfRange {
+                        what: format!("pin group `{}`", group.name),
+                        index: v.idx(),
+                        n_vertices: n,
+                    });
+                }
+                if let Some(first) = pinned[v.idx()] {
+                    return Err(SimError::DoublyPinned {
+                        vertex: *v,
+                        first: first as usize,
+                        second: g,
+                    });
+                }
+                pinned[v.idx()] = Some(g as u32);
+            }
+        }
+        for load in &loads {
+            validate_load(load, n)?;
+        }
+        let masses: Vec<Real> = reference
+            .rest_areas
+            .iter()
+            .map(|a| material.density * a)
+            .collect();
+        let mut sim = Self {
+            geometry: StepGeometry::new(n),
+            internal_forces: vec![Vec3::zeros(); n],
+            external: vec![Vec3::zeros(); n],
+            backup: (positions.clone(), vec![Vec3::zeros(); n]),
+            anchors: positions.clone(),
+            state: State {
+                velocities: vec![Vec3::zeros(); n],
+                positions,
+                time: 0.0,
+                step: 0,
+            },
+            topology,
+            reference,
+            material,
+            pins,
+            loads,
+            dt: options.dt,
+            substeps: 1,
+            critical_dt: None,
+            internal,
+            masses,
+            pinned,
+            budget: 0.0,
+            peak_energy_scale: 0.0,
+            failed: false,
+        };
+        if !options.skip_stability_check {
+            let critical = sim.estimate_critical_dt(40);
+            sim.critical_dt = Some(critical);
+            let safe = 0.9 * critical;
+            if options.dt > safe {
+                if options.substep {
+                    sim.substeps = (options.dt / safe).ceil() as u32;
+                } else {
+                    return Err(SimError::TimeStepTooLarge {
+                        dt: options.dt,
+                        critical,
+                        safe,
+                    });
+                }
+            }
+        }
+        let e = sim.energies();
+        sim.budget = e.total();
+        sim.peak_energy_scale = e.total().abs();
+        Ok(sim)
+    }
+
+    /// Number of vertices.
+    #[must_use]
+    pub fn n_vertices(&self) -> usize {
+        self.topology.n_vertices()
+    }
+
+    /// True when vertex `v` is pinned.
+    #[must_use]
+    pub fn is_pinned(&self, v: usize) -> bool {
+        self.pinned[v].is_some()
+    }
+
+    /// Recomputes the geometry and internal forces at the current positions (also refreshing
+    /// the per-vertex stresses and energy densities in [`Self::internal`]) and returns the
+    /// energies.
+    pub fn energies(&mut self) -> Energies {
+        let internal = self.evaluate_internal();
+        Energies {
+            kinetic: self.kinetic_energy(),
+            internal,
+            gravity: self.gravity_potential(),
+        }
+    }
+
+    fn evaluate_internal(&mut self) -> InternalEnergy {
+        self.reference
+            .estimator
+            .update(&self.topology, &self.state.positions, &mut self.geometry);
+        self.internal.compute(
+            &self.reference,
+            &self.material,
+            &self.geometry,
+            &mut self.internal_forces,
+        )
+    }
+
+    fn kinetic_energy(&self) -> Real {
+        self.state
+            .velocities
+            .iter()
+            .zip(&self.masses)
+            .map(|(v, m)| 0.5 * m * v.norm_squared())
+            .sum()
+    }
+
+    fn gravity_potential(&self) -> Real {
+        let g: Vec3 = self
+            .loads
+            .iter()
+            .filter_map(|l| match l {
+                Load::Gravity { acceleration } => Some(*acceleration),
+                _ => None,
+            })
+            .sum();
+        -self
+            .state
+            .positions
+            .iter()
+            .zip(&self.masses)
+            .map(|(p, m)| m * g.dot(&p.coords))
+            .sum::<Real>()
+    }
+
+    /// External nodal forces at time t and the current state into `self.external`.
+    fn assemble_external(&mut self, t: Real) {
+        let ext = &mut self.external;
+        ext.iter_mut().for_each(|f| *f = Vec3::zeros());
+        for load in &self.loads {
+            match load {
+                Load::Gravity { acceleration } => {
+                    for (f, m) in ext.iter_mut().zip(&self.masses) {
+                        *f += acceleration * *m;
+                    }
+                }
+                Load::Region {
+                    vertices,
+                    force,
+                    start,
+                    end,
+                    ..
+                } => {
+                    if t >= *start && t < *end {
+                        let total: Real = vertices
+                            .iter()
+                            .map(|v| self.reference.rest_areas[v.idx()])
+                            .sum();
+                        for v in vertices {
+                            ext[v.idx()] += force * (self.reference.rest_areas[v.idx()] / total);
+                        }
+                    }
+                }
+                Load::Wind { velocity, drag } => {
+                    for (i, f) in ext.iter_mut().enumerate() {
+                        let n = self.geometry.vertices[i].frame.normal;
+                        let rel = (velocity - self.state.velocities[i]).dot(&n);
+                        if rel.is_finite() {
+                            *f += n * (drag * self.reference.rest_areas[i] * rel);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Advances by `dt` (in `substeps` sub-steps).
+    ///
+    /// # Errors
+    /// [`SimError::NonFinite`], [`SimError::EnergyBlowUp`] or [`SimError::Collapsed`] naming the
+    /// step, time, vertex and term; the state is then left at the last good step (never reset to
+    /// the initial state) and further calls return [`SimError::Stopped`].
+    pub fn step(&mut self) -> Result<StepReport, SimError> {
+        if self.failed {
+            return Err(SimError::Stopped {
+                step: self.state.step,
+            });
+        }
+        self.backup.0.copy_from_slice(&self.state.positions);
+        self.backup.1.copy_from_slice(&self.state.velocities);
+        let (t0, step0) = (self.state.time, self.state.step);
+        let h = self.dt / Real::from(self.substeps);
+        let mut energies = Energies::default();
+        let mut degenerate = 0;
+        for s in 0..self.substeps {
+            let t = t0 + h * Real::from(s);
+            let internal = self.evaluate_internal();
+            degenerate = self.geometry.degenerate.len();
+            energies = Energies {
+                kinetic: self.kinetic_energy(),
+                internal,
+                gravity: self.gravity_potential(),
+            };
+            if let Err(e) = self.check(step0, t, &energies) {
+                return Err(self.fail(e));
+            }
+            self.assemble_external(t);
+            let t1 = t + h;
+            let mut work = 0.0;
+            for i in 0..self.state.positions.len() {
+                let r = &mut self.state.positions[i];
+                let v = &mut self.state.velocities[i];
+                match self.pinned[i] {
+                    Some(g) => {
+                        let target = self.pins[g as usize].motion.position(&self.anchors[i], t1);
+                        // Work of the pin's reaction, which balances the other forces.
+                        let reaction = -(self.internal_forces[i] + self.external[i]);
+                        work += reaction.dot(&(target - *r));
+                        *v = (target - *r) / h;
+                        *r = target;
+                    }
+                    None => {
+                        let m = self.masses[i];
+                        let c = self.material.damping * self.reference.rest_areas[i];
+                        *v = (*v * m + (self.internal_forces[i] + self.external[i]) * h)
+                            / (m + h * c);
+                        let dr = *v * h;
+                        *r += dr;
+                        work += self.external_work(i, &dr);
+                    }
+                }
+            }
+            self.budget += work;
+            self.state.time = t1;
+        }
+        self.state.step += 1;
+        if let Some((vertex, quantity)) = self.state.first_non_finite() {
+            let term = self.term_at(vertex);
+            return Err(self.fail(SimError::NonFinite {
+                step: step0,
+                time: t0,
+                vertex,
+                quantity,
+                term,
+            }));
+        }
+        let max_speed = self
+            .state
+            .velocities
+            .iter()
+            .map(|v| v.norm())
+            .fold(0.0, Real::max);
+        Ok(StepReport {
+            step: self.state.step,
+            time: self.state.time,
+            substeps: self.substeps,
+            energies,
+            max_speed,
+            degenerate_vertices: degenerate,
+        })
+    }
+
+    /// Work of the non-conservative external loads on a displacement (gravity is accounted for
+    /// by its potential instead).
+    fn external_work(&self, i: usize, dr: &Vec3) -> Real {
+        let mut f = self.external[i];
+        for load in &self.loads {
+            if let Load::Gravity { acceleration } = load {
+                f -= acceleration * self.masses[i];
+            }
+        }
+        f.dot(dr)
+    }
+
+    fn term_at(&self, vertex: VertexId) -> &'static str {
+        let d = &self.internal.stresses[vertex.idx()].density;
+        if !self.external[vertex.idx()].iter().all(|c| c.is_finite()) {
+            "external"
+        } else if !d.stretch.is_finite() {
+            "stretch"
+        } else if !d.bend.is_finite() {
+            "bend"
+        } else if !d.coupling.is_finite() {
+            "coupling"
+        } else {
+            dominant_term(std::slice::from_ref(&self.internal.stresses[vertex.idx()]))
+                .map_or("stretch", |(_, t)| t)
+        }
+    }
+
+    /// Checks the state at the start of a sub-step: finite forces, no collapse, no energy
+    /// blow-up.
+    fn check(&mut self, step: u64, time: Real, e: &Energies) -> Result<(), SimError> {
+        for (i, f) in self.internal_forces.iter().enumerate() {
+            if !f.iter().all(|c| c.is_finite()) {
+                let vertex = VertexId(i as u32);
+                return Err(SimError::NonFinite {
+                    step,
+                    time,
+                    vertex,
+                    quantity: "force",
+                    term: self.term_at(vertex),
+                });
+            }
+        }
+        for (i, (g, r)) in self
+            .geometry
+            .vertices
+            .iter()
+            .zip(&self.reference.rest.vertices)
+            .enumerate()
+        {
+            let ratio = g.metric.det / r.metric.det;
+            if !(ratio > 1e-8) {
+                return Err(SimError::Collapsed {
+                    step,
+                    time,
+                    vertex: VertexId(i as u32),
+                    ratio,
+                });
+            }
+        }
+        let total = e.total();
+        let scale = e
+            .kinetic
+            .abs()
+            .max(e.internal.total().abs())
+            .max(e.gravity.abs());
+        self.peak_energy_scale = self.peak_energy_scale.max(scale);
+        let slack = 0.1 * self.peak_energy_scale.max(self.budget.abs()) + 1e-300;
+        if total > self.budget + slack && e.kinetic > 0.1 * self.peak_energy_scale {
+            let (vertex, term) =
+                dominant_term(&self.internal.stresses).unwrap_or((VertexId(0), "stretch"));
+            return Err(SimError::EnergyBlowUp {
+                step,
+                time,
+                vertex,
+                term,
+                energy: total,
+                budget: self.budget,
+            });
+        }
+        Ok(())
+    }
+
+    fn fail(&mut self, e: SimError) -> SimError {
+        self.state.positions.copy_from_slice(&self.backup.0);
+        self.state.velocities.copy_from_slice(&self.backup.1);
+        self.failed = true;
+        e
+    }
+
+    /// Estimates the critical explicit step 2/ω_max, with ω_max² = λ_max(M⁻¹K) at the current
+    /// state (K = −∂F/∂r over the free degrees of freedom), by `iterations` power iterations with
+    /// central directional differences of the internal forces. Deterministic (fixed start
+    /// vector). The current state is restored afterwards.
+    pub fn estimate_critical_dt(&mut self, iterations: usize) -> Real {
+        let n = self.n_vertices();
+        let base = self.state.positions.clone();
+        let scale = self
+            .reference
+            .rest_areas
+            .iter()
+            .map(|a| a.sqrt())
+            .sum::<Real>()
+            / n as Real;
+        let eps = 1e-6 * scale;
+        // Deterministic pseudo-random start vector over the free DOFs.
+        let mut x: Vec<Vec3> = (0..n)
+            .map(|i| {
+                if self.pinned[i].is_some() {
+                    Vec3::zeros()
+                } else {
+                    let s = (i as Real + 1.0) * 0.618_033_988_75;
+                    Vec3::new((s * 12.9898).sin(), (s * 78.233).sin(), (s * 37.719).sin())
+                }
+            })
+            .collect();
+        let mut lambda = 0.0;
+        let mut fplus = vec![Vec3::zeros(); n];
+        for _ in 0..iterations {
+            let norm = x.iter().map(|v| v.norm_squared()).sum::<Real>().sqrt();
+            if !(norm > 0.0) {
+                break;
+            }
+            x.iter_mut().for_each(|v| *v /= norm);
+            for i in 0..n {
+                self.state.positions[i] = base[i] + x[i] * eps;
+            }
+            self.evaluate_internal();
+            fplus.copy_from_slice(&self.internal_forces);
+            for i in 0..n {
+                self.state.positions[i] = base[i] - x[i] * eps;
+            }
+            self.evaluate_internal();
+            // y = M⁻¹ K x = −M⁻¹ (F(+) − F(−)) / 2ε
+            let mut y: Vec<Vec3> = (0..n)
+                .map(|i| {
+                    if self.pinned[i].is_some() {
+                        Vec3::zeros()
+                    } else {
+                        -(fplus[i] - self.internal_forces[i]) / (2.0 * eps * self.masses[i])
+                    }
+                })
+                .collect();
+            // Rayleigh quotient in the mass inner product: λ ≈ xᵀ M y / xᵀ M x (M-symmetric
+            // for the variational scheme); fall back to |y| for the non-symmetric scheme.
+            let num: Real = (0..n).map(|i| self.masses[i] * x[i].dot(&y[i])).sum();
+            let den: Real = (0..n).map(|i| self.masses[i] * x[i].norm_squared()).sum();
+            let ynorm = y.iter().map(|v| v.norm_squared()).sum::<Real>().sqrt();
+            lambda = (num / den).abs().max(ynorm);
+            std::mem::swap(&mut x, &mut y);
+        }
+        self.state.positions.copy_from_slice(&base);
+        self.evaluate_internal();
+        if lambda > 0.0 && lambda.is_finite() {
+            2.0 / lambda.sqrt()
+        } else {
+            Real::INFINITY
+        }
+    }
+
+    /// Maximum distance of any vertex from its rest position (m).
+    #[must_use]
+    pub fn max_displacement(&self) -> Real {
+        self.state
+            .positions
+            .iter()
+            .zip(&self.reference.rest_positions)
+            .map(|(p, r)| (p - r).norm())
+            .fold(0.0, Real::max)
+    }
+
+    /// Which estimator set the simulation uses.
+    #[must_use]
+    pub fn estimator(&self) -> EstimatorKind {
+        self.reference.estimator.options.kind
+    }
+}
+
+fn validate_load(load: &Load, n: usize) -> Result<(), SimError> {
+    let bad = |what: &str, why: &str| {
+        Err(SimError::InvalidParameter {
+            what: what.to_string(),
+            why: why.to_string(),
+        })
+    };
+    match load {
+        Load::Gravity { acceleration } => {
+            if !acceleration.iter().all(|c| c.is_finite()) {
+                return bad("gravity", "acceleration must be finite");
+            }
+        }
+        Load::Region {
+            name,
+            vertices,
+            force,
+            start,
+            end,
+        } => {
+            let what = format!("region load `{name}`");
+            if vertices.is_empty() {
+                return bad(&what, "selects no vertex");
+            }
+            if let Some(v) = vertices.iter().find(|v| v.idx() >= n) {
+                return Err(SimError::VertexOutOfRange {
+                    what,
+                    index: v.idx(),
+                    n_vertices: n,
+                });
+            }
+            if !force.iter().all(|c| c.is_finite()) || !start.is_finite() || end.is_nan() {
+                return bad(
+                    &what,
+                    "force and start must be finite, end finite or infinite",
+                );
+            }
+            if end < start {
+                return bad(&what, "end time is before start time");
+            }
+        }
+        Load::Wind { velocity, drag } => {
+            if !velocity.iter().all(|c| c.is_finite()) || !(drag.is_finite() && *drag >= 0.0) {
+                return bad("wind", "velocity must be finite and drag ≥ 0");
+            }
+        }
+    }
+    Ok(())
+}
