@@ -2,6 +2,8 @@
 
 use clap::{Parser, Subcommand};
 
+mod output;
+
 /// cosserat: cloth and thin elastic sheets as discrete Cosserat surfaces.
 #[derive(Parser, Debug)]
 #[command(name = "cosserat", version, about)]

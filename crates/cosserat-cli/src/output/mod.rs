@@ -1,0 +1,3 @@
+//! Run outputs: figures and animation frames.
+
+pub mod render;
