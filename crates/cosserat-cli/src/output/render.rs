@@ -905,7 +905,7 @@ pub fn render_mesh_with_stats(
             (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])
         };
         let area = edge(q[0], q[1], q[2][0], q[2][1]);
-        if !(area.abs() > 1e-12) {
+        if area.is_nan() || area.abs() <= 1e-12 {
             stats.faces_degenerate += 1;
             continue;
         }
@@ -957,44 +957,25 @@ pub fn render_mesh_with_stats(
                 // Perspective-correct weights λ_i = b_i w_i / Σ b_j w_j.
                 let bw = [b[0] * q[0][3], b[1] * q[1][3], b[2] * q[2][3]];
                 let sum = bw[0] + bw[1] + bw[2];
-                if !(sum > 0.0) {
+                if sum.is_nan() || sum <= 0.0 {
                     continue;
                 }
                 let lam = bw.map(|x| x / sum);
                 let z = lam[0] * q[0][2] + lam[1] * q[1][2] + lam[2] * q[2][2];
                 let k = py as usize * opts.width as usize + px as usize;
-                if !(z < zbuf[k]) {
+                // Strictly nearer wins (NaN depth never does): on ties the first face drawn stays.
+                if z.partial_cmp(&zbuf[k]) != Some(std::cmp::Ordering::Less) {
                     continue;
                 }
                 zbuf[k] = z;
 
-                // Unlit colour.
-                let mut color = if field.is_some() {
-                    let nearest = (0..3)
-                        .max_by(|&a, &c| lam[a].total_cmp(&lam[c]))
-                        .unwrap_or(0);
-                    let t_at = |i: usize| tv[i].unwrap_or(f64::NAN);
-                    if t_at(nearest).is_nan() {
-                        None
-                    } else {
-                        let (mut acc, mut wsum) = (0.0, 0.0);
-                        for i in 0..3 {
-                            if !t_at(i).is_nan() {
-                                acc += lam[i] * t_at(i);
-                                wsum += lam[i];
-                            }
-                        }
-                        let c = field
-                            .map_or(ColorMap::Viridis, |(_, st)| st.map)
-                            .color(acc / wsum);
-                        Some(c.map(|x| f64::from(x) / 255.0))
-                    }
-                } else if front || !opts.shading {
-                    Some(base_front)
-                } else {
-                    Some(base_back)
+                // Unlit colour (None = flagged), then lighting; the flag colour stays unlit so it is
+                // unmistakable.
+                let mut color = match field {
+                    Some((_, style)) => field_color(tv, lam, style.map),
+                    None if front || !opts.shading => Some(base_front),
+                    None => Some(base_back),
                 };
-                // Lighting (the flag colour stays unlit so it is unmistakable).
                 if let (Some(c), true) = (&mut color, opts.shading) {
                     let ni = add(
                         add(scale(nv[0], lam[0]), scale(nv[1], lam[1])),
@@ -1003,16 +984,13 @@ pub fn render_mesh_with_stats(
                     let nrm = try_normalize(scale(ni, side))
                         .filter(|m| dot(*m, face_unit) > 0.0)
                         .unwrap_or(face_unit);
-                    let diffuse = dot(nrm, light).max(0.0);
-                    let intensity = AMBIENT + (1.0 - AMBIENT) * diffuse;
-                    for ch in 0..3 {
-                        let tint = if front || field.is_none() {
-                            1.0
-                        } else {
-                            BACK_TINT[ch]
-                        };
-                        c[ch] *= intensity * tint;
-                    }
+                    let intensity = AMBIENT + (1.0 - AMBIENT) * dot(nrm, light).max(0.0);
+                    let tint = if front || field.is_none() {
+                        [1.0; 3]
+                    } else {
+                        BACK_TINT
+                    };
+                    *c = std::array::from_fn(|ch| c[ch] * intensity * tint[ch]);
                 }
                 let mut rgb = color.unwrap_or(FLAG_COLOR.map(|x| f64::from(x) / 255.0));
                 if opts.wireframe {
@@ -1020,9 +998,9 @@ pub fn render_mesh_with_stats(
                         .map(|i| e[i].abs() / edge_len[i].max(1e-12))
                         .fold(f64::INFINITY, f64::min);
                     if d < wire_half {
-                        for ch in 0..3 {
-                            rgb[ch] = (1.0 - WIRE_ALPHA) * rgb[ch] + WIRE_ALPHA * WIRE_COLOR[ch];
-                        }
+                        rgb = std::array::from_fn(|ch| {
+                            (1.0 - WIRE_ALPHA) * rgb[ch] + WIRE_ALPHA * WIRE_COLOR[ch]
+                        });
                     }
                 }
                 let out = rgb.map(|x| (x * 255.0).round().clamp(0.0, 255.0) as u8);
@@ -1032,6 +1010,25 @@ pub fn render_mesh_with_stats(
     }
     stats.pixels_covered = zbuf.iter().filter(|z| z.is_finite()).count();
     (img, stats)
+}
+
+/// Field colour at a pixel with perspective-correct corner weights `lam` and corner parameters `tv`
+/// (`None` or NaN = non-finite or missing). `None` (flag) when the nearest corner is non-finite;
+/// otherwise t is interpolated over the finite corners only, renormalizing their weights.
+fn field_color(tv: [Option<f64>; 3], lam: [f64; 3], map: ColorMap) -> Option<[f64; 3]> {
+    let t = tv.map(|t| t.unwrap_or(f64::NAN));
+    let nearest = (0..3)
+        .max_by(|&a, &c| lam[a].total_cmp(&lam[c]))
+        .unwrap_or(0);
+    if t[nearest].is_nan() {
+        return None;
+    }
+    let (acc, wsum) = t
+        .iter()
+        .zip(lam)
+        .filter(|(ti, _)| !ti.is_nan())
+        .fold((0.0, 0.0), |(acc, ws), (ti, li)| (acc + li * ti, ws + li));
+    Some(map.color(acc / wsum).map(|x| f64::from(x) / 255.0))
 }
 
 // ---------------------------------------------------------------------------------------------------
