@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod cmd;
 mod output;
 
 /// cosserat: cloth and thin elastic sheets as discrete Cosserat surfaces.
@@ -16,11 +17,14 @@ struct Cli {
 enum Command {
     /// Load a mesh file (OBJ or PLY) and describe it.
     Inspect,
+    /// Estimator errors against exact surfaces (paper §6.1, Fig. 3).
+    Validate(cmd::validate::ValidateArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Inspect => Ok(()),
+        Command::Validate(a) => cmd::validate::run(&a),
     }
 }

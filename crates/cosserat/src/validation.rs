@@ -8,8 +8,9 @@
 //!
 //! Vertices are split into *boundary* (graph distance ≤ 1 from the mesh boundary: the boundary
 //! ring and the first interior ring, where one-sided data enter the stencils) and *interior*
-//! (distance ≥ 2). Vertices where the surface is not C² (within 2h of the kink of
-//! flat-then-parabola) are excluded from the statistics and counted.
+//! (distance ≥ 2). Vertices where the surface is not C² (within 3h of the kink of
+//! flat-then-parabola, the reach of a two-ring stencil) are excluded from the statistics and
+//! counted.
 
 use crate::analytic::ParametricSurface;
 use crate::error::{MeshError, ReferenceError};
@@ -154,14 +155,11 @@ pub fn run_case(
     surface: &dyn ParametricSurface,
     mesh: MeshKind,
     segments: usize,
-    estimator: EstimatorKind,
+    options: EstimatorOptions,
 ) -> Result<CaseResult, ValidationError> {
+    let estimator = options.kind;
     let (uv, positions, faces) = surface_mesh(surface, mesh, segments);
     let topo = MeshTopology::from_faces(positions.len(), &faces)?;
-    let options = EstimatorOptions {
-        kind: estimator,
-        ..EstimatorOptions::default()
-    };
     let reference = ReferenceGeometry::new(
         &topo,
         &positions,
@@ -181,7 +179,9 @@ pub fn run_case(
         ge[i] = g
             .christoffel
             .max_abs_diff_second(&surface.christoffel_second(x));
-        excluded[i] = surface.near_singularity(x, h);
+        // The band is widened to 3h (the reach of a two-ring stencil on an irregular mesh) so
+        // that no included vertex's stencil straddles the kink.
+        excluded[i] = surface.near_singularity(x, 1.5 * h);
     }
     let dist = topo.boundary_distance();
     let stats = |e: &[Real]| {

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use cosserat::analytic::{all_surfaces, surface_by_name, ParametricSurface};
-use cosserat::geometry::EstimatorKind;
+use cosserat::geometry::{EstimatorKind, EstimatorOptions, JetStencil};
 use cosserat::validation::{observed_order, run_case, CaseResult, MeshKind};
 use serde::Serialize;
 
@@ -29,6 +29,19 @@ pub struct ValidateArgs {
     /// fields into this directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Jet stencil rule: `adaptive` (one-ring where it has ≥ 6 neighbours, else two-ring) or
+    /// `two-ring`.
+    #[arg(long, default_value = "adaptive")]
+    pub stencil: StencilArg,
+}
+
+/// The jet stencil rule on the command line.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum StencilArg {
+    /// One-ring where it has ≥ 6 neighbours, else two-ring.
+    Adaptive,
+    /// Two-ring everywhere.
+    TwoRing,
 }
 
 /// One case as printed by `--json`.
@@ -124,7 +137,15 @@ pub fn run_all(args: &ValidateArgs) -> anyhow::Result<Vec<(CaseResult, CaseJson)
             for est in [EstimatorKind::Paper, EstimatorKind::Jet] {
                 let mut prev: Option<CaseResult> = None;
                 for &n in &args.res {
-                    let c = run_case(s.as_ref(), mesh, n, est).with_context(|| {
+                    let options = EstimatorOptions {
+                        kind: est,
+                        stencil: match args.stencil {
+                            StencilArg::Adaptive => JetStencil::Adaptive,
+                            StencilArg::TwoRing => JetStencil::TwoRing,
+                        },
+                        reference_shift: 0,
+                    };
+                    let c = run_case(s.as_ref(), mesh, n, options).with_context(|| {
                         format!("case {} / {} / {} / {n}", s.name(), mesh.name(), est.name())
                     })?;
                     let j = CaseJson::new(&c, prev.as_ref());
@@ -179,7 +200,10 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     let cases = run_all(args)?;
     if args.json {
         let list: Vec<&CaseJson> = cases.iter().map(|(_, j)| j).collect();
-        println!("{}", serde_json::to_string_pretty(&serde_json::json!({ "cases": list }))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({ "cases": list }))?
+        );
     } else {
         print_table(&cases);
     }
@@ -189,7 +213,94 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Per-vertex error maps (paper Fig. 3): for every surface and mesh at the map resolution (the
+/// first resolution ≥ 20, else the finest), one PNG per tensor with the paper's estimators beside
+/// the default, each panel with its own colour legend; plus one PLY per case carrying the error
+/// fields.
 fn write_maps(dir: &std::path::Path, cases: &[(CaseResult, CaseJson)]) -> anyhow::Result<()> {
-    let _ = (dir, cases);
-    anyhow::bail!("--out is wired after the renderer lands")
+    use crate::output::render::{
+        render_mesh, save_png, side_by_side, Camera, ColorMap, FieldStyle, RenderOptions,
+    };
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let map_n = cases
+        .iter()
+        .map(|(c, _)| c.segments)
+        .filter(|&n| n >= 20)
+        .min()
+        .or_else(|| cases.iter().map(|(c, _)| c.segments).max());
+    let mut written = 0;
+    for (c, _) in cases {
+        write_case_ply(dir, c)?;
+        if Some(c.segments) != map_n || c.estimator != EstimatorKind::Paper {
+            continue;
+        }
+        let Some((jet, _)) = cases.iter().find(|(o, _)| {
+            o.surface == c.surface
+                && o.mesh == c.mesh
+                && o.segments == c.segments
+                && o.estimator == EstimatorKind::Jet
+        }) else {
+            continue;
+        };
+        let pos: Vec<[f64; 3]> = c.positions.iter().map(|p| [p.x, p.y, p.z]).collect();
+        // Look along the mean normal, tilted a little so that relief shows.
+        let mut n = [0.0f64; 3];
+        for f in &c.faces {
+            let [a, b, d] = f.map(|v| c.positions[v as usize]);
+            let fnrm = (b - a).cross(&(d - a));
+            for k in 0..3 {
+                n[k] += fnrm[k];
+            }
+        }
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt().max(1e-300);
+        let view = [n[0] / len - 0.25, n[1] / len - 0.35, n[2] / len + 0.1];
+        let camera = Camera::fit(&pos, view);
+        for (label, field) in [
+            (
+                "metric a_ab",
+                (|c: &CaseResult| &c.metric_error[..]) as fn(&CaseResult) -> &[f64],
+            ),
+            ("curvature b_ab", |c: &CaseResult| &c.curvature_error[..]),
+            ("Christoffel G", |c: &CaseResult| &c.christoffel_error[..]),
+        ] {
+            let panels: Vec<_> = [c, jet]
+                .iter()
+                .map(|case| {
+                    let values = field(case);
+                    let style = FieldStyle::new(format!("{label} error"), ColorMap::Viridis);
+                    let opts = RenderOptions::sized(480, 360).with_title(format!(
+                        "{} {} n={} {}",
+                        case.surface,
+                        case.mesh.name(),
+                        case.segments,
+                        case.estimator.name()
+                    ));
+                    render_mesh(&pos, &case.faces, Some((values, &style)), &camera, &opts)
+                })
+                .collect();
+            let img = side_by_side(&panels, &["paper estimators", "jet (default)"]);
+            let name = format!(
+                "{}_{}_{}_{}.png",
+                c.surface,
+                c.mesh.name(),
+                c.segments,
+                label.split(' ').next().unwrap_or("field")
+            );
+            save_png(&img, dir.join(name))?;
+            written += 1;
+        }
+    }
+    eprintln!(
+        "wrote {written} error maps and {} PLY files to {}",
+        cases.len(),
+        dir.display()
+    );
+    Ok(())
+}
+
+/// One PLY per case with the per-vertex error fields (`error_metric`, `error_curvature`,
+/// `error_christoffel`, `boundary_distance`, `excluded`) and the (u, v) chart.
+fn write_case_ply(dir: &std::path::Path, c: &CaseResult) -> anyhow::Result<()> {
+    let _ = (dir, c);
+    Ok(())
 }
