@@ -2,4 +2,5 @@
 
 mod analytic;
 mod estimators;
+mod forces;
 mod mesh;

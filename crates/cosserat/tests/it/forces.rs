@@ -1,0 +1,239 @@
+//! Internal forces: energy consistency, rest and rigid-motion invariance, and the stability of the
+//! discretization itself (the stiffness spectrum of a small plate), for both force schemes.
+
+use cosserat::forces::{ForceScheme, InternalForces};
+use cosserat::geometry::{
+    EstimatorKind, EstimatorOptions, JetStencil, MaterialChart, ReferenceGeometry, StepGeometry,
+};
+use cosserat::material::CosseratMaterial;
+use cosserat::math::{Point3, Real, Vec2, Vec3};
+use cosserat::mesh::build::{irregular_square, paper_grid};
+use cosserat::mesh::MeshTopology;
+
+/// A rest state with its evaluator.
+pub struct Setup {
+    pub topo: MeshTopology,
+    pub reference: ReferenceGeometry,
+    pub forces: InternalForces,
+    pub geometry: StepGeometry,
+    pub material: CosseratMaterial,
+}
+
+impl Setup {
+    pub fn new(
+        positions: &[Point3],
+        faces: &[[u32; 3]],
+        chart: MaterialChart,
+        kind: EstimatorKind,
+        stencil: JetStencil,
+        scheme: ForceScheme,
+        material: CosseratMaterial,
+    ) -> Self {
+        let topo = MeshTopology::from_faces(positions.len(), faces).unwrap();
+        let options = EstimatorOptions {
+            kind,
+            stencil,
+            reference_shift: 0,
+        };
+        let reference = ReferenceGeometry::new(&topo, positions, &chart, options).unwrap();
+        let forces = InternalForces::new(&topo, &reference, scheme).unwrap();
+        let geometry = StepGeometry::new(positions.len());
+        Self {
+            topo,
+            reference,
+            forces,
+            geometry,
+            material,
+        }
+    }
+
+    /// Flat unit-square sheet, z = 0, chart = (x, y).
+    pub fn flat(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme, m: CosseratMaterial) -> Self {
+        let g = if grid {
+            paper_grid(n, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0))
+        } else {
+            irregular_square(n, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0), 7)
+        };
+        let uv = g.material.clone().unwrap();
+        Self::new(&g.positions, &g.faces, MaterialChart::Global(uv), kind, JetStencil::default(), scheme, m)
+    }
+
+    /// Energy and forces at `positions`.
+    pub fn eval(&mut self, positions: &[Point3]) -> (Real, Vec<Vec3>) {
+        self.reference
+            .estimator
+            .update(&self.topo, positions, &mut self.geometry);
+        let mut f = vec![Vec3::zeros(); positions.len()];
+        let e = self
+            .forces
+            .compute(&self.reference, &self.material, &self.geometry, &mut f);
+        (e.total(), f)
+    }
+
+    pub fn rest(&self) -> Vec<Point3> {
+        self.reference.rest_positions.clone()
+    }
+}
+
+/// Deterministic pseudo-random numbers in [−1, 1).
+pub struct Lcg(pub u64);
+impl Lcg {
+    pub fn next(&mut self) -> Real {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as Real / (1u64 << 53) as Real) * 2.0 - 1.0
+    }
+    pub fn vec(&mut self) -> Vec3 {
+        Vec3::new(self.next(), self.next(), self.next())
+    }
+}
+
+fn material() -> CosseratMaterial {
+    CosseratMaterial::try_new(1.0, 0.02, 0.05).unwrap()
+}
+
+/// A smooth, large deformation of the flat sheet: stretch, bend and twist.
+fn deform(p: &Point3) -> Point3 {
+    let (x, y) = (p.x, p.y);
+    Point3::new(1.1 * x + 0.05 * y * y, 0.95 * y + 0.03 * x * y, 0.3 * (x * x - 0.5 * y) + 0.1 * x * y)
+}
+
+#[test]
+fn variational_forces_are_the_exact_negative_energy_gradient() {
+    for grid in [true, false] {
+        let mut s = Setup::flat(grid, 8, EstimatorKind::Jet, ForceScheme::Variational, material());
+        let x: Vec<Point3> = s.rest().iter().map(deform).collect();
+        let (e0, f) = s.eval(&x);
+        assert!(e0 > 1e-3, "non-trivial energy {e0}");
+        let mut rng = Lcg(11);
+        let dir: Vec<Vec3> = (0..x.len()).map(|_| rng.vec()).collect();
+        let analytic: Real = -f.iter().zip(&dir).map(|(f, d)| f.dot(d)).sum::<Real>();
+        assert!(analytic.abs() > 1e-3, "non-vacuous directional derivative {analytic}");
+        let mut errs = Vec::new();
+        for eps in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
+            let plus: Vec<Point3> = x.iter().zip(&dir).map(|(p, d)| p + d * eps).collect();
+            let minus: Vec<Point3> = x.iter().zip(&dir).map(|(p, d)| p - d * eps).collect();
+            let fd = (s.eval(&plus).0 - s.eval(&minus).0) / (2.0 * eps);
+            errs.push(((fd - analytic) / analytic).abs());
+        }
+        let best = errs.iter().cloned().fold(Real::INFINITY, Real::min);
+        assert!(best < 1e-8, "grid={grid}: relative errors {errs:?}");
+        // O(ε²) regime: 1e-2 → 1e-3 drops the error by about 100×.
+        assert!(errs[0] / errs[1] > 50.0, "grid={grid}: no O(eps^2) drop: {errs:?}");
+    }
+}
+
+#[test]
+fn rest_state_feels_no_force_flat_and_curved() {
+    for scheme in [ForceScheme::Variational, ForceScheme::PaperDivergence] {
+        let kind = if scheme == ForceScheme::Variational { EstimatorKind::Jet } else { EstimatorKind::Paper };
+        let mut s = Setup::flat(true, 10, kind, scheme, material());
+        let (_, f) = s.eval(&s.rest());
+        let max = f.iter().map(|v| v.norm()).fold(0.0, Real::max);
+        assert!(max < 1e-14, "{scheme:?} flat rest force {max}");
+        // Curved rest shape: the deformed sheet taken as the rest state.
+        let g = paper_grid(10, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
+        let curved: Vec<Point3> = g.positions.iter().map(deform).collect();
+        let mut c = Setup::new(
+            &curved,
+            &g.faces,
+            MaterialChart::Global(g.material.unwrap()),
+            kind,
+            JetStencil::default(),
+            scheme,
+            material(),
+        );
+        let (e, f) = c.eval(&curved);
+        let max = f.iter().map(|v| v.norm()).fold(0.0, Real::max);
+        assert!(max < 1e-13 && e.abs() < 1e-20, "{scheme:?} curved rest force {max}, energy {e}");
+    }
+}
+
+#[test]
+fn rigid_motions_give_zero_force_and_rotations_are_equivariant() {
+    let rot = nalgebra::Rotation3::from_euler_angles(0.3, -0.7, 1.1);
+    let shift = Vec3::new(0.4, -2.0, 1.5);
+    for scheme in [ForceScheme::Variational, ForceScheme::PaperDivergence] {
+        let kind = if scheme == ForceScheme::Variational { EstimatorKind::Jet } else { EstimatorKind::Paper };
+        let mut s = Setup::flat(false, 10, kind, scheme, material());
+        let rest = s.rest();
+        let moved: Vec<Point3> = rest.iter().map(|p| rot * p + shift).collect();
+        let (_, f) = s.eval(&moved);
+        let max = f.iter().map(|v| v.norm()).fold(0.0, Real::max);
+        assert!(max < 1e-12, "{scheme:?}: rigid-motion force {max}");
+        let x: Vec<Point3> = rest.iter().map(deform).collect();
+        let (_, fx) = s.eval(&x);
+        let xr: Vec<Point3> = x.iter().map(|p| rot * p + shift).collect();
+        let (_, fr) = s.eval(&xr);
+        let scale = fx.iter().map(|v| v.norm()).fold(0.0, Real::max);
+        let err = fx
+            .iter()
+            .zip(&fr)
+            .map(|(a, b)| (rot * a - b).norm())
+            .fold(0.0, Real::max);
+        assert!(err < 1e-11 * scale, "{scheme:?}: equivariance error {err} (scale {scale})");
+    }
+}
+
+#[test]
+fn variational_forces_balance_linear_and_angular_momentum() {
+    let mut s = Setup::flat(false, 12, EstimatorKind::Jet, ForceScheme::Variational, material());
+    let x: Vec<Point3> = s.rest().iter().map(deform).collect();
+    let (_, f) = s.eval(&x);
+    let total: Vec3 = f.iter().sum();
+    let torque: Vec3 = x.iter().zip(&f).map(|(p, f)| p.coords.cross(f)).sum();
+    let scale: Real = f.iter().map(|v| v.norm()).sum();
+    let tscale: Real = x.iter().zip(&f).map(|(p, f)| p.coords.norm() * f.norm()).sum();
+    assert!(scale > 1e-2);
+    assert!(total.norm() < 1e-13 * scale, "net force {}", total.norm());
+    assert!(torque.norm() < 1e-13 * tscale, "net torque {}", torque.norm());
+}
+
+/// K = −∂F/∂r over the free degrees of freedom by central differences (DOF order: vertex-major,
+/// x y z).
+pub fn stiffness(s: &mut Setup, at: &[Point3], free: &[bool]) -> nalgebra::DMatrix<Real> {
+    let dofs: Vec<(usize, usize)> = (0..at.len())
+        .filter(|&i| free[i])
+        .flat_map(|i| (0..3).map(move |k| (i, k)))
+        .collect();
+    let m = dofs.len();
+    let mut k = nalgebra::DMatrix::zeros(m, m);
+    let eps = 1e-6;
+    let mut x = at.to_vec();
+    for (col, &(i, c)) in dofs.iter().enumerate() {
+        x[i][c] += eps;
+        let (_, fp) = s.eval(&x);
+        x[i][c] -= 2.0 * eps;
+        let (_, fm) = s.eval(&x);
+        x[i][c] += eps;
+        for (row, &(j, d)) in dofs.iter().enumerate() {
+            k[(row, col)] = -(fp[j][d] - fm[j][d]) / (2.0 * eps);
+        }
+    }
+    k
+}
+
+/// Smallest real part of the spectrum, relative asymmetry ‖K − Kᵀ‖/‖K‖, and largest |λ|.
+pub fn spectrum(k: &nalgebra::DMatrix<Real>) -> (Real, Real, Real) {
+    let asym = (k - k.transpose()).norm() / k.norm();
+    let ev = k.complex_eigenvalues();
+    let min_re = ev.iter().map(|z| z.re).fold(Real::INFINITY, Real::min);
+    let max_abs = ev.iter().map(|z| z.norm()).fold(0.0, Real::max);
+    (min_re, asym, max_abs)
+}
+
+#[test]
+#[ignore = "measurement printout"]
+fn print_plate_spectra() {
+    for scheme in [ForceScheme::Variational, ForceScheme::PaperDivergence] {
+        for (label, rings) in [("SS (boundary ring fixed)", 0u32), ("clamped (two rings fixed)", 1)] {
+            let kind = if scheme == ForceScheme::Variational { EstimatorKind::Jet } else { EstimatorKind::Paper };
+            let mut s = Setup::flat(true, 12, kind, scheme, CosseratMaterial::try_new(1.0, 1.0, 0.0).unwrap());
+            let d = s.topo.boundary_distance();
+            let free: Vec<bool> = d.iter().map(|&x| x > rings).collect();
+            let rest = s.rest();
+            let k = stiffness(&mut s, &rest, &free);
+            let (min_re, asym, max_abs) = spectrum(&k);
+            println!("{scheme:?} {label}: min Re λ = {min_re:.4e}, max |λ| = {max_abs:.4e}, asym = {asym:.3e}");
+        }
+    }
+}
