@@ -1,6 +1,13 @@
 //! Mesh generators: the paper's grid, an irregular square, a disc, an icosphere, a cylinder and a
 //! torus. All produce counter-clockwise faces (normal `+z` for the flat ones, outward for the
 //! closed ones).
+//!
+//! Every generator returns a mesh that passes [`super::Mesh::try_new`]. Parameters below their
+//! documented minimum are raised to it (e.g. `paper_grid(0, ..)` builds the 1×1 grid), so the
+//! generators never fail and never panic.
+
+use std::collections::HashMap;
+use std::f64::consts::PI;
 
 use crate::math::{Point3, Real, Vec2};
 
@@ -17,6 +24,20 @@ pub struct GeneratedMesh {
     pub faces: Vec<[u32; 3]>,
 }
 
+impl GeneratedMesh {
+    /// A flat mesh from 2-D points (z = 0, material coordinates = (x, y)).
+    fn flat(points: Vec<[Real; 2]>, faces: Vec<[u32; 3]>) -> Self {
+        Self {
+            positions: points
+                .iter()
+                .map(|p| Point3::new(p[0], p[1], 0.0))
+                .collect(),
+            material: Some(points.iter().map(|p| Vec2::new(p[0], p[1])).collect()),
+            faces,
+        }
+    }
+}
+
 /// The paper's n×n-segment grid over the rectangle `[lo, hi]` with alternating diagonals
 /// ("union jack": interior valence 4 and 8).
 ///
@@ -24,48 +45,831 @@ pub struct GeneratedMesh {
 /// `(lo.x + (hi.x−lo.x)·i/n, lo.y + (hi.y−lo.y)·j/n, 0)`; its material coordinates equal its
 /// (x, y). Cell `(i, j)` is split along the diagonal `(i,j)–(i+1,j+1)` when `i + j` is even and
 /// along `(i+1,j)–(i,j+1)` otherwise. `n ≥ 1`.
+///
+/// Faces are listed cell by cell (row `j` outer, column `i` inner), two per cell: faces `2c` and
+/// `2c + 1` for cell `c = j·n + i`. Interior vertices with `i + j` even have valence 8, the others
+/// 4. `lo` should be below and left of `hi` for the `+z` normal (otherwise the triangles are
+/// clockwise, or degenerate when a side has zero length).
+///
+/// ```
+/// use cosserat::mesh::build::paper_grid;
+/// use cosserat::Vec2;
+/// let g = paper_grid(2, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
+/// assert_eq!((g.positions.len(), g.faces.len()), (9, 8));
+/// assert_eq!(g.faces[0], [0, 1, 4]);
+/// ```
 #[must_use]
 pub fn paper_grid(n: usize, lo: Vec2, hi: Vec2) -> GeneratedMesh {
-    let _ = (n, lo, hi);
-    todo!()
+    let n = n.max(1);
+    let stride = n + 1;
+    let mut points = Vec::with_capacity(stride * stride);
+    for j in 0..=n {
+        for i in 0..=n {
+            points.push(grid_point(lo, hi, n, i, j));
+        }
+    }
+    let mut faces = Vec::with_capacity(2 * n * n);
+    for j in 0..n {
+        for i in 0..n {
+            faces.extend(split_cell(stride, i, j, (i + j) % 2 == 0));
+        }
+    }
+    GeneratedMesh::flat(points, faces)
+}
+
+/// Point `(i, j)` of the `n × n` grid over `[lo, hi]`.
+fn grid_point(lo: Vec2, hi: Vec2, n: usize, i: usize, j: usize) -> [Real; 2] {
+    [
+        lo.x + (hi.x - lo.x) * i as Real / n as Real,
+        lo.y + (hi.y - lo.y) * j as Real / n as Real,
+    ]
+}
+
+/// The two counter-clockwise triangles of grid cell `(i, j)` (vertex `(i, j)` = `j·stride + i`),
+/// split along `(i,j)–(i+1,j+1)` when `main_diagonal`, else along `(i+1,j)–(i,j+1)`.
+fn split_cell(stride: usize, i: usize, j: usize, main_diagonal: bool) -> [[u32; 3]; 2] {
+    let id = |i: usize, j: usize| (j * stride + i) as u32;
+    let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+    if main_diagonal {
+        [[a, b, c], [a, c, d]]
+    } else {
+        [[a, b, d], [b, c, d]]
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Irregular square
+// ---------------------------------------------------------------------------------------------
+
+/// SplitMix64 (Steele, Lea & Flood 2014): a tiny, well-mixed 64-bit generator, enough for
+/// reproducible jitter and shuffles.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1) with 53 random bits.
+    fn unit(&mut self) -> Real {
+        (self.next_u64() >> 11) as Real / (1u64 << 53) as Real
+    }
+    /// Uniform in [-1, 1).
+    fn symmetric(&mut self) -> Real {
+        2.0 * self.unit() - 1.0
+    }
+    /// Uniform in `0..n` (n > 0), by multiply-shift.
+    fn below(&mut self, n: usize) -> usize {
+        ((u128::from(self.next_u64()) * n as u128) >> 64) as usize
+    }
+}
+
+/// No neighbouring face (boundary edge).
+const NONE: u32 = u32::MAX;
+
+/// Twice the signed area of `(p, q, r)`: > 0 when counter-clockwise.
+fn orient(p: [Real; 2], q: [Real; 2], r: [Real; 2]) -> Real {
+    (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+}
+
+/// Smallest corner angle (radians) of the 2-D triangle `(p, q, r)`; negative when it is
+/// clockwise or degenerate, so that "larger is better" holds for all inputs.
+fn min_angle_2d(p: [Real; 2], q: [Real; 2], r: [Real; 2]) -> Real {
+    if orient(p, q, r) <= 0.0 {
+        return -1.0;
+    }
+    let pts = [p, q, r];
+    (0..3)
+        .map(|k| {
+            let o = pts[k];
+            let (u, w) = (pts[(k + 1) % 3], pts[(k + 2) % 3]);
+            let (ux, uy, wx, wy) = (u[0] - o[0], u[1] - o[1], w[0] - o[0], w[1] - o[1]);
+            (ux * wy - uy * wx).atan2(ux * wx + uy * wy)
+        })
+        .fold(Real::INFINITY, Real::min)
+}
+
+/// A planar triangulation under edit: counter-clockwise faces with face adjacency, for edge
+/// flips and vertex moves. Edge `k` of face `f` runs `faces[f][k] → faces[f][(k + 1) % 3]` and
+/// `adj[f][k]` is the face on its other side ([`NONE`] on the boundary).
+#[derive(Clone)]
+struct FlipMesh {
+    pos: Vec<[Real; 2]>,
+    faces: Vec<[u32; 3]>,
+    adj: Vec<[u32; 3]>,
+    /// One face containing each vertex.
+    vface: Vec<u32>,
+    valence: Vec<u32>,
+    /// Boundary vertices never move and keep their boundary edges.
+    fixed: Vec<bool>,
+}
+
+impl FlipMesh {
+    fn new(pos: Vec<[Real; 2]>, faces: Vec<[u32; 3]>, fixed: Vec<bool>) -> Self {
+        let n = pos.len();
+        let mut edge_face: HashMap<(u32, u32), (u32, usize)> = HashMap::new();
+        for (f, t) in faces.iter().enumerate() {
+            for k in 0..3 {
+                edge_face.insert((t[k], t[(k + 1) % 3]), (f as u32, k));
+            }
+        }
+        let mut adj = vec![[NONE; 3]; faces.len()];
+        let mut vface = vec![NONE; n];
+        let mut valence = vec![0u32; n];
+        for (f, t) in faces.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                vface[a as usize] = f as u32;
+                match edge_face.get(&(b, a)) {
+                    Some(&(g, _)) => {
+                        adj[f][k] = g;
+                        if a < b {
+                            valence[a as usize] += 1;
+                            valence[b as usize] += 1;
+                        }
+                    }
+                    None => {
+                        valence[a as usize] += 1;
+                        valence[b as usize] += 1;
+                    }
+                }
+            }
+        }
+        Self {
+            pos,
+            faces,
+            adj,
+            vface,
+            valence,
+            fixed,
+        }
+    }
+
+    /// Corner index of vertex `v` in face `f`.
+    fn corner(&self, f: u32, v: u32) -> usize {
+        let t = self.faces[f as usize];
+        (0..3).find(|&k| t[k] == v).expect("vertex belongs to face")
+    }
+
+    /// The faces around an interior vertex in counter-clockwise order, as `(face, corner)`.
+    fn fan(&self, v: u32) -> Vec<(u32, usize)> {
+        let start = self.vface[v as usize];
+        let mut out = Vec::new();
+        let mut f = start;
+        loop {
+            let k = self.corner(f, v);
+            out.push((f, k));
+            // Counter-clockwise: across the edge entering v (edge (k + 2) % 3).
+            f = self.adj[f as usize][(k + 2) % 3];
+            if f == start || f == NONE || out.len() > 64 {
+                return out;
+            }
+        }
+    }
+
+    /// The neighbours of an interior vertex, counter-clockwise.
+    fn ring(&self, v: u32) -> Vec<u32> {
+        self.fan(v)
+            .iter()
+            .map(|&(f, k)| self.faces[f as usize][(k + 1) % 3])
+            .collect()
+    }
+
+    /// The two faces that replace edge `k` of face `f` if it is flipped, `(c, a, d)` and
+    /// `(d, b, c)` for `f = (a, b, c)` and its neighbour `(b, a, d)`; `None` on the boundary.
+    fn flip_result(&self, f: u32, k: usize) -> Option<([u32; 3], [u32; 3])> {
+        let g = self.adj[f as usize][k];
+        if g == NONE {
+            return None;
+        }
+        let t = self.faces[f as usize];
+        let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+        let m = self.corner(g, b);
+        let d = self.faces[g as usize][(m + 2) % 3];
+        Some(([c, a, d], [d, b, c]))
+    }
+
+    /// Smallest angle of the two faces a flip of edge `(f, k)` would create (negative if one is
+    /// inverted, i.e. the quad is not convex).
+    fn flip_quality(&self, f: u32, k: usize) -> Option<Real> {
+        let (p, q) = self.flip_result(f, k)?;
+        let ang = |t: [u32; 3]| {
+            min_angle_2d(
+                self.pos[t[0] as usize],
+                self.pos[t[1] as usize],
+                self.pos[t[2] as usize],
+            )
+        };
+        Some(ang(p).min(ang(q)))
+    }
+
+    /// Flips edge `k` of face `f` (which must be interior and have a convex quad).
+    fn flip(&mut self, f: u32, k: usize) {
+        let g = self.adj[f as usize][k];
+        let t = self.faces[f as usize];
+        let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+        let m = self.corner(g, b);
+        let u = self.faces[g as usize];
+        let d = u[(m + 2) % 3];
+        let f_bc = self.adj[f as usize][(k + 1) % 3];
+        let f_ca = self.adj[f as usize][(k + 2) % 3];
+        let g_ad = self.adj[g as usize][(m + 1) % 3];
+        let g_db = self.adj[g as usize][(m + 2) % 3];
+        self.faces[f as usize] = [c, a, d];
+        self.adj[f as usize] = [f_ca, g_ad, g];
+        self.faces[g as usize] = [d, b, c];
+        self.adj[g as usize] = [g_db, f_bc, f];
+        // The outer neighbours that changed sides: g_ad now borders f, f_bc borders g.
+        self.repoint(g_ad, g, f);
+        self.repoint(f_bc, f, g);
+        self.valence[a as usize] -= 1;
+        self.valence[b as usize] -= 1;
+        self.valence[c as usize] += 1;
+        self.valence[d as usize] += 1;
+        self.vface[a as usize] = f;
+        self.vface[c as usize] = f;
+        self.vface[d as usize] = f;
+        self.vface[b as usize] = g;
+    }
+
+    fn repoint(&mut self, face: u32, from: u32, to: u32) {
+        if face != NONE {
+            for e in &mut self.adj[face as usize] {
+                if *e == from {
+                    *e = to;
+                }
+            }
+        }
+    }
+
+    /// True when `d` is a neighbour of interior vertex `v`.
+    fn adjacent(&self, v: u32, d: u32) -> bool {
+        self.fan(v)
+            .iter()
+            .any(|&(f, _)| self.faces[f as usize].contains(&d))
+    }
+
+    /// Lawson's algorithm: flip every interior edge whose opposite angles sum to more than π
+    /// until none is left. The result is the Delaunay triangulation of the points (for points
+    /// in general position), which maximizes the minimum angle over all triangulations.
+    fn make_delaunay(&mut self) {
+        let eps = 1e-12;
+        loop {
+            let mut flipped = false;
+            for f in 0..self.faces.len() as u32 {
+                for k in 0..3 {
+                    let g = self.adj[f as usize][k];
+                    if g == NONE || g < f {
+                        continue;
+                    }
+                    let t = self.faces[f as usize];
+                    let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+                    let d = self.faces[g as usize][(self.corner(g, b) + 2) % 3];
+                    let at = |x: u32, y: u32, z: u32| {
+                        let (o, p, q) = (
+                            self.pos[x as usize],
+                            self.pos[y as usize],
+                            self.pos[z as usize],
+                        );
+                        let (ux, uy, wx, wy) = (p[0] - o[0], p[1] - o[1], q[0] - o[0], q[1] - o[1]);
+                        (ux * wy - uy * wx).atan2(ux * wx + uy * wy)
+                    };
+                    // Angles at c (in f) and at d (in g) facing the edge (a, b).
+                    if at(c, a, b) + at(d, b, a) > PI + eps {
+                        self.flip(f, k);
+                        flipped = true;
+                        break;
+                    }
+                }
+            }
+            if !flipped {
+                return;
+            }
+        }
+    }
+
+    /// Smallest angle over the faces `fan` of a vertex moved to `p` (negative if inverted).
+    fn fan_quality_at(&self, fan: &[(u32, usize)], p: [Real; 2]) -> Real {
+        fan.iter()
+            .map(|&(f, k)| {
+                let t = self.faces[f as usize];
+                let q = self.pos[t[(k + 1) % 3] as usize];
+                let r = self.pos[t[(k + 2) % 3] as usize];
+                min_angle_2d(p, q, r)
+            })
+            .fold(Real::INFINITY, Real::min)
+    }
+
+    /// Moves interior vertex `v` to locally maximize the smallest angle of its faces, by a
+    /// compass (pattern) search with step starting at `step0` and halving down to `step0/64`.
+    fn optimize_vertex(&mut self, v: u32, step0: Real) {
+        if self.fixed[v as usize] {
+            return;
+        }
+        let fan = self.fan(v);
+        let mut p = self.pos[v as usize];
+        let mut best = self.fan_quality_at(&fan, p);
+        let mut step = step0;
+        let dirs = [
+            (1.0, 0.0),
+            (0.0, 1.0),
+            (-1.0, 0.0),
+            (0.0, -1.0),
+            (0.707, 0.707),
+            (-0.707, 0.707),
+            (-0.707, -0.707),
+            (0.707, -0.707),
+        ];
+        while step > step0 / 64.0 {
+            let mut improved = false;
+            for (dx, dy) in dirs {
+                let cand = [p[0] + step * dx, p[1] + step * dy];
+                let qc = self.fan_quality_at(&fan, cand);
+                if qc > best + 1e-12 {
+                    best = qc;
+                    p = cand;
+                    improved = true;
+                }
+            }
+            if !improved {
+                step *= 0.5;
+            }
+        }
+        self.pos[v as usize] = p;
+    }
+
+    /// Smallest angle over all faces (radians).
+    fn min_angle(&self) -> Real {
+        self.faces
+            .iter()
+            .map(|t| {
+                min_angle_2d(
+                    self.pos[t[0] as usize],
+                    self.pos[t[1] as usize],
+                    self.pos[t[2] as usize],
+                )
+            })
+            .fold(Real::INFINITY, Real::min)
+    }
+
+    /// Smallest angle over the faces touching `v` or its neighbours.
+    fn local_min_angle(&self, v: u32) -> Real {
+        let mut verts = self.ring(v);
+        verts.push(v);
+        let mut q = Real::INFINITY;
+        for &u in &verts {
+            let fan: Vec<(u32, usize)> = if self.fixed[u as usize] {
+                // Boundary vertex: collect its faces by scanning its ring's faces is not
+                // possible with `fan`; use all faces containing it (rare, only near edges).
+                (0..self.faces.len() as u32)
+                    .filter_map(|f| {
+                        let t = self.faces[f as usize];
+                        (0..3).find(|&k| t[k] == u).map(|k| (f, k))
+                    })
+                    .collect()
+            } else {
+                self.fan(u)
+            };
+            q = q.min(self.fan_quality_at(&fan, self.pos[u as usize]));
+        }
+        q
+    }
+}
+
+/// Tuning of [`irregular_square`]'s valence editing.
+mod irregular {
+    /// Smallest angle a flip may create before vertex moves repair it (degrees).
+    pub const FLIP_MIN_ANGLE_DEG: f64 = 8.0;
+    /// An edited site is kept only if every face near it ends with at least this angle (degrees).
+    pub const SITE_MIN_ANGLE_DEG: f64 = 20.0;
+    /// Interior valences stay within [`MIN_VALENCE`, `MAX_VALENCE`].
+    pub const MIN_VALENCE: u32 = 3;
+    /// Upper valence bound.
+    pub const MAX_VALENCE: u32 = 9;
+    /// One edited site per this many interior vertices (at least two sites).
+    pub const VERTICES_PER_SITE: usize = 12;
 }
 
 /// An irregular triangulation of the rectangle `[lo, hi]` with about `n` segments per side and
 /// vertex valences from 3 to 9, deterministic from `seed`. Material coordinates equal (x, y).
+///
+/// Construction (all steps driven by a SplitMix64 generator seeded with `seed`):
+/// 1. Points: `4n` boundary vertices evenly spaced along the rectangle's sides (corners
+///    included, spacing `h = (hi − lo)/n` per side), and the `(n−1)²` interior grid points each
+///    jittered uniformly by up to ±0.25 h per axis. Vertex `(i, j)` of the grid has index
+///    `j·(n+1) + i`, as in [`paper_grid`] (only its position differs).
+/// 2. Connectivity: each grid cell split along a random diagonal, then Lawson edge flips to
+///    the Delaunay triangulation (interior valences about 4–8).
+/// 3. Valence editing: at randomly chosen interior sites at least three rings apart, edge flips
+///    raise the site's valence to 9 or lower it to 3 (alternately), keeping every interior
+///    valence in 3..=9; the site and its neighbours are then moved (compass search) to maximize
+///    their smallest angle. A site whose faces end with an angle below 20° is undone.
+/// 4. Each corner gets two triangles (valence 3) when the Delaunay step left it with one.
+///
+/// For `n ≥ 10` the result has vertices of valence 3 and 9 (interior and boundary valences all
+/// within 3..=9) and a minimum angle of about 20° or more; smaller `n` gives fewer or no edited
+/// sites. All triangles are counter-clockwise (normal `+z`) when `lo < hi` componentwise.
+/// `n` is raised to at least 2.
 #[must_use]
 pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMesh {
-    let _ = (n, lo, hi, seed);
-    todo!()
+    use irregular::*;
+    let n = n.max(2);
+    let stride = n + 1;
+    let mut rng = SplitMix64(seed);
+    let h = [(hi.x - lo.x) / n as Real, (hi.y - lo.y) / n as Real];
+    let hmin = h[0].abs().min(h[1].abs());
+
+    // 1. Points: boundary on the grid, interior jittered.
+    let mut points = Vec::with_capacity(stride * stride);
+    let mut fixed = Vec::with_capacity(stride * stride);
+    for j in 0..=n {
+        for i in 0..=n {
+            let mut p = grid_point(lo, hi, n, i, j);
+            let on_boundary = i == 0 || j == 0 || i == n || j == n;
+            if !on_boundary {
+                p[0] += 0.25 * h[0] * rng.symmetric();
+                p[1] += 0.25 * h[1] * rng.symmetric();
+            }
+            points.push(p);
+            fixed.push(on_boundary);
+        }
+    }
+
+    // 2. Random diagonals, then Delaunay. A jittered cell (corners moved < h/4 per axis)
+    //    stays strictly convex, so either diagonal gives two counter-clockwise triangles.
+    let mut faces = Vec::with_capacity(2 * n * n);
+    for j in 0..n {
+        for i in 0..n {
+            faces.extend(split_cell(stride, i, j, rng.unit() < 0.5));
+        }
+    }
+    let mut mesh = FlipMesh::new(points, faces, fixed);
+    mesh.make_delaunay();
+
+    // 4 (done first, so that the site edits see the final corner faces). A corner with a
+    //    single triangle (valence 2) gets its opposite edge flipped.
+    for &(i, j) in &[(0, 0), (n, 0), (n, n), (0, n)] {
+        let c = (j * stride + i) as u32;
+        if mesh.valence[c as usize] == 2 {
+            let f = mesh.vface[c as usize];
+            let k = (mesh.corner(f, c) + 1) % 3;
+            if mesh.flip_quality(f, k).is_some_and(|q| q > 0.0) {
+                mesh.flip(f, k);
+            }
+        }
+    }
+
+    // 3. Valence editing at sites in random order.
+    let interior: Vec<(usize, usize)> = (2..n.saturating_sub(1))
+        .flat_map(|j| (2..n - 1).map(move |i| (i, j)))
+        .collect();
+    let mut order = interior.clone();
+    for k in (1..order.len()).rev() {
+        let r = rng.below(k + 1);
+        order.swap(k, r);
+    }
+    let n_sites = ((n - 1) * (n - 1) / VERTICES_PER_SITE).max(2);
+    let mut blocked = vec![false; stride * stride];
+    let (mut made_high, mut made_low) = (0usize, 0usize);
+    let flip_min = FLIP_MIN_ANGLE_DEG.to_radians();
+    let site_min = SITE_MIN_ANGLE_DEG.to_radians();
+    for &(i, j) in &order {
+        if made_high + made_low >= n_sites {
+            break;
+        }
+        let v = (j * stride + i) as u32;
+        if blocked[v as usize] {
+            continue;
+        }
+        // Alternate, preferring whichever kind has fewer successes.
+        let raise = made_high <= made_low;
+        let saved = mesh.clone();
+        let ok = if raise {
+            raise_valence(&mut mesh, v, MAX_VALENCE, flip_min)
+        } else {
+            lower_valence(&mut mesh, v, MIN_VALENCE, flip_min)
+        };
+        if ok {
+            for _ in 0..3 {
+                mesh.optimize_vertex(v, 0.25 * hmin);
+                for u in mesh.ring(v) {
+                    mesh.optimize_vertex(u, 0.25 * hmin);
+                }
+            }
+        }
+        if ok && mesh.local_min_angle(v) >= site_min {
+            if raise {
+                made_high += 1;
+            } else {
+                made_low += 1;
+            }
+            // Keep sites three grid steps apart so that their edits do not interact.
+            for jj in j.saturating_sub(3)..=(j + 3).min(n) {
+                for ii in i.saturating_sub(3)..=(i + 3).min(n) {
+                    blocked[jj * stride + ii] = true;
+                }
+            }
+        } else {
+            mesh = saved;
+        }
+    }
+    debug_assert!(
+        mesh.min_angle() > 0.0,
+        "all triangles stay counter-clockwise"
+    );
+
+    GeneratedMesh::flat(mesh.pos, mesh.faces)
 }
+
+/// Raises the valence of interior vertex `v` to `target` by flipping edges opposite it, each
+/// time the flip whose new faces have the largest smallest angle (at least `min_angle`). A flip
+/// of edge (a, b) opposite v gives v the far vertex d of the neighbouring face as a neighbour
+/// and costs a and b one neighbour each; a and b keep at least 4 (interior) or 3 (boundary)
+/// neighbours, d at most `target − 1`. Returns false when `target` cannot be reached.
+fn raise_valence(mesh: &mut FlipMesh, v: u32, target: u32, min_angle: Real) -> bool {
+    while mesh.valence[v as usize] < target {
+        let mut best: Option<(Real, u32, usize)> = None;
+        for (f, k) in mesh.fan(v) {
+            let e = (k + 1) % 3; // the edge opposite v
+            let Some((_, g_new)) = mesh.flip_result(f, e) else {
+                continue;
+            };
+            let t = mesh.faces[f as usize];
+            let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+            let d = g_new[0];
+            let keeps = |u: u32| {
+                let floor = if mesh.fixed[u as usize] { 3 } else { 4 };
+                mesh.valence[u as usize] > floor
+            };
+            if !keeps(a) || !keeps(b) || mesh.valence[d as usize] + 1 >= target {
+                continue;
+            }
+            if mesh.adjacent(v, d) {
+                continue;
+            }
+            let Some(q) = mesh.flip_quality(f, e) else {
+                continue;
+            };
+            if q >= min_angle && best.is_none_or(|(bq, _, _)| q > bq) {
+                best = Some((q, f, e));
+            }
+        }
+        let Some((_, f, e)) = best else {
+            return false;
+        };
+        mesh.flip(f, e);
+    }
+    true
+}
+
+/// Lowers the valence of interior vertex `v` to `target` by flipping edges (v, w) into the
+/// opposite diagonal (a, b), each time the flip with the best new faces (smallest angle at
+/// least `min_angle`). w keeps at least 4 (interior) or 3 (boundary) neighbours, a and b at most
+/// 8. Returns false when `target` cannot be reached.
+fn lower_valence(mesh: &mut FlipMesh, v: u32, target: u32, min_angle: Real) -> bool {
+    while mesh.valence[v as usize] > target {
+        let mut best: Option<(Real, u32, usize)> = None;
+        for (f, k) in mesh.fan(v) {
+            let e = k; // the edge leaving v: (v, w)
+            let Some((f_new, g_new)) = mesh.flip_result(f, e) else {
+                continue;
+            };
+            let w = mesh.faces[f as usize][(k + 1) % 3];
+            let (a, b) = (f_new[0], g_new[0]); // the new diagonal's ends
+            let floor = if mesh.fixed[w as usize] { 3 } else { 4 };
+            if mesh.valence[w as usize] <= floor
+                || mesh.valence[a as usize] >= 8
+                || mesh.valence[b as usize] >= 8
+            {
+                continue;
+            }
+            let Some(q) = mesh.flip_quality(f, e) else {
+                continue;
+            };
+            if q >= min_angle && best.is_none_or(|(bq, _, _)| q > bq) {
+                best = Some((q, f, e));
+            }
+        }
+        let Some((_, f, e)) = best else {
+            return false;
+        };
+        mesh.flip(f, e);
+    }
+    true
+}
+
+// ---------------------------------------------------------------------------------------------
+// Disc, icosphere, cylinder, torus
+// ---------------------------------------------------------------------------------------------
 
 /// A disc of the given radius in the plane z = 0, centred at the origin, with `rings`
 /// concentric rings of vertices around the centre vertex. Material coordinates equal (x, y).
+///
+/// Vertex 0 is the centre; ring `r` (1 ≤ r ≤ rings) has `6r` vertices at radius
+/// `radius · r / rings`, the `m`-th at angle `2π m / (6r)`, numbered consecutively after ring
+/// `r − 1`. Neighbouring rings are zipped together by angle, which gives the hexagonal
+/// triangulation (interior valence 6, except 5 or 7 near sector seams where rounding the
+/// angular order changes the pattern). `1 + 3·rings·(rings+1)` vertices and `6·rings²` faces.
+/// `rings ≥ 1` (0 is raised to 1).
 #[must_use]
 pub fn disk(rings: usize, radius: Real) -> GeneratedMesh {
-    let _ = (rings, radius);
-    todo!()
+    let rings = rings.max(1);
+    let mut points = vec![[0.0, 0.0]];
+    let ring_start = |r: usize| if r == 0 { 0 } else { 1 + 3 * r * (r - 1) };
+    let ring_len = |r: usize| if r == 0 { 1 } else { 6 * r };
+    for r in 1..=rings {
+        let rho = radius * r as Real / rings as Real;
+        for m in 0..6 * r {
+            let theta = 2.0 * PI * m as Real / (6 * r) as Real;
+            points.push([rho * theta.cos(), rho * theta.sin()]);
+        }
+    }
+    let mut faces = Vec::with_capacity(6 * rings * rings);
+    for r in 1..=rings {
+        let (s_in, n_in) = (ring_start(r - 1), ring_len(r - 1));
+        let (s_out, n_out) = (ring_start(r), ring_len(r));
+        let inner = |i: usize| (s_in + i % n_in) as u32;
+        let outer = |j: usize| (s_out + j % n_out) as u32;
+        if r == 1 {
+            for j in 0..n_out {
+                faces.push([0, outer(j), outer(j + 1)]);
+            }
+            continue;
+        }
+        // Zip: advance along whichever ring has the next vertex at the smaller angle; the
+        // angles (i+1)/n_in and (j+1)/n_out are compared exactly in integers. Ties advance
+        // the outer ring first.
+        let (mut i, mut j) = (0usize, 0usize);
+        while i < n_in || j < n_out {
+            let advance_outer = j < n_out && (i == n_in || (j + 1) * n_in <= (i + 1) * n_out);
+            if advance_outer {
+                faces.push([inner(i), outer(j), outer(j + 1)]);
+                j += 1;
+            } else {
+                faces.push([inner(i), outer(j), inner(i + 1)]);
+                i += 1;
+            }
+        }
+    }
+    GeneratedMesh::flat(points, faces)
 }
 
 /// An icosphere: the icosahedron subdivided `subdivisions` times, projected to the sphere of
 /// the given radius centred at the origin. Outward normals; no material chart.
+///
+/// Each subdivision splits every triangle into four at its edge midpoints (projected to the
+/// sphere), so the mesh has `10·4^s + 2` vertices and `20·4^s` faces; the 12 icosahedron
+/// vertices keep valence 5, all others have 6. The first 12 vertices are the icosahedron's,
+/// `(±1, ±φ, 0)`, `(0, ±1, ±φ)`, `(±φ, 0, ±1)` scaled to `radius` (φ the golden ratio).
 #[must_use]
 pub fn icosphere(subdivisions: usize, radius: Real) -> GeneratedMesh {
-    let _ = (subdivisions, radius);
-    todo!()
+    let t = (1.0 + 5.0_f64.sqrt()) / 2.0;
+    let mut pts: Vec<[Real; 3]> = vec![
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
+    ];
+    let mut faces: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    let unit = |p: [Real; 3]| {
+        let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        [p[0] / l, p[1] / l, p[2] / l]
+    };
+    for p in &mut pts {
+        *p = unit(*p);
+    }
+    for _ in 0..subdivisions {
+        let mut midpoint: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut next = Vec::with_capacity(4 * faces.len());
+        for f in &faces {
+            let mut mid = [0u32; 3];
+            for k in 0..3 {
+                let (a, b) = (f[k], f[(k + 1) % 3]);
+                let key = (a.min(b), a.max(b));
+                mid[k] = *midpoint.entry(key).or_insert_with(|| {
+                    let (p, q) = (pts[a as usize], pts[b as usize]);
+                    pts.push(unit([p[0] + q[0], p[1] + q[1], p[2] + q[2]]));
+                    (pts.len() - 1) as u32
+                });
+            }
+            // Corner triangles then the middle one, all keeping the parent's winding.
+            next.push([f[0], mid[0], mid[2]]);
+            next.push([f[1], mid[1], mid[0]]);
+            next.push([f[2], mid[2], mid[1]]);
+            next.push([mid[0], mid[1], mid[2]]);
+        }
+        faces = next;
+    }
+    GeneratedMesh {
+        positions: pts
+            .iter()
+            .map(|p| Point3::new(radius * p[0], radius * p[1], radius * p[2]))
+            .collect(),
+        material: None,
+        faces,
+    }
 }
 
 /// An open cylinder of the given radius and height about the z axis (z from 0 to height), with
 /// `around` segments around and `along` segments along. Outward normals; no material chart.
+///
+/// Vertex `(k, l)` (`0 ≤ k < around`, `0 ≤ l ≤ along`) has index `l·around + k` and position
+/// `(radius cos θ_k, radius sin θ_k, height · l / along)` with `θ_k = 2π k / around`. Each quad
+/// is split along its `(k, l)–(k+1, l+1)` diagonal. Two boundary loops (z = 0 and z = height);
+/// Euler characteristic 0. `around ≥ 3`, `along ≥ 1` (smaller values are raised).
 #[must_use]
 pub fn cylinder(around: usize, along: usize, radius: Real, height: Real) -> GeneratedMesh {
-    let _ = (around, along, radius, height);
-    todo!()
+    let (around, along) = (around.max(3), along.max(1));
+    let mut positions = Vec::with_capacity(around * (along + 1));
+    for l in 0..=along {
+        let z = height * l as Real / along as Real;
+        for k in 0..around {
+            let theta = 2.0 * PI * k as Real / around as Real;
+            positions.push(Point3::new(radius * theta.cos(), radius * theta.sin(), z));
+        }
+    }
+    let id = |k: usize, l: usize| (l * around + k % around) as u32;
+    let mut faces = Vec::with_capacity(2 * around * along);
+    for l in 0..along {
+        for k in 0..around {
+            // Going +θ then +z: e_θ × e_z points outward.
+            let (a, b, c, d) = (id(k, l), id(k + 1, l), id(k + 1, l + 1), id(k, l + 1));
+            faces.push([a, b, c]);
+            faces.push([a, c, d]);
+        }
+    }
+    GeneratedMesh {
+        positions,
+        material: None,
+        faces,
+    }
 }
 
 /// A torus about the z axis with major radius `major` and tube radius `minor`, `around`
 /// segments around the axis and `tube` around the tube. Outward normals; no material chart.
+///
+/// Vertex `(i, j)` (`0 ≤ i < around`, `0 ≤ j < tube`) has index `j·around + i` and position
+/// `((R + r cos v_j) cos u_i, (R + r cos v_j) sin u_i, r sin v_j)` with `u_i = 2π i/around`,
+/// `v_j = 2π j/tube`, `R = major`, `r = minor`. Each quad is split along its
+/// `(i, j)–(i+1, j+1)` diagonal. Closed, Euler characteristic 0. `around ≥ 3`, `tube ≥ 3`
+/// (smaller values are raised); `major > minor > 0` for an embedded torus.
 #[must_use]
 pub fn torus(around: usize, tube: usize, major: Real, minor: Real) -> GeneratedMesh {
-    let _ = (around, tube, major, minor);
-    todo!()
+    let (around, tube) = (around.max(3), tube.max(3));
+    let mut positions = Vec::with_capacity(around * tube);
+    for j in 0..tube {
+        let v = 2.0 * PI * j as Real / tube as Real;
+        for i in 0..around {
+            let u = 2.0 * PI * i as Real / around as Real;
+            let rho = major + minor * v.cos();
+            positions.push(Point3::new(rho * u.cos(), rho * u.sin(), minor * v.sin()));
+        }
+    }
+    let id = |i: usize, j: usize| ((j % tube) * around + i % around) as u32;
+    let mut faces = Vec::with_capacity(2 * around * tube);
+    for j in 0..tube {
+        for i in 0..around {
+            // Going +u then +v: r_u × r_v points away from the tube's core circle.
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            faces.push([a, b, c]);
+            faces.push([a, c, d]);
+        }
+    }
+    GeneratedMesh {
+        positions,
+        material: None,
+        faces,
+    }
 }

@@ -1,15 +1,67 @@
 //! Connectivity: construction with validation, ordered one-rings, boundary loops, components.
+//!
+//! Construction is sort based and runs in O(F log F) time and O(F) memory for F faces: the
+//! half-edges are sorted by their undirected key, which pairs every interior half-edge with its
+//! twin, finds boundary half-edges (no twin), non-manifold edges (groups of more than two) and
+//! orientation conflicts (a pair traversing the edge the same way). The faces around every vertex
+//! are then walked counter-clockwise through the twins, which yields the ordered one-ring, the
+//! vertex fan and the fan count used to reject bow-tie vertices.
+//!
+//! Half-edge convention used below: corner `k` of face `f` has index `h = 3f + k`, and the same
+//! index names the half-edge that leaves that corner, `faces[f][k] → faces[f][(k + 1) % 3]`.
+
+use std::collections::{HashSet, VecDeque};
 
 use crate::error::MeshError;
 use crate::ids::{FaceId, VertexId};
 use crate::math::Point3;
 
+/// Marker for "no twin half-edge" (a boundary half-edge).
+const NO_TWIN: u32 = u32::MAX;
+
+/// Relative area threshold of [`check_positions`]: a triangle with
+/// `2A < DEGENERATE_RATIO · l_max²` is rejected.
+const DEGENERATE_RATIO: f64 = 1e-12;
+
 /// Validated, immutable connectivity of a consistently oriented 2-manifold triangle mesh
 /// (with or without boundary, any number of components, any vertex valence).
+///
+/// Per-vertex one-rings and vertex fans are stored in compressed (CSR) arrays: the entries of
+/// vertex `v` are `rings[ring_offsets[v]..ring_offsets[v + 1]]`, and likewise for fans.
 #[derive(Debug, Clone)]
 pub struct MeshTopology {
     n_vertices: usize,
     faces: Vec<[VertexId; 3]>,
+    /// Number of undirected edges.
+    n_edges: usize,
+    /// CSR offsets into `rings`, length `n_vertices + 1`.
+    ring_offsets: Vec<usize>,
+    /// Concatenated ordered one-rings.
+    rings: Vec<VertexId>,
+    /// CSR offsets into `fans`, length `n_vertices + 1`.
+    fan_offsets: Vec<usize>,
+    /// Concatenated vertex fans, in one-ring order.
+    fans: Vec<FaceId>,
+    /// Per-vertex boundary flag.
+    boundary: Vec<bool>,
+    /// Boundary loops, surface on the left.
+    boundary_loops: Vec<Vec<VertexId>>,
+    /// Component index per vertex.
+    components: Vec<u32>,
+    /// Number of components.
+    n_components: usize,
+}
+
+/// Sorted corners of a face: the key of its vertex set.
+fn sorted3(mut t: [u32; 3]) -> [u32; 3] {
+    t.sort_unstable();
+    t
+}
+
+/// The half-edge that ends at corner `h` (it leaves the previous corner of the same face).
+#[inline]
+fn prev_halfedge(h: usize) -> usize {
+    3 * (h / 3) + (h % 3 + 2) % 3
 }
 
 impl MeshTopology {
@@ -21,11 +73,318 @@ impl MeshTopology {
     /// face, duplicate face, non-manifold edge (> 2 faces), inconsistent orientation (a
     /// directed edge used twice), non-manifold (bow-tie) vertex, unreferenced vertex.
     ///
+    /// The checks run in that order, class by class. Within a class the violation reported is
+    /// the first in face order (for edge and duplicate checks: the one whose offending face has
+    /// the lowest id) or in vertex order (vertex checks). A vertex on two boundary loops is a
+    /// bow-tie too (its faces form two fans). Runs in O(F log F) time.
+    ///
     /// # Errors
     /// The first violation found.
+    ///
+    /// # Example
+    /// ```
+    /// use cosserat::mesh::MeshTopology;
+    /// use cosserat::VertexId;
+    /// // Two triangles forming the unit square (0,0) (1,0) (1,1) (0,1).
+    /// let topo = MeshTopology::from_faces(4, &[[0, 1, 2], [0, 2, 3]]).unwrap();
+    /// assert_eq!(topo.n_edges(), 5);
+    /// assert_eq!(topo.one_ring(VertexId(0)), &[VertexId(1), VertexId(2), VertexId(3)]);
+    /// assert_eq!(topo.boundary_loops().len(), 1);
+    /// assert!(MeshTopology::from_faces(4, &[[0, 1, 2], [0, 2, 2]]).is_err());
+    /// ```
     pub fn from_faces(n_vertices: usize, faces: &[[u32; 3]]) -> Result<Self, MeshError> {
-        let _ = (n_vertices, faces);
-        todo!("mesh topology")
+        if n_vertices == 0 || faces.is_empty() {
+            return Err(MeshError::Empty {
+                n_vertices,
+                n_faces: faces.len(),
+            });
+        }
+        let vid = |i: u32| VertexId(i);
+        let fid = |f: usize| FaceId(f as u32);
+
+        // 1. Per-face checks: indices in range, three distinct corners.
+        for (f, face) in faces.iter().enumerate() {
+            if let Some(&bad) = face.iter().find(|&&i| i as usize >= n_vertices) {
+                return Err(MeshError::IndexOutOfRange {
+                    face: fid(f),
+                    index: i64::from(bad),
+                    n_vertices,
+                });
+            }
+            if face[0] == face[1] || face[1] == face[2] || face[0] == face[2] {
+                return Err(MeshError::RepeatedIndex {
+                    face: fid(f),
+                    corners: face.map(vid),
+                });
+            }
+        }
+
+        // 2. Duplicate faces: sort the sorted triples; equal neighbours share a vertex set.
+        let mut keys: Vec<([u32; 3], u32)> = faces
+            .iter()
+            .enumerate()
+            .map(|(f, &t)| (sorted3(t), f as u32))
+            .collect();
+        keys.sort_unstable();
+        // Report the later copy with the lowest id (the first duplicate met in face order).
+        // Ids ascend within a group, so that copy is a group's second entry and its window
+        // partner is the group's first face.
+        let duplicate = keys
+            .windows(2)
+            .filter(|w| w[0].0 == w[1].0)
+            .map(|w| (w[1].1, w[0].1))
+            .min();
+        if let Some((face, first)) = duplicate {
+            return Err(MeshError::DuplicateFace {
+                face: FaceId(face),
+                first: FaceId(first),
+                corners: faces[face as usize].map(vid),
+            });
+        }
+        drop(keys);
+
+        // 3. Half-edges grouped by undirected edge: twins, boundary, non-manifold edges,
+        //    orientation conflicts.
+        let n_half = 3 * faces.len();
+        let half_from = |h: usize| faces[h / 3][h % 3];
+        let half_to = |h: usize| faces[h / 3][(h % 3 + 1) % 3];
+        let mut by_edge: Vec<(u64, u32)> = (0..n_half)
+            .map(|h| {
+                let (a, b) = (half_from(h), half_to(h));
+                let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+                (key, h as u32)
+            })
+            .collect();
+        by_edge.sort_unstable();
+
+        let mut twin = vec![NO_TWIN; n_half];
+        let mut n_edges = 0usize;
+        // (lowest offending face id, edge group start, group end) per class.
+        let mut non_manifold: Option<(u32, usize, usize)> = None;
+        let mut misoriented: Option<(u32, usize)> = None;
+        let mut start = 0;
+        while start < n_half {
+            let key = by_edge[start].0;
+            let mut end = start + 1;
+            while end < n_half && by_edge[end].0 == key {
+                end += 1;
+            }
+            n_edges += 1;
+            let group = &by_edge[start..end];
+            match group.len() {
+                1 => {}
+                2 => {
+                    let (h0, h1) = (group[0].1 as usize, group[1].1 as usize);
+                    if half_from(h0) == half_from(h1) {
+                        let second = (h1 / 3) as u32;
+                        if misoriented.is_none_or(|(s, _)| second < s) {
+                            misoriented = Some((second, start));
+                        }
+                    } else {
+                        twin[h0] = h1 as u32;
+                        twin[h1] = h0 as u32;
+                    }
+                }
+                _ => {
+                    // The face that made the edge non-manifold: the third in face order.
+                    let third = group[2].1 / 3;
+                    if non_manifold.is_none_or(|(t, _, _)| third < t) {
+                        non_manifold = Some((third, start, end));
+                    }
+                }
+            }
+            start = end;
+        }
+        if let Some((_, s, e)) = non_manifold {
+            let h = by_edge[s].1 as usize;
+            let (a, b) = (half_from(h), half_to(h));
+            return Err(MeshError::NonManifoldEdge {
+                edge: [vid(a.min(b)), vid(a.max(b))],
+                faces: by_edge[s..e].iter().map(|&(_, h)| FaceId(h / 3)).collect(),
+            });
+        }
+        if let Some((_, s)) = misoriented {
+            let (h0, h1) = (by_edge[s].1 as usize, by_edge[s + 1].1 as usize);
+            return Err(MeshError::InconsistentOrientation {
+                edge: [vid(half_from(h0)), vid(half_to(h0))],
+                first: fid(h0 / 3),
+                second: fid(h1 / 3),
+            });
+        }
+        drop(by_edge);
+
+        // 4. Corners of every vertex (CSR, in face order).
+        let mut corner_offsets = vec![0usize; n_vertices + 1];
+        for face in faces {
+            for &v in face {
+                corner_offsets[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..n_vertices {
+            corner_offsets[v + 1] += corner_offsets[v];
+        }
+        let mut corners = vec![0u32; n_half];
+        let mut fill = corner_offsets.clone();
+        for h in 0..n_half {
+            let v = half_from(h) as usize;
+            corners[fill[v]] = h as u32;
+            fill[v] += 1;
+        }
+        drop(fill);
+
+        // 5. Walk the fans around every vertex counter-clockwise: corner (f, k) is followed by
+        //    the corner at the same vertex across the edge entering it, twin(prev(h)).
+        let mut visited = vec![false; n_half];
+        let mut ring_offsets = Vec::with_capacity(n_vertices + 1);
+        let mut fan_offsets = Vec::with_capacity(n_vertices + 1);
+        let mut rings = Vec::with_capacity(n_half + n_vertices / 8);
+        let mut fans = Vec::with_capacity(n_half);
+        let mut boundary = vec![false; n_vertices];
+        // Next vertex along the boundary from a boundary vertex (the end of its boundary
+        // half-edge that leaves it).
+        let mut boundary_next = vec![u32::MAX; n_vertices];
+        ring_offsets.push(0);
+        fan_offsets.push(0);
+        let mut unreferenced: Option<u32> = None;
+        for v in 0..n_vertices {
+            let mine = &corners[corner_offsets[v]..corner_offsets[v + 1]];
+            if mine.is_empty() {
+                unreferenced.get_or_insert(v as u32);
+                ring_offsets.push(rings.len());
+                fan_offsets.push(fans.len());
+                continue;
+            }
+            // Fan starts: corners whose leaving half-edge is a boundary half-edge.
+            let mut starts = mine.iter().filter(|&&h| twin[h as usize] == NO_TWIN);
+            let first_start = starts.next().copied();
+            let n_open = usize::from(first_start.is_some()) + starts.count();
+            let start = first_start.unwrap_or(mine[0]) as usize;
+
+            let ring_begin = rings.len();
+            let fan_begin = fans.len();
+            let mut h = start;
+            loop {
+                visited[h] = true;
+                fans.push(FaceId((h / 3) as u32));
+                rings.push(VertexId(half_to(h)));
+                let across = twin[prev_halfedge(h)];
+                if across == NO_TWIN || across as usize == start {
+                    if across == NO_TWIN {
+                        // Close a boundary ring at the neighbour across the entering edge.
+                        rings.push(VertexId(half_from(prev_halfedge(h))));
+                    }
+                    break;
+                }
+                h = across as usize;
+            }
+            let walked = fans.len() - fan_begin;
+            if walked != mine.len() || n_open > 1 {
+                // Count every fan: the open ones start at boundary corners, the remaining
+                // unvisited corners form closed fans.
+                let mut n_fans = n_open;
+                for &c in mine {
+                    if twin[c as usize] == NO_TWIN && c as usize != start {
+                        let mut h = c as usize;
+                        loop {
+                            visited[h] = true;
+                            let across = twin[prev_halfedge(h)];
+                            if across == NO_TWIN {
+                                break;
+                            }
+                            h = across as usize;
+                        }
+                    }
+                }
+                for &c in mine {
+                    if !visited[c as usize] {
+                        n_fans += 1;
+                        let first = c as usize;
+                        let mut h = first;
+                        loop {
+                            visited[h] = true;
+                            let across = twin[prev_halfedge(h)] as usize;
+                            if across == first {
+                                break;
+                            }
+                            h = across;
+                        }
+                    }
+                }
+                return Err(MeshError::NonManifoldVertex {
+                    vertex: VertexId(v as u32),
+                    fans: n_fans,
+                });
+            }
+            if n_open == 1 {
+                boundary[v] = true;
+                boundary_next[v] = half_to(start);
+            }
+            debug_assert_eq!(rings.len() - ring_begin, walked + n_open);
+            ring_offsets.push(rings.len());
+            fan_offsets.push(fans.len());
+        }
+        if let Some(v) = unreferenced {
+            return Err(MeshError::UnreferencedVertex {
+                vertex: VertexId(v),
+            });
+        }
+        drop(visited);
+        drop(corners);
+
+        // 6. Boundary loops, each started at its lowest vertex, loops in order of that vertex.
+        let mut on_loop = vec![false; n_vertices];
+        let mut boundary_loops = Vec::new();
+        for v in 0..n_vertices {
+            if boundary[v] && !on_loop[v] {
+                let mut cycle = Vec::new();
+                let mut w = v;
+                while !on_loop[w] {
+                    on_loop[w] = true;
+                    cycle.push(VertexId(w as u32));
+                    w = boundary_next[w] as usize;
+                }
+                debug_assert_eq!(w, v, "boundary walk must close at its start");
+                boundary_loops.push(cycle);
+            }
+        }
+
+        let mut topo = Self {
+            n_vertices,
+            faces: faces.iter().map(|t| t.map(vid)).collect(),
+            n_edges,
+            ring_offsets,
+            rings,
+            fan_offsets,
+            fans,
+            boundary,
+            boundary_loops,
+            components: Vec::new(),
+            n_components: 0,
+        };
+
+        // 7. Components by breadth-first search over the one-rings.
+        let mut components = vec![u32::MAX; n_vertices];
+        let mut queue = VecDeque::new();
+        let mut n_components = 0u32;
+        for seed in 0..n_vertices {
+            if components[seed] != u32::MAX {
+                continue;
+            }
+            components[seed] = n_components;
+            queue.push_back(seed);
+            while let Some(u) = queue.pop_front() {
+                for &w in topo.one_ring(VertexId(u as u32)) {
+                    if components[w.idx()] == u32::MAX {
+                        components[w.idx()] = n_components;
+                        queue.push_back(w.idx());
+                    }
+                }
+            }
+            n_components += 1;
+        }
+        topo.components = components;
+        topo.n_components = n_components as usize;
+        Ok(topo)
     }
 
     /// Number of vertices.
@@ -49,7 +408,7 @@ impl MeshTopology {
     /// Number of undirected edges.
     #[must_use]
     pub fn n_edges(&self) -> usize {
-        todo!()
+        self.n_edges
     }
 
     /// The one-ring of `v`: its neighbours in counter-clockwise order about the normal.
@@ -59,18 +418,25 @@ impl MeshTopology {
     /// (`ring[len-1], ring[0]`). For a boundary vertex the ring starts at the neighbour across
     /// the boundary edge that leaves `v` and ends at the neighbour across the boundary edge that
     /// enters `v`, so it has `faces + 1` entries.
+    ///
+    /// For an interior vertex the ring starts in the lowest-numbered face around `v`, at the
+    /// corner that follows `v` in that face.
+    ///
+    /// # Panics
+    /// If `v` is not a vertex of the mesh (`v.idx() >= n_vertices`).
     #[must_use]
     pub fn one_ring(&self, v: VertexId) -> &[VertexId] {
-        let _ = v;
-        todo!()
+        &self.rings[self.ring_offsets[v.idx()]..self.ring_offsets[v.idx() + 1]]
     }
 
     /// The faces around `v`, in the order of [`Self::one_ring`]: entry k is the face with
     /// corners `v, ring[k], ring[k+1]`.
+    ///
+    /// # Panics
+    /// If `v` is not a vertex of the mesh.
     #[must_use]
     pub fn vertex_faces(&self, v: VertexId) -> &[FaceId] {
-        let _ = v;
-        todo!()
+        &self.fans[self.fan_offsets[v.idx()]..self.fan_offsets[v.idx() + 1]]
     }
 
     /// Number of neighbours of `v`.
@@ -80,29 +446,35 @@ impl MeshTopology {
     }
 
     /// True when `v` lies on a boundary loop.
+    ///
+    /// # Panics
+    /// If `v` is not a vertex of the mesh.
     #[must_use]
     pub fn is_boundary(&self, v: VertexId) -> bool {
-        let _ = v;
-        todo!()
+        self.boundary[v.idx()]
     }
 
     /// The boundary loops, each a closed cycle of vertices (first vertex not repeated) ordered so
     /// that the surface lies to the left when walking along the loop with the normal up.
+    ///
+    /// Each loop starts at its lowest vertex id; loops are listed in order of that vertex.
+    /// Consecutive entries (and last → first) are the boundary edges, in the direction their
+    /// face traverses them.
     #[must_use]
     pub fn boundary_loops(&self) -> &[Vec<VertexId>] {
-        todo!()
+        &self.boundary_loops
     }
 
     /// Component index of every vertex (0-based, numbered in order of the lowest vertex id).
     #[must_use]
     pub fn vertex_components(&self) -> &[u32] {
-        todo!()
+        &self.components
     }
 
     /// Number of connected components.
     #[must_use]
     pub fn n_components(&self) -> usize {
-        todo!()
+        self.n_components
     }
 
     /// Euler characteristic χ = V − E + F (2 for a sphere, 0 for a torus, 1 for a disc).
@@ -113,17 +485,60 @@ impl MeshTopology {
 
     /// All vertices within `k` edges of `v`, excluding `v` itself, deterministic order: the
     /// one-ring in [`Self::one_ring`] order, then each further ring in order of discovery.
+    ///
+    /// "Order of discovery": ring `d + 1` lists, for each vertex of ring `d` in its order, the
+    /// not yet listed vertices of that vertex's one-ring in one-ring order. `k = 0` gives an
+    /// empty list.
+    ///
+    /// # Panics
+    /// If `v` is not a vertex of the mesh.
     #[must_use]
     pub fn k_ring(&self, v: VertexId, k: usize) -> Vec<VertexId> {
-        let _ = (v, k);
-        todo!()
+        let mut out = Vec::new();
+        if k == 0 {
+            return out;
+        }
+        let mut seen: HashSet<VertexId> = HashSet::new();
+        seen.insert(v);
+        let mut frontier = vec![v];
+        for _ in 0..k {
+            let first_new = out.len();
+            for &u in &frontier {
+                for &w in self.one_ring(u) {
+                    if seen.insert(w) {
+                        out.push(w);
+                    }
+                }
+            }
+            if out.len() == first_new {
+                break;
+            }
+            frontier = out[first_new..].to_vec();
+        }
+        out
     }
 
     /// Graph distance (in edges) of every vertex from the nearest boundary vertex; 0 on the
     /// boundary, `u32::MAX` for vertices of closed components.
     #[must_use]
     pub fn boundary_distance(&self) -> Vec<u32> {
-        todo!()
+        let mut dist = vec![u32::MAX; self.n_vertices];
+        let mut queue = VecDeque::new();
+        for (v, d) in dist.iter_mut().enumerate() {
+            if self.boundary[v] {
+                *d = 0;
+                queue.push_back(v);
+            }
+        }
+        while let Some(u) = queue.pop_front() {
+            for &w in self.one_ring(VertexId(u as u32)) {
+                if dist[w.idx()] == u32::MAX {
+                    dist[w.idx()] = dist[u] + 1;
+                    queue.push_back(w.idx());
+                }
+            }
+        }
+        dist
     }
 }
 
@@ -131,6 +546,42 @@ pub(super) fn check_positions(
     topology: &MeshTopology,
     positions: &[Point3],
 ) -> Result<(), MeshError> {
-    let _ = (topology, positions);
-    todo!()
+    if positions.len() != topology.n_vertices() {
+        return Err(MeshError::PositionCount {
+            positions: positions.len(),
+            vertices: topology.n_vertices(),
+        });
+    }
+    for (v, p) in positions.iter().enumerate() {
+        if let Some(axis) = (0..3).find(|&a| !p[a].is_finite()) {
+            return Err(MeshError::NonFiniteCoordinate {
+                vertex: VertexId(v as u32),
+                axis,
+                value: p[axis],
+            });
+        }
+    }
+    for (f, face) in topology.faces().iter().enumerate() {
+        let [a, b, c] = face.map(|v| positions[v.idx()]);
+        let (e0, e1, e2) = (b - a, c - b, a - c);
+        let l2max = e0
+            .norm_squared()
+            .max(e1.norm_squared())
+            .max(e2.norm_squared());
+        let twice_area = e0.cross(&(c - a)).norm();
+        // Written so that a NaN area (overflowed coordinates) also counts as degenerate;
+        // `l2max > 0` rejects three coincident corners, where both sides are 0.
+        let well_shaped = twice_area >= DEGENERATE_RATIO * l2max && l2max > 0.0;
+        if !well_shaped {
+            let longest_edge = l2max.sqrt();
+            let ratio = if l2max > 0.0 { twice_area / l2max } else { 0.0 };
+            return Err(MeshError::DegenerateTriangle {
+                face: FaceId(f as u32),
+                area: 0.5 * twice_area,
+                longest_edge,
+                ratio,
+            });
+        }
+    }
+    Ok(())
 }
