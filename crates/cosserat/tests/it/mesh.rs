@@ -557,8 +557,30 @@ fn irregular_square_valences_span_3_to_9() {
             );
             let q = quality(&t, &g.positions);
             assert!(
-                q.min_angle_deg >= 18.0,
+                q.min_angle_deg >= 20.0,
                 "n = {n} seed {seed}: min angle {}",
+                q.min_angle_deg
+            );
+        }
+    }
+}
+
+#[test]
+fn irregular_square_valences_over_many_seeds() {
+    // The smallest sizes are the hardest to place both kinds of edited sites on.
+    let (lo, hi) = unit_square();
+    for n in 10..=13 {
+        for seed in 100..125 {
+            let g = irregular_square(n, lo, hi, seed);
+            let mesh = Mesh::try_new(g.positions, &g.faces).unwrap();
+            let h = valence_histogram(&mesh.topology);
+            assert_eq!(h.range(), Some((3, 9)), "n = {n} seed {seed}: {h:?}");
+            assert_eq!(h.interior.keys().next(), Some(&3), "n = {n} seed {seed}");
+            assert_eq!(h.interior.keys().last(), Some(&9), "n = {n} seed {seed}");
+            let q = quality(&mesh.topology, &mesh.positions);
+            assert!(
+                q.min_angle_deg >= 20.0,
+                "n = {n} seed {seed}: {}",
                 q.min_angle_deg
             );
         }
@@ -599,8 +621,26 @@ fn irregular_square_boundary_is_evenly_spaced() {
     for c in [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]] {
         assert!(g.positions.iter().any(|p| p.x == c[0] && p.y == c[1]));
     }
-    // Interior vertices stay within ±0.25 h of their grid point where not moved for quality,
-    // and all inside the rectangle.
+    // Most interior vertices keep their jitter (within ±0.25 h per axis of the grid point);
+    // those moved for quality stay within about one spacing of it.
+    let (hx, hy) = (0.2, 0.1);
+    let mut kept = 0;
+    for j in 1..n {
+        for i in 1..n {
+            let p = g.positions[j * (n + 1) + i];
+            let d = ((p.x - i as f64 * hx) / hx)
+                .abs()
+                .max(((p.y - j as f64 * hy) / hy).abs());
+            assert!(d < 1.5, "vertex ({i}, {j}) moved {d} h");
+            kept += usize::from(d <= 0.25);
+        }
+    }
+    assert!(
+        kept * 10 >= 6 * (n - 1) * (n - 1),
+        "{kept} of {}",
+        (n - 1) * (n - 1)
+    );
+    // All inside the rectangle, in the plane.
     assert!(g
         .positions
         .iter()
@@ -714,6 +754,14 @@ fn generator_counts_and_valences() {
     assert_eq!((d.positions.len(), d.faces.len()), (1 + 3 * 4 * 5, 6 * 16));
     let t = MeshTopology::from_faces(d.positions.len(), &d.faces).unwrap();
     assert_eq!(t.valence(v(0)), 6);
+    let h = valence_histogram(&t);
+    assert_eq!(h.interior, std::collections::BTreeMap::from([(6, 37)]));
+    // The 6 boundary vertices on the sector seams have 2 faces, the other 18 have 3.
+    assert_eq!(
+        h.boundary,
+        std::collections::BTreeMap::from([(3, 6), (4, 18)])
+    );
+    assert!((quality(&t, &d.positions).min_angle_deg - 30.0).abs() < 1e-9);
     assert_eq!(t.boundary_loops()[0].len(), 24);
     for p in &d.positions[d.positions.len() - 24..] {
         assert!((p.coords.norm() - 1.0).abs() < 1e-12);
@@ -792,4 +840,17 @@ fn report_irregular_square_quality() {
         );
         assert!(q.max_aspect < 4.0);
     }
+}
+
+#[test]
+#[ignore = "10^6 vertices: run with --ignored to check construction at scale"]
+fn million_vertex_grid_builds() {
+    let n = 999; // 1000 × 1000 = 10^6 vertices, about 2·10^6 faces
+    let g = paper_grid(n, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
+    let mesh = Mesh::try_new(g.positions, &g.faces).unwrap();
+    let t = &mesh.topology;
+    assert_eq!(t.n_vertices(), 1_000_000);
+    assert_eq!(t.euler_characteristic(), 1);
+    assert_eq!(t.boundary_loops()[0].len(), 4 * n);
+    assert_eq!(t.boundary_distance()[500 * 1000 + 500], 499);
 }
