@@ -1,13 +1,24 @@
 //! Internal forces of the Cosserat surface: the energy gradient (default) and the paper's
 //! covariant divergence.
 //!
-//! * [`ForceScheme::Variational`] (default; spec §5.4(d), "nodal-jet energy"): the discrete
-//!   energy E_h = Σ_i A_i W(ε_i, κ_i) with the jet estimates at every vertex, and the exact nodal
-//!   forces F = −∂E_h/∂r:
+//! * [`ForceScheme::Variational`] (default; spec §5.4(d)): the discrete energy
+//!   ```text
+//!   E_h = Σ_f A_f ½ζ C_f(ε_f, ε_f)  +  Σ_i A_i [ ½ξ C(κ_i, κ_i) + φ C(ε_i, κ_i) ]
+//!   ```
+//!   and its exact nodal forces F = −∂E_h/∂r. The stretching term lives on faces: ε_f is the
+//!   exact constant strain of the P1 (constant-strain) triangle, ½(F_fᵀF_f − I) in an
+//!   orthonormal frame of the rest triangle, i.e. a 2-D St-Venant–Kirchhoff membrane with
+//!   λ = μ = ζ. The bending and coupling terms live on vertices, with the jet estimates ε_i,
+//!   κ_i ("nodal-jet energy"). Why faces for stretching: a membrane energy built from vertex
+//!   gradients alone has in-plane hourglass modes (measured: the lowest stiffness eigenvalue of
+//!   a fixed 12×12 plate was 3e-4 ζ against 0.1 ζ for the lowest physical mode), because a
+//!   centred fitted gradient cannot see a period-2 displacement. The P1 membrane sees it. The
+//!   jet part of the force is
 //!   ```text
 //!   F_j = − Σ_{i : j ∈ S_i ∪ {i}} A_i [ N′^αβ_i c^β_ij a_α(i) − M^αβ_i (d^αβ_ij − Γ^γ_αβ(i) c^γ_ij) a_3(i) ]
 //!   ```
-//!   with c_ij, d_ij the jet's first- and second-derivative weights (c_ii = −Σ_j c_ij). It
+//!   with N′_i = ∂W_i/∂ε_i = φ C[κ_i] (the vertex part only), M_i = ξ C[κ_i] + φ C[ε_i], and
+//!   c_ij, d_ij the jet's first- and second-derivative weights (c_ii = −Σ_j c_ij). It
 //!   follows from δε_αβ = sym(a_α · δa_β), δa_3 = −a^γ (a_3 · δa_γ) and δb_αβ =
 //!   a_3 · (δr_,αβ − Γ^γ_αβ δa_γ), the discrete analogue of the virtual-work derivation of
 //!   spec §1.6. Consequences: energy-consistent forces (checked by finite differences),
@@ -29,7 +40,7 @@ use crate::constitutive::{
 use crate::geometry::{ReferenceGeometry, StepGeometry};
 use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
-use crate::math::{Contravariant2, Mat3, Real, Vec2, Vec3};
+use crate::math::{Contravariant2, Mat3, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
 use crate::parallel::{par_for_each, par_for_each_pair};
 
@@ -99,11 +110,26 @@ struct Transpose {
     centre: Vec<[Real; 5]>,
 }
 
+/// P1 membrane data of one face: its corners, D⁻¹ of the rest edge matrix in an orthonormal
+/// frame of the rest triangle, and the rest area.
+#[derive(Debug, Clone, Copy)]
+struct MembraneFace {
+    corners: [u32; 3],
+    rest_inverse: crate::math::Mat2,
+    rest_area: Real,
+}
+
 /// Internal-force evaluator with its preallocated buffers.
 #[derive(Debug, Clone)]
 pub struct InternalForces {
     scheme: ForceScheme,
     transpose: Transpose,
+    faces: Vec<MembraneFace>,
+    /// CSR of (face, corner) per vertex, for a fixed-order gather of face forces.
+    vertex_face_offsets: Vec<u32>,
+    vertex_faces: Vec<(u32, u8)>,
+    /// Per-face membrane nodal forces (3 corners) and energy, reused every step.
+    face_forces: Vec<([Vec3; 3], Real)>,
     /// Per-vertex A_i G_k (variational) or tensor fields (paper), reused every step.
     generalized: Vec<[Vec3; 5]>,
     moments: Vec<Mat3>,
@@ -177,7 +203,47 @@ impl InternalForces {
                 Transpose::default()
             }
         };
+        let faces: Vec<MembraneFace> = topo
+            .faces()
+            .iter()
+            .map(|f| {
+                let [p0, p1, p2] = f.map(|v| reference.rest_positions[v.idx()]);
+                let (e1, e2) = (p1 - p0, p2 - p0);
+                // Orthonormal frame of the rest triangle: t along e1, s = n × t.
+                let n = e1.cross(&e2);
+                let t = e1.normalize();
+                let b = n.normalize().cross(&t);
+                let d = crate::math::Mat2::new(e1.dot(&t), e2.dot(&t), e1.dot(&b), e2.dot(&b));
+                MembraneFace {
+                    corners: f.map(|v| v.0),
+                    rest_inverse: d.try_inverse().unwrap_or_else(crate::math::Mat2::zeros),
+                    rest_area: 0.5 * n.norm(),
+                }
+            })
+            .collect();
+        let mut vertex_face_offsets = vec![0u32; n + 1];
+        for f in &faces {
+            for c in f.corners {
+                vertex_face_offsets[c as usize + 1] += 1;
+            }
+        }
+        for k in 0..n {
+            vertex_face_offsets[k + 1] += vertex_face_offsets[k];
+        }
+        let mut fill = vertex_face_offsets.clone();
+        let mut vertex_faces = vec![(0u32, 0u8); vertex_face_offsets[n] as usize];
+        for (fi, f) in faces.iter().enumerate() {
+            for (k, c) in f.corners.iter().enumerate() {
+                let slot = &mut fill[*c as usize];
+                vertex_faces[*slot as usize] = (fi as u32, k as u8);
+                *slot += 1;
+            }
+        }
         Ok(Self {
+            face_forces: vec![([Vec3::zeros(); 3], 0.0); faces.len()],
+            faces,
+            vertex_face_offsets,
+            vertex_faces,
             scheme,
             transpose,
             generalized: vec![[Vec3::zeros(); 5]; n],
@@ -193,14 +259,15 @@ impl InternalForces {
         self.scheme
     }
 
-    /// Evaluates strains, stresses, energies and the internal nodal forces at the geometry
-    /// `geometry` (already updated for the current positions). `forces` (one entry per vertex,
+    /// Evaluates strains, stresses, energies and the internal nodal forces at `positions`, whose
+    /// per-vertex `geometry` must already be updated. `forces` (one entry per vertex,
     /// N) is overwritten. Returns the area-weighted energy by term.
     pub fn compute(
         &mut self,
         reference: &ReferenceGeometry,
         material: &CosseratMaterial,
         geometry: &StepGeometry,
+        positions: &[Point3],
         forces: &mut [Vec3],
     ) -> InternalEnergy {
         // Pass 1: strains, stresses, densities (independent per vertex).
@@ -221,7 +288,9 @@ impl InternalForces {
             };
         });
         match self.scheme {
-            ForceScheme::Variational => self.variational(reference, geometry, forces),
+            ForceScheme::Variational => {
+                self.variational(reference, material, geometry, positions, forces)
+            }
             ForceScheme::PaperDivergence => self.paper(reference, geometry, forces),
         }
         let mut e = InternalEnergy::default();
@@ -230,22 +299,66 @@ impl InternalForces {
             e.bend += a * s.density.bend;
             e.coupling += a * s.density.coupling;
         }
+        if self.scheme == ForceScheme::Variational {
+            // The stretching energy is the faces' (the per-vertex densities above were replaced by
+            // the faces' energies shared out to their corners, so the sums agree).
+            e.stretch = self.face_forces.iter().map(|(_, w)| w).sum();
+        }
         e
     }
 
     fn variational(
         &mut self,
         reference: &ReferenceGeometry,
+        material: &CosseratMaterial,
         geometry: &StepGeometry,
+        positions: &[Point3],
         forces: &mut [Vec3],
     ) {
+        let zeta = material.stretch;
+        let phi = material.coupling;
+        // Pass 2a: P1 membrane per face: F = [x1−x0, x2−x0] D⁻¹, ε = ½(FᵀF − I),
+        // S = ζ(tr ε I + 2ε) (= N′, second Piola), nodal forces −A_f F S D⁻ᵀ.
+        let faces = &self.faces;
+        par_for_each(&mut self.face_forces, |f, out| {
+            let face = &faces[f];
+            let [i0, i1, i2] = face.corners.map(|c| positions[c as usize]);
+            let ds = crate::math::Mat3x2::from_columns(&[i1 - i0, i2 - i0]);
+            let def = ds * face.rest_inverse;
+            let eps = 0.5 * (def.transpose() * def - crate::math::Mat2::identity());
+            let stress = zeta * (eps.trace() * crate::math::Mat2::identity() + 2.0 * eps);
+            let h = -(def * stress * face.rest_inverse.transpose()) * face.rest_area;
+            let (f1, f2) = (h.column(0).into_owned(), h.column(1).into_owned());
+            let energy =
+                face.rest_area * 0.5 * zeta * (eps.trace().powi(2) + 2.0 * eps.norm_squared());
+            *out = ([-(f1 + f2), f1, f2], energy);
+        });
+        // The faces' stretching energy, shared out to corners, replaces the vertex estimate.
+        {
+            let ff = &self.face_forces;
+            let (off, vf) = (&self.vertex_face_offsets, &self.vertex_faces);
+            let areas = &reference.rest_areas;
+            par_for_each(&mut self.stresses, |i, s| {
+                let w: Real = vf[off[i] as usize..off[i + 1] as usize]
+                    .iter()
+                    .map(|(f, _)| ff[*f as usize].1 / 3.0)
+                    .sum();
+                s.density.stretch = w / areas[i];
+            });
+        }
         let areas = &reference.rest_areas;
         let stresses = &self.stresses;
         // Pass 2: generalized stresses H_k(i) = A_i G_k(i) with ∂W_i/∂r_j = Σ_k G_k w_ijk.
         par_for_each(&mut self.generalized, |i, h| {
             let g = &geometry.vertices[i];
             let s = &stresses[i];
-            let n_eff = s.constitutive.effective_membrane.0;
+            // ∂W_i/∂ε_i of the vertex energy ½ξC(κ,κ) + φC(ε,κ): φ C[κ].
+            let n_eff = phi
+                * crate::constitutive::c_apply(
+                    &reference.rest.vertices[i].metric.upper,
+                    &s.strain.bend,
+                )
+                .0;
             let m = s.constitutive.bending.0;
             let a3 = g.frame.normal;
             // P_β = N′^αβ a_α (column β of a · N′).
@@ -267,9 +380,14 @@ impl InternalForces {
         // Pass 3: gather F_j = −Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk.
         let h = &self.generalized;
         let t = &self.transpose;
+        let ff = &self.face_forces;
+        let (off, vf) = (&self.vertex_face_offsets, &self.vertex_faces);
         par_for_each(forces, |j, f| {
             let (a, b) = (t.offsets[j] as usize, t.offsets[j + 1] as usize);
             let mut acc = Vec3::zeros();
+            for (face, corner) in &vf[off[j] as usize..off[j + 1] as usize] {
+                acc += ff[*face as usize].0[*corner as usize];
+            }
             for (i, w) in &t.sources[a..b] {
                 let hi = &h[*i as usize];
                 for k in 0..5 {

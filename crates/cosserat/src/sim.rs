@@ -189,7 +189,9 @@ pub struct SimOptions {
     /// Material chart (default: the mesh's (x, y) projection is NOT assumed; give
     /// [`MaterialChart::Global`] for flat patterns or [`MaterialChart::Tangent`]).
     pub chart: MaterialChart,
-    /// Estimators (default jet, adaptive stencil).
+    /// Estimators (default: jet with two-ring stencils everywhere, which the energy needs for an
+    /// accurate bending spectrum: the lowest bending eigenvalue of a 12×12 simply supported plate
+    /// is 11% below the continuum value with two-ring stencils and 27% below with adaptive ones).
     pub estimator: EstimatorOptions,
     /// Force assembly (default variational).
     pub scheme: ForceScheme,
@@ -205,7 +207,10 @@ impl Default for SimOptions {
     fn default() -> Self {
         Self {
             chart: MaterialChart::Tangent { reference_shift: 0 },
-            estimator: EstimatorOptions::default(),
+            estimator: EstimatorOptions {
+                stencil: crate::geometry::JetStencil::TwoRing,
+                ..EstimatorOptions::default()
+            },
             scheme: ForceScheme::Variational,
             dt: 1e-3,
             substep: false,
@@ -426,6 +431,7 @@ impl Simulation {
             &self.reference,
             &self.material,
             &self.geometry,
+            &self.state.positions,
             &mut self.internal_forces,
         )
     }
@@ -804,7 +810,7 @@ fn validate_load(load: &Load, n: usize) -> Result<(), SimError> {
             }
         }
         Load::Wind { velocity, drag } => {
-            if !velocity.iter().all(|c| c.is_finite()) || !(drag.is_finite() && *drag >= 0.0) {
+            if !(velocity.iter().all(|c| c.is_finite()) && drag.is_finite() && *drag >= 0.0) {
                 return bad("wind", "velocity must be finite and drag ≥ 0");
             }
         }

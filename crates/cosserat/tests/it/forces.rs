@@ -48,14 +48,39 @@ impl Setup {
     }
 
     /// Flat unit-square sheet, z = 0, chart = (x, y).
-    pub fn flat(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme, m: CosseratMaterial) -> Self {
+    pub fn flat(
+        grid: bool,
+        n: usize,
+        kind: EstimatorKind,
+        scheme: ForceScheme,
+        m: CosseratMaterial,
+    ) -> Self {
+        Self::flat_with(grid, n, kind, JetStencil::default(), scheme, m)
+    }
+
+    pub fn flat_with(
+        grid: bool,
+        n: usize,
+        kind: EstimatorKind,
+        stencil: JetStencil,
+        scheme: ForceScheme,
+        m: CosseratMaterial,
+    ) -> Self {
         let g = if grid {
             paper_grid(n, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0))
         } else {
             irregular_square(n, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0), 7)
         };
         let uv = g.material.clone().unwrap();
-        Self::new(&g.positions, &g.faces, MaterialChart::Global(uv), kind, JetStencil::default(), scheme, m)
+        Self::new(
+            &g.positions,
+            &g.faces,
+            MaterialChart::Global(uv),
+            kind,
+            stencil,
+            scheme,
+            m,
+        )
     }
 
     /// Energy and forces at `positions`.
@@ -64,9 +89,13 @@ impl Setup {
             .estimator
             .update(&self.topo, positions, &mut self.geometry);
         let mut f = vec![Vec3::zeros(); positions.len()];
-        let e = self
-            .forces
-            .compute(&self.reference, &self.material, &self.geometry, &mut f);
+        let e = self.forces.compute(
+            &self.reference,
+            &self.material,
+            &self.geometry,
+            positions,
+            &mut f,
+        );
         (e.total(), f)
     }
 
@@ -79,7 +108,10 @@ impl Setup {
 pub struct Lcg(pub u64);
 impl Lcg {
     pub fn next(&mut self) -> Real {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((self.0 >> 11) as Real / (1u64 << 53) as Real) * 2.0 - 1.0
     }
     pub fn vec(&mut self) -> Vec3 {
@@ -94,20 +126,33 @@ fn material() -> CosseratMaterial {
 /// A smooth, large deformation of the flat sheet: stretch, bend and twist.
 fn deform(p: &Point3) -> Point3 {
     let (x, y) = (p.x, p.y);
-    Point3::new(1.1 * x + 0.05 * y * y, 0.95 * y + 0.03 * x * y, 0.3 * (x * x - 0.5 * y) + 0.1 * x * y)
+    Point3::new(
+        1.1 * x + 0.05 * y * y,
+        0.95 * y + 0.03 * x * y,
+        0.3 * (x * x - 0.5 * y) + 0.1 * x * y,
+    )
 }
 
 #[test]
 fn variational_forces_are_the_exact_negative_energy_gradient() {
     for grid in [true, false] {
-        let mut s = Setup::flat(grid, 8, EstimatorKind::Jet, ForceScheme::Variational, material());
+        let mut s = Setup::flat(
+            grid,
+            8,
+            EstimatorKind::Jet,
+            ForceScheme::Variational,
+            material(),
+        );
         let x: Vec<Point3> = s.rest().iter().map(deform).collect();
         let (e0, f) = s.eval(&x);
         assert!(e0 > 1e-3, "non-trivial energy {e0}");
         let mut rng = Lcg(11);
         let dir: Vec<Vec3> = (0..x.len()).map(|_| rng.vec()).collect();
         let analytic: Real = -f.iter().zip(&dir).map(|(f, d)| f.dot(d)).sum::<Real>();
-        assert!(analytic.abs() > 1e-3, "non-vacuous directional derivative {analytic}");
+        assert!(
+            analytic.abs() > 1e-3,
+            "non-vacuous directional derivative {analytic}"
+        );
         let mut errs = Vec::new();
         for eps in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
             let plus: Vec<Point3> = x.iter().zip(&dir).map(|(p, d)| p + d * eps).collect();
@@ -118,14 +163,21 @@ fn variational_forces_are_the_exact_negative_energy_gradient() {
         let best = errs.iter().cloned().fold(Real::INFINITY, Real::min);
         assert!(best < 1e-8, "grid={grid}: relative errors {errs:?}");
         // O(ε²) regime: 1e-2 → 1e-3 drops the error by about 100×.
-        assert!(errs[0] / errs[1] > 50.0, "grid={grid}: no O(eps^2) drop: {errs:?}");
+        assert!(
+            errs[0] / errs[1] > 50.0,
+            "grid={grid}: no O(eps^2) drop: {errs:?}"
+        );
     }
 }
 
 #[test]
 fn rest_state_feels_no_force_flat_and_curved() {
     for scheme in [ForceScheme::Variational, ForceScheme::PaperDivergence] {
-        let kind = if scheme == ForceScheme::Variational { EstimatorKind::Jet } else { EstimatorKind::Paper };
+        let kind = if scheme == ForceScheme::Variational {
+            EstimatorKind::Jet
+        } else {
+            EstimatorKind::Paper
+        };
         let mut s = Setup::flat(true, 10, kind, scheme, material());
         let (_, f) = s.eval(&s.rest());
         let max = f.iter().map(|v| v.norm()).fold(0.0, Real::max);
@@ -144,7 +196,10 @@ fn rest_state_feels_no_force_flat_and_curved() {
         );
         let (e, f) = c.eval(&curved);
         let max = f.iter().map(|v| v.norm()).fold(0.0, Real::max);
-        assert!(max < 1e-13 && e.abs() < 1e-20, "{scheme:?} curved rest force {max}, energy {e}");
+        assert!(
+            max < 1e-13 && e.abs() < 1e-20,
+            "{scheme:?} curved rest force {max}, energy {e}"
+        );
     }
 }
 
@@ -153,7 +208,11 @@ fn rigid_motions_give_zero_force_and_rotations_are_equivariant() {
     let rot = nalgebra::Rotation3::from_euler_angles(0.3, -0.7, 1.1);
     let shift = Vec3::new(0.4, -2.0, 1.5);
     for scheme in [ForceScheme::Variational, ForceScheme::PaperDivergence] {
-        let kind = if scheme == ForceScheme::Variational { EstimatorKind::Jet } else { EstimatorKind::Paper };
+        let kind = if scheme == ForceScheme::Variational {
+            EstimatorKind::Jet
+        } else {
+            EstimatorKind::Paper
+        };
         let mut s = Setup::flat(false, 10, kind, scheme, material());
         let rest = s.rest();
         let moved: Vec<Point3> = rest.iter().map(|p| rot * p + shift).collect();
@@ -170,22 +229,39 @@ fn rigid_motions_give_zero_force_and_rotations_are_equivariant() {
             .zip(&fr)
             .map(|(a, b)| (rot * a - b).norm())
             .fold(0.0, Real::max);
-        assert!(err < 1e-11 * scale, "{scheme:?}: equivariance error {err} (scale {scale})");
+        assert!(
+            err < 1e-11 * scale,
+            "{scheme:?}: equivariance error {err} (scale {scale})"
+        );
     }
 }
 
 #[test]
 fn variational_forces_balance_linear_and_angular_momentum() {
-    let mut s = Setup::flat(false, 12, EstimatorKind::Jet, ForceScheme::Variational, material());
+    let mut s = Setup::flat(
+        false,
+        12,
+        EstimatorKind::Jet,
+        ForceScheme::Variational,
+        material(),
+    );
     let x: Vec<Point3> = s.rest().iter().map(deform).collect();
     let (_, f) = s.eval(&x);
     let total: Vec3 = f.iter().sum();
     let torque: Vec3 = x.iter().zip(&f).map(|(p, f)| p.coords.cross(f)).sum();
     let scale: Real = f.iter().map(|v| v.norm()).sum();
-    let tscale: Real = x.iter().zip(&f).map(|(p, f)| p.coords.norm() * f.norm()).sum();
+    let tscale: Real = x
+        .iter()
+        .zip(&f)
+        .map(|(p, f)| p.coords.norm() * f.norm())
+        .sum();
     assert!(scale > 1e-2);
     assert!(total.norm() < 1e-13 * scale, "net force {}", total.norm());
-    assert!(torque.norm() < 1e-13 * tscale, "net torque {}", torque.norm());
+    assert!(
+        torque.norm() < 1e-13 * tscale,
+        "net torque {}",
+        torque.norm()
+    );
 }
 
 /// K = −∂F/∂r over the free degrees of freedom by central differences (DOF order: vertex-major,
@@ -212,6 +288,13 @@ pub fn stiffness(s: &mut Setup, at: &[Point3], free: &[bool]) -> nalgebra::DMatr
     k
 }
 
+/// The out-of-plane (z) block of a stiffness matrix in vertex-major x y z order. At a flat rest
+/// state the in-plane and out-of-plane motions decouple, so this is the bending stiffness.
+pub fn z_block(k: &nalgebra::DMatrix<Real>) -> nalgebra::DMatrix<Real> {
+    let m = k.nrows() / 3;
+    nalgebra::DMatrix::from_fn(m, m, |r, c| k[(3 * r + 2, 3 * c + 2)])
+}
+
 /// Smallest real part of the spectrum, relative asymmetry ‖K − Kᵀ‖/‖K‖, and largest |λ|.
 pub fn spectrum(k: &nalgebra::DMatrix<Real>) -> (Real, Real, Real) {
     let asym = (k - k.transpose()).norm() / k.norm();
@@ -224,16 +307,84 @@ pub fn spectrum(k: &nalgebra::DMatrix<Real>) -> (Real, Real, Real) {
 #[test]
 #[ignore = "measurement printout"]
 fn print_plate_spectra() {
-    for scheme in [ForceScheme::Variational, ForceScheme::PaperDivergence] {
-        for (label, rings) in [("SS (boundary ring fixed)", 0u32), ("clamped (two rings fixed)", 1)] {
-            let kind = if scheme == ForceScheme::Variational { EstimatorKind::Jet } else { EstimatorKind::Paper };
-            let mut s = Setup::flat(true, 12, kind, scheme, CosseratMaterial::try_new(1.0, 1.0, 0.0).unwrap());
-            let d = s.topo.boundary_distance();
-            let free: Vec<bool> = d.iter().map(|&x| x > rings).collect();
-            let rest = s.rest();
-            let k = stiffness(&mut s, &rest, &free);
-            let (min_re, asym, max_abs) = spectrum(&k);
-            println!("{scheme:?} {label}: min Re λ = {min_re:.4e}, max |λ| = {max_abs:.4e}, asym = {asym:.3e}");
+    for (scheme, stencil) in [
+        (ForceScheme::Variational, JetStencil::Adaptive),
+        (ForceScheme::Variational, JetStencil::TwoRing),
+        (ForceScheme::PaperDivergence, JetStencil::Adaptive),
+    ] {
+        for grid in [true, false] {
+            for (label, rings) in [
+                ("SS (boundary ring fixed)", 0u32),
+                ("clamped (two rings fixed)", 1),
+            ] {
+                let kind = if scheme == ForceScheme::Variational {
+                    EstimatorKind::Jet
+                } else {
+                    EstimatorKind::Paper
+                };
+                let mut s = Setup::flat_with(
+                    grid,
+                    12,
+                    kind,
+                    stencil,
+                    scheme,
+                    CosseratMaterial::try_new(1.0, 1.0, 0.0).unwrap(),
+                );
+                let d = s.topo.boundary_distance();
+                let free: Vec<bool> = d.iter().map(|&x| x > rings).collect();
+                let rest = s.rest();
+                let k = stiffness(&mut s, &rest, &free);
+                let (min_re, asym, max_abs) = spectrum(&k);
+                let zb = z_block(&k);
+                let (zmin, _, _) = spectrum(&zb);
+                println!("{scheme:?} {stencil:?} grid={grid} {label}: min Re λ = {min_re:.4e}, bending min Re λ = {zmin:.4e}, max |λ| = {max_abs:.4e}, asym = {asym:.3e}");
+            }
         }
+    }
+}
+
+#[test]
+#[ignore = "diagnostic printout"]
+fn print_soft_mode() {
+    let mut s = Setup::flat_with(
+        true,
+        12,
+        EstimatorKind::Jet,
+        JetStencil::TwoRing,
+        ForceScheme::Variational,
+        CosseratMaterial::try_new(1.0, 1.0, 0.0).unwrap(),
+    );
+    let d = s.topo.boundary_distance();
+    let free: Vec<bool> = d.iter().map(|&x| x > 0).collect();
+    let rest = s.rest();
+    let k = stiffness(&mut s, &rest, &free);
+    let ks = (&k + k.transpose()) * 0.5;
+    let eig = nalgebra::SymmetricEigen::new(ks);
+    let mut idx: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+    idx.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    for &m in idx.iter().take(6) {
+        let v = eig.eigenvectors.column(m);
+        let z: Real = (0..v.len())
+            .filter(|r| r % 3 == 2)
+            .map(|r| v[r] * v[r])
+            .sum();
+        println!("λ = {:.4e}, z fraction {:.3}", eig.eigenvalues[m], z);
+    }
+    let m = idx[0];
+    let v = eig.eigenvectors.column(m);
+    let frees: Vec<usize> = (0..rest.len()).filter(|&i| free[i]).collect();
+    for j in (1..12).rev() {
+        let mut line = String::new();
+        for i in 1..12 {
+            let vid = j * 13 + i;
+            let pos = frees.iter().position(|&f| f == vid).unwrap();
+            let c = if (0..3).map(|k| v[3 * pos + k].abs()).sum::<Real>() > 0.0 {
+                v[3 * pos + 2]
+            } else {
+                0.0
+            };
+            line += &format!("{:6.2}", c * 10.0);
+        }
+        println!("{line}");
     }
 }
