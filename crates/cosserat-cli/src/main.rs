@@ -1,5 +1,12 @@
 //! The `cosserat` command-line program.
 
+mod cmd;
+mod input;
+// The writers are used by commands that are not wired yet (`run`, `validate`, `inspect
+// --geometry`); the tests in `tests/io.rs` exercise them.
+#[allow(dead_code)]
+mod output;
+
 use clap::{Parser, Subcommand};
 
 /// cosserat: cloth and thin elastic sheets as discrete Cosserat surfaces.
@@ -13,12 +20,12 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Load a mesh file (OBJ or PLY) and describe it.
-    Inspect,
+    Inspect(cmd::inspect::InspectArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Inspect => Ok(()),
+        Command::Inspect(args) => cmd::inspect::run(&args),
     }
 }

@@ -1,0 +1,198 @@
+//! `cosserat inspect FILE`: load a mesh, validate it, and describe its topology and quality.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::Args;
+use cosserat::{FaceId, Mesh, VertexId};
+
+use crate::input::{load_mesh, Format, LoadedMesh};
+
+/// Arguments of `cosserat inspect`.
+#[derive(Args, Debug)]
+pub struct InspectArgs {
+    /// Mesh file: .obj or .ply (ASCII or binary), triangles only.
+    pub file: PathBuf,
+    /// Also write per-vertex geometry (normals, curvatures) to this PLY file [not yet wired].
+    #[arg(long, value_name = "OUT.ply")]
+    pub geometry: Option<PathBuf>,
+}
+
+/// Runs `cosserat inspect`: prints the [`Summary`] of the file, or fails with the typed
+/// [`crate::input::LoadError`] (file, line or byte offset, element, fix) as context.
+///
+/// # Errors
+/// Any load or validation error, or `--geometry` (not yet wired).
+pub fn run(args: &InspectArgs) -> Result<()> {
+    let loaded = load_mesh(&args.file)
+        .with_context(|| format!("cosserat inspect: cannot use {}", args.file.display()))?;
+    print!("{}", Summary::new(&loaded));
+    if let Some(out) = &args.geometry {
+        write_geometry(&loaded, out)?;
+    }
+    Ok(())
+}
+
+/// HOOK(lead): `--geometry OUT.ply` — compute per-vertex geometry with the library's estimator
+/// and write it with [`crate::output::meshio::write_ply`] (scalar props `k1 k2 H K`, vector
+/// prop `normal` → `nx ny nz`). Until then the flag is accepted and refused here.
+fn write_geometry(loaded: &LoadedMesh, out: &Path) -> Result<()> {
+    let _ = loaded;
+    anyhow::bail!(
+        "--geometry {}: not yet wired (the geometry estimator is not connected to `inspect` yet)",
+        out.display()
+    )
+}
+
+/// What `inspect` reports about a mesh.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// The file.
+    pub file: PathBuf,
+    /// "OBJ" or "PLY (encoding)".
+    pub format: String,
+    /// Vertex count V.
+    pub n_vertices: usize,
+    /// Face count F.
+    pub n_faces: usize,
+    /// Undirected edge count E.
+    pub n_edges: usize,
+    /// Connected components.
+    pub n_components: usize,
+    /// χ = V − E + F.
+    pub euler_characteristic: i64,
+    /// Vertex count of each boundary loop, in the library's loop order.
+    pub boundary_loop_lengths: Vec<usize>,
+    /// valence → number of interior vertices with it.
+    pub valence_interior: BTreeMap<usize, usize>,
+    /// valence → number of boundary vertices with it.
+    pub valence_boundary: BTreeMap<usize, usize>,
+    /// Smallest interior angle over all triangles, degrees.
+    pub min_angle_deg: f64,
+    /// The triangle with that angle.
+    pub worst_face: FaceId,
+    /// Its corners.
+    pub worst_corners: [VertexId; 3],
+    /// Whether per-vertex texture coordinates were read.
+    pub has_uvs: bool,
+    /// Loader notes (ignored data).
+    pub notes: Vec<String>,
+}
+
+impl Summary {
+    /// Computes the summary of a loaded mesh.
+    #[must_use]
+    pub fn new(loaded: &LoadedMesh) -> Self {
+        let topo = &loaded.mesh.topology;
+        let mut valence_interior = BTreeMap::new();
+        let mut valence_boundary = BTreeMap::new();
+        for v in 0..topo.n_vertices() {
+            let v = VertexId(v as u32);
+            let hist = if topo.is_boundary(v) {
+                &mut valence_boundary
+            } else {
+                &mut valence_interior
+            };
+            *hist.entry(topo.valence(v)).or_insert(0) += 1;
+        }
+        let (min_angle_deg, worst_face) = min_angle(&loaded.mesh);
+        let format = match (loaded.format, loaded.encoding) {
+            (Format::Obj, _) => "OBJ".to_owned(),
+            (Format::Ply, Some(e)) => format!("PLY ({e})"),
+            (Format::Ply, None) => "PLY".to_owned(),
+        };
+        Self {
+            file: loaded.file.clone(),
+            format,
+            n_vertices: topo.n_vertices(),
+            n_faces: topo.n_faces(),
+            n_edges: topo.n_edges(),
+            n_components: topo.n_components(),
+            euler_characteristic: topo.euler_characteristic(),
+            boundary_loop_lengths: topo.boundary_loops().iter().map(Vec::len).collect(),
+            valence_interior,
+            valence_boundary,
+            min_angle_deg,
+            worst_face,
+            worst_corners: topo.faces()[worst_face.idx()],
+            has_uvs: loaded.uvs.is_some(),
+            notes: loaded.notes.clone(),
+        }
+    }
+}
+
+/// Smallest corner angle (degrees) over all faces and the face that has it (the first one on
+/// ties). Angle at corner a of triangle abc: atan2(|ab × ac|, ab · ac), exact for all angles.
+///
+/// HOOK(lead): replace with `cosserat::mesh::quality::quality(topo, positions)` (fields
+/// `min_angle_deg`, `worst_face`) once the library's quality module lands.
+fn min_angle(mesh: &Mesh) -> (f64, FaceId) {
+    let mut best = (f64::INFINITY, FaceId(0));
+    for (f, corners) in mesh.topology.faces().iter().enumerate() {
+        let p = corners.map(|v| mesh.positions[v.idx()]);
+        for k in 0..3 {
+            let e1 = p[(k + 1) % 3] - p[k];
+            let e2 = p[(k + 2) % 3] - p[k];
+            let angle = e1.cross(&e2).norm().atan2(e1.dot(&e2)).to_degrees();
+            if angle < best.0 {
+                best = (angle, FaceId(f as u32));
+            }
+        }
+    }
+    best
+}
+
+fn histogram(h: &BTreeMap<usize, usize>) -> String {
+    if h.is_empty() {
+        return "none".to_owned();
+    }
+    h.iter()
+        .map(|(valence, count)| format!("{valence}:{count}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+impl fmt::Display for Summary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "file                {} ({})", self.file.display(), self.format)?;
+        writeln!(f, "vertices            {}", self.n_vertices)?;
+        writeln!(f, "faces               {}", self.n_faces)?;
+        writeln!(f, "edges               {}", self.n_edges)?;
+        writeln!(f, "components          {}", self.n_components)?;
+        writeln!(f, "euler               {} (V - E + F)", self.euler_characteristic)?;
+        if self.boundary_loop_lengths.is_empty() {
+            writeln!(f, "boundary loops      0 (closed)")?;
+        } else {
+            let lengths: Vec<String> = self
+                .boundary_loop_lengths
+                .iter()
+                .map(ToString::to_string)
+                .collect();
+            writeln!(
+                f,
+                "boundary loops      {} (vertices: {})",
+                self.boundary_loop_lengths.len(),
+                lengths.join(" ")
+            )?;
+        }
+        writeln!(f, "valence interior    {}", histogram(&self.valence_interior))?;
+        writeln!(f, "valence boundary    {}", histogram(&self.valence_boundary))?;
+        let [a, b, c] = self.worst_corners;
+        writeln!(
+            f,
+            "min angle           {:.3} deg at {} (vertices {} {} {})",
+            self.min_angle_deg, self.worst_face, a.0, b.0, c.0
+        )?;
+        writeln!(
+            f,
+            "texture coords      {}",
+            if self.has_uvs { "per vertex" } else { "none" }
+        )?;
+        for note in &self.notes {
+            writeln!(f, "note                {note}")?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,4 @@
+//! File outputs: atomic writes and mesh writers.
+
+pub mod atomic;
+pub mod meshio;
