@@ -213,7 +213,7 @@ pub enum LoadError {
     ///
     /// # How to fix
     /// Fix or remove the face, or add the missing element.
-    #[error("{}: {at}: face {face} refers to {kind} index {index}, but there are {count} {kind}s; fix or remove the face", .file.display())]
+    #[error("{}: {at}: face {face} refers to {kind} index {index}, which does not exist ({count} defined); fix or remove the face, or add the missing {kind}", .file.display())]
     IndexOutOfRange {
         /// The file.
         file: PathBuf,

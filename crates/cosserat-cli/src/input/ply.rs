@@ -164,9 +164,10 @@ pub fn encoding_name(bytes: &[u8]) -> Option<&'static str> {
         let text = std::str::from_utf8(line).ok()?;
         let mut t = text.split_ascii_whitespace();
         if t.next() == Some("format") {
+            let name = t.next();
             return [Encoding::Ascii, Encoding::BinaryLe, Encoding::BinaryBe]
                 .into_iter()
-                .find(|e| t.next() == Some(e.name()))
+                .find(|e| name == Some(e.name()))
                 .map(Encoding::name);
         }
         if text.trim() == "end_header" {

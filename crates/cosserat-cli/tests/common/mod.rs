@@ -1,0 +1,137 @@
+//! Shared helpers for the CLI's file I/O tests: the loader and writer modules compiled into the
+//! test binary (the CLI crate has no library target), a byte builder for binary PLY fixtures
+//! and a fixed-seed PRNG.
+#![allow(dead_code)]
+
+#[path = "../../src/input/mod.rs"]
+pub mod input;
+
+// `meshio` refers to `super::atomic`, so both sit side by side here as in `src/output/`.
+#[path = "../../src/output/atomic.rs"]
+pub mod atomic;
+#[path = "../../src/output/meshio.rs"]
+pub mod meshio;
+
+use input::LoadError;
+
+/// Little- or big-endian byte builder for binary PLY bodies.
+pub struct Bytes {
+    pub buf: Vec<u8>,
+    pub be: bool,
+}
+
+impl Bytes {
+    pub fn new(header: &str, be: bool) -> Self {
+        Self {
+            buf: header.as_bytes().to_vec(),
+            be,
+        }
+    }
+    pub fn f64(mut self, x: f64) -> Self {
+        let b = if self.be { x.to_be_bytes() } else { x.to_le_bytes() };
+        self.buf.extend_from_slice(&b);
+        self
+    }
+    pub fn f32(mut self, x: f32) -> Self {
+        let b = if self.be { x.to_be_bytes() } else { x.to_le_bytes() };
+        self.buf.extend_from_slice(&b);
+        self
+    }
+    pub fn i32(mut self, x: i32) -> Self {
+        let b = if self.be { x.to_be_bytes() } else { x.to_le_bytes() };
+        self.buf.extend_from_slice(&b);
+        self
+    }
+    pub fn u32(mut self, x: u32) -> Self {
+        let b = if self.be { x.to_be_bytes() } else { x.to_le_bytes() };
+        self.buf.extend_from_slice(&b);
+        self
+    }
+    pub fn i16(mut self, x: i16) -> Self {
+        let b = if self.be { x.to_be_bytes() } else { x.to_le_bytes() };
+        self.buf.extend_from_slice(&b);
+        self
+    }
+    pub fn u16(mut self, x: u16) -> Self {
+        let b = if self.be { x.to_be_bytes() } else { x.to_le_bytes() };
+        self.buf.extend_from_slice(&b);
+        self
+    }
+    pub fn u8(mut self, x: u8) -> Self {
+        self.buf.push(x);
+        self
+    }
+    pub fn raw(mut self, b: &[u8]) -> Self {
+        self.buf.extend_from_slice(b);
+        self
+    }
+    pub fn done(self) -> Vec<u8> {
+        self.buf
+    }
+}
+
+/// SplitMix64: a tiny deterministic PRNG for reproducible mutation cases.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in `0..n` (`n > 0`).
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+}
+
+/// The variant name of a [`LoadError`]; exhaustive, so a new variant must be named here.
+pub fn variant(e: &LoadError) -> &'static str {
+    match e {
+        LoadError::Io { .. } => "Io",
+        LoadError::TooLarge { .. } => "TooLarge",
+        LoadError::UnknownExtension { .. } => "UnknownExtension",
+        LoadError::Empty { .. } => "Empty",
+        LoadError::InvalidUtf8 { .. } => "InvalidUtf8",
+        LoadError::LineTooLong { .. } => "LineTooLong",
+        LoadError::Syntax { .. } => "Syntax",
+        LoadError::NonFinite { .. } => "NonFinite",
+        LoadError::Underflow { .. } => "Underflow",
+        LoadError::NonTriangle { .. } => "NonTriangle",
+        LoadError::IndexOutOfRange { .. } => "IndexOutOfRange",
+        LoadError::Unsupported { .. } => "Unsupported",
+        LoadError::BadMagic { .. } => "BadMagic",
+        LoadError::UnknownFormat { .. } => "UnknownFormat",
+        LoadError::MissingEndHeader { .. } => "MissingEndHeader",
+        LoadError::MissingProperty { .. } => "MissingProperty",
+        LoadError::CountTooLarge { .. } => "CountTooLarge",
+        LoadError::CountExceedsData { .. } => "CountExceedsData",
+        LoadError::Truncated { .. } => "Truncated",
+        LoadError::BadListLength { .. } => "BadListLength",
+        LoadError::TrailingData { .. } => "TrailingData",
+        LoadError::OutOfMemory { .. } => "OutOfMemory",
+        LoadError::Mesh { .. } => "Mesh",
+    }
+}
+
+/// The standard binary PLY header: `n_v` double x y z vertices, `n_f` faces with a
+/// `uchar int` index list.
+pub fn bin_header(be: bool, n_v: u64, n_f: u64) -> String {
+    format!(
+        "ply\nformat {} 1.0\nelement vertex {n_v}\nproperty double x\nproperty double y\nproperty double z\nelement face {n_f}\nproperty list uchar int vertex_indices\nend_header\n",
+        if be { "binary_big_endian" } else { "binary_little_endian" }
+    )
+}
+
+/// A valid binary PLY triangle: vertices (0,0,0), (1,0,0), (0,1,0), face (0 1 2).
+pub fn bin_triangle(be: bool) -> Vec<u8> {
+    let mut b = Bytes::new(&bin_header(be, 3, 1), be);
+    for p in [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+        for x in p {
+            b = b.f64(x);
+        }
+    }
+    b.u8(3).i32(0).i32(1).i32(2).done()
+}
