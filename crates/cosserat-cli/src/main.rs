@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 
 mod cmd;
+mod input;
 mod output;
 
 /// cosserat: cloth and thin elastic sheets as discrete Cosserat surfaces.
@@ -16,7 +17,7 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Load a mesh file (OBJ or PLY) and describe it.
-    Inspect,
+    Inspect(cmd::inspect::InspectArgs),
     /// Estimator errors against exact surfaces (paper §6.1, Fig. 3).
     Validate(cmd::validate::ValidateArgs),
 }
@@ -24,7 +25,7 @@ enum Command {
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Inspect => Ok(()),
+        Command::Inspect(args) => cmd::inspect::run(&args),
         Command::Validate(a) => cmd::validate::run(&a),
     }
 }

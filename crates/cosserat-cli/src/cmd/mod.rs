@@ -1,2 +1,4 @@
-//! Subcommands.
+//! Subcommands, one module each.
+
+pub mod inspect;
 pub mod validate;

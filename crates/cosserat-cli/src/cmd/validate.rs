@@ -301,6 +301,33 @@ fn write_maps(dir: &std::path::Path, cases: &[(CaseResult, CaseJson)]) -> anyhow
 /// One PLY per case with the per-vertex error fields (`error_metric`, `error_curvature`,
 /// `error_christoffel`, `boundary_distance`, `excluded`) and the (u, v) chart.
 fn write_case_ply(dir: &std::path::Path, c: &CaseResult) -> anyhow::Result<()> {
-    let _ = (dir, c);
-    Ok(())
+    use crate::output::meshio::{write_ply, PlyOptions};
+    let path = dir.join(format!(
+        "{}_{}_{}_{}.ply",
+        c.surface,
+        c.mesh.name(),
+        c.estimator.name(),
+        c.segments
+    ));
+    let u: Vec<f64> = c.uv.iter().map(|x| x.x).collect();
+    let v: Vec<f64> = c.uv.iter().map(|x| x.y).collect();
+    let dist: Vec<f64> = c.boundary_distance.iter().map(|&d| f64::from(d)).collect();
+    let excluded: Vec<f64> = c.excluded.iter().map(|&e| f64::from(u8::from(e))).collect();
+    write_ply(
+        &path,
+        &c.positions,
+        &c.faces,
+        &[
+            ("u", &u),
+            ("v", &v),
+            ("error_metric", &c.metric_error),
+            ("error_curvature", &c.curvature_error),
+            ("error_christoffel", &c.christoffel_error),
+            ("boundary_distance", &dist),
+            ("excluded", &excluded),
+        ],
+        &[],
+        &PlyOptions::default(),
+    )
+    .with_context(|| format!("writing {}", path.display()))
 }

@@ -1,3 +1,5 @@
-//! Run outputs: figures and animation frames.
+//! File outputs: atomic writes, mesh writers, figures and animation frames.
 
+pub mod atomic;
+pub mod meshio;
 pub mod render;
