@@ -68,3 +68,66 @@ fn saddle_20_paper_estimators_interior_within_papers_figures() {
         c.curvature.interior.max
     );
 }
+
+/// Largest-error table entries, to pin orders: (max over all, interior max) per tensor.
+fn errs(c: &CaseResult) -> [Real; 6] {
+    [
+        c.metric.all.max,
+        c.metric.interior.max,
+        c.curvature.all.max,
+        c.curvature.interior.max,
+        c.christoffel.all.max,
+        c.christoffel.interior.max,
+    ]
+}
+
+/// Observed orders between n and 2n for the six entries of [`errs`].
+fn orders(name: &str, mesh: MeshKind, n: usize, est: EstimatorKind) -> ([Real; 6], [Real; 6]) {
+    let a = errs(&case(name, mesh, n, est));
+    let b = errs(&case(name, mesh, 2 * n, est));
+    let mut p = [0.0; 6];
+    for k in 0..6 {
+        p[k] = observed_order(a[k], b[k]);
+    }
+    (b, p)
+}
+
+/// Integrated Gaussian curvature Σ K_i A_i with the jet estimates in tangent charts.
+fn total_curvature(positions: &[Point3], faces: &[[u32; 3]], shift: usize) -> Real {
+    let topo = MeshTopology::from_faces(positions.len(), faces).unwrap();
+    let options = EstimatorOptions {
+        kind: EstimatorKind::Jet,
+        stencil: JetStencil::Adaptive,
+        reference_shift: shift,
+    };
+    let r = ReferenceGeometry::new(
+        &topo,
+        positions,
+        &MaterialChart::Tangent {
+            reference_shift: shift,
+        },
+        options,
+    )
+    .unwrap();
+    r.rest
+        .vertices
+        .iter()
+        .zip(&r.rest_areas)
+        .map(|(g, a)| gaussian_curvature(&g.metric, &g.curvature) * a)
+        .sum()
+}
+
+#[test]
+#[ignore = "measurement printout"]
+fn print_gauss_bonnet() {
+    for s in 1..=4 {
+        let m = icosphere(s, 1.0);
+        let k = total_curvature(&m.positions, &m.faces, 0);
+        println!("icosphere {s}: ΣKA = {k:.6}, 4π = {:.6}, rel err {:.3e}", 4.0 * std::f64::consts::PI, (k / (4.0 * std::f64::consts::PI) - 1.0).abs());
+    }
+    for n in [12, 24, 48, 96] {
+        let m = torus(n, n / 2, 2.0, 0.75);
+        let k = total_curvature(&m.positions, &m.faces, 0);
+        println!("torus {n}: ΣKA = {k:.3e}");
+    }
+}
