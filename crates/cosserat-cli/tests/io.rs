@@ -9,11 +9,9 @@ mod common;
 use std::panic;
 use std::path::Path;
 
-use common::input::{self, obj, ply, LoadError, RawMesh, MAX_ELEMENTS};
 use common::atomic::{tmp_path, write_atomic};
-use common::meshio::{
-    write_obj, write_ply, PlyEncoding, PlyFloat, PlyOptions, WriteError,
-};
+use common::input::{self, obj, ply, LoadError, RawMesh, MAX_ELEMENTS};
+use common::meshio::{write_obj, write_ply, PlyEncoding, PlyFloat, PlyOptions, WriteError};
 use common::{bin_header, bin_triangle, variant, Bytes, Rng};
 use cosserat::{Point3, Vec2, Vec3};
 
@@ -31,7 +29,13 @@ struct Case {
     needles: Vec<String>,
 }
 
-fn case(name: &'static str, file: &'static str, bytes: impl Into<Vec<u8>>, variant: &'static str, needles: &[&str]) -> Case {
+fn case(
+    name: &'static str,
+    file: &'static str,
+    bytes: impl Into<Vec<u8>>,
+    variant: &'static str,
+    needles: &[&str],
+) -> Case {
     Case {
         name,
         file,
@@ -51,46 +55,255 @@ fn ascii_ply(vertex_lines: &str, face_lines: &str, n_v: usize, n_f: usize) -> St
 
 /// The ASCII PLY body starts at line 10.
 fn ascii_tri_with(v1: &str) -> String {
-    ascii_ply(&format!("0.0 0.0 0.0\n{v1}\n0.0 1.0 0.0\n"), "3 0 1 2\n", 3, 1)
+    ascii_ply(
+        &format!("0.0 0.0 0.0\n{v1}\n0.0 1.0 0.0\n"),
+        "3 0 1 2\n",
+        3,
+        1,
+    )
 }
 
 fn obj_cases() -> Vec<Case> {
     let long = format!("{TRI}# {}\nf 1 2 3\n", "x".repeat(1 << 21));
     vec![
-        case("obj empty file", "e.obj", "", "Empty", &["e.obj", "0 vertices and 0 faces"]),
-        case("obj only comments", "c.obj", "# nothing\n\n# here\n", "Empty", &["c.obj", "0 vertices"]),
-        case("obj vertices without faces", "nf.obj", TRI, "Empty", &["3 vertices and 0 faces"]),
-        case("obj nan", "a.obj", "v 0 0 0\nv nan 0 0\n", "NonFinite", &["a.obj", "line 2", "vertex 1", "`nan`", "axis 0"]),
-        case("obj inf", "a.obj", "v 0 inf 0\n", "NonFinite", &["line 1", "vertex 0", "axis 1"]),
-        case("obj Infinity", "a.obj", "v 0 0 -Infinity\n", "NonFinite", &["line 1", "axis 2"]),
-        case("obj 1e400", "a.obj", "v 1e400 0 0\n", "NonFinite", &["line 1", "`1e400`"]),
-        case("obj -1e400", "a.obj", "v 0 -1e400 0\n", "NonFinite", &["`-1e400`", "axis 1"]),
-        case("obj 1e-400 underflow", "a.obj", "v 0 0 0\nv 1 0 0\nv 1e-400 1 0\n", "Underflow", &["line 3", "vertex 2", "`1e-400`"]),
-        case("obj subnormal", "a.obj", "v 1e-310 0 0\n", "Underflow", &["line 1", "vertex 0"]),
-        case("obj two coordinates", "a.obj", "v 0 0\n", "Syntax", &["line 1", "vertex 0", "2 values"]),
-        case("obj garbage coordinate", "a.obj", "v 0 0 0\nv 0 0 abc\n", "Syntax", &["line 2", "vertex 1", "`abc`"]),
-        case("obj too many coordinates", "a.obj", "v 0 0 0 0 0 0 0\n", "Syntax", &["line 1", "vertex 0", "`0`"]),
-        case("obj quad", "q.obj", format!("{TRI}v 1 1 0\nf 1 2 4 3\n"), "NonTriangle", &["line 5", "face 0", "4 corners"]),
-        case("obj two-corner face", "a.obj", format!("{TRI}f 1 2 3\nf 1 2\n"), "NonTriangle", &["line 5", "face 1", "2 corners"]),
-        case("obj f 999999//1", "a.obj", format!("{TRI}vn 0 0 1\nf 999999//1 1//1 2//1\n"), "IndexOutOfRange", &["line 5", "face 0", "vertex index 999999"]),
-        case("obj f -100 -100 -100", "a.obj", format!("{TRI}f -100 -100 -100\n"), "IndexOutOfRange", &["line 4", "face 0", "index -100", "3 defined"]),
-        case("obj index 0", "a.obj", format!("{TRI}f 0 1 2\n"), "IndexOutOfRange", &["line 4", "index 0"]),
-        case("obj index 2^63", "a.obj", format!("{TRI}f 1 2 9223372036854775808\n"), "IndexOutOfRange", &["line 4", "9223372036854775808"]),
-        case("obj index -2^63", "a.obj", format!("{TRI}f 1 2 -9223372036854775808\n"), "IndexOutOfRange", &["line 4", "-9223372036854775808"]),
-        case("obj index 2^40", "a.obj", format!("{TRI}f 1 2 1099511627776\n"), "IndexOutOfRange", &["line 4", "1099511627776"]),
-        case("obj forward index past the end", "a.obj", format!("{TRI}f 1 2 3\nf 1 2 5\n"), "IndexOutOfRange", &["line 5", "face 1", "index 5", "3 defined"]),
-        case("obj garbage index", "a.obj", format!("{TRI}f 1 2 x\n"), "Syntax", &["line 4", "face 0", "`x`"]),
-        case("obj tobj overflow crasher vt", "a.obj", format!("{TRI}vt 0 0\nf 1/-9223372036854775807 2 3\n"), "IndexOutOfRange", &["line 5", "texture coordinate index"]),
-        case("obj normal index out of range", "a.obj", format!("{TRI}vn 0 0 1\nf 1//5 2//1 3//1\n"), "IndexOutOfRange", &["line 5", "normal index 5"]),
-        case("obj empty normal index", "a.obj", format!("{TRI}f 1/1/ 2 3\n"), "Syntax", &["line 4", "face 0"]),
-        case("obj four-part corner", "a.obj", format!("{TRI}f 1/1/1/1 2 3\n"), "Syntax", &["line 4", "`1/1/1/1`"]),
-        case("obj invalid utf-8", "u.obj", b"v 0 0 0\nv 0 0 \xff\n".to_vec(), "InvalidUtf8", &["u.obj", "line 2"]),
-        case("obj NUL byte", "a.obj", b"v 0 0 0\x00\n".to_vec(), "Syntax", &["line 1", "vertex 0"]),
-        case("obj unknown statement", "a.obj", "v 0 0 0\nxyz 1 2\n", "Syntax", &["line 2", "`xyz`"]),
-        case("obj polyline", "a.obj", format!("{TRI}l 1 2\n"), "Unsupported", &["line 4", "`l`"]),
-        case("obj line over 1 MiB", "a.obj", long, "LineTooLong", &["line 4", "2097154 bytes"]),
-        case("obj vt nan", "a.obj", format!("{TRI}vt 0 nan\n"), "NonFinite", &["line 4", "texture coordinate 0", "axis 1"]),
-        case("obj vn garbage", "a.obj", format!("{TRI}vn 0 0 z\n"), "Syntax", &["line 4", "normal 0", "`z`"]),
+        case(
+            "obj empty file",
+            "e.obj",
+            "",
+            "Empty",
+            &["e.obj", "0 vertices and 0 faces"],
+        ),
+        case(
+            "obj only comments",
+            "c.obj",
+            "# nothing\n\n# here\n",
+            "Empty",
+            &["c.obj", "0 vertices"],
+        ),
+        case(
+            "obj vertices without faces",
+            "nf.obj",
+            TRI,
+            "Empty",
+            &["3 vertices and 0 faces"],
+        ),
+        case(
+            "obj nan",
+            "a.obj",
+            "v 0 0 0\nv nan 0 0\n",
+            "NonFinite",
+            &["a.obj", "line 2", "vertex 1", "`nan`", "axis 0"],
+        ),
+        case(
+            "obj inf",
+            "a.obj",
+            "v 0 inf 0\n",
+            "NonFinite",
+            &["line 1", "vertex 0", "axis 1"],
+        ),
+        case(
+            "obj Infinity",
+            "a.obj",
+            "v 0 0 -Infinity\n",
+            "NonFinite",
+            &["line 1", "axis 2"],
+        ),
+        case(
+            "obj 1e400",
+            "a.obj",
+            "v 1e400 0 0\n",
+            "NonFinite",
+            &["line 1", "`1e400`"],
+        ),
+        case(
+            "obj -1e400",
+            "a.obj",
+            "v 0 -1e400 0\n",
+            "NonFinite",
+            &["`-1e400`", "axis 1"],
+        ),
+        case(
+            "obj 1e-400 underflow",
+            "a.obj",
+            "v 0 0 0\nv 1 0 0\nv 1e-400 1 0\n",
+            "Underflow",
+            &["line 3", "vertex 2", "`1e-400`"],
+        ),
+        case(
+            "obj subnormal",
+            "a.obj",
+            "v 1e-310 0 0\n",
+            "Underflow",
+            &["line 1", "vertex 0"],
+        ),
+        case(
+            "obj two coordinates",
+            "a.obj",
+            "v 0 0\n",
+            "Syntax",
+            &["line 1", "vertex 0", "2 values"],
+        ),
+        case(
+            "obj garbage coordinate",
+            "a.obj",
+            "v 0 0 0\nv 0 0 abc\n",
+            "Syntax",
+            &["line 2", "vertex 1", "`abc`"],
+        ),
+        case(
+            "obj too many coordinates",
+            "a.obj",
+            "v 0 0 0 0 0 0 0\n",
+            "Syntax",
+            &["line 1", "vertex 0", "`0`"],
+        ),
+        case(
+            "obj quad",
+            "q.obj",
+            format!("{TRI}v 1 1 0\nf 1 2 4 3\n"),
+            "NonTriangle",
+            &["line 5", "face 0", "4 corners"],
+        ),
+        case(
+            "obj two-corner face",
+            "a.obj",
+            format!("{TRI}f 1 2 3\nf 1 2\n"),
+            "NonTriangle",
+            &["line 5", "face 1", "2 corners"],
+        ),
+        case(
+            "obj f 999999//1",
+            "a.obj",
+            format!("{TRI}vn 0 0 1\nf 999999//1 1//1 2//1\n"),
+            "IndexOutOfRange",
+            &["line 5", "face 0", "vertex index 999999"],
+        ),
+        case(
+            "obj f -100 -100 -100",
+            "a.obj",
+            format!("{TRI}f -100 -100 -100\n"),
+            "IndexOutOfRange",
+            &["line 4", "face 0", "index -100", "3 defined"],
+        ),
+        case(
+            "obj index 0",
+            "a.obj",
+            format!("{TRI}f 0 1 2\n"),
+            "IndexOutOfRange",
+            &["line 4", "index 0"],
+        ),
+        case(
+            "obj index 2^63",
+            "a.obj",
+            format!("{TRI}f 1 2 9223372036854775808\n"),
+            "IndexOutOfRange",
+            &["line 4", "9223372036854775808"],
+        ),
+        case(
+            "obj index -2^63",
+            "a.obj",
+            format!("{TRI}f 1 2 -9223372036854775808\n"),
+            "IndexOutOfRange",
+            &["line 4", "-9223372036854775808"],
+        ),
+        case(
+            "obj index 2^40",
+            "a.obj",
+            format!("{TRI}f 1 2 1099511627776\n"),
+            "IndexOutOfRange",
+            &["line 4", "1099511627776"],
+        ),
+        case(
+            "obj forward index past the end",
+            "a.obj",
+            format!("{TRI}f 1 2 3\nf 1 2 5\n"),
+            "IndexOutOfRange",
+            &["line 5", "face 1", "index 5", "3 defined"],
+        ),
+        case(
+            "obj garbage index",
+            "a.obj",
+            format!("{TRI}f 1 2 x\n"),
+            "Syntax",
+            &["line 4", "face 0", "`x`"],
+        ),
+        case(
+            "obj tobj overflow crasher vt",
+            "a.obj",
+            format!("{TRI}vt 0 0\nf 1/-9223372036854775807 2 3\n"),
+            "IndexOutOfRange",
+            &["line 5", "texture coordinate index"],
+        ),
+        case(
+            "obj normal index out of range",
+            "a.obj",
+            format!("{TRI}vn 0 0 1\nf 1//5 2//1 3//1\n"),
+            "IndexOutOfRange",
+            &["line 5", "normal index 5"],
+        ),
+        case(
+            "obj empty normal index",
+            "a.obj",
+            format!("{TRI}f 1/1/ 2 3\n"),
+            "Syntax",
+            &["line 4", "face 0"],
+        ),
+        case(
+            "obj four-part corner",
+            "a.obj",
+            format!("{TRI}f 1/1/1/1 2 3\n"),
+            "Syntax",
+            &["line 4", "`1/1/1/1`"],
+        ),
+        case(
+            "obj invalid utf-8",
+            "u.obj",
+            b"v 0 0 0\nv 0 0 \xff\n".to_vec(),
+            "InvalidUtf8",
+            &["u.obj", "line 2"],
+        ),
+        case(
+            "obj NUL byte",
+            "a.obj",
+            b"v 0 0 0\x00\n".to_vec(),
+            "Syntax",
+            &["line 1", "vertex 0"],
+        ),
+        case(
+            "obj unknown statement",
+            "a.obj",
+            "v 0 0 0\nxyz 1 2\n",
+            "Syntax",
+            &["line 2", "`xyz`"],
+        ),
+        case(
+            "obj polyline",
+            "a.obj",
+            format!("{TRI}l 1 2\n"),
+            "Unsupported",
+            &["line 4", "`l`"],
+        ),
+        case(
+            "obj line over 1 MiB",
+            "a.obj",
+            long,
+            "LineTooLong",
+            &["line 4", "2097154 bytes"],
+        ),
+        case(
+            "obj vt nan",
+            "a.obj",
+            format!("{TRI}vt 0 nan\n"),
+            "NonFinite",
+            &["line 4", "texture coordinate 0", "axis 1"],
+        ),
+        case(
+            "obj vn garbage",
+            "a.obj",
+            format!("{TRI}vn 0 0 z\n"),
+            "Syntax",
+            &["line 4", "normal 0", "`z`"],
+        ),
     ]
 }
 
@@ -124,10 +337,19 @@ fn ply_cases() -> Vec<Case> {
     let f32_header = "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar uint vertex_indices\nend_header\n";
     let f32_tri = |x1: f32, last: u32| {
         Bytes::new(f32_header, be)
-            .f32(0.0).f32(0.0).f32(0.0)
-            .f32(x1).f32(0.0).f32(0.0)
-            .f32(0.0).f32(1.0).f32(0.0)
-            .u8(3).u32(0).u32(1).u32(last)
+            .f32(0.0)
+            .f32(0.0)
+            .f32(0.0)
+            .f32(x1)
+            .f32(0.0)
+            .f32(0.0)
+            .f32(0.0)
+            .f32(1.0)
+            .f32(0.0)
+            .u8(3)
+            .u32(0)
+            .u32(1)
+            .u32(last)
             .done()
     };
     let f32_h = f32_header.len();
@@ -138,7 +360,10 @@ fn ply_cases() -> Vec<Case> {
     // only when `write_junk`; then `tail`.
     let junk_list = |lens: [u8; 3], write_junk: bool, tail: &[u8]| {
         let mut b = Bytes::new(junk_list_header, le);
-        for (i, p) in [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]].iter().enumerate() {
+        for (i, p) in [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+            .iter()
+            .enumerate()
+        {
             for &x in p {
                 b = b.f64(x);
             }
@@ -237,7 +462,12 @@ fn curated_corpus_gives_the_exact_error_variant_and_location() {
             Err(e) => {
                 let msg = e.to_string();
                 if variant(&e) != c.variant {
-                    failures.push(format!("{}: got {} ({msg}), expected {}", c.name, variant(&e), c.variant));
+                    failures.push(format!(
+                        "{}: got {} ({msg}), expected {}",
+                        c.name,
+                        variant(&e),
+                        c.variant
+                    ));
                 }
                 if !msg.contains(c.file) {
                     failures.push(format!("{}: message does not name the file: {msg}", c.name));
@@ -250,27 +480,53 @@ fn curated_corpus_gives_the_exact_error_variant_and_location() {
             }
         }
     }
-    println!("n_malformed_cases = {}, n_failures = {}, n_panics = {panics}", cases.len(), failures.len());
+    println!(
+        "n_malformed_cases = {}, n_failures = {}, n_panics = {panics}",
+        cases.len(),
+        failures.len()
+    );
     assert!(cases.len() >= 80, "corpus shrank to {}", cases.len());
-    assert!(failures.is_empty(), "{} corpus failures:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} corpus failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]
 fn error_fields_name_the_element() {
     let p = Path::new("f.obj");
     match obj::parse(format!("{TRI}f 1 2 3\nf 3 2 1 1\n").as_bytes(), p) {
-        Err(LoadError::NonTriangle { at: input::At::Line(5), face: 1, corners: 4, .. }) => {}
+        Err(LoadError::NonTriangle {
+            at: input::At::Line(5),
+            face: 1,
+            corners: 4,
+            ..
+        }) => {}
         other => panic!("{other:?}"),
     }
     match obj::parse(b"v 0 0 0\nv 0 1e400 0\n", p) {
-        Err(LoadError::NonFinite { at: input::At::Line(2), element: input::Element::Vertex(1), axis: 1, token, .. }) => {
+        Err(LoadError::NonFinite {
+            at: input::At::Line(2),
+            element: input::Element::Vertex(1),
+            axis: 1,
+            token,
+            ..
+        }) => {
             assert_eq!(token, "1e400");
         }
         other => panic!("{other:?}"),
     }
     // Relative index -4 with 3 vertices defined points before the first vertex.
     match obj::parse(format!("{TRI}f -1 -2 -4\n").as_bytes(), p) {
-        Err(LoadError::IndexOutOfRange { face: 0, kind: "vertex", index, count: 3, .. }) => assert_eq!(index, "-4"),
+        Err(LoadError::IndexOutOfRange {
+            face: 0,
+            kind: "vertex",
+            index,
+            count: 3,
+            ..
+        }) => assert_eq!(index, "-4"),
         other => panic!("{other:?}"),
     }
     let h = bin_header(false, 3, 1).len() as u64;
@@ -278,7 +534,13 @@ fn error_fields_name_the_element() {
     let at = h as usize + 73 + 8;
     b[at..at + 4].copy_from_slice(&7i32.to_le_bytes());
     match ply::parse(&b, Path::new("t.ply")) {
-        Err(LoadError::IndexOutOfRange { at: input::At::Byte(o), face: 0, index, count: 3, .. }) => {
+        Err(LoadError::IndexOutOfRange {
+            at: input::At::Byte(o),
+            face: 0,
+            index,
+            count: 3,
+            ..
+        }) => {
             assert_eq!(o, h + 81);
             assert_eq!(index, "7");
         }
@@ -300,9 +562,18 @@ fn files_over_two_gib_are_refused_from_metadata() {
         }
         other => panic!("{:?}", other.map(|v| v.len())),
     }
-    assert!(matches!(input::load_mesh(&path), Err(LoadError::TooLarge { .. })));
-    assert!(matches!(input::load_mesh(&dir.path().join("none.obj")), Err(LoadError::Io { .. })));
-    assert!(matches!(input::load_mesh(&dir.path().join("m.stl")), Err(LoadError::UnknownExtension { .. })));
+    assert!(matches!(
+        input::load_mesh(&path),
+        Err(LoadError::TooLarge { .. })
+    ));
+    assert!(matches!(
+        input::load_mesh(&dir.path().join("none.obj")),
+        Err(LoadError::Io { .. })
+    ));
+    assert!(matches!(
+        input::load_mesh(&dir.path().join("m.stl")),
+        Err(LoadError::UnknownExtension { .. })
+    ));
 }
 
 #[test]
@@ -310,19 +581,45 @@ fn obj_negative_indices_forward_references_and_uvs() {
     let p = Path::new("ok.obj");
     let text = "# header\nv 0 0 0\nv 1 0 0\nvt 0 0\nvt 1 0\no sheet\ng part\nf 1/1 2/2 3/3\nv 0 1 0\nvt 0 1\ns off\nusemtl red\nf -3/-3 -1/-1 -2/-2\n";
     let m = obj::parse(text.as_bytes(), p).unwrap();
-    assert_eq!(m.positions, vec![Point3::new(0., 0., 0.), Point3::new(1., 0., 0.), Point3::new(0., 1., 0.)]);
+    assert_eq!(
+        m.positions,
+        vec![
+            Point3::new(0., 0., 0.),
+            Point3::new(1., 0., 0.),
+            Point3::new(0., 1., 0.)
+        ]
+    );
     assert_eq!(m.faces, vec![[0, 1, 2], [0, 2, 1]]);
-    assert_eq!(m.uvs, Some(vec![Vec2::new(0., 0.), Vec2::new(1., 0.), Vec2::new(0., 1.)]));
+    assert_eq!(
+        m.uvs,
+        Some(vec![
+            Vec2::new(0., 0.),
+            Vec2::new(1., 0.),
+            Vec2::new(0., 1.)
+        ])
+    );
     assert!(m.notes.is_empty(), "{:?}", m.notes);
 
     // Face-varying texture coordinates are dropped with a note.
-    let fv = obj::parse(format!("{TRI}vt 0 0\nvt 1 0\nvt 0 1\nf 1/2 2/1 3/3\n").as_bytes(), p).unwrap();
+    let fv = obj::parse(
+        format!("{TRI}vt 0 0\nvt 1 0\nvt 0 1\nf 1/2 2/1 3/3\n").as_bytes(),
+        p,
+    )
+    .unwrap();
     assert_eq!(fv.uvs, None);
     assert_eq!(fv.notes.len(), 1);
-    assert!(fv.notes[0].contains("3 texture coordinates (vt) ignored"), "{}", fv.notes[0]);
+    assert!(
+        fv.notes[0].contains("3 texture coordinates (vt) ignored"),
+        "{}",
+        fv.notes[0]
+    );
 
     // v with w, or with a colour, is accepted; CRLF line ends too.
-    let w = obj::parse(b"v 0 0 0 1\r\nv 1 0 0 0.5 0.5 0.5\r\nv 0 1 0\r\nf 1 2 3\r\n", p).unwrap();
+    let w = obj::parse(
+        b"v 0 0 0 1\r\nv 1 0 0 0.5 0.5 0.5\r\nv 0 1 0\r\nf 1 2 3\r\n",
+        p,
+    )
+    .unwrap();
     assert_eq!(w.positions[1], Point3::new(1., 0., 0.));
     assert_eq!(w.faces, vec![[0, 1, 2]]);
 }
@@ -332,7 +629,14 @@ fn ply_notes_list_ignored_elements_and_properties() {
     let text = "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty float s\nproperty float t\nelement face 1\nproperty list uchar int vertex_indices\nproperty uchar flags\nelement edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n0 0 0 255 0 0\n1 0 0 0 1 0\n0 1 0 10 0 1\n3 0 1 2 9\n\n0 1\n";
     let m = ply::parse(text.as_bytes(), Path::new("n.ply")).unwrap();
     assert_eq!(m.faces, vec![[0, 1, 2]]);
-    assert_eq!(m.uvs, Some(vec![Vec2::new(0., 0.), Vec2::new(1., 0.), Vec2::new(0., 1.)]));
+    assert_eq!(
+        m.uvs,
+        Some(vec![
+            Vec2::new(0., 0.),
+            Vec2::new(1., 0.),
+            Vec2::new(0., 1.)
+        ])
+    );
     assert_eq!(
         m.notes,
         vec![
@@ -354,7 +658,15 @@ fn sample() -> (Vec<Point3>, Vec<[u32; 3]>, Vec<Vec2>) {
     for j in 0..3 {
         for i in 0..3 {
             let (u, v) = (f64::from(i) / 3.0, f64::from(j) * 0.1 + 0.2);
-            positions.push(Point3::new(u, v, if (i + j) % 2 == 0 { -0.0 } else { 1e-7 * f64::from(i + 1) }));
+            positions.push(Point3::new(
+                u,
+                v,
+                if (i + j) % 2 == 0 {
+                    -0.0
+                } else {
+                    1e-7 * f64::from(i + 1)
+                },
+            ));
             uvs.push(Vec2::new(u, v * 1e20));
         }
     }
@@ -371,7 +683,9 @@ fn sample() -> (Vec<Point3>, Vec<[u32; 3]>, Vec<Vec2>) {
 }
 
 fn bits3(p: &[Point3]) -> Vec<[u64; 3]> {
-    p.iter().map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).collect()
+    p.iter()
+        .map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+        .collect()
 }
 fn bits2(p: &[Vec2]) -> Vec<[u64; 2]> {
     p.iter().map(|p| [p.x.to_bits(), p.y.to_bits()]).collect()
@@ -391,7 +705,10 @@ fn obj_round_trip_is_bit_exact() {
         let back: RawMesh = obj::parse(&input::read_file(&path).unwrap(), &path).unwrap();
         assert_eq!(bits3(&back.positions), bits3(&positions));
         assert_eq!(back.faces, faces);
-        assert_eq!(back.uvs.as_deref().map(bits2), with_uvs.then(|| bits2(&uvs)));
+        assert_eq!(
+            back.uvs.as_deref().map(bits2),
+            with_uvs.then(|| bits2(&uvs))
+        );
         assert!(back.notes.is_empty());
     }
 }
@@ -402,12 +719,31 @@ fn ply_round_trip_is_bit_exact_in_all_encodings() {
     let (positions, faces, _) = sample();
     let k1: Vec<f64> = (0..9).map(|i| f64::from(i) * 0.7 - 2.1).collect();
     let h: Vec<f64> = (0..9).map(|i| 1.0 / (f64::from(i) + 3.0)).collect();
-    let normals: Vec<Vec3> = (0..9).map(|i| Vec3::new(0.0, f64::from(i).sin(), 1.0).normalize()).collect();
-    let grad: Vec<Vec3> = (0..9).map(|i| Vec3::new(f64::from(i), -1e-300, 1e300)).collect();
-    for encoding in [PlyEncoding::Ascii, PlyEncoding::BinaryLittleEndian, PlyEncoding::BinaryBigEndian] {
+    let normals: Vec<Vec3> = (0..9)
+        .map(|i| Vec3::new(0.0, f64::from(i).sin(), 1.0).normalize())
+        .collect();
+    let grad: Vec<Vec3> = (0..9)
+        .map(|i| Vec3::new(f64::from(i), -1e-300, 1e300))
+        .collect();
+    for encoding in [
+        PlyEncoding::Ascii,
+        PlyEncoding::BinaryLittleEndian,
+        PlyEncoding::BinaryBigEndian,
+    ] {
         let path = dir.path().join(format!("{encoding:?}.ply"));
-        let options = PlyOptions { encoding, ..PlyOptions::default() };
-        write_ply(&path, &positions, &faces, &[("k1", &k1), ("H", &h)], &[("normal", &normals), ("grad", &grad)], &options).unwrap();
+        let options = PlyOptions {
+            encoding,
+            ..PlyOptions::default()
+        };
+        write_ply(
+            &path,
+            &positions,
+            &faces,
+            &[("k1", &k1), ("H", &h)],
+            &[("normal", &normals), ("grad", &grad)],
+            &options,
+        )
+        .unwrap();
         let bytes = input::read_file(&path).unwrap();
         let names = ["k1", "H", "nx", "ny", "nz", "grad_x", "grad_y", "grad_z"];
         let (back, props) = ply::parse_with(&bytes, &path, &names).unwrap();
@@ -438,8 +774,20 @@ fn ply_f32_output_rounds_to_nearest_f32() {
     let e: Vec<f64> = (0..9).map(|i| 0.1 * f64::from(i) + 1e-9).collect();
     for encoding in [PlyEncoding::Ascii, PlyEncoding::BinaryLittleEndian] {
         let path = dir.path().join(format!("f32{encoding:?}.ply"));
-        let options = PlyOptions { encoding, position_type: PlyFloat::F32, property_type: PlyFloat::F32 };
-        write_ply(&path, &positions, &faces, &[("error_metric", &e)], &[], &options).unwrap();
+        let options = PlyOptions {
+            encoding,
+            position_type: PlyFloat::F32,
+            property_type: PlyFloat::F32,
+        };
+        write_ply(
+            &path,
+            &positions,
+            &faces,
+            &[("error_metric", &e)],
+            &[],
+            &options,
+        )
+        .unwrap();
         let bytes = input::read_file(&path).unwrap();
         let (back, props) = ply::parse_with(&bytes, &path, &["error_metric"]).unwrap();
         let want: Vec<f64> = e.iter().map(|&x| f64::from(x as f32)).collect();
@@ -459,19 +807,39 @@ fn ply_f32_output_rounds_to_nearest_f32() {
 fn hand_made_big_endian_fixture_reads_exactly() {
     let header = "ply\nformat binary_big_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nproperty ushort flags\nelement face 2\nproperty list uint8 int32 vertex_indices\nend_header\n";
     let mut b = Bytes::new(header, true);
-    let pts = [[0.0f32, 0.0, 0.5], [1.0, 0.0, -0.25], [1.0, 1.0, 3.0e-3], [0.0, 1.0, 1.0e10]];
+    let pts = [
+        [0.0f32, 0.0, 0.5],
+        [1.0, 0.0, -0.25],
+        [1.0, 1.0, 3.0e-3],
+        [0.0, 1.0, 1.0e10],
+    ];
     for p in pts {
         b = b.f32(p[0]).f32(p[1]).f32(p[2]).u16(0xBEEF);
     }
-    let bytes = b.u8(3).i32(0).i32(1).i32(2).u8(3).i32(0).i32(2).i32(3).done();
+    let bytes = b
+        .u8(3)
+        .i32(0)
+        .i32(1)
+        .i32(2)
+        .u8(3)
+        .i32(0)
+        .i32(2)
+        .i32(3)
+        .done();
     // Spot-check the encoding by hand: 1.0f32 is 3F 80 00 00 in big-endian.
     let h = header.len();
     assert_eq!(&bytes[h + 14..h + 18], &[0x3F, 0x80, 0x00, 0x00]);
     let m = ply::parse(&bytes, Path::new("be.ply")).unwrap();
-    let want: Vec<Point3> = pts.iter().map(|p| Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]))).collect();
+    let want: Vec<Point3> = pts
+        .iter()
+        .map(|p| Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])))
+        .collect();
     assert_eq!(bits3(&m.positions), bits3(&want));
     assert_eq!(m.faces, vec![[0, 1, 2], [0, 2, 3]]);
-    assert_eq!(m.notes, vec!["PLY `vertex` properties ignored: flags".to_owned()]);
+    assert_eq!(
+        m.notes,
+        vec!["PLY `vertex` properties ignored: flags".to_owned()]
+    );
 
     // The same mesh with integer coordinates (short) and uint indices, little-endian.
     let header = "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty short x\nproperty short y\nproperty short z\nelement face 2\nproperty list ushort uint vertex_indices\nend_header\n";
@@ -479,7 +847,16 @@ fn hand_made_big_endian_fixture_reads_exactly() {
     for p in [[0i16, 0, -7], [1, 0, 0], [1, 1, 0], [0, 1, 32767]] {
         b = b.i16(p[0]).i16(p[1]).i16(p[2]);
     }
-    let bytes = b.u16(3).u32(0).u32(1).u32(2).u16(3).u32(0).u32(2).u32(3).done();
+    let bytes = b
+        .u16(3)
+        .u32(0)
+        .u32(1)
+        .u32(2)
+        .u16(3)
+        .u32(0)
+        .u32(2)
+        .u32(3)
+        .done();
     let m = ply::parse(&bytes, Path::new("le.ply")).unwrap();
     assert_eq!(m.positions[0], Point3::new(0., 0., -7.));
     assert_eq!(m.positions[3], Point3::new(0., 1., 32767.));
@@ -502,28 +879,71 @@ fn writers_refuse_bad_data_and_leave_no_file() {
     let mut bad_k = k.clone();
     bad_k[5] = f64::INFINITY;
     match write_ply(&path, &positions, &faces, &[("K", &bad_k)], &[], &o) {
-        Err(WriteError::NonFinite { vertex: 5, what, .. }) => assert_eq!(what, "property `K`"),
+        Err(WriteError::NonFinite {
+            vertex: 5, what, ..
+        }) => assert_eq!(what, "property `K`"),
         other => panic!("{other:?}"),
     }
     let big = vec![1e300; 9];
-    let f32o = PlyOptions { property_type: PlyFloat::F32, ..o };
-    assert!(matches!(write_ply(&path, &positions, &faces, &[("k2", &big)], &[], &f32o), Err(WriteError::NonFinite { vertex: 0, .. })));
-    assert!(matches!(write_ply(&path, &positions, &faces, &[("k1", &k[..8])], &[], &o), Err(WriteError::Length { expected: 9, found: 8, .. })));
-    assert!(matches!(write_ply(&path, &positions, &faces, &[("a b", &k)], &[], &o), Err(WriteError::BadName { .. })));
-    assert!(matches!(write_ply(&path, &positions, &faces, &[("x", &k)], &[], &o), Err(WriteError::BadName { .. })));
+    let f32o = PlyOptions {
+        property_type: PlyFloat::F32,
+        ..o
+    };
+    assert!(matches!(
+        write_ply(&path, &positions, &faces, &[("k2", &big)], &[], &f32o),
+        Err(WriteError::NonFinite { vertex: 0, .. })
+    ));
+    assert!(matches!(
+        write_ply(&path, &positions, &faces, &[("k1", &k[..8])], &[], &o),
+        Err(WriteError::Length {
+            expected: 9,
+            found: 8,
+            ..
+        })
+    ));
+    assert!(matches!(
+        write_ply(&path, &positions, &faces, &[("a b", &k)], &[], &o),
+        Err(WriteError::BadName { .. })
+    ));
+    assert!(matches!(
+        write_ply(&path, &positions, &faces, &[("x", &k)], &[], &o),
+        Err(WriteError::BadName { .. })
+    ));
     let v = vec![Vec3::zeros(); 9];
-    assert!(matches!(write_ply(&path, &positions, &faces, &[("n_x", &k)], &[("n", &v)], &o), Err(WriteError::BadName { .. })));
-    assert!(matches!(write_ply(&path, &positions, &[[0, 1, 9]], &[], &[], &o), Err(WriteError::IndexOutOfRange { face: 0, index: 9, n_vertices: 9, .. })));
+    assert!(matches!(
+        write_ply(&path, &positions, &faces, &[("n_x", &k)], &[("n", &v)], &o),
+        Err(WriteError::BadName { .. })
+    ));
+    assert!(matches!(
+        write_ply(&path, &positions, &[[0, 1, 9]], &[], &[], &o),
+        Err(WriteError::IndexOutOfRange {
+            face: 0,
+            index: 9,
+            n_vertices: 9,
+            ..
+        })
+    ));
     let mut bad_uvs = uvs.clone();
     bad_uvs[2].y = f64::NAN;
-    assert!(matches!(write_obj(&obj_path, &positions, &faces, Some(&bad_uvs)), Err(WriteError::NonFinite { vertex: 2, .. })));
-    assert!(matches!(write_obj(&obj_path, &positions, &faces, Some(&uvs[..3])), Err(WriteError::Length { .. })));
+    assert!(matches!(
+        write_obj(&obj_path, &positions, &faces, Some(&bad_uvs)),
+        Err(WriteError::NonFinite { vertex: 2, .. })
+    ));
+    assert!(matches!(
+        write_obj(&obj_path, &positions, &faces, Some(&uvs[..3])),
+        Err(WriteError::Length { .. })
+    ));
     positions[7].y = f64::NAN;
     match write_obj(&obj_path, &positions, &faces, None) {
-        Err(e @ WriteError::NonFinite { vertex: 7, .. }) => assert!(e.to_string().contains("position axis 1"), "{e}"),
+        Err(e @ WriteError::NonFinite { vertex: 7, .. }) => {
+            assert!(e.to_string().contains("position axis 1"), "{e}")
+        }
         other => panic!("{other:?}"),
     }
-    assert!(matches!(write_ply(&path, &positions, &faces, &[], &[], &o), Err(WriteError::NonFinite { vertex: 7, .. })));
+    assert!(matches!(
+        write_ply(&path, &positions, &faces, &[], &[], &o),
+        Err(WriteError::NonFinite { vertex: 7, .. })
+    ));
     // Nothing was created, not even a temporary.
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
@@ -559,8 +979,23 @@ fn atomic_write_replaces_whole_files_and_cleans_up_on_error() {
 // ---------------------------------------------------------------------------------------
 
 const REPLACEMENTS: &[&str] = &[
-    "nan", "inf", "-inf", "1e400", "-1e400", "1e-400", "-1", "-0", "0", "9223372036854775808",
-    "18446744073709551615", "1099511627776", "2147483648", "3", "4", "x", "",
+    "nan",
+    "inf",
+    "-inf",
+    "1e400",
+    "-1e400",
+    "1e-400",
+    "-1",
+    "-0",
+    "0",
+    "9223372036854775808",
+    "18446744073709551615",
+    "1099511627776",
+    "2147483648",
+    "3",
+    "4",
+    "x",
+    "",
 ];
 
 /// Byte ranges of ASCII number-like tokens (digits, signs, `.`, `e`) in `bytes`.
@@ -570,7 +1005,9 @@ fn numeric_tokens(bytes: &[u8]) -> Vec<(usize, usize)> {
     while i < bytes.len() {
         if bytes[i].is_ascii_digit() || bytes[i] == b'-' {
             let s = i;
-            while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || b"+-.".contains(&bytes[i])) {
+            while i < bytes.len()
+                && (bytes[i].is_ascii_alphanumeric() || b"+-.".contains(&bytes[i]))
+            {
                 i += 1;
             }
             out.push((s, i));
@@ -612,7 +1049,14 @@ fn mutate(seed: &[u8], rng: &mut Rng, text: bool) -> Vec<u8> {
                     if let Some(line_end) = rest.find('\n') {
                         let line = &rest[..line_end];
                         if let Some(sp) = line.rfind(' ') {
-                            let new = ["18446744073709551615", "1099511627776", "99999999", "4294967296", "-1", "7"][rng.below(6)];
+                            let new = [
+                                "18446744073709551615",
+                                "1099511627776",
+                                "99999999",
+                                "4294967296",
+                                "-1",
+                                "7",
+                            ][rng.below(6)];
                             let s = pos + sp + 1;
                             let e = pos + line_end;
                             if e <= b.len() && s <= e {
@@ -667,7 +1111,10 @@ fn check_raw(m: &RawMesh) -> Result<(), String> {
     if let Some(f) = m.faces.iter().find(|f| f.iter().any(|&i| i as usize >= n)) {
         return Err(format!("face {f:?} out of range for {n} vertices"));
     }
-    if m.positions.iter().any(|p| !p.coords.iter().all(|x| x.is_finite() && !x.is_subnormal())) {
+    if m.positions
+        .iter()
+        .any(|p| !p.coords.iter().all(|x| x.is_finite() && !x.is_subnormal()))
+    {
         return Err("non-finite position accepted".into());
     }
     if let Some(uv) = &m.uvs {
@@ -687,12 +1134,28 @@ fn seeded_mutation_never_panics_and_accepts_only_valid_raw_meshes() {
     let p = dir.path().join("s.obj");
     write_obj(&p, &positions, &faces, Some(&uvs)).unwrap();
     seeds.push(("s.obj", std::fs::read(&p).unwrap(), true));
-    seeds.push(("n.obj", format!("{TRI}vt 0 0\nvn 0 0 1\nf -3/1/1 -2//1 -1\n").into_bytes(), true));
-    for (name, encoding) in [("a.ply", PlyEncoding::Ascii), ("le.ply", PlyEncoding::BinaryLittleEndian), ("be.ply", PlyEncoding::BinaryBigEndian)] {
+    seeds.push((
+        "n.obj",
+        format!("{TRI}vt 0 0\nvn 0 0 1\nf -3/1/1 -2//1 -1\n").into_bytes(),
+        true,
+    ));
+    for (name, encoding) in [
+        ("a.ply", PlyEncoding::Ascii),
+        ("le.ply", PlyEncoding::BinaryLittleEndian),
+        ("be.ply", PlyEncoding::BinaryBigEndian),
+    ] {
         let p = dir.path().join(name);
-        let o = PlyOptions { encoding, property_type: PlyFloat::F32, ..PlyOptions::default() };
+        let o = PlyOptions {
+            encoding,
+            property_type: PlyFloat::F32,
+            ..PlyOptions::default()
+        };
         write_ply(&p, &positions, &faces, &[("k", &k)], &[], &o).unwrap();
-        seeds.push((name, std::fs::read(&p).unwrap(), encoding == PlyEncoding::Ascii));
+        seeds.push((
+            name,
+            std::fs::read(&p).unwrap(),
+            encoding == PlyEncoding::Ascii,
+        ));
     }
     // Every seed parses.
     for (name, bytes, _) in &seeds {
@@ -702,7 +1165,7 @@ fn seeded_mutation_never_panics_and_accepts_only_valid_raw_meshes() {
     }
 
     let per_seed = 2000;
-    let mut rng = Rng(0x00C0_55E7_A7F1_1E5);
+    let mut rng = Rng(0x0C05_5E7A_7F11_E5A5);
     let (mut accepted, mut rejected, mut panics) = (0usize, 0usize, 0usize);
     let mut kinds = std::collections::BTreeMap::<&str, usize>::new();
     let mut failures = Vec::new();
@@ -714,9 +1177,13 @@ fn seeded_mutation_never_panics_and_accepts_only_valid_raw_meshes() {
             match panic::catch_unwind(|| input::parse_bytes(&m, format, path)) {
                 Err(_) => {
                     panics += 1;
-                    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("mutant_{s}_{case}_{name}"));
+                    let out = Path::new(env!("CARGO_TARGET_TMPDIR"))
+                        .join(format!("mutant_{s}_{case}_{name}"));
                     let _ = std::fs::write(&out, &m);
-                    failures.push(format!("seed {s} ({name}) case {case}: panic; input saved to {}", out.display()));
+                    failures.push(format!(
+                        "seed {s} ({name}) case {case}: panic; input saved to {}",
+                        out.display()
+                    ));
                 }
                 Ok(Ok(raw)) => {
                     accepted += 1;
@@ -729,18 +1196,38 @@ fn seeded_mutation_never_panics_and_accepts_only_valid_raw_meshes() {
                     *kinds.entry(variant(&e)).or_default() += 1;
                     let msg = e.to_string();
                     if !msg.contains(*name) {
-                        failures.push(format!("seed {s} case {case}: message lacks file name: {msg}"));
+                        failures.push(format!(
+                            "seed {s} case {case}: message lacks file name: {msg}"
+                        ));
                     }
                 }
             }
         }
     }
-    println!("fuzz_inputs = {}, accepted = {accepted}, rejected = {rejected}, panics = {panics}", seeds.len() * per_seed);
+    println!(
+        "fuzz_inputs = {}, accepted = {accepted}, rejected = {rejected}, panics = {panics}",
+        seeds.len() * per_seed
+    );
     println!("rejections by kind: {kinds:?}");
-    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
     assert_eq!(accepted + rejected, seeds.len() * per_seed);
     // The mutators must actually reach the parsers' error paths.
-    for kind in ["Syntax", "NonFinite", "IndexOutOfRange", "CountExceedsData", "CountTooLarge", "TrailingData"] {
-        assert!(kinds.get(kind).copied().unwrap_or(0) > 0, "no {kind} rejections: {kinds:?}");
+    for kind in [
+        "Syntax",
+        "NonFinite",
+        "IndexOutOfRange",
+        "CountExceedsData",
+        "CountTooLarge",
+        "TrailingData",
+    ] {
+        assert!(
+            kinds.get(kind).copied().unwrap_or(0) > 0,
+            "no {kind} rejections: {kinds:?}"
+        );
     }
 }

@@ -156,12 +156,21 @@ fn histogram(h: &BTreeMap<usize, usize>) -> String {
 
 impl fmt::Display for Summary {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "file                {} ({})", self.file.display(), self.format)?;
+        writeln!(
+            f,
+            "file                {} ({})",
+            self.file.display(),
+            self.format
+        )?;
         writeln!(f, "vertices            {}", self.n_vertices)?;
         writeln!(f, "faces               {}", self.n_faces)?;
         writeln!(f, "edges               {}", self.n_edges)?;
         writeln!(f, "components          {}", self.n_components)?;
-        writeln!(f, "euler               {} (V - E + F)", self.euler_characteristic)?;
+        writeln!(
+            f,
+            "euler               {} (V - E + F)",
+            self.euler_characteristic
+        )?;
         if self.boundary_loop_lengths.is_empty() {
             writeln!(f, "boundary loops      0 (closed)")?;
         } else {
@@ -177,8 +186,16 @@ impl fmt::Display for Summary {
                 lengths.join(" ")
             )?;
         }
-        writeln!(f, "valence interior    {}", histogram(&self.valence_interior))?;
-        writeln!(f, "valence boundary    {}", histogram(&self.valence_boundary))?;
+        writeln!(
+            f,
+            "valence interior    {}",
+            histogram(&self.valence_interior)
+        )?;
+        writeln!(
+            f,
+            "valence boundary    {}",
+            histogram(&self.valence_boundary)
+        )?;
         let [a, b, c] = self.worst_corners;
         writeln!(
             f,
@@ -194,5 +211,57 @@ impl fmt::Display for Summary {
             writeln!(f, "note                {note}")?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_text_lists_every_field() {
+        let s = Summary {
+            file: PathBuf::from("m.ply"),
+            format: "PLY (binary_little_endian)".into(),
+            n_vertices: 12,
+            n_faces: 9,
+            n_edges: 19,
+            n_components: 2,
+            euler_characteristic: 2,
+            boundary_loop_lengths: vec![8, 3],
+            valence_interior: BTreeMap::from([(6, 1)]),
+            valence_boundary: BTreeMap::from([(2, 5), (3, 2), (4, 4)]),
+            min_angle_deg: 45.0,
+            worst_face: FaceId(0),
+            worst_corners: [VertexId(0), VertexId(1), VertexId(4)],
+            has_uvs: true,
+            notes: vec!["PLY `vertex` properties ignored: red".into()],
+        };
+        let want = "\
+file                m.ply (PLY (binary_little_endian))
+vertices            12
+faces               9
+edges               19
+components          2
+euler               2 (V - E + F)
+boundary loops      2 (vertices: 8 3)
+valence interior    6:1
+valence boundary    2:5 3:2 4:4
+min angle           45.000 deg at face 0 (vertices 0 1 4)
+texture coords      per vertex
+note                PLY `vertex` properties ignored: red
+";
+        assert_eq!(s.to_string(), want);
+        let closed = Summary {
+            boundary_loop_lengths: vec![],
+            valence_boundary: BTreeMap::new(),
+            notes: vec![],
+            has_uvs: false,
+            ..s
+        };
+        let text = closed.to_string();
+        assert!(text.contains("boundary loops      0 (closed)\n"), "{text}");
+        assert!(text.contains("valence boundary    none\n"), "{text}");
+        assert!(text.ends_with("texture coords      none\n"), "{text}");
     }
 }

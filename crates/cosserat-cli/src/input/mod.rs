@@ -274,7 +274,10 @@ mod tests {
 
     #[test]
     fn extension_is_case_insensitive() {
-        assert_eq!(Format::from_path(Path::new("a/B.OBJ")).unwrap(), Format::Obj);
+        assert_eq!(
+            Format::from_path(Path::new("a/B.OBJ")).unwrap(),
+            Format::Obj
+        );
         assert_eq!(Format::from_path(Path::new("x.Ply")).unwrap(), Format::Ply);
         assert!(matches!(
             Format::from_path(Path::new("x.stl")),

@@ -40,8 +40,8 @@ use std::path::Path;
 use cosserat::{Point3, Vec2};
 
 use super::{
-    check_size, clip, lines, parse_real, At, Element, LoadError, RawMesh, RealError,
-    MAX_ELEMENTS, MAX_LINE_BYTES,
+    check_size, clip, lines, parse_real, At, Element, LoadError, RawMesh, RealError, MAX_ELEMENTS,
+    MAX_LINE_BYTES,
 };
 
 /// Statements that only affect display or grouping: read and ignored.
@@ -121,7 +121,13 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<RawMesh, LoadError> {
 }
 
 impl Parser<'_> {
-    fn syntax(&self, line: u64, element: Option<Element>, found: &str, expected: &str) -> LoadError {
+    fn syntax(
+        &self,
+        line: u64,
+        element: Option<Element>,
+        found: &str,
+        expected: &str,
+    ) -> LoadError {
         LoadError::Syntax {
             file: self.file.to_path_buf(),
             at: At::Line(line),
@@ -158,10 +164,17 @@ impl Parser<'_> {
             k if UNSUPPORTED.contains(&k) => Err(LoadError::Unsupported {
                 file: self.file.to_path_buf(),
                 at: At::Line(number),
-                what: format!("OBJ statement `{k}` (only points, triangles and texture coordinates are read)"),
+                what: format!(
+                    "OBJ statement `{k}` (only points, triangles and texture coordinates are read)"
+                ),
                 hint: "remove it, or export a triangle mesh only",
             }),
-            k => Err(self.syntax(number, None, k, "an OBJ statement (v, vt, vn, f, o, g, s, usemtl, mtllib, #)")),
+            k => Err(self.syntax(
+                number,
+                None,
+                k,
+                "an OBJ statement (v, vt, vn, f, o, g, s, usemtl, mtllib, #)",
+            )),
         }
     }
 
@@ -235,28 +248,61 @@ impl Parser<'_> {
         Ok(())
     }
 
-    fn vertex<'t>(&mut self, number: u64, tokens: impl Iterator<Item = &'t str>) -> Result<(), LoadError> {
+    fn vertex<'t>(
+        &mut self,
+        number: u64,
+        tokens: impl Iterator<Item = &'t str>,
+    ) -> Result<(), LoadError> {
         let i = self.positions.len();
         self.check_count(number, "v", i)?;
         let e = Element::Vertex(i as u64);
-        let [x, y, z] = self.numbers(number, e, tokens, &[3, 4, 6], 3, "`v x y z` with 3 finite numbers (optionally w or r g b)")?;
+        let [x, y, z] = self.numbers(
+            number,
+            e,
+            tokens,
+            &[3, 4, 6],
+            3,
+            "`v x y z` with 3 finite numbers (optionally w or r g b)",
+        )?;
         self.positions.push(Point3::new(x, y, z));
         Ok(())
     }
 
-    fn texcoord<'t>(&mut self, number: u64, tokens: impl Iterator<Item = &'t str>) -> Result<(), LoadError> {
+    fn texcoord<'t>(
+        &mut self,
+        number: u64,
+        tokens: impl Iterator<Item = &'t str>,
+    ) -> Result<(), LoadError> {
         let i = self.uvs.len();
         self.check_count(number, "vt", i)?;
         let e = Element::TexCoord(i as u64);
-        let [u, v, _] = self.numbers(number, e, tokens, &[1, 2, 3], 2, "`vt u v` with 1 to 3 finite numbers")?;
+        let [u, v, _] = self.numbers(
+            number,
+            e,
+            tokens,
+            &[1, 2, 3],
+            2,
+            "`vt u v` with 1 to 3 finite numbers",
+        )?;
         self.uvs.push(Vec2::new(u, v));
         Ok(())
     }
 
-    fn normal<'t>(&mut self, number: u64, tokens: impl Iterator<Item = &'t str>) -> Result<(), LoadError> {
+    fn normal<'t>(
+        &mut self,
+        number: u64,
+        tokens: impl Iterator<Item = &'t str>,
+    ) -> Result<(), LoadError> {
         let i = self.n_normals;
         self.check_count(number, "vn", i as usize)?;
-        self.numbers(number, Element::Normal(i), tokens, &[3], 3, "`vn x y z` with 3 finite numbers")?;
+        self.numbers(
+            number,
+            Element::Normal(i),
+            tokens,
+            &[3],
+            3,
+            "`vn x y z` with 3 finite numbers",
+        )?;
         self.n_normals += 1;
         Ok(())
     }
@@ -281,7 +327,12 @@ impl Parser<'_> {
             Err(e) => {
                 return Err(match e.kind() {
                     IntErrorKind::PosOverflow | IntErrorKind::NegOverflow => out_of_range(count),
-                    _ => self.syntax(number, Some(Element::Face(face)), tok, "an integer index (1-based, or negative relative)"),
+                    _ => self.syntax(
+                        number,
+                        Some(Element::Face(face)),
+                        tok,
+                        "an integer index (1-based, or negative relative)",
+                    ),
                 })
             }
         };
@@ -295,7 +346,11 @@ impl Parser<'_> {
             if i >= count {
                 let slot = &mut self.pending[k];
                 if slot.is_none_or(|p| i > p.index) {
-                    *slot = Some(Pending { index: i, face, line: number });
+                    *slot = Some(Pending {
+                        index: i,
+                        face,
+                        line: number,
+                    });
                 }
             }
             Ok(i)
@@ -307,10 +362,14 @@ impl Parser<'_> {
         }
     }
 
-    fn face<'t>(&mut self, number: u64, tokens: impl Iterator<Item = &'t str>) -> Result<(), LoadError> {
+    fn face<'t>(
+        &mut self,
+        number: u64,
+        tokens: impl Iterator<Item = &'t str>,
+    ) -> Result<(), LoadError> {
         let face = self.faces.len() as u64;
         self.check_count(number, "f", self.faces.len())?;
-        let corners: Vec<&str> = tokens.take(65).collect();
+        let corners: Vec<&str> = tokens.collect();
         if corners.len() != 3 {
             return Err(LoadError::NonTriangle {
                 file: self.file.to_path_buf(),
@@ -323,7 +382,12 @@ impl Parser<'_> {
         for (c, corner) in corners.iter().enumerate() {
             let parts: Vec<&str> = corner.splitn(4, '/').collect();
             if parts.len() > 3 || parts[0].is_empty() {
-                return Err(self.syntax(number, Some(Element::Face(face)), corner, "a face corner `v`, `v/vt`, `v//vn` or `v/vt/vn`"));
+                return Err(self.syntax(
+                    number,
+                    Some(Element::Face(face)),
+                    corner,
+                    "a face corner `v`, `v/vt`, `v//vn` or `v/vt/vn`",
+                ));
             }
             let v = self.resolve(number, face, 0, parts[0])?;
             tri[c] = v as u32;
@@ -336,20 +400,35 @@ impl Parser<'_> {
             }
             if let Some(n) = parts.get(2) {
                 if n.is_empty() {
-                    return Err(self.syntax(number, Some(Element::Face(face)), corner, "a normal index after the second `/`"));
+                    return Err(self.syntax(
+                        number,
+                        Some(Element::Face(face)),
+                        corner,
+                        "a normal index after the second `/`",
+                    ));
                 }
                 self.resolve(number, face, 2, n)?;
             }
         }
-        if self.faces.len() == self.faces.capacity() && self.faces.try_reserve(self.faces.len().max(16)).is_err() {
-            return Err(LoadError::OutOfMemory { file: self.file.to_path_buf(), what: "faces", count: face + 1 });
+        if self.faces.len() == self.faces.capacity()
+            && self.faces.try_reserve(self.faces.len().max(16)).is_err()
+        {
+            return Err(LoadError::OutOfMemory {
+                file: self.file.to_path_buf(),
+                what: "faces",
+                count: face + 1,
+            });
         }
         self.faces.push(tri);
         Ok(())
     }
 
     fn finish(self) -> Result<RawMesh, LoadError> {
-        let counts = [self.positions.len() as u64, self.uvs.len() as u64, self.n_normals];
+        let counts = [
+            self.positions.len() as u64,
+            self.uvs.len() as u64,
+            self.n_normals,
+        ];
         for k in 0..3 {
             if let Some(p) = self.pending[k] {
                 if p.index >= counts[k] {
@@ -387,8 +466,16 @@ impl Parser<'_> {
             None
         };
         if self.n_normals > 0 {
-            notes.push(format!("{} vertex normals (vn) ignored: normals are recomputed", self.n_normals));
+            notes.push(format!(
+                "{} vertex normals (vn) ignored: normals are recomputed",
+                self.n_normals
+            ));
         }
-        Ok(RawMesh { positions: self.positions, faces: self.faces, uvs, notes })
+        Ok(RawMesh {
+            positions: self.positions,
+            faces: self.faces,
+            uvs,
+            notes,
+        })
     }
 }

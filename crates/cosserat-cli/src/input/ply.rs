@@ -306,11 +306,23 @@ fn parse_header(bytes: &[u8], file: &Path) -> Result<Header, LoadError> {
                         })
                     }
                     Err(_) => {
-                        return Err(syntax(file, at, None, count, "a non-negative element count"))
+                        return Err(syntax(
+                            file,
+                            at,
+                            None,
+                            count,
+                            "a non-negative element count",
+                        ))
                     }
                 };
                 if elements.iter().any(|e| e.name == *name) {
-                    return Err(syntax(file, at, None, name, "a new element name (each element once)"));
+                    return Err(syntax(
+                        file,
+                        at,
+                        None,
+                        name,
+                        "a new element name (each element once)",
+                    ));
                 }
                 check_has_props(file, elements.last())?;
                 elements.push(ElementDef {
@@ -322,30 +334,63 @@ fn parse_header(bytes: &[u8], file: &Path) -> Result<Header, LoadError> {
             }
             "property" => {
                 let Some(element) = elements.last_mut() else {
-                    return Err(syntax(file, at, None, text, "an `element` line before any `property`"));
+                    return Err(syntax(
+                        file,
+                        at,
+                        None,
+                        text,
+                        "an `element` line before any `property`",
+                    ));
                 };
-                let bad_type = |t: &str| syntax(file, at, None, t, "a PLY type (char uchar short ushort int uint float double, or int8 … float64)");
+                let bad_type = |t: &str| {
+                    syntax(file, at, None, t, "a PLY type (char uchar short ushort int uint float double, or int8 … float64)")
+                };
                 let (kind, name) = match tokens.as_slice() {
                     [_, "list", count, item, name] => {
                         let count = Scalar::from_name(count).ok_or_else(|| bad_type(count))?;
                         let item = Scalar::from_name(item).ok_or_else(|| bad_type(item))?;
                         if !count.is_int() {
-                            return Err(syntax(file, at, None, text, "an integer list-length type"));
+                            return Err(syntax(
+                                file,
+                                at,
+                                None,
+                                text,
+                                "an integer list-length type",
+                            ));
                         }
                         (Kind::List { count, item }, *name)
                     }
-                    [_, t, name] if *t != "list" => {
-                        (Kind::Scalar(Scalar::from_name(t).ok_or_else(|| bad_type(t))?), *name)
-                    }
+                    [_, t, name] if *t != "list" => (
+                        Kind::Scalar(Scalar::from_name(t).ok_or_else(|| bad_type(t))?),
+                        *name,
+                    ),
                     _ => {
-                        return Err(syntax(file, at, None, text, "`property TYPE NAME` or `property list COUNT_TYPE ITEM_TYPE NAME`"))
+                        return Err(syntax(
+                            file,
+                            at,
+                            None,
+                            text,
+                            "`property TYPE NAME` or `property list COUNT_TYPE ITEM_TYPE NAME`",
+                        ))
                     }
                 };
                 if element.props.iter().any(|p| p.name == name) {
-                    return Err(syntax(file, at, None, name, "a new property name (each property once per element)"));
+                    return Err(syntax(
+                        file,
+                        at,
+                        None,
+                        name,
+                        "a new property name (each property once per element)",
+                    ));
                 }
                 if element.props.len() >= 1024 {
-                    return Err(syntax(file, at, None, name, "at most 1024 properties per element"));
+                    return Err(syntax(
+                        file,
+                        at,
+                        None,
+                        name,
+                        "at most 1024 properties per element",
+                    ));
                 }
                 element.props.push(Prop {
                     name: name.to_owned(),
@@ -354,7 +399,13 @@ fn parse_header(bytes: &[u8], file: &Path) -> Result<Header, LoadError> {
             }
             "end_header" => {
                 if tokens.len() != 1 {
-                    return Err(syntax(file, at, None, text, "`end_header` alone on its line"));
+                    return Err(syntax(
+                        file,
+                        at,
+                        None,
+                        text,
+                        "`end_header` alone on its line",
+                    ));
                 }
                 check_has_props(file, elements.last())?;
                 let Some(encoding) = encoding else {
@@ -375,7 +426,15 @@ fn parse_header(bytes: &[u8], file: &Path) -> Result<Header, LoadError> {
                     header_lines: number,
                 });
             }
-            _ => return Err(syntax(file, at, None, keyword, "a PLY header keyword (format, element, property, comment, end_header)")),
+            _ => {
+                return Err(syntax(
+                    file,
+                    at,
+                    None,
+                    keyword,
+                    "a PLY header keyword (format, element, property, comment, end_header)",
+                ))
+            }
         }
     }
     Err(LoadError::MissingEndHeader {
@@ -502,8 +561,16 @@ impl<'a> Body<'a> {
             roles[vertex_element][i] = Role::Coord(axis);
         }
         let mut has_uv = false;
-        for (u, v) in [("u", "v"), ("s", "t"), ("texture_u", "texture_v"), ("texture_s", "texture_t")] {
-            if let (Some(iu), Some(iv)) = (scalar_prop(vertex_element, u)?, scalar_prop(vertex_element, v)?) {
+        for (u, v) in [
+            ("u", "v"),
+            ("s", "t"),
+            ("texture_u", "texture_v"),
+            ("texture_s", "texture_t"),
+        ] {
+            if let (Some(iu), Some(iv)) = (
+                scalar_prop(vertex_element, u)?,
+                scalar_prop(vertex_element, v)?,
+            ) {
                 roles[vertex_element][iu] = Role::Uv(0);
                 roles[vertex_element][iv] = Role::Uv(1);
                 has_uv = true;
@@ -517,8 +584,8 @@ impl<'a> Body<'a> {
                 }
                 _ => {
                     return Err(missing(format!(
-                        "extra scalar property `{name}` of element `vertex` (absent, or a coordinate)"
-                    )))
+                    "extra scalar property `{name}` of element `vertex` (absent, or a coordinate)"
+                )))
                 }
             }
         }
@@ -528,7 +595,9 @@ impl<'a> Body<'a> {
             .iter()
             .position(|p| p.name == "vertex_indices" || p.name == "vertex_index")
         else {
-            return Err(missing("list property `vertex_indices` of element `face`".into()));
+            return Err(missing(
+                "list property `vertex_indices` of element `face`".into(),
+            ));
         };
         match fe.props[fi].kind {
             Kind::List { item, .. } if item.is_int() => roles[face_element][fi] = Role::Indices,
@@ -550,11 +619,17 @@ impl<'a> Body<'a> {
                 .map(|(p, r)| {
                     let (values, bytes) = match (p.kind, r) {
                         (Kind::Scalar(s), _) => (1, s.size()),
-                        (Kind::List { count, item }, Role::Indices) => (4, count.size() + 3 * item.size()),
+                        (Kind::List { count, item }, Role::Indices) => {
+                            (4, count.size() + 3 * item.size())
+                        }
                         (Kind::List { count, .. }, _) => (1, count.size()),
                     };
                     // ASCII: each value is at least one character plus one separator.
-                    if ascii { 2 * values } else { bytes as u64 }
+                    if ascii {
+                        2 * values
+                    } else {
+                        bytes as u64
+                    }
                 })
                 .sum();
             let need = u128::from(e.count) * u128::from(min_each);
@@ -624,7 +699,14 @@ impl<'a> Body<'a> {
 
     /// Stores a coordinate or texture value after the finiteness check; `text` is the ASCII
     /// token (for the underflow test and the message), `None` in binary.
-    fn store(&mut self, role: Role, index: u64, at: At, num: Num, text: Option<&str>) -> Result<(), LoadError> {
+    fn store(
+        &mut self,
+        role: Role,
+        index: u64,
+        at: At,
+        num: Num,
+        text: Option<&str>,
+    ) -> Result<(), LoadError> {
         let (element, axis) = match role {
             Role::Coord(a) => (Element::Vertex(index), a),
             Role::Uv(a) => (Element::TexCoord(index), a),
@@ -658,9 +740,23 @@ impl<'a> Body<'a> {
             );
             let file = self.file.to_path_buf();
             match e {
-                RealError::NonFinite => LoadError::NonFinite { file, at, element: element.clone(), axis, token },
-                RealError::Underflow => LoadError::Underflow { file, at, element: element.clone(), axis, token },
-                RealError::Garbage => syntax(self.file, at, Some(element.clone()), &token, "a number"),
+                RealError::NonFinite => LoadError::NonFinite {
+                    file,
+                    at,
+                    element: element.clone(),
+                    axis,
+                    token,
+                },
+                RealError::Underflow => LoadError::Underflow {
+                    file,
+                    at,
+                    element: element.clone(),
+                    axis,
+                    token,
+                },
+                RealError::Garbage => {
+                    syntax(self.file, at, Some(element.clone()), &token, "a number")
+                }
             }
         })?;
         match role {
@@ -671,7 +767,14 @@ impl<'a> Body<'a> {
     }
 
     /// Checks one face corner index and stores it.
-    fn corner(&mut self, face: u64, c: usize, index: i64, at: At, text: &str) -> Result<(), LoadError> {
+    fn corner(
+        &mut self,
+        face: u64,
+        c: usize,
+        index: i64,
+        at: At,
+        text: &str,
+    ) -> Result<(), LoadError> {
         if index < 0 || index as u64 >= self.n_vertices {
             return Err(LoadError::IndexOutOfRange {
                 file: self.file.to_path_buf(),
@@ -712,7 +815,8 @@ impl<'a> Body<'a> {
     /// Appends the assembled vertex or face after an entry of element `e` is complete.
     fn end_entry(&mut self, e: usize) {
         if e == self.vertex_element {
-            self.positions.push(Point3::new(self.pos[0], self.pos[1], self.pos[2]));
+            self.positions
+                .push(Point3::new(self.pos[0], self.pos[1], self.pos[2]));
             if let Some(uvs) = &mut self.uvs {
                 uvs.push(Vec2::new(self.uv[0], self.uv[1]));
             }
@@ -749,7 +853,10 @@ impl<'a> Body<'a> {
                         }
                         Kind::List { count, item } => {
                             let Some(Num::Int(n)) = cur.scalar(count) else {
-                                return Err(truncated(format!("the length of list `{}`", prop.name)));
+                                return Err(truncated(format!(
+                                    "the length of list `{}`",
+                                    prop.name
+                                )));
                             };
                             if role == Role::Indices {
                                 self.face_len(index, n, at)?;
@@ -813,7 +920,11 @@ impl<'a> Body<'a> {
                         file: file.to_path_buf(),
                         at: At::Line(last_line + 1),
                         element: element(),
-                        expected: format!("a line with the {} values of `{}`", def.props.len(), def.name),
+                        expected: format!(
+                            "a line with the {} values of `{}`",
+                            def.props.len(),
+                            def.name
+                        ),
                     });
                 };
                 last_line = number;
@@ -833,12 +944,26 @@ impl<'a> Body<'a> {
                 let mut tokens = text.split_ascii_whitespace();
                 for (p, prop) in def.props.iter().enumerate() {
                     let role = self.roles[e][p];
-                    let too_few = || syntax(file, at, Some(element()), text, &format!("a value for property `{}`", prop.name));
+                    let too_few = || {
+                        syntax(
+                            file,
+                            at,
+                            Some(element()),
+                            text,
+                            &format!("a value for property `{}`", prop.name),
+                        )
+                    };
                     match prop.kind {
                         Kind::Scalar(s) => {
                             let tok = tokens.next().ok_or_else(too_few)?;
                             let num = ascii_scalar(s, tok).ok_or_else(|| {
-                                syntax(file, at, Some(element()), tok, &format!("a {s:?} value for property `{}`", prop.name))
+                                syntax(
+                                    file,
+                                    at,
+                                    Some(element()),
+                                    tok,
+                                    &format!("a {s:?} value for property `{}`", prop.name),
+                                )
                             })?;
                             self.store(role, index, at, num, Some(tok))?;
                         }
@@ -846,14 +971,30 @@ impl<'a> Body<'a> {
                             let tok = tokens.next().ok_or_else(too_few)?;
                             let n = match tok.parse::<i64>() {
                                 Ok(n) if n < 0 => {
-                                    return Err(LoadError::BadListLength { file: file.to_path_buf(), at, element: element(), len: clip(tok) })
+                                    return Err(LoadError::BadListLength {
+                                        file: file.to_path_buf(),
+                                        at,
+                                        element: element(),
+                                        len: clip(tok),
+                                    })
                                 }
                                 Ok(n) if n <= count.int_range().1 => n,
                                 Ok(_) => {
-                                    return Err(LoadError::BadListLength { file: file.to_path_buf(), at, element: element(), len: clip(tok) })
+                                    return Err(LoadError::BadListLength {
+                                        file: file.to_path_buf(),
+                                        at,
+                                        element: element(),
+                                        len: clip(tok),
+                                    })
                                 }
                                 Err(_) => {
-                                    return Err(syntax(file, at, Some(element()), tok, "an integer list length"))
+                                    return Err(syntax(
+                                        file,
+                                        at,
+                                        Some(element()),
+                                        tok,
+                                        "an integer list length",
+                                    ))
                                 }
                             };
                             if role == Role::Indices {
@@ -862,18 +1003,45 @@ impl<'a> Body<'a> {
                                     let tok = tokens.next().ok_or_else(too_few)?;
                                     let idx = match tok.parse::<i64>() {
                                         Ok(i) => i,
-                                        Err(e) if matches!(e.kind(), std::num::IntErrorKind::PosOverflow | std::num::IntErrorKind::NegOverflow) => i64::MAX,
-                                        Err(_) => return Err(syntax(file, at, Some(Element::Face(index)), tok, "an integer vertex index")),
+                                        Err(e)
+                                            if matches!(
+                                                e.kind(),
+                                                std::num::IntErrorKind::PosOverflow
+                                                    | std::num::IntErrorKind::NegOverflow
+                                            ) =>
+                                        {
+                                            i64::MAX
+                                        }
+                                        Err(_) => {
+                                            return Err(syntax(
+                                                file,
+                                                at,
+                                                Some(Element::Face(index)),
+                                                tok,
+                                                "an integer vertex index",
+                                            ))
+                                        }
                                     };
                                     self.corner(index, c, idx, at, tok)?;
                                 }
                             } else {
                                 for _ in 0..n {
                                     let Some(tok) = tokens.next() else {
-                                        return Err(LoadError::BadListLength { file: file.to_path_buf(), at, element: element(), len: n.to_string() });
+                                        return Err(LoadError::BadListLength {
+                                            file: file.to_path_buf(),
+                                            at,
+                                            element: element(),
+                                            len: n.to_string(),
+                                        });
                                     };
                                     ascii_scalar(item, tok).ok_or_else(|| {
-                                        syntax(file, at, Some(element()), tok, &format!("a {item:?} list item"))
+                                        syntax(
+                                            file,
+                                            at,
+                                            Some(element()),
+                                            tok,
+                                            &format!("a {item:?} list item"),
+                                        )
                                     })?;
                                 }
                             }
@@ -881,7 +1049,13 @@ impl<'a> Body<'a> {
                     }
                 }
                 if let Some(extra) = tokens.next() {
-                    return Err(syntax(file, at, Some(element()), extra, &format!("end of line after the values of `{}`", def.name)));
+                    return Err(syntax(
+                        file,
+                        at,
+                        Some(element()),
+                        extra,
+                        &format!("end of line after the values of `{}`", def.name),
+                    ));
                 }
                 self.end_entry(e);
             }
@@ -908,7 +1082,10 @@ impl<'a> Body<'a> {
         let mut notes = Vec::new();
         for (e, def) in header.elements.iter().enumerate() {
             if e != self.vertex_element && e != self.face_element {
-                notes.push(format!("PLY element `{}` ({} entries) ignored", def.name, def.count));
+                notes.push(format!(
+                    "PLY element `{}` ({} entries) ignored",
+                    def.name, def.count
+                ));
                 continue;
             }
             let ignored: Vec<&str> = def
@@ -919,7 +1096,11 @@ impl<'a> Body<'a> {
                 .map(|(p, _)| p.name.as_str())
                 .collect();
             if !ignored.is_empty() {
-                notes.push(format!("PLY `{}` properties ignored: {}", def.name, ignored.join(" ")));
+                notes.push(format!(
+                    "PLY `{}` properties ignored: {}",
+                    def.name,
+                    ignored.join(" ")
+                ));
             }
         }
         Ok(RawMesh {

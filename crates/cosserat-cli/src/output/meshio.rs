@@ -296,7 +296,12 @@ pub fn write_ply(
     options: &PlyOptions,
 ) -> Result<(), WriteError> {
     let n = positions.len();
-    check_len(path, "vertex count (PLY `int` indices)".into(), n.min(i32::MAX as usize), n)?;
+    check_len(
+        path,
+        "vertex count (PLY `int` indices)".into(),
+        n.min(i32::MAX as usize),
+        n,
+    )?;
     check_positions(path, positions)?;
     check_faces(path, faces, n)?;
     if options.position_type == PlyFloat::F32 {
@@ -333,7 +338,8 @@ pub fn write_ply(
             return Err(WriteError::BadName {
                 file: path.to_path_buf(),
                 name: c.name.clone(),
-                reason: "used twice (x, y, z are the positions; vectors expand to NAME_x NAME_y NAME_z)",
+                reason:
+                    "used twice (x, y, z are the positions; vectors expand to NAME_x NAME_y NAME_z)",
             });
         }
         seen.push(&c.name);
@@ -466,18 +472,14 @@ impl ValueWriter<'_> {
                 // Shortest text for the f32 value: reading it as f32 gives the same bits.
                 write!(self.w, "{}{}", if first { "" } else { " " }, x as f32)
             }
-            (_, PlyFloat::F64) => self.w.write_all(&if be {
-                x.to_be_bytes()
-            } else {
-                x.to_le_bytes()
-            }),
+            (_, PlyFloat::F64) => {
+                self.w
+                    .write_all(&if be { x.to_be_bytes() } else { x.to_le_bytes() })
+            }
             (_, PlyFloat::F32) => {
                 let y = x as f32;
-                self.w.write_all(&if be {
-                    y.to_be_bytes()
-                } else {
-                    y.to_le_bytes()
-                })
+                self.w
+                    .write_all(&if be { y.to_be_bytes() } else { y.to_le_bytes() })
             }
         }
     }

@@ -28,32 +28,56 @@ impl Bytes {
         }
     }
     pub fn f64(mut self, x: f64) -> Self {
-        let b = if self.be { x.to_be_bytes() } else { x.to_le_bytes() };
+        let b = if self.be {
+            x.to_be_bytes()
+        } else {
+            x.to_le_bytes()
+        };
         self.buf.extend_from_slice(&b);
         self
     }
     pub fn f32(mut self, x: f32) -> Self {
-        let b = if self.be { x.to_be_bytes() } else { x.to_le_bytes() };
+        let b = if self.be {
+            x.to_be_bytes()
+        } else {
+            x.to_le_bytes()
+        };
         self.buf.extend_from_slice(&b);
         self
     }
     pub fn i32(mut self, x: i32) -> Self {
-        let b = if self.be { x.to_be_bytes() } else { x.to_le_bytes() };
+        let b = if self.be {
+            x.to_be_bytes()
+        } else {
+            x.to_le_bytes()
+        };
         self.buf.extend_from_slice(&b);
         self
     }
     pub fn u32(mut self, x: u32) -> Self {
-        let b = if self.be { x.to_be_bytes() } else { x.to_le_bytes() };
+        let b = if self.be {
+            x.to_be_bytes()
+        } else {
+            x.to_le_bytes()
+        };
         self.buf.extend_from_slice(&b);
         self
     }
     pub fn i16(mut self, x: i16) -> Self {
-        let b = if self.be { x.to_be_bytes() } else { x.to_le_bytes() };
+        let b = if self.be {
+            x.to_be_bytes()
+        } else {
+            x.to_le_bytes()
+        };
         self.buf.extend_from_slice(&b);
         self
     }
     pub fn u16(mut self, x: u16) -> Self {
-        let b = if self.be { x.to_be_bytes() } else { x.to_le_bytes() };
+        let b = if self.be {
+            x.to_be_bytes()
+        } else {
+            x.to_le_bytes()
+        };
         self.buf.extend_from_slice(&b);
         self
     }

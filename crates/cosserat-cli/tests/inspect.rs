@@ -1,0 +1,218 @@
+//! End-to-end tests of `cosserat inspect` through the built binary.
+//!
+//! The bad-input tests fail in the parser and pass on their own. The good-mesh tests (marked
+//! "needs the mesh layer") go through `cosserat::Mesh::try_new` and the topology queries, so
+//! they pass once `cosserat::mesh` is implemented.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn inspect(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cosserat"))
+        .arg("inspect")
+        .args(args)
+        .output()
+        .expect("run cosserat")
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The value column of the line starting with `key`.
+fn field(out: &str, key: &str) -> String {
+    out.lines()
+        .find_map(|l| l.strip_prefix(key))
+        .unwrap_or_else(|| panic!("no `{key}` in:\n{out}"))
+        .trim()
+        .to_owned()
+}
+
+#[test]
+fn bad_obj_fails_with_file_line_and_element() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(
+        dir.path(),
+        "bad.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 nan 0\nf 1 2 3\n",
+    );
+    let o = inspect(&[&f]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(err.contains("bad.obj"), "{err}");
+    assert!(err.contains("line 3"), "{err}");
+    assert!(err.contains("vertex 2"), "{err}");
+    assert!(err.contains("non-finite"), "{err}");
+    assert!(stdout(&o).is_empty());
+}
+
+#[test]
+fn bad_ply_and_bad_paths_fail() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(
+        dir.path(),
+        "h.PLY",
+        "ply\nformat ascii 1.0\nelement vertex 1099511627776\n",
+    );
+    let o = inspect(&[&f]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("h.PLY") && err.contains("line 3") && err.contains("1099511627776"),
+        "{err}"
+    );
+
+    let o = inspect(&[dir.path().join("missing.obj").to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("missing.obj"), "{}", stderr(&o));
+
+    let f = write(dir.path(), "m.stl", "solid");
+    let o = inspect(&[&f]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("unknown mesh format `stl`"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// Needs the mesh layer. Right isosceles triangle: one boundary loop of 3, χ = 1, min angle 45°.
+#[test]
+fn single_triangle_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(dir.path(), "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    let o = inspect(&[&f]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert_eq!(field(&out, "vertices"), "3");
+    assert_eq!(field(&out, "faces"), "1");
+    assert_eq!(field(&out, "edges"), "3");
+    assert_eq!(field(&out, "components"), "1");
+    assert_eq!(field(&out, "euler"), "1 (V - E + F)");
+    assert_eq!(field(&out, "boundary loops"), "1 (vertices: 3)");
+    assert_eq!(field(&out, "valence interior"), "none");
+    assert_eq!(field(&out, "valence boundary"), "2:3");
+    assert_eq!(
+        field(&out, "min angle"),
+        "45.000 deg at face 0 (vertices 0 1 2)"
+    );
+    assert_eq!(field(&out, "texture coords"), "none");
+}
+
+/// Needs the mesh layer. Closed tetrahedron (outward winding) in ASCII PLY: χ = 2, no boundary,
+/// four interior vertices of valence 3; every face angle of the regular tetrahedron is 60°.
+#[test]
+fn tetrahedron_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "ply\nformat ascii 1.0\nelement vertex 4\nproperty double x\nproperty double y\nproperty double z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n1 1 1\n1 -1 -1\n-1 1 -1\n-1 -1 1\n3 0 1 2\n3 0 3 1\n3 0 2 3\n3 1 3 2\n";
+    let f = write(dir.path(), "tet.ply", text);
+    let o = inspect(&[&f]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(field(&out, "file").ends_with("(PLY (ascii))"), "{out}");
+    assert_eq!(field(&out, "edges"), "6");
+    assert_eq!(field(&out, "euler"), "2 (V - E + F)");
+    assert_eq!(field(&out, "boundary loops"), "0 (closed)");
+    assert_eq!(field(&out, "valence interior"), "3:4");
+    assert_eq!(field(&out, "valence boundary"), "none");
+    assert!(field(&out, "min angle").starts_with("60.000 deg"), "{out}");
+}
+
+/// Needs the mesh layer. 3×3-vertex grid with one diagonal per cell (all from the lower-left
+/// corner) plus a separate triangle: two components, two boundary loops (8 and 3), one interior
+/// vertex of valence 6, per-vertex uvs.
+#[test]
+fn grid_with_island_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::new();
+    for j in 0..3 {
+        for i in 0..3 {
+            text += &format!(
+                "v {i} {j} 0\nvt {} {}\n",
+                f64::from(i) / 2.0,
+                f64::from(j) / 2.0
+            );
+        }
+    }
+    for j in 0..2 {
+        for i in 0..2 {
+            let a = j * 3 + i + 1;
+            text += &format!(
+                "f {a}/{a} {}/{} {}/{}\nf {a}/{a} {}/{} {}/{}\n",
+                a + 1,
+                a + 1,
+                a + 4,
+                a + 4,
+                a + 4,
+                a + 4,
+                a + 3,
+                a + 3
+            );
+        }
+    }
+    text += "v 5 0 0\nvt 0 0\nv 6 0 0\nvt 0 0\nv 5 1 0\nvt 0 0\nf 10/10 11/11 12/12\n";
+    let f = write(dir.path(), "g.obj", &text);
+    let o = inspect(&[&f]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert_eq!(field(&out, "vertices"), "12");
+    assert_eq!(field(&out, "faces"), "9");
+    assert_eq!(field(&out, "edges"), "19");
+    assert_eq!(field(&out, "components"), "2");
+    assert_eq!(field(&out, "euler"), "2 (V - E + F)");
+    let loops = field(&out, "boundary loops");
+    assert!(
+        loops == "2 (vertices: 8 3)" || loops == "2 (vertices: 3 8)",
+        "{loops}"
+    );
+    assert_eq!(field(&out, "valence interior"), "6:1");
+    // Boundary valences: corners v0, v8 (on a diagonal) 3; corners v2, v6 2; edge midpoints
+    // v1 v3 v5 v7 4; the island's three corners 2.
+    assert_eq!(field(&out, "valence boundary"), "2:5 3:2 4:4");
+    assert!(field(&out, "min angle").starts_with("45.000 deg"), "{out}");
+    assert_eq!(field(&out, "texture coords"), "per vertex");
+}
+
+/// Needs the mesh layer. Three faces on one edge: the library's MeshError, wrapped with the file.
+#[test]
+fn non_manifold_mesh_fails_with_mesh_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(
+        dir.path(),
+        "nm.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n",
+    );
+    let o = inspect(&[&f]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("nm.obj") && err.contains("invalid mesh"),
+        "{err}"
+    );
+    // Two of three faces on one edge must traverse it the same way, so the library may report
+    // either the non-manifold edge or the orientation clash first.
+    assert!(
+        err.contains("shared by 3 faces") || err.contains("inconsistent orientation"),
+        "{err}"
+    );
+}
+
+/// Needs the mesh layer. `--geometry` is accepted by clap and refused until it is wired.
+#[test]
+fn geometry_flag_is_not_yet_wired() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(dir.path(), "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    let o = inspect(&[&f, "--geometry", "out.ply"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("not yet wired"), "{}", stderr(&o));
+    assert_eq!(field(&stdout(&o), "vertices"), "3");
+}
