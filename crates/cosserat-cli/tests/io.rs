@@ -1165,7 +1165,7 @@ fn seeded_mutation_never_panics_and_accepts_only_valid_raw_meshes() {
     }
 
     let per_seed = 2000;
-    let mut rng = Rng(0x00C0_55E7_A7F1_1E5);
+    let mut rng = Rng(0x0C05_5E7A_7F11_E5A5);
     let (mut accepted, mut rejected, mut panics) = (0usize, 0usize, 0usize);
     let mut kinds = std::collections::BTreeMap::<&str, usize>::new();
     let mut failures = Vec::new();

@@ -369,7 +369,7 @@ impl Parser<'_> {
     ) -> Result<(), LoadError> {
         let face = self.faces.len() as u64;
         self.check_count(number, "f", self.faces.len())?;
-        let corners: Vec<&str> = tokens.take(65).collect();
+        let corners: Vec<&str> = tokens.collect();
         if corners.len() != 3 {
             return Err(LoadError::NonTriangle {
                 file: self.file.to_path_buf(),
