@@ -4,6 +4,8 @@
 //! "needs the mesh layer") go through `cosserat::Mesh::try_new` and the topology queries, so
 //! they pass once `cosserat::mesh` is implemented.
 
+mod common;
+
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -208,11 +210,62 @@ fn non_manifold_mesh_fails_with_mesh_error() {
 
 /// Needs the mesh layer. `--geometry` is accepted by clap and refused until it is wired.
 #[test]
-fn geometry_flag_is_not_yet_wired() {
+fn geometry_flag_writes_curvatures_of_a_sphere() {
+    // A latitude-longitude cap of the sphere of radius 2, without texture coordinates, so the
+    // estimators use per-vertex tangent charts.
     let dir = tempfile::tempdir().unwrap();
-    let f = write(dir.path(), "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-    let o = inspect(&[&f, "--geometry", "out.ply"]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("not yet wired"), "{}", stderr(&o));
-    assert_eq!(field(&stdout(&o), "vertices"), "3");
+    let mut obj = String::new();
+    let n = 24usize;
+    let idx = |i: usize, j: usize| j * (n + 1) + i + 1;
+    for j in 0..=n {
+        for i in 0..=n {
+            let (lon, lat) = (
+                -0.6 + 1.2 * i as f64 / n as f64,
+                -0.6 + 1.2 * j as f64 / n as f64,
+            );
+            obj += &format!(
+                "v {} {} {}\n",
+                2.0 * lat.cos() * lon.cos(),
+                2.0 * lat.cos() * lon.sin(),
+                2.0 * lat.sin()
+            );
+        }
+    }
+    for j in 0..n {
+        for i in 0..n {
+            obj += &format!(
+                "f {} {} {}\nf {} {} {}\n",
+                idx(i, j),
+                idx(i + 1, j),
+                idx(i + 1, j + 1),
+                idx(i, j),
+                idx(i + 1, j + 1),
+                idx(i, j + 1)
+            );
+        }
+    }
+    let f = write(dir.path(), "cap.obj", &obj);
+    let out = dir.path().join("geom.ply");
+    let o = inspect(&[&f, "--geometry", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bytes = std::fs::read(&out).unwrap();
+    let header = String::from_utf8_lossy(&bytes[..bytes.len().min(600)]).to_string();
+    for p in [
+        "property double k1",
+        "property double H",
+        "property double nx",
+        "property double d1_x",
+    ] {
+        assert!(header.contains(p), "missing {p} in {header}");
+    }
+    // The centre vertex of the cap: outward normal (1, 0, 0), k1 = k2 = H = -1/R, K = 1/R².
+    let (mesh, props) =
+        common::input::ply::parse_with(&bytes, &out, &["k1", "k2", "H", "K", "nx"]).unwrap();
+    let c = (n / 2) * (n + 1) + n / 2;
+    assert!((mesh.positions[c].x - 2.0).abs() < 1e-12);
+    assert!((props[0][c] + 0.5).abs() < 2e-3, "k1 {}", props[0][c]);
+    assert!((props[1][c] + 0.5).abs() < 2e-3, "k2 {}", props[1][c]);
+    assert!((props[2][c] + 0.5).abs() < 2e-3, "H {}", props[2][c]);
+    assert!((props[3][c] - 0.25).abs() < 2e-3, "K {}", props[3][c]);
+    assert!((props[4][c] - 1.0).abs() < 1e-6, "nx {}", props[4][c]);
 }

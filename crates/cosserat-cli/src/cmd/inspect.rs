@@ -15,7 +15,8 @@ use crate::input::{load_mesh, Format, LoadedMesh};
 pub struct InspectArgs {
     /// Mesh file: .obj or .ply (ASCII or binary), triangles only.
     pub file: PathBuf,
-    /// Also write per-vertex geometry (normals, curvatures) to this PLY file [not yet wired].
+    /// Also run the estimators and write per-vertex normals, principal curvatures and directions,
+    /// H and K to this PLY file.
     #[arg(long, value_name = "OUT.ply")]
     pub geometry: Option<PathBuf>,
 }
@@ -24,7 +25,7 @@ pub struct InspectArgs {
 /// [`crate::input::LoadError`] (file, line or byte offset, element, fix) as context.
 ///
 /// # Errors
-/// Any load or validation error, or `--geometry` (not yet wired).
+/// Any load or validation error, or an estimator or write error with `--geometry`.
 pub fn run(args: &InspectArgs) -> Result<()> {
     let loaded = load_mesh(&args.file)
         .with_context(|| format!("cosserat inspect: cannot use {}", args.file.display()))?;
@@ -35,15 +36,77 @@ pub fn run(args: &InspectArgs) -> Result<()> {
     Ok(())
 }
 
-/// HOOK(lead): `--geometry OUT.ply` — compute per-vertex geometry with the library's estimator
-/// and write it with [`crate::output::meshio::write_ply`] (scalar props `k1 k2 H K`, vector
-/// prop `normal` → `nx ny nz`). Until then the flag is accepted and refused here.
+/// `--geometry OUT.ply`: runs the default (jet) estimators on the mesh as it stands and writes
+/// per-vertex geometry as PLY properties: the normal (`nx ny nz`), principal curvatures `k1 ≤ k2`
+/// with their unit directions (`d1_x…`, `d2_x…`), mean curvature `H` and Gaussian curvature `K`
+/// (sign convention: b_αβ = a_3 · r_,αβ, so a sphere with outward normal has H = −1/R).
+///
+/// The material chart is the OBJ/PLY texture coordinates when the file has exactly one per
+/// vertex, otherwise per-vertex tangent charts (invariants do not depend on that choice).
 fn write_geometry(loaded: &LoadedMesh, out: &Path) -> Result<()> {
-    let _ = loaded;
-    anyhow::bail!(
-        "--geometry {}: not yet wired (the geometry estimator is not connected to `inspect` yet)",
-        out.display()
+    use cosserat::geometry::{
+        gaussian_curvature, mean_curvature, principal_at, EstimatorOptions, MaterialChart,
+        ReferenceGeometry,
+    };
+    let mesh = &loaded.mesh;
+    let chart = match &loaded.uvs {
+        Some(uv) => MaterialChart::Global(uv.clone()),
+        None => MaterialChart::Tangent { reference_shift: 0 },
+    };
+    let reference = ReferenceGeometry::new(
+        &mesh.topology,
+        &mesh.positions,
+        &chart,
+        EstimatorOptions::default(),
     )
+    .with_context(|| {
+        format!(
+            "--geometry: estimators cannot be built on {}",
+            loaded.file.display()
+        )
+    })?;
+    let n = mesh.positions.len();
+    let (mut k1, mut k2, mut h, mut k) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut normal, mut d1, mut d2) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    for (i, g) in reference.rest.vertices.iter().enumerate() {
+        let p = principal_at(&g.frame.tangents, &g.metric, &g.curvature);
+        k1[i] = p.k1;
+        k2[i] = p.k2;
+        h[i] = mean_curvature(&g.metric, &g.curvature);
+        k[i] = gaussian_curvature(&g.metric, &g.curvature);
+        normal.push(g.frame.normal);
+        d1.push(p.d1);
+        d2.push(p.d2);
+    }
+    if let Some(v) = reference.rest.degenerate.first() {
+        anyhow::bail!(
+            "--geometry: the estimate is degenerate at {v} ({} vertices in all); nothing written",
+            reference.rest.degenerate.len()
+        );
+    }
+    crate::output::meshio::write_ply(
+        out,
+        &mesh.positions,
+        &mesh
+            .topology
+            .faces()
+            .iter()
+            .map(|f| f.map(|v| v.0))
+            .collect::<Vec<_>>(),
+        &[("k1", &k1), ("k2", &k2), ("H", &h), ("K", &k)],
+        &[("normal", &normal), ("d1", &d1), ("d2", &d2)],
+        &crate::output::meshio::PlyOptions::default(),
+    )
+    .with_context(|| format!("writing {}", out.display()))?;
+    println!(
+        "geometry:       {} (normal, k1, k2, d1, d2, H, K per vertex)",
+        out.display()
+    );
+    Ok(())
 }
 
 /// What `inspect` reports about a mesh.
@@ -97,7 +160,8 @@ impl Summary {
             };
             *hist.entry(topo.valence(v)).or_insert(0) += 1;
         }
-        let (min_angle_deg, worst_face) = min_angle(&loaded.mesh);
+        let q = cosserat::mesh::quality::quality(&loaded.mesh.topology, &loaded.mesh.positions);
+        let (min_angle_deg, worst_face) = (q.min_angle_deg, q.worst_face);
         let format = match (loaded.format, loaded.encoding) {
             (Format::Obj, _) => "OBJ".to_owned(),
             (Format::Ply, Some(e)) => format!("PLY ({e})"),
@@ -126,24 +190,6 @@ impl Summary {
 /// Smallest corner angle (degrees) over all faces and the face that has it (the first one on
 /// ties). Angle at corner a of triangle abc: atan2(|ab × ac|, ab · ac), exact for all angles.
 ///
-/// HOOK(lead): replace with `cosserat::mesh::quality::quality(topo, positions)` (fields
-/// `min_angle_deg`, `worst_face`) once the library's quality module lands.
-fn min_angle(mesh: &Mesh) -> (f64, FaceId) {
-    let mut best = (f64::INFINITY, FaceId(0));
-    for (f, corners) in mesh.topology.faces().iter().enumerate() {
-        let p = corners.map(|v| mesh.positions[v.idx()]);
-        for k in 0..3 {
-            let e1 = p[(k + 1) % 3] - p[k];
-            let e2 = p[(k + 2) % 3] - p[k];
-            let angle = e1.cross(&e2).norm().atan2(e1.dot(&e2)).to_degrees();
-            if angle < best.0 {
-                best = (angle, FaceId(f as u32));
-            }
-        }
-    }
-    best
-}
-
 fn histogram(h: &BTreeMap<usize, usize>) -> String {
     if h.is_empty() {
         return "none".to_owned();

@@ -123,7 +123,11 @@ fn print_gauss_bonnet() {
     for s in 1..=4 {
         let m = icosphere(s, 1.0);
         let k = total_curvature(&m.positions, &m.faces, 0);
-        println!("icosphere {s}: ΣKA = {k:.6}, 4π = {:.6}, rel err {:.3e}", 4.0 * std::f64::consts::PI, (k / (4.0 * std::f64::consts::PI) - 1.0).abs());
+        println!(
+            "icosphere {s}: ΣKA = {k:.6}, 4π = {:.6}, rel err {:.3e}",
+            4.0 * std::f64::consts::PI,
+            (k / (4.0 * std::f64::consts::PI) - 1.0).abs()
+        );
     }
     for n in [12, 24, 48, 96] {
         let m = torus(n, n / 2, 2.0, 0.75);
