@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use cosserat::{FaceId, Mesh, VertexId};
+use cosserat::{FaceId, VertexId};
 
 use crate::input::{load_mesh, Format, LoadedMesh};
 
