@@ -53,19 +53,27 @@ fn saddle_20_meets_the_papers_figures_with_the_default_estimator() {
     }
 }
 
-/// The paper's own estimators reach the paper's figures in the interior of its grid.
+/// The paper's estimators as written do not reach the paper's Fig. 3 figures on the saddle
+/// z = u² − v²: the reference-edge basis is a one-sided difference, so a_αβ carries an O(h) error
+/// of about 4|u|h (measured 0.33 in the interior at n = 20). Pinned, so that a change that made
+/// the "paper" set silently more accurate than the paper's method would be noticed.
 #[test]
-fn saddle_20_paper_estimators_interior_within_papers_figures() {
+fn saddle_20_paper_estimators_as_written() {
     let c = case("saddle", MeshKind::Grid, 20, EstimatorKind::Paper);
     assert!(
-        c.metric.interior.max <= 0.0065,
+        (c.metric.interior.max - 0.33).abs() < 0.01,
         "metric {}",
         c.metric.interior.max
     );
     assert!(
-        c.curvature.interior.max <= 0.09,
+        c.curvature.interior.max > 0.09 && c.curvature.interior.max < 0.2,
         "curvature {}",
         c.curvature.interior.max
+    );
+    assert!(
+        c.curvature.boundary.max > 0.3,
+        "boundary curvature {}",
+        c.curvature.boundary.max
     );
 }
 
@@ -115,6 +123,254 @@ fn total_curvature(positions: &[Point3], faces: &[[u32; 3]], shift: usize) -> Re
         .zip(&r.rest_areas)
         .map(|(g, a)| gaussian_curvature(&g.metric, &g.curvature) * a)
         .sum()
+}
+
+#[test]
+fn jet_is_exact_on_quadratic_surfaces() {
+    for name in ["plane", "saddle", "paraboloid", "flat-then-parabola"] {
+        for mesh in [MeshKind::Grid, MeshKind::Irregular] {
+            for n in [10, 40] {
+                let e = errs(&case(name, mesh, n, EstimatorKind::Jet));
+                assert!(e.iter().all(|&x| x < 1e-11), "{name} {mesh:?} {n}: {e:?}");
+            }
+        }
+    }
+}
+
+/// Orders of the jet on the paper's grid, measured 40 → 80 (see the closing note's table):
+/// a_αβ O(h²) everywhere; b_αβ O(h²) in the interior and O(h) at the boundary; Γ O(h) at the
+/// boundary (it is a second derivative fitted one-sidedly there).
+#[test]
+fn jet_orders_on_the_grid() {
+    for name in ["sphere", "torus", "cylinder"] {
+        let (fine, p) = orders(name, MeshKind::Grid, 40, EstimatorKind::Jet);
+        assert!(p[0] > 1.9, "{name}: metric order {p:?}");
+        assert!(p[3] > 1.9, "{name}: interior curvature order {p:?}");
+        assert!(p[2] > 0.9, "{name}: curvature order {p:?}");
+        assert!(p[4] > 0.9, "{name}: Christoffel order {p:?}");
+        // Measured at n = 80: sphere 2.0e-3 / 1.7e-2 / 3.5e-2, torus 6.1e-3 / 8.8e-3 / 4.7e-2,
+        // cylinder 5.5e-4 / 3.6e-4 / 2.5e-2 (metric / curvature / Christoffel).
+        assert!(
+            fine[0] < 7e-3 && fine[2] < 2e-2 && fine[4] < 5e-2,
+            "{name}: {fine:?}"
+        );
+    }
+}
+
+/// On the irregular meshes (a new random triangulation at every n, so orders are taken over
+/// 20 → 80): a_αβ O(h²), b_αβ and Γ O(h).
+#[test]
+fn jet_orders_on_irregular_meshes() {
+    for name in ["sphere", "torus", "cylinder"] {
+        let a = errs(&case(name, MeshKind::Irregular, 20, EstimatorKind::Jet));
+        let b = errs(&case(name, MeshKind::Irregular, 80, EstimatorKind::Jet));
+        let p: Vec<Real> = (0..6).map(|k| observed_order(a[k], b[k]) / 2.0).collect();
+        assert!(p[0] > 1.8, "{name}: metric order {p:?}");
+        assert!(p[2] > 0.8, "{name}: curvature order {p:?}");
+        assert!(p[4] > 0.6, "{name}: Christoffel order {p:?}");
+        assert!(
+            b[0] < 1.2e-2 && b[2] < 2.5e-2 && b[4] < 7e-2,
+            "{name}: {b:?}"
+        );
+    }
+}
+
+/// The paper's estimators as written: one-sided reference edges make a_αβ only O(h), the
+/// interior curvature O(h), and at the boundary the curvature error does not fall at all
+/// (spec §5.1, E19). Pinned as measured, so that the comparison in `cosserat validate` stays true.
+#[test]
+fn paper_estimators_orders_on_the_grid() {
+    for name in ["saddle", "sphere", "torus"] {
+        let (_, p) = orders(name, MeshKind::Grid, 40, EstimatorKind::Paper);
+        assert!((p[0] - 1.0).abs() < 0.15, "{name}: metric order {p:?}");
+        assert!(
+            (p[3] - 1.0).abs() < 0.2,
+            "{name}: interior curvature order {p:?}"
+        );
+        assert!(
+            p[2].abs() < 0.2,
+            "{name}: boundary-dominated curvature order {p:?}"
+        );
+    }
+    // And the jet beats it everywhere on every curved surface at n = 40.
+    for name in ["saddle", "paraboloid", "sphere", "torus", "cylinder"] {
+        for mesh in [MeshKind::Grid, MeshKind::Irregular] {
+            let paper = case(name, mesh, 40, EstimatorKind::Paper);
+            let jet = case(name, mesh, 40, EstimatorKind::Jet);
+            assert!(
+                jet.curvature.all.max < paper.curvature.all.max,
+                "{name} {mesh:?}"
+            );
+        }
+    }
+}
+
+/// Invariants formed with a^αβ (traces, determinants, H, K, principal curvatures) of a mesh.
+fn invariants(
+    positions: &[Point3],
+    faces: &[[u32; 3]],
+    chart: MaterialChart,
+    kind: EstimatorKind,
+    shift: usize,
+) -> Vec<[Real; 4]> {
+    let topo = MeshTopology::from_faces(positions.len(), faces).unwrap();
+    let options = EstimatorOptions {
+        kind,
+        stencil: JetStencil::Adaptive,
+        reference_shift: shift,
+    };
+    let r = ReferenceGeometry::new(&topo, positions, &chart, options).unwrap();
+    r.rest
+        .vertices
+        .iter()
+        .map(|g| {
+            let p = principal_at(&g.frame.tangents, &g.metric, &g.curvature);
+            [
+                mean_curvature(&g.metric, &g.curvature),
+                gaussian_curvature(&g.metric, &g.curvature),
+                p.k1,
+                p.k2,
+            ]
+        })
+        .collect()
+}
+
+fn max_diff(a: &[[Real; 4]], b: &[[Real; 4]]) -> Real {
+    a.iter()
+        .zip(b)
+        .flat_map(|(x, y)| (0..4).map(move |k| (x[k] - y[k]).abs()))
+        .fold(0.0, Real::max)
+}
+
+#[test]
+fn invariants_do_not_depend_on_the_reference_edges() {
+    // Jet in tangent charts on closed meshes: the chart's reference edge is arbitrary.
+    let sphere = icosphere(3, 1.0);
+    let tor = torus(32, 16, 2.0, 0.75);
+    for m in [&sphere, &tor] {
+        let base = invariants(
+            &m.positions,
+            &m.faces,
+            MaterialChart::Tangent { reference_shift: 0 },
+            EstimatorKind::Jet,
+            0,
+        );
+        for shift in [1, 2, 5] {
+            let other = invariants(
+                &m.positions,
+                &m.faces,
+                MaterialChart::Tangent {
+                    reference_shift: shift,
+                },
+                EstimatorKind::Jet,
+                shift,
+            );
+            assert!(
+                max_diff(&base, &other) < 1e-10,
+                "jet shift {shift}: {}",
+                max_diff(&base, &other)
+            );
+        }
+    }
+    // The paper's estimators: the Batagelo–Wu frame edge and the a_α edges change, H and K and
+    // the principal curvatures do not (they are eigenvalues of −S whatever the basis).
+    let s = surface("sphere");
+    let (uv, pos, faces) = cosserat::validation::surface_mesh(s.as_ref(), MeshKind::Irregular, 20);
+    let base = invariants(
+        &pos,
+        &faces,
+        MaterialChart::Global(uv.clone()),
+        EstimatorKind::Paper,
+        0,
+    );
+    for shift in [1, 3] {
+        let other = invariants(
+            &pos,
+            &faces,
+            MaterialChart::Global(uv.clone()),
+            EstimatorKind::Paper,
+            shift,
+        );
+        assert!(
+            max_diff(&base, &other) < 1e-10,
+            "paper shift {shift}: {}",
+            max_diff(&base, &other)
+        );
+    }
+}
+
+#[test]
+fn invariants_are_unchanged_by_rigid_motion_and_permuted_by_relabelling() {
+    let m = icosphere(3, 1.3);
+    let chart = || MaterialChart::Tangent { reference_shift: 0 };
+    let base = invariants(&m.positions, &m.faces, chart(), EstimatorKind::Jet, 0);
+    let rot = nalgebra::Rotation3::from_euler_angles(0.4, 1.2, -0.3);
+    let moved: Vec<Point3> = m
+        .positions
+        .iter()
+        .map(|p| rot * p + Vec3::new(3.0, -1.0, 2.0))
+        .collect();
+    let after = invariants(&moved, &m.faces, chart(), EstimatorKind::Jet, 0);
+    assert!(
+        max_diff(&base, &after) < 1e-10,
+        "rigid motion: {}",
+        max_diff(&base, &after)
+    );
+    // Relabel: vertex i becomes perm[i] (a fixed pseudo-random permutation).
+    let n = m.positions.len();
+    let mut perm: Vec<usize> = (0..n).collect();
+    let mut state = 12345u64;
+    for i in (1..n).rev() {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1);
+        perm.swap(i, (state >> 33) as usize % (i + 1));
+    }
+    let mut pos2 = vec![Point3::origin(); n];
+    for i in 0..n {
+        pos2[perm[i]] = m.positions[i];
+    }
+    let faces2: Vec<[u32; 3]> = m
+        .faces
+        .iter()
+        .map(|f| f.map(|v| perm[v as usize] as u32))
+        .collect();
+    let relabelled = invariants(&pos2, &faces2, chart(), EstimatorKind::Jet, 0);
+    let back: Vec<[Real; 4]> = (0..n).map(|i| relabelled[perm[i]]).collect();
+    assert!(
+        max_diff(&base, &back) < 1e-10,
+        "relabelling: {}",
+        max_diff(&base, &back)
+    );
+    // And the values are right: H = −1/R, K = 1/R² (outward normal), to the estimator's accuracy.
+    for v in &base {
+        assert!(
+            (v[0] + 1.0 / 1.3).abs() < 0.05 && (v[1] - 1.0 / 1.69).abs() < 0.08,
+            "{v:?}"
+        );
+    }
+}
+
+/// Gauss–Bonnet, Σ K_i A_i = 2πχ: measured relative errors on the icosphere 3.2e-2, 7.0e-3,
+/// 1.7e-3 (subdivisions 2, 3, 4: O(h²)); on the torus ΣKA = −0.37, −0.062, −0.013 for 24, 48, 96
+/// segments around.
+#[test]
+fn gauss_bonnet_on_icosphere_and_torus() {
+    let four_pi = 4.0 * std::f64::consts::PI;
+    let mut prev = Real::INFINITY;
+    for s in 2..=4 {
+        let m = icosphere(s, 1.0);
+        let err = (total_curvature(&m.positions, &m.faces, 0) / four_pi - 1.0).abs();
+        assert!(err < prev / 3.5, "subdivision {s}: {err} after {prev}");
+        prev = err;
+    }
+    assert!(prev < 2.5e-3);
+    let mut prev = Real::INFINITY;
+    for n in [24, 48, 96] {
+        let m = torus(n, n / 2, 2.0, 0.75);
+        let k = total_curvature(&m.positions, &m.faces, 0).abs();
+        assert!(k < prev / 3.0, "torus {n}: {k} after {prev}");
+        prev = k;
+    }
+    assert!(prev < 2e-2);
 }
 
 #[test]

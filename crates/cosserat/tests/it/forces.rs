@@ -304,6 +304,69 @@ pub fn spectrum(k: &nalgebra::DMatrix<Real>) -> (Real, Real, Real) {
     (min_re, asym, max_abs)
 }
 
+/// Stability of the discretization itself (issue: "every eigenvalue must have a positive real
+/// part"): K = −∂F/∂r at the flat rest state of a 12×12 plate on the paper's grid and on the
+/// irregular mesh, simply supported (boundary ring fixed) and clamped (two rings fixed).
+///
+/// Measured (ζ = ξ = 1, φ = 0): the variational scheme's smallest eigenvalue is 0.258 (SS) and
+/// 0.370 (clamped) on the grid, 0.255 / 0.376 on the irregular mesh, all in-plane; its bending
+/// block's smallest is 7.2 (two-ring stencils) against the continuum 4π⁴D h² = 8.1; the
+/// asymmetry ‖K − Kᵀ‖/‖K‖ is at the finite-difference noise level (≤ 5e-11). The paper's
+/// divergence scheme has eigenvalues with negative real part down to −48.9 (SS, grid) and −38.6
+/// (SS, irregular), i.e. modes that grow at any dt, and an asymmetry of 0.49 / 0.84.
+#[test]
+fn plate_stiffness_spectrum() {
+    let m = CosseratMaterial::try_new(1.0, 1.0, 0.0).unwrap();
+    for grid in [true, false] {
+        for rings in [0u32, 1] {
+            let mut s = Setup::flat_with(
+                grid,
+                12,
+                EstimatorKind::Jet,
+                JetStencil::TwoRing,
+                ForceScheme::Variational,
+                m,
+            );
+            let d = s.topo.boundary_distance();
+            let free: Vec<bool> = d.iter().map(|&x| x > rings).collect();
+            let rest = s.rest();
+            let k = stiffness(&mut s, &rest, &free);
+            let (min_re, asym, _) = spectrum(&k);
+            let (bend_min, _, _) = spectrum(&z_block(&k));
+            assert!(
+                min_re > 0.2,
+                "variational grid={grid} rings={rings}: min Re {min_re}"
+            );
+            assert!(asym < 1e-9, "variational asymmetry {asym}");
+            if rings == 0 {
+                // Lowest SS bending eigenvalue against the continuum 4π⁴ D h² (D = 3ξ, h = 1/12).
+                let continuum = 4.0 * std::f64::consts::PI.powi(4) * 3.0 / 144.0;
+                assert!(
+                    (bend_min / continuum - 1.0).abs() < 0.15,
+                    "bending {bend_min} vs {continuum}"
+                );
+            }
+        }
+        let mut p = Setup::flat(
+            grid,
+            12,
+            EstimatorKind::Paper,
+            ForceScheme::PaperDivergence,
+            m,
+        );
+        let d = p.topo.boundary_distance();
+        let free: Vec<bool> = d.iter().map(|&x| x > 0).collect();
+        let rest = p.rest();
+        let k = stiffness(&mut p, &rest, &free);
+        let (min_re, asym, _) = spectrum(&k);
+        assert!(
+            min_re < -10.0,
+            "paper scheme grid={grid}: expected growing modes, min Re {min_re}"
+        );
+        assert!(asym > 0.3, "paper scheme asymmetry {asym}");
+    }
+}
+
 #[test]
 #[ignore = "measurement printout"]
 fn print_plate_spectra() {
