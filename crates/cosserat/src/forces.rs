@@ -17,7 +17,7 @@
 //!   ```text
 //!   F_j = − Σ_{i : j ∈ S_i ∪ {i}} A_i [ N′^αβ_i c^β_ij a_α(i) − M^αβ_i (d^αβ_ij − Γ^γ_αβ(i) c^γ_ij) a_3(i) ]
 //!   ```
-//!   with N′_i = ∂W_i/∂ε_i = φ C[κ_i] (the vertex part only), M_i = ξ C[κ_i] + φ C[ε_i], and
+//!   with `N′_i = ∂W_i/∂ε_i = φ C[κ_i]` (the vertex part only), `M_i = ξ C[κ_i] + φ C[ε_i]`, and
 //!   c_ij, d_ij the jet's first- and second-derivative weights (c_ii = −Σ_j c_ij). It
 //!   follows from δε_αβ = sym(a_α · δa_β), δa_3 = −a^γ (a_3 · δa_γ) and δb_αβ =
 //!   a_3 · (δr_,αβ − Γ^γ_αβ δa_γ), the discrete analogue of the virtual-work derivation of
