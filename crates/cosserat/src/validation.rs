@@ -15,7 +15,7 @@
 use crate::analytic::ParametricSurface;
 use crate::error::{MeshError, ReferenceError};
 use crate::geometry::{EstimatorKind, EstimatorOptions, MaterialChart, ReferenceGeometry};
-use crate::math::{Point3, Real, Vec2};
+use crate::math::{Covariant2, Mat2, Point3, Real, Vec2};
 use crate::mesh::build::{irregular_square, paper_grid, GeneratedMesh};
 use crate::mesh::MeshTopology;
 
@@ -226,4 +226,179 @@ pub fn observed_order(coarse: Real, fine: Real) -> Real {
     } else {
         Real::NAN
     }
+}
+
+/// The covariant derivative M^βα|_γ of the moment tensor on a sheet bent from flat onto a
+/// surface (paper §6.3, Fig. 5; spec §6.3), estimated on a mesh and compared with its closed form.
+#[derive(Debug, Clone)]
+pub struct CovariantCase {
+    /// Surface name.
+    pub surface: &'static str,
+    /// Mesh kind.
+    pub mesh: MeshKind,
+    /// Estimator set.
+    pub estimator: EstimatorKind,
+    /// Segments per side.
+    pub segments: usize,
+    /// Positions on the surface.
+    pub positions: Vec<Point3>,
+    /// Faces.
+    pub faces: Vec<[u32; 3]>,
+    /// Fig. 5's scalar per vertex: Σ over (β, α, γ) of |M^βα|_γ| (8 terms), estimated.
+    pub estimated_sum: Vec<Real>,
+    /// The same from the closed forms.
+    pub exact_sum: Vec<Real>,
+    /// Per-vertex largest component error of M^βα|_γ.
+    pub error: Vec<Real>,
+    /// Largest component error over deep-interior vertices (≥ [`COVARIANT_INTERIOR_RINGS`]
+    /// rings from the boundary, outside a 5h band around the kink) divided by the largest exact
+    /// component there; NaN when the exact field vanishes (plane, cylinder).
+    pub interior_relative_error: Real,
+    /// The same over all included vertices, boundary rings included.
+    pub all_relative_error: Real,
+    /// Largest relative error of N^3β = M^βα|_α over interior vertices (normalized like
+    /// `interior_relative_error`).
+    pub transverse_relative_error: Real,
+}
+
+/// Rings from the boundary beyond which a vertex counts as deep interior for the covariant
+/// derivative: the derivative's stencil reaches two rings out, and each neighbour's curvature fit
+/// two more, so from 4 rings on no one-sided boundary fit enters.
+pub const COVARIANT_INTERIOR_RINGS: u32 = 4;
+
+/// M^βα = ξ (tr κ δ^βα + 2 κ_βα) for a flat reference (A = I, φ = 0) and κ = −b (eq 27).
+fn moment_from_curvature(b: &Covariant2, xi: Real) -> Mat2 {
+    let k = -b.0;
+    xi * (k.trace() * Mat2::identity() + 2.0 * k)
+}
+
+/// M^βα|_γ = ∂_γ M^βα + Γ^β_γλ M^λα + Γ^α_γλ M^βλ (spec §1.3), layout `[γ][(β, α)]`.
+fn covariant_of_moment(dm: &[Mat2; 2], m: &Mat2, gamma: &[Mat2; 2]) -> [Mat2; 2] {
+    let mut out = *dm;
+    for g in 0..2 {
+        for b in 0..2 {
+            for a in 0..2 {
+                let mut s = 0.0;
+                for l in 0..2 {
+                    s += gamma[b][(g, l)] * m[(l, a)] + gamma[a][(g, l)] * m[(b, l)];
+                }
+                out[g][(b, a)] += s;
+            }
+        }
+    }
+    out
+}
+
+/// Runs the covariant-derivative comparison. The reference is the flat (u, v) sheet, the current
+/// state the surface; M comes from the estimated curvature with ξ = 1 and φ = 0. The partial
+/// derivatives ∂_γ M are estimated with the estimator set's own first-derivative weights (the
+/// jet's, or the paper's LSQ-1 one-ring gradient), and the Christoffel terms use its own Γ; the
+/// closed form differences the exact M with a 1e-4 central step.
+///
+/// # Errors
+/// [`ValidationError`] when the mesh or the estimators cannot be built.
+pub fn covariant_case(
+    surface: &dyn ParametricSurface,
+    mesh: MeshKind,
+    segments: usize,
+    options: EstimatorOptions,
+) -> Result<CovariantCase, ValidationError> {
+    let (uv, positions, faces) = surface_mesh(surface, mesh, segments);
+    let topo = MeshTopology::from_faces(positions.len(), &faces)?;
+    let flat: Vec<Point3> = uv.iter().map(|x| Point3::new(x.x, x.y, 0.0)).collect();
+    let reference =
+        ReferenceGeometry::new(&topo, &flat, &MaterialChart::Global(uv.clone()), options)?;
+    let mut geom = crate::geometry::StepGeometry::new(positions.len());
+    reference.estimator.update(&topo, &positions, &mut geom);
+    let n = positions.len();
+    let moments: Vec<Mat2> = geom
+        .vertices
+        .iter()
+        .zip(&reference.rest.vertices)
+        .map(|(g, r)| moment_from_curvature(&(g.curvature - r.curvature), 1.0))
+        .collect();
+    let (lo, hi) = surface.domain();
+    let h = ((hi.x - lo.x).max(hi.y - lo.y)) / segments as Real;
+    let dist = topo.boundary_distance();
+    let exact_moment = |x: Vec2| moment_from_curvature(&surface.curvature(x), 1.0);
+    let mut est_sum = vec![0.0; n];
+    let mut ex_sum = vec![0.0; n];
+    let mut err = vec![0.0; n];
+    let (mut int_err, mut int_scale, mut all_err, mut all_scale) =
+        (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
+    let (mut n3_err, mut n3_scale) = (0.0_f64, 0.0_f64);
+    for i in 0..n {
+        // ∂_γ M at vertex i from the estimator's own first-derivative weights.
+        let mut dm = [Mat2::zeros(); 2];
+        match (&reference.estimator.jet, &reference.estimator.gradient) {
+            (Some(jet), _) if options.kind == EstimatorKind::Jet => {
+                let (nb, w) = jet.stencil(i);
+                for (j, c) in nb.iter().zip(w) {
+                    let d = moments[j.idx()] - moments[i];
+                    dm[0] += d * c[0];
+                    dm[1] += d * c[1];
+                }
+            }
+            (_, Some(grad)) => {
+                let (nb, w) = grad.stencil(i);
+                for (j, c) in nb.iter().zip(w) {
+                    let d = moments[j.idx()] - moments[i];
+                    dm[0] += d * c[0];
+                    dm[1] += d * c[1];
+                }
+            }
+            _ => {}
+        }
+        let est = covariant_of_moment(&dm, &moments[i], &geom.vertices[i].christoffel.second_kind);
+        let x = uv[i];
+        let step = 1e-4;
+        let dmx = [
+            (exact_moment(x + Vec2::new(step, 0.0)) - exact_moment(x - Vec2::new(step, 0.0)))
+                / (2.0 * step),
+            (exact_moment(x + Vec2::new(0.0, step)) - exact_moment(x - Vec2::new(0.0, step)))
+                / (2.0 * step),
+        ];
+        let ex = covariant_of_moment(&dmx, &exact_moment(x), &surface.christoffel_second(x));
+        est_sum[i] = est[0].abs().sum() + est[1].abs().sum();
+        ex_sum[i] = ex[0].abs().sum() + ex[1].abs().sum();
+        err[i] = (est[0] - ex[0]).amax().max((est[1] - ex[1]).amax());
+        // Two fits are composed here (curvature, then its derivative), so the kink band and the
+        // boundary rings are twice as wide as for the estimators themselves.
+        if surface.near_singularity(x, 2.5 * h) {
+            continue;
+        }
+        let scale = ex[0].amax().max(ex[1].amax());
+        // N^3β = M^βα|_α: β is the row, the contraction runs over α = γ.
+        let n3 =
+            |t: &[Mat2; 2]| Vec2::new(t[0][(0, 0)] + t[1][(0, 1)], t[0][(1, 0)] + t[1][(1, 1)]);
+        all_err = all_err.max(err[i]);
+        all_scale = all_scale.max(scale);
+        if dist[i] >= COVARIANT_INTERIOR_RINGS {
+            int_err = int_err.max(err[i]);
+            int_scale = int_scale.max(scale);
+            n3_err = n3_err.max((n3(&est) - n3(&ex)).amax());
+            n3_scale = n3_scale.max(n3(&ex).amax());
+        }
+    }
+    // A field that vanishes identically (plane, cylinder: uniform bending) has no relative error;
+    // its exact values are then finite-difference noise far below the moments' own scale.
+    let m_scale = uv
+        .iter()
+        .map(|x| exact_moment(*x).amax())
+        .fold(0.0, Real::max);
+    let rel = |e: Real, s: Real| if s > 1e-6 * m_scale { e / s } else { Real::NAN };
+    Ok(CovariantCase {
+        surface: surface.name(),
+        mesh,
+        estimator: options.kind,
+        segments,
+        positions,
+        faces,
+        estimated_sum: est_sum,
+        exact_sum: ex_sum,
+        error: err,
+        interior_relative_error: rel(int_err, int_scale),
+        all_relative_error: rel(all_err, all_scale),
+        transverse_relative_error: rel(n3_err, n3_scale),
+    })
 }

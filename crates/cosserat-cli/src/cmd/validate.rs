@@ -9,7 +9,9 @@ use std::path::PathBuf;
 use anyhow::Context;
 use cosserat::analytic::{all_surfaces, surface_by_name, ParametricSurface};
 use cosserat::geometry::{EstimatorKind, EstimatorOptions, JetStencil};
-use cosserat::validation::{observed_order, run_case, CaseResult, MeshKind};
+use cosserat::validation::{
+    covariant_case, observed_order, run_case, CaseResult, CovariantCase, MeshKind,
+};
 use serde::Serialize;
 
 /// Arguments of `cosserat validate`.
@@ -29,9 +31,9 @@ pub struct ValidateArgs {
     /// fields into this directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Jet stencil rule: `adaptive` (one-ring where it has ≥ 6 neighbours, else two-ring) or
-    /// `two-ring`.
-    #[arg(long, default_value = "adaptive")]
+    /// Jet stencil rule: `two-ring` (default) or `adaptive` (one-ring where it has ≥ 6
+    /// neighbours, else two-ring).
+    #[arg(long, default_value = "two-ring")]
     pub stencil: StencilArg,
 }
 
@@ -70,6 +72,14 @@ pub struct CaseJson {
     christoffel_boundary_max_error: f64,
     christoffel_order: Option<f64>,
     christoffel_interior_order: Option<f64>,
+    /// M^βα|_γ on the sheet bent from flat onto the surface (paper §6.3): largest component
+    /// error over interior vertices / largest exact component there.
+    covariant_max_relative_error: Option<f64>,
+    /// The same over all vertices, boundary rings included.
+    covariant_all_max_relative_error: Option<f64>,
+    /// The same for N^3β = M^βα|_α (interior).
+    transverse_max_relative_error: Option<f64>,
+    covariant_order: Option<f64>,
 }
 
 fn finite(x: f64) -> Option<f64> {
@@ -77,7 +87,12 @@ fn finite(x: f64) -> Option<f64> {
 }
 
 impl CaseJson {
-    fn new(c: &CaseResult, prev: Option<&CaseResult>) -> Self {
+    fn new(
+        c: &CaseResult,
+        prev: Option<&CaseResult>,
+        cov: &CovariantCase,
+        prev_cov: Option<&CovariantCase>,
+    ) -> Self {
         let ord = |f: fn(&CaseResult) -> f64| {
             prev.and_then(|p| {
                 // Orders are defined for a doubling of the resolution.
@@ -110,6 +125,19 @@ impl CaseJson {
             christoffel_boundary_max_error: c.christoffel.boundary.max,
             christoffel_order: ord(|c| c.christoffel.all.max),
             christoffel_interior_order: ord(|c| c.christoffel.interior.max),
+            covariant_max_relative_error: finite(cov.interior_relative_error),
+            covariant_all_max_relative_error: finite(cov.all_relative_error),
+            transverse_max_relative_error: finite(cov.transverse_relative_error),
+            covariant_order: prev_cov.and_then(|p| {
+                (p.segments * 2 == cov.segments)
+                    .then(|| {
+                        finite(observed_order(
+                            p.interior_relative_error,
+                            cov.interior_relative_error,
+                        ))
+                    })
+                    .flatten()
+            }),
         }
     }
 }
@@ -135,7 +163,7 @@ pub fn run_all(args: &ValidateArgs) -> anyhow::Result<Vec<(CaseResult, CaseJson)
     for s in &surfaces {
         for mesh in [MeshKind::Grid, MeshKind::Irregular] {
             for est in [EstimatorKind::Paper, EstimatorKind::Jet] {
-                let mut prev: Option<CaseResult> = None;
+                let mut prev: Option<(CaseResult, CovariantCase)> = None;
                 for &n in &args.res {
                     let options = EstimatorOptions {
                         kind: est,
@@ -148,9 +176,15 @@ pub fn run_all(args: &ValidateArgs) -> anyhow::Result<Vec<(CaseResult, CaseJson)
                     let c = run_case(s.as_ref(), mesh, n, options).with_context(|| {
                         format!("case {} / {} / {} / {n}", s.name(), mesh.name(), est.name())
                     })?;
-                    let j = CaseJson::new(&c, prev.as_ref());
+                    let cov = covariant_case(s.as_ref(), mesh, n, options)?;
+                    let j = CaseJson::new(
+                        &c,
+                        prev.as_ref().map(|p| &p.0),
+                        &cov,
+                        prev.as_ref().map(|p| &p.1),
+                    );
                     out.push((c.clone(), j));
-                    prev = Some(c);
+                    prev = Some((c, cov));
                 }
             }
         }
@@ -167,11 +201,12 @@ pub fn print_table(cases: &[(CaseResult, CaseJson)]) {
     println!(
         "Estimator errors against closed forms: largest component error in the (u, v) parametrization."
     );
-    println!("int = interior (>= 2 rings from the boundary), bnd = boundary ring and first interior ring; p = log2(e_n / e_2n).\n");
+    println!("int = interior (>= 2 rings from the boundary), bnd = boundary ring and first interior ring; p = log2(e_n / e_2n).");
+    println!("M|g rel = max error of the covariant derivative M^ba|_g (sheet bent from flat onto the surface, paper 6.3) over deep-interior vertices (>= 4 rings from the boundary) / max exact value.\n");
     println!(
-        "{:<19} {:<9} {:<5} {:>3} | {:>9} {:>4} {:>9} {:>9} | {:>9} {:>4} {:>9} {:>4} {:>9} | {:>9} {:>4} {:>9} {:>9}",
+        "{:<19} {:<9} {:<5} {:>3} | {:>9} {:>4} {:>9} {:>9} | {:>9} {:>4} {:>9} {:>4} {:>9} | {:>9} {:>4} {:>9} {:>9} | {:>8} {:>4}",
         "surface", "mesh", "est", "n", "a max", "p", "a int", "a bnd", "b max", "p", "b int", "p", "b bnd",
-        "G max", "p", "G int", "G bnd"
+        "G max", "p", "G int", "G bnd", "M|g rel", "p"
     );
     let mut last = ("", "", "");
     for (_, j) in cases {
@@ -181,13 +216,15 @@ pub fn print_table(cases: &[(CaseResult, CaseJson)]) {
         }
         last = key;
         println!(
-            "{:<19} {:<9} {:<5} {:>3} | {:>9.2e} {} {:>9.2e} {:>9.2e} | {:>9.2e} {} {:>9.2e} {} {:>9.2e} | {:>9.2e} {} {:>9.2e} {:>9.2e}",
+            "{:<19} {:<9} {:<5} {:>3} | {:>9.2e} {} {:>9.2e} {:>9.2e} | {:>9.2e} {} {:>9.2e} {} {:>9.2e} | {:>9.2e} {} {:>9.2e} {:>9.2e} | {:>8} {}",
             j.surface, j.mesh, j.estimator, j.segments,
             j.metric_max_error, fmt_order(j.metric_order), j.metric_interior_max_error, j.metric_boundary_max_error,
             j.curvature_max_error, fmt_order(j.curvature_order), j.curvature_interior_max_error,
             fmt_order(j.curvature_interior_order), j.curvature_boundary_max_error,
             j.christoffel_max_error, fmt_order(j.christoffel_order), j.christoffel_interior_max_error,
             j.christoffel_boundary_max_error,
+            j.covariant_max_relative_error.map_or_else(|| "-".to_string(), |v| format!("{:.1}%", 100.0 * v)),
+            fmt_order(j.covariant_order),
         );
     }
 }

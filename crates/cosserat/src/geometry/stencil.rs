@@ -22,10 +22,15 @@ pub const MAX_JET_CONDITION: Real = 1e8;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum JetStencil {
     /// The one-ring for interior vertices with at least 6 neighbours, otherwise the two-ring
-    /// (spec §3.2 "adaptive"). The default.
-    #[default]
+    /// (spec §3.2 "adaptive"). Slightly more accurate for a_αβ and b_αβ on regular meshes, but
+    /// noisier on irregular ones: the covariant derivative of M, which differentiates the fitted
+    /// curvature once more, stalls at 10–12% on the irregular sphere (n = 40–80).
     Adaptive,
-    /// The two-ring for every vertex (spec §3.2, recommended for energies on irregular meshes).
+    /// The two-ring for every vertex (spec §3.2). The default: it gives the covariant derivative
+    /// within 6% on every irregular test mesh at n = 40–80, and the energy an accurate bending
+    /// spectrum (lowest plate eigenvalue 11% below the continuum at 12×12 against 27% with
+    /// adaptive stencils).
+    #[default]
     TwoRing,
 }
 

@@ -9,7 +9,7 @@ use cosserat::geometry::{
 use cosserat::math::{Point3, Real, Vec2, Vec3};
 use cosserat::mesh::build::{icosphere, torus};
 use cosserat::mesh::MeshTopology;
-use cosserat::validation::{observed_order, run_case, CaseResult, MeshKind};
+use cosserat::validation::{covariant_case, observed_order, run_case, CaseResult, MeshKind};
 
 fn surface(name: &str) -> Box<dyn ParametricSurface> {
     surface_by_name(name).unwrap_or_else(|| panic!("surface {name}"))
@@ -148,10 +148,10 @@ fn jet_orders_on_the_grid() {
         assert!(p[3] > 1.9, "{name}: interior curvature order {p:?}");
         assert!(p[2] > 0.9, "{name}: curvature order {p:?}");
         assert!(p[4] > 0.9, "{name}: Christoffel order {p:?}");
-        // Measured at n = 80: sphere 2.0e-3 / 1.7e-2 / 3.5e-2, torus 6.1e-3 / 8.8e-3 / 4.7e-2,
-        // cylinder 5.5e-4 / 3.6e-4 / 2.5e-2 (metric / curvature / Christoffel).
+        // Measured at n = 80 (two-ring stencils): sphere 2.6e-3 / 1.7e-2 / 3.5e-2, torus
+        // 7.7e-3 / 8.8e-3 / 4.7e-2, cylinder 5.8e-4 / 3.6e-4 / 2.5e-2 (metric / curvature / Γ).
         assert!(
-            fine[0] < 7e-3 && fine[2] < 2e-2 && fine[4] < 5e-2,
+            fine[0] < 9e-3 && fine[2] < 2e-2 && fine[4] < 5e-2,
             "{name}: {fine:?}"
         );
     }
@@ -165,11 +165,13 @@ fn jet_orders_on_irregular_meshes() {
         let a = errs(&case(name, MeshKind::Irregular, 20, EstimatorKind::Jet));
         let b = errs(&case(name, MeshKind::Irregular, 80, EstimatorKind::Jet));
         let p: Vec<Real> = (0..6).map(|k| observed_order(a[k], b[k]) / 2.0).collect();
-        assert!(p[0] > 1.8, "{name}: metric order {p:?}");
+        // Measured (20 → 80, per doubling): metric 1.86 / 1.77 / 1.86, curvature 0.84 / 1.22 /
+        // 1.87, Γ 0.77 / 0.75 / 0.91 for sphere / torus / cylinder.
+        assert!(p[0] > 1.7, "{name}: metric order {p:?}");
         assert!(p[2] > 0.8, "{name}: curvature order {p:?}");
         assert!(p[4] > 0.6, "{name}: Christoffel order {p:?}");
         assert!(
-            b[0] < 1.2e-2 && b[2] < 2.5e-2 && b[4] < 7e-2,
+            b[0] < 1.5e-2 && b[2] < 2.5e-2 && b[4] < 7e-2,
             "{name}: {b:?}"
         );
     }
@@ -390,4 +392,59 @@ fn print_gauss_bonnet() {
         let k = total_curvature(&m.positions, &m.faces, 0);
         println!("torus {n}: ΣKA = {k:.3e}");
     }
+}
+
+fn covariant(name: &str, mesh: MeshKind, n: usize, kind: EstimatorKind) -> Real {
+    let options = EstimatorOptions {
+        kind,
+        ..EstimatorOptions::default()
+    };
+    covariant_case(surface(name).as_ref(), mesh, n, options)
+        .unwrap()
+        .interior_relative_error
+}
+
+/// The paper's claim for its covariant derivatives (§6.3: within 10% of the closed forms at
+/// 40×40), checked for M^βα|_γ with the default estimators on every curved surface and both
+/// meshes. Measured at n = 40: grid 2.8% (saddle), 0.7% (paraboloid), 0.25% (sphere), 0.39%
+/// (torus), 0.5% (flat-then-parabola); irregular 2.9%, 0.8%, 4.6%, 3.8%, 0.6%.
+#[test]
+fn covariant_derivative_within_ten_percent_at_40() {
+    for name in [
+        "saddle",
+        "paraboloid",
+        "sphere",
+        "torus",
+        "flat-then-parabola",
+    ] {
+        for mesh in [MeshKind::Grid, MeshKind::Irregular] {
+            let e = covariant(name, mesh, 40, EstimatorKind::Jet);
+            assert!(e < 0.06, "{name} {mesh:?}: {e}");
+        }
+    }
+}
+
+/// Orders on the grid (40 → 80): O(h²) with the jet. The paper's estimators converge only at
+/// O(h) on its grid and diverge on the irregular mesh (measured on the saddle: 426%, 897%,
+/// 1488% at n = 20, 40, 80).
+#[test]
+fn covariant_derivative_orders() {
+    for name in ["paraboloid", "sphere", "torus"] {
+        let p = observed_order(
+            covariant(name, MeshKind::Grid, 40, EstimatorKind::Jet),
+            covariant(name, MeshKind::Grid, 80, EstimatorKind::Jet),
+        );
+        assert!(p > 1.8, "{name}: jet order {p}");
+    }
+    let p = observed_order(
+        covariant("saddle", MeshKind::Grid, 40, EstimatorKind::Paper),
+        covariant("saddle", MeshKind::Grid, 80, EstimatorKind::Paper),
+    );
+    assert!((p - 1.0).abs() < 0.2, "paper order on the grid {p}");
+    let e40 = covariant("saddle", MeshKind::Irregular, 40, EstimatorKind::Paper);
+    let e80 = covariant("saddle", MeshKind::Irregular, 80, EstimatorKind::Paper);
+    assert!(
+        e80 > e40 && e40 > 2.0,
+        "paper set on the irregular mesh: {e40} → {e80}"
+    );
 }
