@@ -20,6 +20,7 @@
 pub mod analytic;
 pub mod constitutive;
 pub mod error;
+pub mod experiments;
 pub mod forces;
 pub mod geometry;
 pub mod ids;

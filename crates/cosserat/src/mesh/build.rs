@@ -77,6 +77,31 @@ pub fn paper_grid(n: usize, lo: Vec2, hi: Vec2) -> GeneratedMesh {
     GeneratedMesh::flat(points, faces)
 }
 
+/// The paper's alternating-diagonal grid over the rectangle `[lo, hi]` with `nx` segments along
+/// x and `ny` along y. Vertex `(i, j)` has index `j·(nx+1) + i`; cell `(i, j)` is split as in
+/// [`paper_grid`] (which is the case `nx = ny`). `nx, ny ≥ 1`.
+#[must_use]
+pub fn paper_grid_rect(nx: usize, ny: usize, lo: Vec2, hi: Vec2) -> GeneratedMesh {
+    let (nx, ny) = (nx.max(1), ny.max(1));
+    let stride = nx + 1;
+    let mut points = Vec::with_capacity(stride * (ny + 1));
+    for j in 0..=ny {
+        for i in 0..=nx {
+            points.push([
+                lo.x + (hi.x - lo.x) * i as Real / nx as Real,
+                lo.y + (hi.y - lo.y) * j as Real / ny as Real,
+            ]);
+        }
+    }
+    let mut faces = Vec::with_capacity(2 * nx * ny);
+    for j in 0..ny {
+        for i in 0..nx {
+            faces.extend(split_cell(stride, i, j, (i + j) % 2 == 0));
+        }
+    }
+    GeneratedMesh::flat(points, faces)
+}
+
 /// Point `(i, j)` of the `n × n` grid over `[lo, hi]`.
 fn grid_point(lo: Vec2, hi: Vec2, n: usize, i: usize, j: usize) -> [Real; 2] {
     [

@@ -6,7 +6,7 @@ use cosserat::geometry::{
     gaussian_curvature, mean_curvature, principal_at, EstimatorKind, EstimatorOptions, JetStencil,
     MaterialChart, ReferenceGeometry,
 };
-use cosserat::math::{Point3, Real, Vec2, Vec3};
+use cosserat::math::{Point3, Real, Vec3};
 use cosserat::mesh::build::{icosphere, torus};
 use cosserat::mesh::MeshTopology;
 use cosserat::validation::{covariant_case, observed_order, run_case, CaseResult, MeshKind};

@@ -4,3 +4,4 @@ mod analytic;
 mod estimators;
 mod forces;
 mod mesh;
+mod plates;
