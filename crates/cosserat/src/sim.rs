@@ -289,7 +289,10 @@ pub struct Simulation {
     anchors: Vec<Point3>,
     external: Vec<Vec3>,
     backup: (Vec<Point3>, Vec<Vec3>),
-    budget: Real,
+    /// Energy budget of the blow-up check: the free part's mechanical energy at the first step plus
+    /// the work supplied since by non-conservative loads and by the pins (`None` before the first
+    /// step, so that velocities set by hand after construction are counted).
+    budget: Option<Real>,
     peak_energy_scale: Real,
     failed: bool,
 }
@@ -373,7 +376,7 @@ impl Simulation {
             internal,
             masses,
             pinned,
-            budget: 0.0,
+            budget: None,
             peak_energy_scale: 0.0,
             failed: false,
         };
@@ -393,9 +396,7 @@ impl Simulation {
                 }
             }
         }
-        let e = sim.energies();
-        sim.budget = e.total();
-        sim.peak_energy_scale = e.total().abs();
+        sim.evaluate_internal();
         Ok(sim)
     }
 
@@ -445,15 +446,19 @@ impl Simulation {
             .sum()
     }
 
-    fn gravity_potential(&self) -> Real {
-        let g: Vec3 = self
-            .loads
+    /// The sum of the gravity loads' accelerations.
+    fn gravity_acceleration(&self) -> Vec3 {
+        self.loads
             .iter()
             .filter_map(|l| match l {
                 Load::Gravity { acceleration } => Some(*acceleration),
                 _ => None,
             })
-            .sum();
+            .sum()
+    }
+
+    fn gravity_potential(&self) -> Real {
+        let g = self.gravity_acceleration();
         -self
             .state
             .positions
@@ -543,9 +548,8 @@ impl Simulation {
                 match self.pinned[i] {
                     Some(g) => {
                         let target = self.pins[g as usize].motion.position(&self.anchors[i], t1);
-                        // Work of the pin's reaction, which balances the other forces.
-                        let reaction = -(self.internal_forces[i] + self.external[i]);
-                        work += reaction.dot(&(target - *r));
+                        // Work the pin does on the free part through the internal forces.
+                        work -= self.internal_forces[i].dot(&(target - *r));
                         *v = (target - *r) / h;
                         *r = target;
                     }
@@ -560,7 +564,9 @@ impl Simulation {
                     }
                 }
             }
-            self.budget += work;
+            if let Some(b) = self.budget.as_mut() {
+                *b += work;
+            }
             self.state.time = t1;
         }
         self.state.step += 1;
@@ -650,15 +656,23 @@ impl Simulation {
                 });
             }
         }
-        let total = e.total();
-        let scale = e
-            .kinetic
-            .abs()
-            .max(e.internal.total().abs())
-            .max(e.gravity.abs());
+        // The free part's mechanical energy: the pins' own kinetic and potential energy are the
+        // driver's business, their work on the free part enters the budget.
+        let (mut kinetic, mut gravity) = (0.0, 0.0);
+        let g = self.gravity_acceleration();
+        for i in 0..self.masses.len() {
+            if self.pinned[i].is_none() {
+                let m = self.masses[i];
+                kinetic += 0.5 * m * self.state.velocities[i].norm_squared();
+                gravity -= m * g.dot(&self.state.positions[i].coords);
+            }
+        }
+        let total = kinetic + e.internal.total() + gravity;
+        let budget = *self.budget.get_or_insert(total);
+        let scale = kinetic.max(e.internal.total().abs()).max(gravity.abs());
         self.peak_energy_scale = self.peak_energy_scale.max(scale);
-        let slack = 0.1 * self.peak_energy_scale.max(self.budget.abs()) + 1e-300;
-        if total > self.budget + slack && e.kinetic > 0.1 * self.peak_energy_scale {
+        let slack = 0.1 * self.peak_energy_scale.max(budget.abs()) + 1e-300;
+        if total > budget + slack && kinetic > 0.1 * self.peak_energy_scale {
             let (vertex, term) =
                 dominant_term(&self.internal.stresses).unwrap_or((VertexId(0), "stretch"));
             return Err(SimError::EnergyBlowUp {
@@ -667,7 +681,7 @@ impl Simulation {
                 vertex,
                 term,
                 energy: total,
-                budget: self.budget,
+                budget,
             });
         }
         Ok(())

@@ -1,0 +1,362 @@
+//! Time stepping through the public API: the stable-step guard, blow-up detection, energy
+//! behaviour with and without damping, loads and pins.
+
+use cosserat::geometry::MaterialChart;
+use cosserat::material::CosseratMaterial;
+use cosserat::math::{Point3, Real, Vec2, Vec3};
+use cosserat::mesh::build::paper_grid;
+use cosserat::mesh::{Mesh, MeshTopology};
+use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation};
+use cosserat::{SimError, VertexId};
+
+fn sheet(n: usize) -> (Mesh, MaterialChart) {
+    let g = paper_grid(n, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
+    let chart = MaterialChart::Global(g.material.clone().unwrap());
+    (Mesh::try_new(g.positions, &g.faces).unwrap(), chart)
+}
+
+fn boundary_pins(topo: &MeshTopology) -> Vec<PinGroup> {
+    vec![PinGroup {
+        name: "border".into(),
+        vertices: (0..topo.n_vertices())
+            .filter(|&i| topo.is_boundary(VertexId(i as u32)))
+            .map(|i| VertexId(i as u32))
+            .collect(),
+        motion: PinMotion::Fixed,
+    }]
+}
+
+fn options(chart: MaterialChart, dt: Real) -> SimOptions {
+    SimOptions {
+        chart,
+        dt,
+        ..SimOptions::default()
+    }
+}
+
+fn material(damping: Real) -> CosseratMaterial {
+    CosseratMaterial::try_new(1.0, 1e-3, 1e-5)
+        .unwrap()
+        .with_damping(damping)
+        .unwrap()
+}
+
+/// The critical step of the fixed 16×16 sheet, from a first simulation with a tiny dt.
+fn critical_dt(n: usize) -> Real {
+    let (mesh, chart) = sheet(n);
+    let pins = boundary_pins(&mesh.topology);
+    let sim =
+        Simulation::try_new(mesh, material(0.0), pins, vec![], &options(chart, 1e-9)).unwrap();
+    sim.critical_dt.unwrap()
+}
+
+#[test]
+fn a_time_step_above_the_stable_estimate_is_refused_or_substepped() {
+    let crit = critical_dt(16);
+    assert!(crit.is_finite() && crit > 0.0);
+    let (mesh, chart) = sheet(16);
+    let pins = boundary_pins(&mesh.topology);
+    let err = Simulation::try_new(
+        mesh.clone(),
+        material(0.0),
+        pins.clone(),
+        vec![],
+        &options(chart.clone(), 2.0 * crit),
+    )
+    .unwrap_err();
+    match &err {
+        SimError::TimeStepTooLarge { critical, .. } => {
+            assert!((critical / crit - 1.0).abs() < 1e-9)
+        }
+        e => panic!("unexpected {e}"),
+    }
+    assert!(err.to_string().contains("critical dt"), "{err}");
+    let mut o = options(chart, 2.0 * crit);
+    o.substep = true;
+    let sim = Simulation::try_new(mesh, material(0.0), pins, vec![], &o).unwrap();
+    assert_eq!(
+        sim.substeps, 3,
+        "2 × critical needs ceil(2/0.9) = 3 sub-steps"
+    );
+    assert!(matches!(
+        Simulation::try_new(
+            sheet(4).0,
+            material(0.0),
+            vec![],
+            vec![],
+            &options(sheet(4).1, -1.0)
+        ),
+        Err(SimError::InvalidTimeStep { .. })
+    ));
+}
+
+/// Sets an out-of-plane velocity bump on the free vertices.
+fn kick(sim: &mut Simulation, amplitude: Real) {
+    for i in 0..sim.n_vertices() {
+        if !sim.is_pinned(i) {
+            let p = sim.state.positions[i];
+            sim.state.velocities[i] = Vec3::z()
+                * amplitude
+                * (std::f64::consts::PI * p.x).sin()
+                * (std::f64::consts::PI * p.y).sin();
+        }
+    }
+}
+
+#[test]
+fn the_estimate_is_sharp_and_instability_is_a_typed_error() {
+    let crit = critical_dt(12);
+    // Stable at 0.9 × critical for 3000 steps, undamped.
+    let (mesh, chart) = sheet(12);
+    let pins = boundary_pins(&mesh.topology);
+    let mut sim = Simulation::try_new(
+        mesh.clone(),
+        material(0.0),
+        pins.clone(),
+        vec![],
+        &options(chart.clone(), 0.9 * crit),
+    )
+    .unwrap();
+    kick(&mut sim, 0.05);
+    let e0 = sim.energies().total();
+    for _ in 0..3000 {
+        sim.step().unwrap();
+    }
+    let e1 = sim.energies().total();
+    assert!((e1 / e0 - 1.0).abs() < 0.05, "energy {e0} → {e1}");
+    // Unstable at 3 × critical with the guard skipped: a typed error, state kept, then Stopped.
+    let mut o = options(chart, 3.0 * crit);
+    o.skip_stability_check = true;
+    let mut sim = Simulation::try_new(mesh, material(0.0), pins, vec![], &o).unwrap();
+    kick(&mut sim, 0.05);
+    let mut failure = None;
+    for _ in 0..5000 {
+        if let Err(e) = sim.step() {
+            failure = Some(e);
+            break;
+        }
+    }
+    let e = failure.expect("the run must be stopped");
+    assert!(
+        matches!(
+            e,
+            SimError::EnergyBlowUp { .. } | SimError::NonFinite { .. } | SimError::Collapsed { .. }
+        ),
+        "{e}"
+    );
+    let msg = e.to_string();
+    assert!(msg.contains("step ") && msg.contains("vertex"), "{msg}");
+    assert!(
+        sim.state.first_non_finite().is_none(),
+        "the last good state is kept"
+    );
+    assert!(sim.state.step > 0, "not reset to the initial state");
+    assert!(matches!(sim.step(), Err(SimError::Stopped { .. })));
+}
+
+#[test]
+fn undamped_energy_is_bounded_and_damped_energy_decays() {
+    let crit = critical_dt(12);
+    let (mesh, chart) = sheet(12);
+    let pins = boundary_pins(&mesh.topology);
+    let mut sim = Simulation::try_new(
+        mesh.clone(),
+        material(0.0),
+        pins.clone(),
+        vec![],
+        &options(chart.clone(), 0.5 * crit),
+    )
+    .unwrap();
+    kick(&mut sim, 0.05);
+    let e0 = sim.energies().total();
+    let (mut first, mut second): (Real, Real) = (0.0, 0.0);
+    for k in 0..10_000 {
+        sim.step().unwrap();
+        if k % 50 == 0 {
+            let d = (sim.energies().total() / e0 - 1.0).abs();
+            if k < 5000 {
+                first = first.max(d);
+            } else {
+                second = second.max(d);
+            }
+        }
+    }
+    // Symplectic Euler: a bounded O(dt) oscillation of the energy, no drift: the second half of
+    // the run deviates no more than the first (measured 1.2e-2 and 1.1e-2 at dt = ½ dt_crit).
+    assert!(
+        first < 2e-2 && second < 1.2 * first,
+        "undamped energy deviation {first} then {second}"
+    );
+    let mut sim = Simulation::try_new(
+        mesh,
+        material(0.5),
+        pins,
+        vec![],
+        &options(chart, 0.5 * crit),
+    )
+    .unwrap();
+    kick(&mut sim, 0.05);
+    let mut last = sim.energies().total();
+    let first = last;
+    for _ in 0..40 {
+        for _ in 0..100 {
+            sim.step().unwrap();
+        }
+        let e = sim.energies().total();
+        assert!(e <= last * (1.0 + 1e-9), "energy rose {last} → {e}");
+        last = e;
+    }
+    assert!(last < 1e-3 * first, "damped energy {first} → {last}");
+}
+
+#[test]
+fn free_fall_translates_without_deforming() {
+    let (mesh, chart) = sheet(8);
+    let g = Vec3::new(0.0, 0.0, -9.81);
+    let dt = 1e-3;
+    let mut sim = Simulation::try_new(
+        mesh,
+        material(0.0),
+        vec![],
+        vec![Load::Gravity { acceleration: g }],
+        &options(chart, dt),
+    )
+    .unwrap();
+    let steps = 200;
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    // Symplectic Euler: z_n = −g dt² n(n+1)/2 exactly, for every vertex.
+    let expect = 0.5 * 9.81 * dt * dt * (steps * (steps + 1)) as Real;
+    for (p, r) in sim
+        .state
+        .positions
+        .iter()
+        .zip(&sim.reference.rest_positions)
+    {
+        assert!(
+            (r.z - p.z - expect).abs() < 1e-9 * expect,
+            "{} vs {expect}",
+            r.z - p.z
+        );
+        assert!((p.x - r.x).abs() < 1e-12 && (p.y - r.y).abs() < 1e-12);
+    }
+    let t = steps as Real * dt;
+    assert!((expect / (0.5 * 9.81 * t * t) - 1.0).abs() < 0.01);
+    assert!(sim.energies().internal.total() < 1e-20);
+}
+
+#[test]
+fn pins_follow_their_motion_and_a_released_pull_returns_to_rest() {
+    let (mesh, chart) = sheet(10);
+    let topo = mesh.topology.clone();
+    let pins = boundary_pins(&topo);
+    let centre: Vec<VertexId> = (0..topo.n_vertices())
+        .filter(|&i| (mesh.positions[i] - Point3::new(0.5, 0.5, 0.0)).norm() < 0.15)
+        .map(|i| VertexId(i as u32))
+        .collect();
+    assert!(!centre.is_empty());
+    let loads = vec![Load::Region {
+        name: "pull".into(),
+        vertices: centre.clone(),
+        force: Vec3::new(0.0, 0.0, 0.05),
+        start: 0.0,
+        end: 0.5,
+    }];
+    let mut sim = Simulation::try_new(
+        mesh.clone(),
+        material(2.0),
+        pins,
+        loads,
+        &options(chart.clone(), 2e-3),
+    )
+    .unwrap();
+    let c = centre[0].idx();
+    let mut peak: Real = 0.0;
+    while sim.state.time < 15.0 {
+        sim.step().unwrap();
+        peak = peak.max(sim.state.positions[c].z);
+    }
+    assert!(peak > 1e-2, "the pull lifted the centre: {peak}");
+    // Released and damped: back to the flat rest state.
+    let lift = sim.state.positions[c].z;
+    assert!(
+        lift.abs() < 1e-3 * peak,
+        "residual lift {lift} after peak {peak}"
+    );
+    assert!(sim.max_displacement() < 1e-3 * peak);
+
+    // Pins that move: the border translates and rotates as prescribed, exactly.
+    let mut pins = boundary_pins(&topo);
+    pins[0].motion = PinMotion::Rotation {
+        center: Point3::new(0.5, 0.5, 0.0),
+        axis: Vec3::z(),
+        angular_velocity: 0.5,
+    };
+    let mut sim =
+        Simulation::try_new(mesh, material(2.0), pins, vec![], &options(chart, 2e-3)).unwrap();
+    for _ in 0..500 {
+        sim.step().unwrap();
+    }
+    let t = sim.state.time;
+    let rot = nalgebra::Rotation3::from_axis_angle(&Vec3::z_axis(), 0.5 * t);
+    let centre_pt = Point3::new(0.5, 0.5, 0.0);
+    for v in &sim.pins[0].vertices {
+        let want = centre_pt + rot * (sim.reference.rest_positions[v.idx()] - centre_pt);
+        assert!((sim.state.positions[v.idx()] - want).norm() < 1e-12);
+    }
+    assert!(
+        sim.max_displacement() > 0.1,
+        "the sheet turned with its border"
+    );
+}
+
+#[test]
+fn bad_pins_and_loads_are_refused_with_the_element() {
+    let (mesh, chart) = sheet(4);
+    let pins = vec![PinGroup {
+        name: "corner".into(),
+        vertices: vec![VertexId(999)],
+        motion: PinMotion::Fixed,
+    }];
+    let e = Simulation::try_new(
+        mesh.clone(),
+        material(0.0),
+        pins,
+        vec![],
+        &options(chart.clone(), 1e-4),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, SimError::VertexOutOfRange { index: 999, .. }),
+        "{e}"
+    );
+    assert!(e.to_string().contains("corner") && e.to_string().contains("999"));
+    let twice = vec![
+        PinGroup {
+            name: "a".into(),
+            vertices: vec![VertexId(1)],
+            motion: PinMotion::Fixed,
+        },
+        PinGroup {
+            name: "b".into(),
+            vertices: vec![VertexId(1)],
+            motion: PinMotion::Fixed,
+        },
+    ];
+    let e = Simulation::try_new(
+        mesh.clone(),
+        material(0.0),
+        twice,
+        vec![],
+        &options(chart.clone(), 1e-4),
+    )
+    .unwrap_err();
+    assert!(matches!(e, SimError::DoublyPinned { .. }), "{e}");
+    let nan = vec![Load::Gravity {
+        acceleration: Vec3::new(0.0, 0.0, Real::NAN),
+    }];
+    let e =
+        Simulation::try_new(mesh, material(0.0), vec![], nan, &options(chart, 1e-4)).unwrap_err();
+    assert!(matches!(e, SimError::InvalidParameter { .. }), "{e}");
+}
