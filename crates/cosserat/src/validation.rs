@@ -402,3 +402,70 @@ pub fn covariant_case(
         transverse_relative_error: rel(n3_err, n3_scale),
     })
 }
+
+/// Per-vertex energy densities of a flat sheet deformed onto a surface (paper §6.2, Fig. 4).
+#[derive(Debug, Clone)]
+pub struct EnergyCase {
+    /// Surface name.
+    pub surface: &'static str,
+    /// Positions on the surface.
+    pub positions: Vec<Point3>,
+    /// Faces.
+    pub faces: Vec<[u32; 3]>,
+    /// Stretching energy density ½ζC(ε, ε) per vertex (J/m², per unit rest area).
+    pub stretch: Vec<Real>,
+    /// Bending energy density ½ξC(κ, κ) per vertex.
+    pub bend: Vec<Real>,
+    /// Coupling energy density φC(ε, κ) per vertex.
+    pub coupling: Vec<Real>,
+    /// Total energies by term (J).
+    pub totals: crate::forces::InternalEnergy,
+}
+
+/// Deforms the flat (u, v) sheet onto `surface` by moving its vertices (no forces, as the paper
+/// does) and evaluates the energy densities with the default variational scheme and `material`.
+///
+/// # Errors
+/// [`ValidationError`] when the mesh or the estimators cannot be built.
+pub fn energy_case(
+    surface: &dyn ParametricSurface,
+    mesh: MeshKind,
+    segments: usize,
+    material: &crate::material::CosseratMaterial,
+) -> Result<EnergyCase, ValidationError> {
+    let (uv, positions, faces) = surface_mesh(surface, mesh, segments);
+    let topo = MeshTopology::from_faces(positions.len(), &faces)?;
+    let flat: Vec<Point3> = uv.iter().map(|x| Point3::new(x.x, x.y, 0.0)).collect();
+    let reference = ReferenceGeometry::new(
+        &topo,
+        &flat,
+        &MaterialChart::Global(uv),
+        EstimatorOptions::default(),
+    )?;
+    let mut forces = crate::forces::InternalForces::new(
+        &topo,
+        &reference,
+        crate::forces::ForceScheme::Variational,
+    )
+    .expect("the default estimators are jets");
+    let mut geom = crate::geometry::StepGeometry::new(positions.len());
+    reference.estimator.update(&topo, &positions, &mut geom);
+    let mut f = vec![crate::math::Vec3::zeros(); positions.len()];
+    let totals = forces.compute(&reference, material, &geom, &positions, &mut f);
+    let d = |g: fn(&crate::constitutive::EnergyDensity) -> Real| {
+        forces
+            .stresses
+            .iter()
+            .map(|s| g(&s.density))
+            .collect::<Vec<_>>()
+    };
+    Ok(EnergyCase {
+        surface: surface.name(),
+        stretch: d(|e| e.stretch),
+        bend: d(|e| e.bend),
+        coupling: d(|e| e.coupling),
+        positions,
+        faces,
+        totals,
+    })
+}

@@ -256,7 +256,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
 /// fields.
 fn write_maps(dir: &std::path::Path, cases: &[(CaseResult, CaseJson)]) -> anyhow::Result<()> {
     use crate::output::render::{
-        render_mesh, save_png, side_by_side, Camera, ColorMap, FieldStyle, RenderOptions,
+        render_mesh, save_png, side_by_side, ColorMap, FieldStyle, RenderOptions,
     };
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let map_n = cases
@@ -279,19 +279,7 @@ fn write_maps(dir: &std::path::Path, cases: &[(CaseResult, CaseJson)]) -> anyhow
         }) else {
             continue;
         };
-        let pos: Vec<[f64; 3]> = c.positions.iter().map(|p| [p.x, p.y, p.z]).collect();
-        // Look along the mean normal, tilted a little so that relief shows.
-        let mut n = [0.0f64; 3];
-        for f in &c.faces {
-            let [a, b, d] = f.map(|v| c.positions[v as usize]);
-            let fnrm = (b - a).cross(&(d - a));
-            for k in 0..3 {
-                n[k] += fnrm[k];
-            }
-        }
-        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt().max(1e-300);
-        let view = [n[0] / len - 0.25, n[1] / len - 0.35, n[2] / len + 0.1];
-        let camera = Camera::fit(&pos, view);
+        let (pos, camera) = super::figures::camera_for(&c.positions, &c.faces);
         for (label, field) in [
             (
                 "metric a_ab",
@@ -327,8 +315,13 @@ fn write_maps(dir: &std::path::Path, cases: &[(CaseResult, CaseJson)]) -> anyhow
             written += 1;
         }
     }
+    let map_n = map_n.unwrap_or(20);
+    let (energy, _) = super::figures::energy_maps(dir, map_n)?;
+    let covariant = super::figures::covariant_maps(dir, map_n.max(40))?;
     eprintln!(
-        "wrote {written} error maps and {} PLY files to {}",
+        "wrote {written} error maps, {} energy maps (Fig. 4), {} covariant-derivative maps (Fig. 5) and {} PLY files to {}",
+        energy.len(),
+        covariant.len(),
         cases.len(),
         dir.display()
     );
