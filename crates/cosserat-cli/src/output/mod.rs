@@ -2,4 +2,5 @@
 
 pub mod atomic;
 pub mod meshio;
+pub mod plot;
 pub mod render;
