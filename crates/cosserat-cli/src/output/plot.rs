@@ -97,13 +97,27 @@ pub fn line_plot(series: &[Series<'_>], o: &PlotOptions<'_>) -> RgbImage {
         draw_text(&mut img, px(*v) - 12, bottom + 8, &label, 1, black);
     }
     let yt = [y0, 0.5 * (y0 + y1), y1];
-    let yv: Vec<f64> = yt.iter().map(|v| if o.log_y { 10f64.powf(*v) } else { *v }).collect();
+    let yv: Vec<f64> = yt
+        .iter()
+        .map(|v| if o.log_y { 10f64.powf(*v) } else { *v })
+        .collect();
     for (v, label) in yt.iter().zip(format_ticks(&yv)) {
         line(&mut img, (left - 4, py(*v)), (left, py(*v)), black);
         draw_text(&mut img, 4, py(*v) - 3, &label, 1, black);
     }
-    draw_text(&mut img, (left + right) / 2 - 20, h as i64 - 16, o.x_label, 1, black);
-    let ylab = if o.log_y { format!("{} (log)", o.y_label) } else { o.y_label.to_string() };
+    draw_text(
+        &mut img,
+        (left + right) / 2 - 20,
+        h as i64 - 16,
+        o.x_label,
+        1,
+        black,
+    );
+    let ylab = if o.log_y {
+        format!("{} (log)", o.y_label)
+    } else {
+        o.y_label.to_string()
+    };
     draw_text(&mut img, left + 4, top - 12, &ylab, 1, black);
     for (k, s) in series.iter().enumerate() {
         let mut last: Option<(i64, i64)> = None;
@@ -119,7 +133,12 @@ pub fn line_plot(series: &[Series<'_>], o: &PlotOptions<'_>) -> RgbImage {
             last = Some(p);
         }
         let ly = top + 4 + 12 * k as i64;
-        line(&mut img, (right - 150, ly + 3), (right - 130, ly + 3), s.color);
+        line(
+            &mut img,
+            (right - 150, ly + 3),
+            (right - 130, ly + 3),
+            s.color,
+        );
         draw_text(&mut img, right - 125, ly, s.label, 1, black);
     }
     img
@@ -134,8 +153,18 @@ mod tests {
         let pts = [(0.0, 0.0), (1.0, 1.0)];
         let red = [255, 0, 0];
         let img = line_plot(
-            &[Series { label: "y = x", points: &pts, color: red }],
-            &PlotOptions { title: "t", x_label: "x", y_label: "y", log_y: false, size: (400, 300) },
+            &[Series {
+                label: "y = x",
+                points: &pts,
+                color: red,
+            }],
+            &PlotOptions {
+                title: "t",
+                x_label: "x",
+                y_label: "y",
+                log_y: false,
+                size: (400, 300),
+            },
         );
         let reds: Vec<(u32, u32)> = img
             .enumerate_pixels()
@@ -151,8 +180,21 @@ mod tests {
     #[test]
     fn non_finite_and_empty_input_do_not_panic() {
         let pts = [(0.0, f64::NAN), (1.0, f64::INFINITY)];
-        let o = PlotOptions { title: "t", x_label: "x", y_label: "y", log_y: true, size: (200, 150) };
-        let img = line_plot(&[Series { label: "bad", points: &pts, color: [0, 0, 255] }], &o);
+        let o = PlotOptions {
+            title: "t",
+            x_label: "x",
+            y_label: "y",
+            log_y: true,
+            size: (200, 150),
+        };
+        let img = line_plot(
+            &[Series {
+                label: "bad",
+                points: &pts,
+                color: [0, 0, 255],
+            }],
+            &o,
+        );
         assert_eq!(img.dimensions(), (200, 150));
         let _ = line_plot(&[], &o);
     }

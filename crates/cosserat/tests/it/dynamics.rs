@@ -360,3 +360,61 @@ fn bad_pins_and_loads_are_refused_with_the_element() {
         Simulation::try_new(mesh, material(0.0), vec![], nan, &options(chart, 1e-4)).unwrap_err();
     assert!(matches!(e, SimError::InvalidParameter { .. }), "{e}");
 }
+
+/// Issue 5's long undamped run, reported in the closing note: a free 12×12 sheet (no pins, no
+/// loads, ϱ = 0) launched with a smooth out-of-plane and in-plane velocity field, 10⁵ steps at
+/// half the critical step. Run with `cargo test --release -p cosserat --test it long_free_energy
+/// -- --ignored --nocapture`.
+#[test]
+#[ignore = "long measurement (10^5 steps)"]
+fn long_free_energy_drift() {
+    let (mesh, chart) = sheet(12);
+    let probe = Simulation::try_new(
+        mesh.clone(),
+        material(0.0),
+        vec![],
+        vec![],
+        &options(chart.clone(), 1e-9),
+    )
+    .unwrap();
+    let dt = 0.5 * probe.critical_dt.unwrap();
+    let mut sim =
+        Simulation::try_new(mesh, material(0.0), vec![], vec![], &options(chart, dt)).unwrap();
+    for i in 0..sim.n_vertices() {
+        let p = sim.state.positions[i];
+        sim.state.velocities[i] = Vec3::new(
+            0.01 * (3.0 * p.y).sin(),
+            -0.01 * (2.0 * p.x).cos(),
+            0.05 * (std::f64::consts::PI * p.x).sin() * (2.0 * std::f64::consts::PI * p.y).cos(),
+        );
+    }
+    let e0 = sim.energies().total();
+    let p0: Vec3 = sim
+        .state
+        .velocities
+        .iter()
+        .zip(&sim.masses)
+        .map(|(v, m)| v * *m)
+        .sum();
+    let mut max_dev: Real = 0.0;
+    let mut last = 0.0;
+    for k in 0..100_000 {
+        sim.step().unwrap();
+        if k % 1000 == 999 {
+            last = sim.energies().total() / e0 - 1.0;
+            max_dev = max_dev.max(last.abs());
+        }
+    }
+    let p1: Vec3 = sim
+        .state
+        .velocities
+        .iter()
+        .zip(&sim.masses)
+        .map(|(v, m)| v * *m)
+        .sum();
+    println!(
+        "dt = {dt:.3e}, E0 = {e0:.4e}: max |E/E0 - 1| = {max_dev:.3e}, final {last:.3e}, momentum change {:.3e}",
+        (p1 - p0).norm()
+    );
+    assert!(max_dev < 0.05);
+}
