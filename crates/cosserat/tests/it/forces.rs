@@ -451,3 +451,44 @@ fn print_soft_mode() {
         println!("{line}");
     }
 }
+
+/// The engineering constants through the discrete energy (material docs, spec §2): a uniaxial
+/// stretch (Green strain e along x, the lateral strain −e/3 that leaves N′^11 = 0) stores
+/// ½ Y e² per unit area with Y = Eh = 8ζ/3; an isometric roll onto a cylinder of radius R stores
+/// ½ D/R² per unit area with D = 3ξ (measured relative errors 2.4e-3 and 5.9e-4 at n = 20 and 40).
+#[test]
+fn uniaxial_stretch_gives_young_and_cylindrical_bend_gives_d() {
+    let m = CosseratMaterial::try_new(2.0, 0.01, 0.0).unwrap();
+    let mut s = Setup::flat(false, 10, EstimatorKind::Jet, ForceScheme::Variational, m);
+    let e: Real = 0.02;
+    let (l1, l2) = ((1.0 + 2.0 * e).sqrt(), (1.0 - 2.0 * e / 3.0).sqrt());
+    let x: Vec<Point3> = s
+        .rest()
+        .iter()
+        .map(|p| Point3::new(l1 * p.x, l2 * p.y, 0.0))
+        .collect();
+    let (energy, _) = s.eval(&x);
+    let young = m.youngs_modulus_2d();
+    assert!((young - 8.0 * 2.0 / 3.0).abs() < 1e-14);
+    assert!(
+        (energy / (0.5 * young * e * e) - 1.0).abs() < 1e-12,
+        "{energy}"
+    );
+
+    let r = 0.8;
+    let mut prev = Real::INFINITY;
+    for n in [20, 40] {
+        let mut s = Setup::flat(true, n, EstimatorKind::Jet, ForceScheme::Variational, m);
+        let x: Vec<Point3> = s
+            .rest()
+            .iter()
+            .map(|p| Point3::new(r * (p.x / r).sin(), p.y, r * (1.0 - (p.x / r).cos())))
+            .collect();
+        let (energy, _) = s.eval(&x);
+        let expect = 0.5 * m.bending_stiffness() / (r * r);
+        let err = (energy / expect - 1.0).abs();
+        println!("roll n={n}: relative error {err:.3e}");
+        assert!(err < 0.02 && err < prev, "n={n}: {energy} vs {expect}");
+        prev = err;
+    }
+}
