@@ -20,8 +20,13 @@ pub struct ReferenceGeometry {
     /// The geometry of the rest positions (A_αβ = `rest.vertices[i].metric`, B_αβ =
     /// `rest.vertices[i].curvature`).
     pub rest: StepGeometry,
-    /// Barycentric dual area of each vertex at rest, A_i = Σ_{f∋i} A_f/3 (units: length²). The
-    /// lumped mass is μ A_i.
+    /// Dual area of each vertex at rest, A_i (units: length²): the mixed Voronoi area of Meyer et
+    /// al. (2003) — the Voronoi cell within each non-obtuse triangle, and A_f/2 or A_f/4 of an
+    /// obtuse one — so that Σ A_i is the rest area exactly. The lumped mass is μ A_i and A_i
+    /// weights the vertex energies. Why not barycentric areas A_f/3: on the paper's grid they
+    /// alternate between 2h²/3 (valence 4) and 4h²/3 (valence 8), while the forces of a smooth
+    /// field do not, so a smooth load gave accelerations alternating by a factor 2 from vertex
+    /// to vertex; the Voronoi areas are h² at every vertex of that grid.
     pub rest_areas: Vec<Real>,
     /// Rest positions R_i.
     pub rest_positions: Vec<Point3>,
@@ -70,14 +75,7 @@ impl ReferenceGeometry {
                 });
             }
         }
-        let mut rest_areas = vec![0.0; topo.n_vertices()];
-        for f in topo.faces() {
-            let [a, b, c] = f.map(|v| rest_positions[v.idx()]);
-            let area = 0.5 * (b - a).cross(&(c - a)).norm();
-            for v in f {
-                rest_areas[v.idx()] += area / 3.0;
-            }
-        }
+        let rest_areas = mixed_voronoi_areas(topo, rest_positions);
         Ok(Self {
             estimator,
             rest,
@@ -97,4 +95,34 @@ impl ReferenceGeometry {
     pub fn rest_curvature(&self, v: usize) -> &Covariant2 {
         &self.rest.vertices[v].curvature
     }
+}
+
+/// Mixed Voronoi vertex areas (Meyer, Desbrun, Schröder & Barr 2003): for a non-obtuse triangle,
+/// corner i receives (|e_ij|² cot γ_k + |e_ik|² cot γ_j)/8; for an obtuse triangle the obtuse
+/// corner receives A_f/2 and the others A_f/4. The areas sum to the mesh area.
+#[must_use]
+pub fn mixed_voronoi_areas(topo: &MeshTopology, positions: &[Point3]) -> Vec<Real> {
+    let mut areas = vec![0.0; topo.n_vertices()];
+    for f in topo.faces() {
+        let p = f.map(|v| positions[v.idx()]);
+        let area = 0.5 * (p[1] - p[0]).cross(&(p[2] - p[0])).norm();
+        // Squared edge lengths opposite each corner and the corner cosines' signs.
+        let e = |a: usize, b: usize| (p[b] - p[a]).norm_squared();
+        let dot = |k: usize| (p[(k + 1) % 3] - p[k]).dot(&(p[(k + 2) % 3] - p[k]));
+        let obtuse = (0..3).find(|&k| dot(k) < 0.0);
+        for k in 0..3 {
+            let (i, j, l) = (k, (k + 1) % 3, (k + 2) % 3);
+            let a = match obtuse {
+                Some(o) if o == k => area / 2.0,
+                Some(_) => area / 4.0,
+                None => {
+                    // cot of the angle at corner c = (edge·edge)/(2A).
+                    let cot = |c: usize| dot(c) / (2.0 * area);
+                    (e(i, j) * cot(l) + e(i, l) * cot(j)) / 8.0
+                }
+            };
+            areas[f[i].idx()] += a;
+        }
+    }
+    areas
 }

@@ -182,7 +182,7 @@ fn undamped_energy_is_bounded_and_damped_energy_decays() {
         }
     }
     // Symplectic Euler: a bounded O(dt) oscillation of the energy, no drift: the second half of
-    // the run deviates no more than the first (measured 1.2e-2 and 1.1e-2 at dt = ½ dt_crit).
+    // the run deviates no more than the first.
     assert!(
         first < 2e-2 && second < 1.2 * first,
         "undamped energy deviation {first} then {second}"

@@ -310,9 +310,9 @@ pub fn spectrum(k: &nalgebra::DMatrix<Real>) -> (Real, Real, Real) {
 ///
 /// Measured (ζ = ξ = 1, φ = 0): the variational scheme's smallest eigenvalue is 0.258 (SS) and
 /// 0.370 (clamped) on the grid, 0.255 / 0.376 on the irregular mesh, all in-plane; its bending
-/// block's smallest is 7.2 (two-ring stencils) against the continuum 4π⁴D h² = 8.1; the
-/// asymmetry ‖K − Kᵀ‖/‖K‖ is at the finite-difference noise level (≤ 5e-11). The paper's
-/// divergence scheme has eigenvalues with negative real part down to −48.9 (SS, grid) and −38.6
+/// block's smallest is 7.3 (two-ring stencils) against the continuum 4π⁴D h² = 8.1; the
+/// asymmetry ‖K − Kᵀ‖/‖K‖ is at the finite-difference noise level (≤ 7e-11). The paper's
+/// divergence scheme has eigenvalues with negative real part down to −35.8 (SS, grid) and −42.5
 /// (SS, irregular), i.e. modes that grow at any dt, and an asymmetry of 0.49 / 0.84.
 #[test]
 fn plate_stiffness_spectrum() {
@@ -490,5 +490,149 @@ fn uniaxial_stretch_gives_young_and_cylindrical_bend_gives_d() {
         println!("roll n={n}: relative error {err:.3e}");
         assert!(err < 0.02 && err < prev, "n={n}: {energy} vs {expect}");
         prev = err;
+    }
+}
+
+/// The paper's divergence forces against the negative gradient of the discrete energy that its
+/// own estimators define, on a smooth deformation of a plate with the boundary fixed:
+/// r = ‖F + ∇E‖/‖∇E‖ over the free vertices, and the projection ratio ⟨F, −∇E⟩/‖∇E‖².
+/// Run with `cargo test --release -p cosserat --test it paper_consistency -- --ignored
+/// --nocapture`.
+#[test]
+#[ignore = "measurement printout"]
+fn paper_consistency_under_refinement() {
+    for n in [10, 20, 40] {
+        let m = CosseratMaterial::try_new(1.0, 0.02, 0.0).unwrap();
+        let mut s = Setup::flat(
+            true,
+            n,
+            EstimatorKind::Paper,
+            ForceScheme::PaperDivergence,
+            m,
+        );
+        let rest = s.rest();
+        let d = s.topo.boundary_distance();
+        let x: Vec<Point3> = rest
+            .iter()
+            .zip(&d)
+            .map(|(p, &dist)| {
+                if dist == 0 {
+                    *p
+                } else {
+                    let w = 0.05
+                        * (std::f64::consts::PI * p.x).sin()
+                        * (std::f64::consts::PI * p.y).sin();
+                    Point3::new(p.x + 0.3 * w, p.y - 0.2 * w, w)
+                }
+            })
+            .collect();
+        let (_, f) = s.eval(&x);
+        let eps = 1e-6;
+        let (mut num, mut den, mut dot) = (0.0, 0.0, 0.0);
+        let mut y = x.clone();
+        for i in 0..x.len() {
+            if d[i] == 0 {
+                continue;
+            }
+            for c in 0..3 {
+                y[i][c] += eps;
+                let ep = s.eval(&y).0;
+                y[i][c] -= 2.0 * eps;
+                let em = s.eval(&y).0;
+                y[i][c] += eps;
+                let g = (ep - em) / (2.0 * eps);
+                num += (f[i][c] + g).powi(2);
+                den += g * g;
+                dot += -f[i][c] * g;
+            }
+        }
+        // The same deformation under the (converged, energy-consistent) variational scheme.
+        let mut v = Setup::flat(true, n, EstimatorKind::Jet, ForceScheme::Variational, m);
+        let (_, fv) = v.eval(&x);
+        let (mut dn, mut dd, mut dp) = (0.0, 0.0, 0.0);
+        for i in 0..x.len() {
+            if d[i] >= 3 {
+                dn += (f[i] - fv[i]).norm_squared();
+                dd += fv[i].norm_squared();
+                dp += f[i].norm_squared();
+            }
+        }
+        println!("  interior ‖F_paper‖/‖F_var‖ = {:.3e}", (dp / dd).sqrt());
+        println!(
+            "paper scheme n={n}: ‖F + ∇E‖/‖∇E‖ = {:.3e}, ⟨F, −∇E⟩/‖∇E‖² = {:.4}, interior ‖F − F_var‖/‖F_var‖ = {:.3e}",
+            (num / den).sqrt(),
+            dot / den,
+            (dn / dd).sqrt()
+        );
+    }
+}
+
+/// Force densities F_i/A_i of smooth fields at interior vertices of the paper's grid, against
+/// the continuum: u = (½e x², 0, 0) gives div N′ = 3ζe along x; w = e r⁴ gives −D Δ²w = −64·3ξe.
+/// With mixed Voronoi areas (h² at every vertex of this grid) the variational membrane density
+/// is pointwise right at valence-4 and valence-8 vertices alike (with barycentric areas it was
+/// 0.75× and 1.5×); its bending density alternates 1.21× / 0.75× between the two kinds of
+/// vertex at every resolution (a weakly consistent stencil: the static plate converges). The
+/// paper's strong form is pointwise right in this smooth interior.
+#[test]
+fn force_densities_of_smooth_fields_on_the_paper_grid() {
+    let e0 = 1e-3;
+    for (kind, scheme) in [
+        (EstimatorKind::Paper, ForceScheme::PaperDivergence),
+        (EstimatorKind::Jet, ForceScheme::Variational),
+    ] {
+        let n = 20;
+        let c = (n / 2) * (n + 1) + n / 2;
+        let mut s = Setup::flat(
+            true,
+            n,
+            kind,
+            scheme,
+            CosseratMaterial::try_new(1.0, 0.0, 0.0).unwrap(),
+        );
+        let x: Vec<Point3> = s
+            .rest()
+            .iter()
+            .map(|p| Point3::new(p.x + 0.5 * e0 * p.x * p.x, p.y, 0.0))
+            .collect();
+        let (_, f) = s.eval(&x);
+        let a = &s.reference.rest_areas;
+        for v in [c, c + 1] {
+            assert!(
+                (f[v].x / a[v] / (3.0 * e0) - 1.0).abs() < 3e-3,
+                "{scheme:?} membrane at {v}: {}",
+                f[v].x / a[v]
+            );
+        }
+        let mut s = Setup::flat(
+            true,
+            n,
+            kind,
+            scheme,
+            CosseratMaterial::try_new(1.0, 1.0, 0.0).unwrap(),
+        );
+        let x: Vec<Point3> = s
+            .rest()
+            .iter()
+            .map(|p| {
+                let r2 = (p.x - 0.5).powi(2) + (p.y - 0.5).powi(2);
+                Point3::new(p.x, p.y, e0 * r2 * r2)
+            })
+            .collect();
+        let (_, f) = s.eval(&x);
+        let a = &s.reference.rest_areas;
+        let expect = -3.0 * 64.0 * e0;
+        let (d0, d1) = (f[c].z / a[c] / expect, f[c + 1].z / a[c + 1] / expect);
+        if scheme == ForceScheme::PaperDivergence {
+            assert!(
+                (d0 - 1.0).abs() < 1e-6 && (d1 - 1.0).abs() < 1e-6,
+                "paper bending {d0} {d1}"
+            );
+        } else {
+            assert!(
+                (0.5 * (d0 + d1) - 1.0).abs() < 0.03,
+                "variational bending mean {d0} {d1}"
+            );
+        }
     }
 }
