@@ -20,6 +20,8 @@ enum Command {
     Inspect(cmd::inspect::InspectArgs),
     /// Estimator errors against exact surfaces (paper §6.1, Fig. 3).
     Validate(cmd::validate::ValidateArgs),
+    /// Regenerate the paper's results section (Figs 3–8, Table 1) into a Markdown report.
+    Paper(cmd::paper::PaperArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -27,5 +29,6 @@ fn main() -> anyhow::Result<()> {
     match cli.command {
         Command::Inspect(args) => cmd::inspect::run(&args),
         Command::Validate(a) => cmd::validate::run(&a),
+        Command::Paper(a) => cmd::paper::run(&a),
     }
 }
