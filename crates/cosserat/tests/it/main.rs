@@ -4,5 +4,6 @@ mod analytic;
 mod dynamics;
 mod estimators;
 mod forces;
+mod golden;
 mod mesh;
 mod plates;
