@@ -910,3 +910,177 @@ pub fn torus(around: usize, tube: usize, major: Real, minor: Real) -> GeneratedM
         faces,
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Square with a hole
+// ---------------------------------------------------------------------------------------------
+
+/// An irregular triangulation of the unit square `[0, 1]²` with a circular hole of radius
+/// `hole_radius` centred at (0.5, 0.5), deterministic from `seed`. Material coordinates equal
+/// (x, y); counter-clockwise faces (normal `+z`).
+///
+/// Construction:
+/// 1. Outer boundary: `m = 4n` vertices evenly spaced along the square's perimeter (spacing
+///    `1/n`), starting at (1, 0.5) and going counter-clockwise, so the corners are vertices
+///    (`n` is raised to an even number ≥ 4). Hole boundary: `m` vertices at angles
+///    `2π j / m` on the circle (vertex j of the hole faces vertex j of the square).
+/// 2. `k` rings in between, ring l at parameter `s_l = (q^l − 1)/(q^k − 1)` on the segment
+///    from hole vertex j to square vertex j, `q = (0.55/r)^{1/k}` and
+///    `k = round(ln(0.55/r) / ln(1 + 2π/m))` (at least 1): a log-polar grading that keeps the
+///    cells roughly square from the hole (tangential spacing 2πr/m) to the outside.
+/// 3. Interior ring vertices jittered by up to ±0.2 of the local spacing (radially and
+///    tangentially), each cell split along a random diagonal, then Lawson flips to the
+///    Delaunay triangulation (interior valences about 4–8), then vertex moves raising any angle
+///    below 20°.
+///
+/// Vertex numbering: ring l (0 = hole, k = square) vertex j has index `l·m + j`. `hole_radius`
+/// is clamped to [0.05, 0.4] (NaN gives 0.2). `(k + 1)·m` vertices, `2km` faces, two boundary
+/// loops, Euler characteristic 0.
+///
+/// ```
+/// use cosserat::mesh::build::square_with_hole;
+/// let g = square_with_hole(8, 0.2, 1);
+/// assert_eq!(g.positions.len() % 32, 0);
+/// let mesh = cosserat::Mesh::try_new(g.positions, &g.faces).unwrap();
+/// assert_eq!(mesh.topology.boundary_loops().len(), 2);
+/// ```
+#[must_use]
+pub fn square_with_hole(n: usize, hole_radius: Real, seed: u64) -> GeneratedMesh {
+    let n = (n.max(4) + 1) / 2 * 2;
+    let m = 4 * n;
+    let r = if hole_radius.is_nan() {
+        0.2
+    } else {
+        hole_radius.clamp(0.05, 0.4)
+    };
+    let mut rng = SplitMix64(seed);
+    // Square perimeter point at arc-length fraction j/m from (1, 0.5), counter-clockwise.
+    let square = |j: usize| -> [Real; 2] {
+        let t = (j % m) as Real / n as Real; // perimeter length travelled, in units of 1
+        let t = (t + 0.5) % 4.0; // from (1, 0): right edge upwards starts at (1, 0)
+        match t {
+            t if t < 1.0 => [1.0, t],
+            t if t < 2.0 => [2.0 - t, 1.0],
+            t if t < 3.0 => [0.0, 3.0 - t],
+            t => [t - 3.0, 0.0],
+        }
+    };
+    let circle = |j: usize| -> [Real; 2] {
+        let th = 2.0 * PI * j as Real / m as Real;
+        [0.5 + r * th.cos(), 0.5 + r * th.sin()]
+    };
+    let ratio: Real = 0.55 / r;
+    let k = ((ratio.ln() / (1.0 + 2.0 * PI / m as Real).ln()).round() as usize).max(1);
+    let q = ratio.powf(1.0 / k as Real);
+    let s = |l: usize| (q.powi(l as i32) - 1.0) / (q.powi(k as i32) - 1.0);
+    let at = |l: usize, j: usize| {
+        let (c, p, sl) = (circle(j), square(j), s(l));
+        [c[0] + sl * (p[0] - c[0]), c[1] + sl * (p[1] - c[1])]
+    };
+    let mut points = Vec::with_capacity((k + 1) * m);
+    let mut fixed = Vec::with_capacity((k + 1) * m);
+    for l in 0..=k {
+        for j in 0..m {
+            let mut p = at(l, j);
+            let boundary = l == 0 || l == k;
+            if !boundary {
+                // Local spacings: radial to the next ring, tangential to the next vertex.
+                let (pr, pt) = (at(l + 1, j), at(l, j + 1));
+                let dr = [pr[0] - p[0], pr[1] - p[1]];
+                let dt = [pt[0] - p[0], pt[1] - p[1]];
+                let (a, b) = (0.2 * rng.symmetric(), 0.2 * rng.symmetric());
+                p = [p[0] + a * dr[0] + b * dt[0], p[1] + a * dr[1] + b * dt[1]];
+            }
+            points.push(p);
+            fixed.push(boundary);
+        }
+    }
+    let id = |l: usize, j: usize| (l * m + j % m) as u32;
+    let mut faces = Vec::with_capacity(2 * k * m);
+    for l in 0..k {
+        for j in 0..m {
+            // Outward then counter-clockwise: e_r × e_θ = +z.
+            let (a, b, c, d) = (id(l, j), id(l + 1, j), id(l + 1, j + 1), id(l, j + 1));
+            if rng.unit() < 0.5 {
+                faces.extend([[a, b, c], [a, c, d]]);
+            } else {
+                faces.extend([[a, b, d], [b, c, d]]);
+            }
+        }
+    }
+    let mut mesh = FlipMesh::new(points, faces, fixed);
+    mesh.make_delaunay();
+    let step = 0.25 * 2.0 * PI * r / m as Real;
+    let site_min = irregular::SITE_MIN_ANGLE_DEG.to_radians();
+    for _ in 0..3 {
+        for f in 0..mesh.faces.len() {
+            let t = mesh.faces[f];
+            let p = t.map(|u| mesh.pos[u as usize]);
+            if min_angle_2d(p[0], p[1], p[2]) < site_min {
+                for u in t {
+                    mesh.optimize_vertex(u, step);
+                }
+            }
+        }
+    }
+    debug_assert!(mesh.min_angle() > 0.0, "all triangles stay counter-clockwise");
+    GeneratedMesh::flat(mesh.pos, mesh.faces)
+}
+
+#[cfg(test)]
+mod square_with_hole_tests {
+    use super::*;
+    use crate::mesh::Mesh;
+
+    #[test]
+    fn square_with_hole_is_a_valid_annulus_with_a_round_hole() {
+        for (n, r, seed) in [(8, 0.2, 1), (16, 0.2, 7), (24, 0.3, 3), (5, 0.1, 9)] {
+            let g = square_with_hole(n, r, seed);
+            let n_even = (n.max(4) + 1) / 2 * 2;
+            let m = 4 * n_even;
+            assert_eq!(g.positions.len() % m, 0, "n={n}");
+            let k = g.positions.len() / m - 1;
+            assert_eq!(g.faces.len(), 2 * k * m, "n={n}");
+            let uv = g.material.clone().expect("flat generator has a chart");
+            for (p, u) in g.positions.iter().zip(&uv) {
+                assert_eq!((p.x, p.y, p.z), (u.x, u.y, 0.0));
+            }
+            // Hole ring on the circle, outer ring on the square, interior strictly between.
+            for (i, p) in g.positions.iter().enumerate() {
+                let rho = ((p.x - 0.5).powi(2) + (p.y - 0.5).powi(2)).sqrt();
+                let on_square = p.x == 0.0 || p.y == 0.0 || p.x == 1.0 || p.y == 1.0;
+                if i < m {
+                    assert!((rho - r).abs() < 1e-12, "hole vertex {i} at radius {rho}");
+                } else if i >= k * m {
+                    assert!(on_square, "outer vertex {i} at {p:?}");
+                } else {
+                    assert!(rho > r && !on_square && (0.0..1.0).contains(&p.x), "{i}");
+                }
+            }
+            for c in [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]] {
+                assert!(g.positions.iter().any(|p| p.x == c[0] && p.y == c[1]));
+            }
+            let faces = g.faces.clone();
+            let mesh = Mesh::try_new(g.positions, &faces).expect("valid mesh");
+            let topo = &mesh.topology;
+            assert_eq!(topo.boundary_loops().len(), 2);
+            assert_eq!(topo.euler_characteristic(), 0);
+            assert_eq!(topo.n_components(), 1);
+            let q = crate::mesh::quality::quality(topo, &mesh.positions);
+            assert!(q.min_angle_deg > 15.0, "n={n}: min angle {}", q.min_angle_deg);
+            // Area = 1 − π r² up to the polygonal hole (inscribed 4n-gon).
+            let area: Real = crate::mesh::quality::face_areas(&mesh.positions, topo)
+                .iter()
+                .sum();
+            let polygon = 0.5 * m as Real * r * r * (2.0 * PI / m as Real).sin();
+            assert!((area - (1.0 - polygon)).abs() < 1e-12, "area {area}");
+        }
+        // Irregular: more than two interior valences, deterministic in the seed.
+        let g = square_with_hole(16, 0.2, 7);
+        let mesh = Mesh::try_new(g.positions.clone(), &g.faces).unwrap();
+        let hist = crate::mesh::quality::valence_histogram(&mesh.topology);
+        assert!(hist.interior.len() >= 3, "{:?}", hist.interior);
+        assert_eq!(square_with_hole(16, 0.2, 7).positions, g.positions);
+        assert_ne!(square_with_hole(16, 0.2, 8).positions, g.positions);
+    }
+}
