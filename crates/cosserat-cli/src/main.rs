@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 mod cmd;
 mod input;
 mod output;
+mod scenes;
 
 /// cosserat: cloth and thin elastic sheets as discrete Cosserat surfaces.
 #[derive(Parser, Debug)]
@@ -20,6 +21,10 @@ enum Command {
     Inspect(cmd::inspect::InspectArgs),
     /// Estimator errors against exact surfaces (paper §6.1, Fig. 3).
     Validate(cmd::validate::ValidateArgs),
+    /// List the built-in scenes.
+    Scenes(cmd::scenes::ScenesArgs),
+    /// Run a scene (built-in name or number, or a TOML file) and write a run folder.
+    Run(cmd::run::RunArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -27,5 +32,7 @@ fn main() -> anyhow::Result<()> {
     match cli.command {
         Command::Inspect(args) => cmd::inspect::run(&args),
         Command::Validate(a) => cmd::validate::run(&a),
+        Command::Scenes(a) => cmd::scenes::run(&a),
+        Command::Run(a) => cmd::run::run(&a),
     }
 }

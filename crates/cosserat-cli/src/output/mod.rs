@@ -3,3 +3,4 @@
 pub mod atomic;
 pub mod meshio;
 pub mod render;
+pub mod run_folder;

@@ -1023,7 +1023,10 @@ pub fn square_with_hole(n: usize, hole_radius: Real, seed: u64) -> GeneratedMesh
             }
         }
     }
-    debug_assert!(mesh.min_angle() > 0.0, "all triangles stay counter-clockwise");
+    debug_assert!(
+        mesh.min_angle() > 0.0,
+        "all triangles stay counter-clockwise"
+    );
     GeneratedMesh::flat(mesh.pos, mesh.faces)
 }
 
@@ -1067,7 +1070,11 @@ mod square_with_hole_tests {
             assert_eq!(topo.euler_characteristic(), 0);
             assert_eq!(topo.n_components(), 1);
             let q = crate::mesh::quality::quality(topo, &mesh.positions);
-            assert!(q.min_angle_deg > 15.0, "n={n}: min angle {}", q.min_angle_deg);
+            assert!(
+                q.min_angle_deg > 15.0,
+                "n={n}: min angle {}",
+                q.min_angle_deg
+            );
             // Area = 1 − π r² up to the polygonal hole (inscribed 4n-gon).
             let area: Real = crate::mesh::quality::face_areas(&mesh.positions, topo)
                 .iter()

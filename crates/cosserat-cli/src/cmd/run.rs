@@ -1,0 +1,581 @@
+//! `cosserat run SCENE`: resolve a scene (built-in name or number, or a TOML file), run it,
+//! and write a run folder ([`crate::output::run_folder`]).
+//!
+//! The loop: frame 0 is written at t = 0, then after every `output.every` steps and after the
+//! last step. At each frame the state's energies are re-evaluated (so the per-vertex energy
+//! densities, curvatures and the `metrics.csv` row all describe exactly the written positions).
+//! Peak displacement and peak kinetic energy are tracked every step. When a step fails (a
+//! [`cosserat::SimError`]: non-finite values, energy blow-up, collapse), the library keeps the
+//! last good state; the run stops there, writes no frame of the failed step, still writes the
+//! PNGs, GIF, `metrics.csv` and `summary.json` (status = the error text), and exits non-zero.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{anyhow, bail, Context, Result};
+use clap::Args;
+use cosserat::geometry::principal_at;
+use cosserat::sim::{Energies, Simulation};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::output::meshio::{write_obj, write_ply, PlyOptions};
+use crate::output::render::{
+    render_mesh, save_png, Camera, ColorMap, FieldStyle, GifWriter, RenderOptions,
+};
+use crate::output::run_folder::{metrics_csv, MetricsRow, RunFolder};
+use crate::scenes::{find_scene, parse_scene, Field, FrameFormat, Overrides, Resolved, View};
+
+/// Arguments of `cosserat run`.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Built-in scene name or number (see `cosserat scenes`), or a scene file (.toml).
+    pub scene: String,
+    /// Run folder [default: runs/<scene name>].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Overwrite the files of a previous run in a non-empty run folder.
+    #[arg(long)]
+    pub force: bool,
+    /// Run exactly N steps (overrides time.duration).
+    #[arg(long, value_name = "N", conflicts_with = "duration")]
+    pub steps: Option<u64>,
+    /// Simulated time in seconds (overrides time.duration).
+    #[arg(long, value_name = "T")]
+    pub duration: Option<f64>,
+    /// Time step in seconds (overrides time.dt; still checked against the stable estimate
+    /// unless the scene sets time.stability_check = false).
+    #[arg(long, value_name = "DT")]
+    pub dt: Option<f64>,
+    /// No progress bar and no summary on stdout (errors still go to stderr).
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Runs `cosserat run`.
+///
+/// # Errors
+/// A scene that does not parse or resolve (with its key path), a run folder that cannot be
+/// used, a failed step (after the run folder has been completed), or an I/O error.
+pub fn run(args: &RunArgs) -> Result<()> {
+    let src = find_scene(&args.scene)?;
+    let scene = parse_scene(&src.text).map_err(|e| anyhow!("{}: {e}", src.origin))?;
+    let overrides = Overrides {
+        steps: args.steps,
+        duration: args.duration,
+        dt: args.dt,
+    };
+    let resolved = scene
+        .resolve(&src.base_dir, &src.default_name, &overrides)
+        .map_err(|e| anyhow!("{}: {e}", src.origin))?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(&resolved.name));
+    let folder = RunFolder::prepare(&out, args.force)?;
+    let header = format!(
+        "# Resolved scene `{}` (from {}): every default filled in.\n# Re-run it with `cosserat run {}`.\n",
+        resolved.name,
+        src.origin,
+        folder.root.join("scene.toml").display()
+    );
+    let body = toml::to_string(&resolved.scene).context("serializing the resolved scene")?;
+    folder.write_text("scene.toml", &(header + &body))?;
+    let show = !args.quiet && std::io::stdout().is_terminal();
+    let report = execute(resolved, &folder, &src.origin, show)?;
+    if !args.quiet {
+        println!("{}", report.text);
+    }
+    match report.error {
+        None => Ok(()),
+        Some(e) => Err(anyhow!(
+            "{}: the run stopped: {e}\n(results up to the last good step are in {})",
+            src.origin,
+            folder.root.display()
+        )),
+    }
+}
+
+/// What [`execute`] did.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    /// The failure that stopped the run, if any.
+    pub error: Option<String>,
+    /// A few human-readable lines.
+    pub text: String,
+}
+
+/// Per-vertex fields of one frame, all finite.
+struct Fields {
+    energy: Vec<f64>,
+    stretch: Vec<f64>,
+    bend: Vec<f64>,
+    coupling: Vec<f64>,
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    speed: Vec<f64>,
+    displacement: Vec<f64>,
+}
+
+/// What the renderer needs of one frame.
+struct Snapshot {
+    time: f64,
+    positions: Vec<[f64; 3]>,
+    field: Vec<f64>,
+}
+
+/// Accumulates frames and metrics while the simulation runs.
+struct Recorder<'a> {
+    folder: &'a RunFolder,
+    faces: &'a [[u32; 3]],
+    frames: FrameFormat,
+    field: Field,
+    keep_snapshots: bool,
+    rows: Vec<MetricsRow>,
+    snapshots: Vec<Snapshot>,
+    /// Non-finite field values replaced by 0 (degenerate geometry estimates).
+    sanitized: usize,
+    peak_kinetic: f64,
+}
+
+/// The first energy term that is not finite.
+fn non_finite_term(e: &Energies) -> Option<&'static str> {
+    [
+        ("kinetic", e.kinetic),
+        ("stretch", e.internal.stretch),
+        ("bend", e.internal.bend),
+        ("coupling", e.internal.coupling),
+        ("gravity", e.gravity),
+    ]
+    .into_iter()
+    .find(|(_, v)| !v.is_finite())
+    .map(|(t, _)| t)
+}
+
+fn clean(v: f64, count: &mut usize) -> f64 {
+    if v.is_finite() {
+        v
+    } else {
+        *count += 1;
+        0.0
+    }
+}
+
+impl Recorder<'_> {
+    /// Evaluates the current state, writes its mesh frame and records its metrics row. A
+    /// state whose energy is not finite (finite positions, overflowing energy: a blow-up the
+    /// step did not flag) is refused before anything is written.
+    fn capture(&mut self, sim: &mut Simulation) -> Result<Energies> {
+        let e = sim.energies();
+        if let Some(term) = non_finite_term(&e) {
+            bail!(
+                "step {} (t = {:.6e}): non-finite {term} energy; the run blew up — lower dt or the loads",
+                sim.state.step,
+                sim.state.time
+            );
+        }
+        let n = sim.n_vertices();
+        let mut f = Fields {
+            energy: Vec::with_capacity(n),
+            stretch: Vec::with_capacity(n),
+            bend: Vec::with_capacity(n),
+            coupling: Vec::with_capacity(n),
+            k1: Vec::with_capacity(n),
+            k2: Vec::with_capacity(n),
+            speed: Vec::with_capacity(n),
+            displacement: Vec::with_capacity(n),
+        };
+        let s = &mut self.sanitized;
+        for i in 0..n {
+            let d = sim.internal.stresses[i].density;
+            f.energy.push(clean(d.total(), s));
+            f.stretch.push(clean(d.stretch, s));
+            f.bend.push(clean(d.bend, s));
+            f.coupling.push(clean(d.coupling, s));
+            let g = &sim.geometry.vertices[i];
+            let k = principal_at(&g.frame.tangents, &g.metric, &g.curvature);
+            f.k1.push(clean(k.k1, s));
+            f.k2.push(clean(k.k2, s));
+            f.speed.push(clean(sim.state.velocities[i].norm(), s));
+            f.displacement.push(clean(
+                (sim.state.positions[i] - sim.reference.rest_positions[i]).norm(),
+                s,
+            ));
+        }
+        let index = self.rows.len();
+        match self.frames {
+            FrameFormat::None => {}
+            FrameFormat::Obj => {
+                write_obj(
+                    &self.folder.frame_path(index, "obj"),
+                    &sim.state.positions,
+                    self.faces,
+                    None,
+                )?;
+            }
+            FrameFormat::Ply => {
+                let scalars: [(&str, &[f64]); 8] = [
+                    ("energy", &f.energy),
+                    ("stretch", &f.stretch),
+                    ("bend", &f.bend),
+                    ("coupling", &f.coupling),
+                    ("k1", &f.k1),
+                    ("k2", &f.k2),
+                    ("speed", &f.speed),
+                    ("displacement", &f.displacement),
+                ];
+                write_ply(
+                    &self.folder.frame_path(index, "ply"),
+                    &sim.state.positions,
+                    self.faces,
+                    &scalars,
+                    &[],
+                    &PlyOptions::default(),
+                )?;
+            }
+        }
+        let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+        self.rows.push(MetricsRow {
+            frame: index,
+            step: sim.state.step,
+            time: sim.state.time,
+            kinetic: e.kinetic,
+            stretch: e.internal.stretch,
+            bend: e.internal.bend,
+            coupling: e.internal.coupling,
+            gravity: e.gravity,
+            total: e.total(),
+            max_displacement: max(&f.displacement),
+            max_speed: max(&f.speed),
+        });
+        self.peak_kinetic = self.peak_kinetic.max(e.kinetic);
+        if self.keep_snapshots {
+            let field = match self.field {
+                Field::Energy => f.energy,
+                Field::Stretch => f.stretch,
+                Field::Bend => f.bend,
+                Field::Coupling => f.coupling,
+                Field::K1 => f.k1,
+                Field::K2 => f.k2,
+                Field::Mean => f.k1.iter().zip(&f.k2).map(|(a, b)| 0.5 * (a + b)).collect(),
+                Field::Speed => f.speed,
+                Field::Displacement => f.displacement,
+                Field::None => Vec::new(),
+            };
+            self.snapshots.push(Snapshot {
+                time: sim.state.time,
+                positions: sim
+                    .state
+                    .positions
+                    .iter()
+                    .map(|p| [p.x, p.y, p.z])
+                    .collect(),
+                field,
+            });
+        }
+        Ok(e)
+    }
+}
+
+/// Colour style of a field, with its range over the whole run: 0 (or −m for signed fields)
+/// to the 99th percentile m of the (absolute) values, unless fixed in the scene; energy
+/// densities on a log scale from 10⁻⁴ m to m.
+fn field_style(field: Field, snaps: &[Snapshot], fixed: Option<[f64; 2]>) -> Option<FieldStyle> {
+    let (caption, map, signed, log) = match field {
+        Field::None => return None,
+        Field::Energy => ("energy density W (J/m2)", ColorMap::Magma, false, true),
+        Field::Stretch => (
+            "stretch energy density (J/m2)",
+            ColorMap::Magma,
+            false,
+            true,
+        ),
+        Field::Bend => ("bend energy density (J/m2)", ColorMap::Magma, false, true),
+        Field::Coupling => (
+            "coupling energy density (J/m2)",
+            ColorMap::Coolwarm,
+            true,
+            false,
+        ),
+        Field::K1 => (
+            "principal curvature k1 (1/m)",
+            ColorMap::Coolwarm,
+            true,
+            false,
+        ),
+        Field::K2 => (
+            "principal curvature k2 (1/m)",
+            ColorMap::Coolwarm,
+            true,
+            false,
+        ),
+        Field::Mean => ("mean curvature H (1/m)", ColorMap::Coolwarm, true, false),
+        Field::Speed => ("speed (m/s)", ColorMap::Viridis, false, false),
+        Field::Displacement => ("displacement (m)", ColorMap::Viridis, false, false),
+    };
+    let style = FieldStyle::new(caption, map);
+    if let Some([lo, hi]) = fixed {
+        return Some(style.with_range(lo, hi));
+    }
+    let mut all: Vec<f64> = snaps
+        .iter()
+        .flat_map(|s| s.field.iter().map(|v| v.abs()))
+        .collect();
+    all.sort_by(f64::total_cmp);
+    let m = if all.is_empty() {
+        0.0
+    } else {
+        all[((all.len() - 1) as f64 * 0.99) as usize]
+    };
+    let m = if m > 0.0 {
+        m
+    } else {
+        all.last().copied().unwrap_or(0.0)
+    };
+    let m = if m > 0.0 { m } else { 1.0 };
+    Some(if signed {
+        style.with_range(-m, m)
+    } else if log {
+        // Energy densities span decades (concentrated at pins and loads): four of them.
+        style.with_range(1e-4 * m, m).with_log(true)
+    } else {
+        style.with_range(0.0, m)
+    })
+}
+
+fn camera(view: View, view_dir: Option<[f64; 3]>, points: &[[f64; 3]]) -> Camera {
+    if let Some(d) = view_dir {
+        return Camera::fit(points, d);
+    }
+    match view {
+        View::Iso => Camera::fit_default(points),
+        View::Top => Camera::top(points),
+        View::Front => Camera::fit(points, [0.0, -1.0, 0.35]),
+        View::Side => Camera::fit(points, [1.0, 0.0, 0.35]),
+    }
+}
+
+/// Every finite position of every snapshot (subsampled to at most about 200 000 points): the
+/// camera then frames the whole run once, so the animation does not jump.
+fn all_points(snaps: &[Snapshot]) -> Vec<[f64; 3]> {
+    let total: usize = snaps.iter().map(|s| s.positions.len()).sum();
+    let stride = total / 200_000 + 1;
+    snaps
+        .iter()
+        .flat_map(|s| s.positions.iter().step_by(stride))
+        .filter(|p| p.iter().all(|c| c.is_finite()))
+        .copied()
+        .collect()
+}
+
+/// Renders the PNG frames and the GIF; returns the number of PNGs written.
+fn render_all(
+    resolved_name: &str,
+    plan: &crate::scenes::OutputPlan,
+    dt: f64,
+    faces: &[[u32; 3]],
+    snaps: &[Snapshot],
+    folder: &RunFolder,
+) -> Result<usize> {
+    let style = field_style(plan.field, snaps, plan.range);
+    let fixed_points = all_points(snaps);
+    let fixed_cam = camera(plan.view, plan.view_dir, &fixed_points);
+    let delay = ((100.0 * plan.every as f64 * dt).round() as u16).clamp(3, 50);
+    let mut gif = plan.gif.then(|| GifWriter::new(folder.gif_path(), delay));
+    let mut pngs = 0;
+    for (k, s) in snaps.iter().enumerate() {
+        let cam = if plan.follow {
+            camera(plan.view, plan.view_dir, &s.positions)
+        } else {
+            fixed_cam
+        };
+        let opts = RenderOptions::sized(plan.width, plan.height)
+            .with_title(format!("{resolved_name}   t = {:.3} s", s.time));
+        let field = style.as_ref().map(|st| (s.field.as_slice(), st));
+        let img = render_mesh(&s.positions, faces, field, &cam, &opts);
+        if plan.png {
+            save_png(&img, folder.png_path(k))?;
+            pngs += 1;
+        }
+        if let Some(g) = gif.as_mut() {
+            g.add_frame(&img)?;
+        }
+    }
+    if let Some(g) = gif {
+        if g.frame_count() > 0 {
+            g.finish()?;
+        }
+    }
+    Ok(pngs)
+}
+
+/// Runs a resolved scene into `folder` (scene.toml already written): frames, PNGs, GIF,
+/// metrics.csv and summary.json. Returns `Err` only when the run folder itself cannot be
+/// written at the end; a failed step is reported in [`RunReport::error`].
+///
+/// # Errors
+/// Writing `metrics.csv` or `summary.json` failed.
+pub fn execute(
+    resolved: Resolved,
+    folder: &RunFolder,
+    origin: &str,
+    progress: bool,
+) -> Result<RunReport> {
+    let Resolved {
+        scene,
+        name,
+        mut sim,
+        faces,
+        steps,
+        output: plan,
+        gusts,
+    } = resolved;
+    let start = Instant::now();
+    let mut error: Option<String> = None;
+    if plan.frames != FrameFormat::None {
+        folder.subdir("frames")?;
+    }
+    if plan.png {
+        folder.subdir("png")?;
+    }
+    let mut rec = Recorder {
+        folder,
+        faces: &faces,
+        frames: plan.frames,
+        field: plan.field,
+        keep_snapshots: plan.png || plan.gif,
+        rows: Vec::new(),
+        snapshots: Vec::new(),
+        sanitized: 0,
+        peak_kinetic: 0.0,
+    };
+    let pb = if progress {
+        ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::stdout())
+    } else {
+        ProgressBar::hidden()
+    };
+    if let Ok(style) = ProgressStyle::with_template(
+        "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps  {per_sec}  {msg}  ETA {eta}",
+    ) {
+        pb.set_style(style);
+    }
+    let mut peak_displacement: f64 = 0.0;
+    let mut max_degenerate = 0usize;
+    if let Err(e) = rec.capture(&mut sim) {
+        error = Some(format!("writing frame 0: {e:#}"));
+    }
+    let mut done = 0u64;
+    while error.is_none() && done < steps {
+        for g in &gusts {
+            sim.loads[g.load] = g.load_at(sim.state.time);
+        }
+        match sim.step() {
+            Ok(rep) => {
+                if let Some(term) = non_finite_term(&rep.energies) {
+                    error = Some(format!(
+                        "step {} (t = {:.6e}): non-finite {term} energy; the run blew up — lower dt or the loads",
+                        rep.step - 1,
+                        rep.time - sim.dt
+                    ));
+                    break;
+                }
+                done += 1;
+                rec.peak_kinetic = rec.peak_kinetic.max(rep.energies.kinetic);
+                max_degenerate = max_degenerate.max(rep.degenerate_vertices);
+                peak_displacement = peak_displacement.max(sim.max_displacement());
+            }
+            Err(e) => {
+                error = Some(e.to_string());
+                break;
+            }
+        }
+        if done % plan.every == 0 || done == steps {
+            if let Err(e) = rec.capture(&mut sim) {
+                error = Some(format!("frame {}: {e:#}", rec.rows.len()));
+            }
+        }
+        pb.inc(1);
+        if done % 32 == 0 {
+            pb.set_message(format!("t = {:.3} s", sim.state.time));
+        }
+    }
+    pb.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+    let final_e = sim.energies();
+    rec.peak_kinetic = rec.peak_kinetic.max(final_e.kinetic);
+    let final_displacement = sim.max_displacement();
+    let final_speed = sim
+        .state
+        .velocities
+        .iter()
+        .map(|v| v.norm())
+        .fold(0.0, f64::max);
+    let mut pngs = 0;
+    if plan.png || plan.gif {
+        match render_all(&name, &plan, sim.dt, &faces, &rec.snapshots, folder) {
+            Ok(n) => pngs = n,
+            Err(e) => {
+                if error.is_none() {
+                    error = Some(format!("rendering: {e:#}"));
+                }
+            }
+        }
+    }
+    let render_wall = start.elapsed().as_secs_f64() - wall;
+    folder.write_text("metrics.csv", &metrics_csv(&rec.rows))?;
+    let ratio = (rec.peak_kinetic > 0.0).then(|| final_e.kinetic / rec.peak_kinetic);
+    let summary = serde_json::json!({
+        "status": error.clone().unwrap_or_else(|| "ok".into()),
+        "scene": name,
+        "description": scene.description,
+        "source": origin,
+        "steps": done,
+        "requested_steps": steps,
+        "time": sim.state.time,
+        "dt": sim.dt,
+        "substeps": sim.substeps,
+        "critical_dt": sim.critical_dt,
+        "vertices": sim.n_vertices(),
+        "faces": faces.len(),
+        "pinned_vertices": sim.pins.iter().map(|g| g.vertices.len()).sum::<usize>(),
+        "frames": rec.rows.len(),
+        "png_frames": pngs,
+        "gif": plan.gif && folder.gif_path().is_file(),
+        "peak_displacement": peak_displacement,
+        "final_displacement": final_displacement,
+        "peak_kinetic_energy": rec.peak_kinetic,
+        "final_kinetic_energy": final_e.kinetic,
+        "kinetic_energy_ratio": ratio,
+        "final_max_speed": final_speed,
+        "final_energy": {
+            "kinetic": final_e.kinetic,
+            "stretch": final_e.internal.stretch,
+            "bend": final_e.internal.bend,
+            "coupling": final_e.internal.coupling,
+            "internal": final_e.internal.total(),
+            "gravity": final_e.gravity,
+            "total": final_e.total(),
+        },
+        "max_degenerate_vertices": max_degenerate,
+        "sanitized_field_values": rec.sanitized,
+        "wall_seconds": wall,
+        "render_seconds": render_wall,
+        "steps_per_second": if wall > 0.0 { done as f64 / wall } else { 0.0 },
+    });
+    let text = serde_json::to_string_pretty(&summary)? + "\n";
+    folder.write_text("summary.json", &text)?;
+    let status = error.as_deref().unwrap_or("ok");
+    let text = format!(
+        "{name}: {status}\n  {done} of {steps} steps (t = {:.4} s, dt = {:.3e}, critical dt ≈ {}) in {wall:.2} s ({:.0} steps/s), {} vertices\n  displacement: peak {peak_displacement:.4} m, final {final_displacement:.4} m; kinetic energy: peak {:.3e} J, final {:.3e} J\n  wrote {} ({} frames)",
+        sim.state.time,
+        sim.dt,
+        sim.critical_dt.map_or("unchecked".into(), |c| format!("{c:.3e}")),
+        done as f64 / wall.max(1e-9),
+        sim.n_vertices(),
+        rec.peak_kinetic,
+        final_e.kinetic,
+        folder.root.display(),
+        rec.rows.len(),
+    );
+    Ok(RunReport { error, text })
+}

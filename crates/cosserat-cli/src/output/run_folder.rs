@@ -1,0 +1,268 @@
+//! The run folder written by `cosserat run`:
+//!
+//! ```text
+//! DIR/scene.toml              the resolved scene (every default filled in)
+//! DIR/frames/frame_00000.ply  mesh frames at the output interval (or .obj)
+//! DIR/png/frame_00000.png     rendered frames, coloured by the chosen field, with legend
+//! DIR/animation.gif           the PNG frames as a looping animation
+//! DIR/metrics.csv             one row per output frame (see [`MetricsRow`])
+//! DIR/summary.json            status and totals of the run
+//! ```
+//!
+//! Every file is written atomically ([`super::atomic`]): a reader sees the previous complete
+//! file or the new complete one. Frame `k` in `frames/`, `png/` and row `k` of `metrics.csv`
+//! describe the same state.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+
+use super::atomic::write_atomic_bytes;
+use super::meshio::format_real;
+
+/// Names of the files the run writes at the top of the folder.
+pub const TOP_FILES: [&str; 4] = ["scene.toml", "metrics.csv", "summary.json", "animation.gif"];
+
+/// A prepared run folder.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunFolder {
+    /// The folder.
+    pub root: PathBuf,
+}
+
+fn is_ours(name: &str, prefix: &str, exts: &[&str]) -> bool {
+    let base = name.strip_suffix(".tmp").unwrap_or(name);
+    base.strip_prefix(prefix).is_some_and(|rest| {
+        exts.iter().any(|e| {
+            rest.strip_suffix(e).is_some_and(|d| {
+                d.len() == 6 && d.starts_with('_') && d[1..].bytes().all(|b| b.is_ascii_digit())
+            })
+        })
+    })
+}
+
+impl RunFolder {
+    /// Creates `root` (and its parents), or reuses it when it is empty. A non-empty folder is
+    /// refused unless `force`; with `force`, the files a previous run wrote there (the
+    /// [`TOP_FILES`], `frames/frame_NNNNN.{obj,ply}`, `png/frame_NNNNN.png`, and their `.tmp`
+    /// leftovers) are deleted first and anything else is left alone.
+    ///
+    /// # Errors
+    /// `root` is a file, is non-empty without `force`, or cannot be created or cleaned.
+    pub fn prepare(root: &Path, force: bool) -> Result<Self> {
+        if root.exists() {
+            if !root.is_dir() {
+                bail!(
+                    "run folder {} exists and is not a folder; choose another --out",
+                    root.display()
+                );
+            }
+            let non_empty = fs::read_dir(root)
+                .with_context(|| format!("reading run folder {}", root.display()))?
+                .next()
+                .is_some();
+            if non_empty && !force {
+                bail!(
+                    "run folder {} exists and is not empty; pass --force to overwrite it, or choose another --out",
+                    root.display()
+                );
+            }
+            if non_empty {
+                Self::clean(root)?;
+            }
+        }
+        fs::create_dir_all(root)
+            .with_context(|| format!("creating run folder {}", root.display()))?;
+        Ok(Self {
+            root: root.to_path_buf(),
+        })
+    }
+
+    fn clean(root: &Path) -> Result<()> {
+        let remove = |p: PathBuf| -> Result<()> {
+            fs::remove_file(&p).with_context(|| format!("removing old {}", p.display()))
+        };
+        for name in TOP_FILES {
+            for n in [name.to_string(), format!("{name}.tmp")] {
+                let p = root.join(n);
+                if p.is_file() {
+                    remove(p)?;
+                }
+            }
+        }
+        for (dir, exts) in [("frames", &[".obj", ".ply"][..]), ("png", &[".png"][..])] {
+            let d = root.join(dir);
+            if !d.is_dir() {
+                continue;
+            }
+            for entry in fs::read_dir(&d).with_context(|| format!("reading {}", d.display()))? {
+                let entry = entry?;
+                let name = entry.file_name().to_string_lossy().into_owned();
+                if entry.path().is_file() && is_ours(&name, "frame", exts) {
+                    remove(entry.path())?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Creates a sub-folder (`frames` or `png`).
+    ///
+    /// # Errors
+    /// When it cannot be created.
+    pub fn subdir(&self, name: &str) -> Result<PathBuf> {
+        let d = self.root.join(name);
+        fs::create_dir_all(&d).with_context(|| format!("creating {}", d.display()))?;
+        Ok(d)
+    }
+
+    /// `frames/frame_NNNNN.EXT`.
+    #[must_use]
+    pub fn frame_path(&self, index: usize, ext: &str) -> PathBuf {
+        self.root
+            .join("frames")
+            .join(format!("frame_{index:05}.{ext}"))
+    }
+
+    /// `png/frame_NNNNN.png`.
+    #[must_use]
+    pub fn png_path(&self, index: usize) -> PathBuf {
+        self.root.join("png").join(format!("frame_{index:05}.png"))
+    }
+
+    /// `animation.gif`.
+    #[must_use]
+    pub fn gif_path(&self) -> PathBuf {
+        self.root.join("animation.gif")
+    }
+
+    /// Writes a top-level text file atomically.
+    ///
+    /// # Errors
+    /// Any I/O error, naming the file.
+    pub fn write_text(&self, name: &str, text: &str) -> Result<PathBuf> {
+        let p = self.root.join(name);
+        write_atomic_bytes(&p, text.as_bytes())
+            .with_context(|| format!("writing {}", p.display()))?;
+        Ok(p)
+    }
+}
+
+/// One row of `metrics.csv`: the state at an output frame. Energies in J, lengths in m,
+/// speeds in m/s.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MetricsRow {
+    /// Output frame index.
+    pub frame: usize,
+    /// Completed steps.
+    pub step: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// ½ Σ m|v|².
+    pub kinetic: f64,
+    /// Stretch energy.
+    pub stretch: f64,
+    /// Bend energy.
+    pub bend: f64,
+    /// Coupling energy.
+    pub coupling: f64,
+    /// Gravity potential −Σ m g·r.
+    pub gravity: f64,
+    /// kinetic + stretch + bend + coupling + gravity.
+    pub total: f64,
+    /// Largest distance of a vertex from its rest position.
+    pub max_displacement: f64,
+    /// Largest vertex speed.
+    pub max_speed: f64,
+}
+
+/// The CSV header of [`metrics_csv`].
+pub const METRICS_HEADER: &str =
+    "frame,step,time,kinetic,stretch,bend,coupling,gravity,total,max_displacement,max_speed";
+
+/// `metrics.csv`: [`METRICS_HEADER`] then one line per row, numbers in shortest round-trip
+/// form ([`format_real`]: exponent notation outside 1e-5 ≤ |x| < 1e16).
+#[must_use]
+pub fn metrics_csv(rows: &[MetricsRow]) -> String {
+    let mut s = String::with_capacity(64 * (rows.len() + 1));
+    s.push_str(METRICS_HEADER);
+    s.push('\n');
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "{},{},{}",
+            r.frame,
+            r.step,
+            [
+                r.time,
+                r.kinetic,
+                r.stretch,
+                r.bend,
+                r.coupling,
+                r.gravity,
+                r.total,
+                r.max_displacement,
+                r.max_speed
+            ]
+            .map(format_real)
+            .join(",")
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recognizes_only_its_own_frame_files() {
+        assert!(is_ours("frame_00012.ply", "frame", &[".ply"]));
+        assert!(is_ours("frame_00012.ply.tmp", "frame", &[".ply"]));
+        assert!(!is_ours("frame_0012.ply", "frame", &[".ply"]));
+        assert!(!is_ours("frame_00012.png", "frame", &[".ply"]));
+        assert!(!is_ours("notes.txt", "frame", &[".ply"]));
+    }
+
+    #[test]
+    fn refuses_non_empty_folder_without_force_and_cleans_with_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = dir.path().join("r");
+        let f = RunFolder::prepare(&root, false).unwrap();
+        f.subdir("frames").unwrap();
+        f.write_text("summary.json", "{}").unwrap();
+        fs::write(f.frame_path(3, "ply"), b"x").unwrap();
+        fs::write(root.join("mine.txt"), b"keep").unwrap();
+        let e = RunFolder::prepare(&root, false).unwrap_err().to_string();
+        assert!(e.contains("not empty") && e.contains("--force"), "{e}");
+        RunFolder::prepare(&root, true).unwrap();
+        assert!(!root.join("summary.json").exists());
+        assert!(!f.frame_path(3, "ply").exists());
+        assert!(root.join("mine.txt").exists());
+    }
+
+    #[test]
+    fn csv_has_header_and_one_line_per_row() {
+        let rows = [
+            MetricsRow::default(),
+            MetricsRow {
+                frame: 1,
+                time: 0.5,
+                ..MetricsRow::default()
+            },
+        ];
+        let csv = metrics_csv(&rows);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 3);
+        assert_eq!(lines[0], METRICS_HEADER);
+        assert_eq!(lines[2], "1,0,0.5,0,0,0,0,0,0,0,0");
+        let big = MetricsRow {
+            kinetic: 2.5e40,
+            stretch: 1.25e-7,
+            ..MetricsRow::default()
+        };
+        assert!(metrics_csv(&[big]).ends_with("\n0,0,0,2.5e40,1.25e-7,0,0,0,0,0,0\n"));
+    }
+}

@@ -1,0 +1,493 @@
+//! `cosserat run` and `cosserat scenes`, through the built binary on tiny scenes in temporary
+//! folders: the run folder's files and their consistency, rigid free fall against the exact
+//! symplectic-Euler trajectory, a blow-up that stops cleanly, and the CLI's scene rejections.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn cosserat(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cosserat"))
+        .current_dir(dir)
+        .args(args)
+        .env("RUST_BACKTRACE", "0")
+        .env("RUST_LIB_BACKTRACE", "0")
+        .output()
+        .expect("the cosserat binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn summary(dir: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+fn metrics(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("summary.{key} is not a number: {v}"))
+}
+
+const TINY: &str = r#"name = "tiny"
+[mesh]
+generator = "grid"
+segments = 4
+[material]
+density = 0.1
+damping = 0.5
+[[pins]]
+select = "boundary"
+[[loads]]
+kind = "region"
+center = [0.5, 0.5]
+radius = 0.3
+force = [0.0, 0.0, 0.02]
+[time]
+dt = 1e-3
+duration = 0.05
+[output]
+every = 10
+width = 64
+height = 48
+"#;
+
+#[test]
+fn tiny_run_writes_every_file_consistently() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    write_scene(dir, "tiny.toml", TINY);
+    let o = cosserat(dir, &["run", "tiny.toml", "--out", "out"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.join("out");
+    // Frames 0, 10, …, 50 in every format.
+    for k in 0..6 {
+        let ply = std::fs::read(out.join(format!("frames/frame_{k:05}.ply"))).unwrap();
+        let head = String::from_utf8_lossy(&ply[..ply.len().min(600)]).into_owned();
+        assert!(
+            head.starts_with("ply\nformat binary_little_endian 1.0"),
+            "{head}"
+        );
+        assert!(head.contains("element vertex 25\n"), "{head}");
+        for p in [
+            "energy",
+            "stretch",
+            "bend",
+            "coupling",
+            "k1",
+            "k2",
+            "speed",
+            "displacement",
+        ] {
+            assert!(
+                head.contains(&format!("property double {p}\n")),
+                "{p}: {head}"
+            );
+        }
+        let png = std::fs::read(out.join(format!("png/frame_{k:05}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    }
+    assert!(!out.join("frames/frame_00006.ply").exists());
+    assert!(!out.join("png/frame_00006.png").exists());
+    let gif = std::fs::read(out.join("animation.gif")).unwrap();
+    assert_eq!(&gif[..6], b"GIF89a");
+    // No temporary files left behind.
+    for sub in ["", "frames", "png"] {
+        for e in std::fs::read_dir(out.join(sub)).unwrap() {
+            let name = e.unwrap().file_name().to_string_lossy().into_owned();
+            assert!(!name.ends_with(".tmp"), "{name}");
+        }
+    }
+
+    let s = summary(&out);
+    assert_eq!(s["status"], "ok");
+    assert_eq!(s["scene"], "tiny");
+    assert_eq!(s["steps"], 50);
+    assert_eq!(s["requested_steps"], 50);
+    assert_eq!((0.05 / num(&s, "dt")).round(), 50.0);
+    assert!((num(&s, "time") - 0.05).abs() < 1e-12);
+    assert_eq!(num(&s, "dt"), 1e-3);
+    assert_eq!(s["substeps"], 1);
+    assert!(num(&s, "critical_dt") * 0.9 >= 1e-3);
+    assert_eq!(
+        (s["vertices"].as_u64(), s["faces"].as_u64()),
+        (Some(25), Some(32))
+    );
+    assert_eq!(s["pinned_vertices"], 16);
+    assert_eq!(
+        (s["frames"].as_u64(), s["png_frames"].as_u64()),
+        (Some(6), Some(6))
+    );
+    assert_eq!(s["gif"], true);
+    let (peak_d, final_d) = (num(&s, "peak_displacement"), num(&s, "final_displacement"));
+    assert!(final_d > 1e-4 && peak_d >= final_d, "{peak_d} {final_d}");
+    let e = &s["final_energy"];
+    let internal = num(e, "stretch") + num(e, "bend") + num(e, "coupling");
+    assert!((num(e, "internal") - internal).abs() <= 1e-15 * internal.abs().max(1e-300));
+    let total = num(e, "kinetic") + internal + num(e, "gravity");
+    assert!((num(e, "total") - total).abs() <= 1e-12 * total.abs().max(1e-12));
+    assert!(num(&s, "peak_kinetic_energy") >= num(&s, "final_kinetic_energy"));
+    assert!(num(&s, "final_kinetic_energy") > 0.0 && internal > 0.0);
+    assert!(num(&s, "wall_seconds") > 0.0);
+
+    let (header, rows) = metrics(&out);
+    assert_eq!(
+        header.join(","),
+        "frame,step,time,kinetic,stretch,bend,coupling,gravity,total,max_displacement,max_speed"
+    );
+    assert_eq!(rows.len(), 6);
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!((r[0], r[1]), (k as f64, 10.0 * k as f64));
+        assert!((r[2] - 0.01 * k as f64).abs() < 1e-12);
+        assert!((r[8] - (r[3] + r[4] + r[5] + r[6] + r[7])).abs() <= 1e-12 * r[8].abs().max(1e-12));
+    }
+    assert!(
+        rows[0][3..].iter().all(|x| x.abs() < 1e-20),
+        "frame 0 is at rest: {:?}",
+        rows[0]
+    );
+    let last = &rows[5];
+    assert_eq!(last[3], num(&s, "final_kinetic_energy"));
+    assert_eq!(last[9], final_d);
+
+    // scene.toml is the complete resolved scene: running it again gives the same run.
+    let scene = std::fs::read_to_string(out.join("scene.toml")).unwrap();
+    for key in [
+        "dt = 0.001",
+        "duration = 0.05",
+        "every = 10",
+        "stability_check = true",
+        "damping = 0.5",
+        "preset = \"paper-a\"",
+        "frames = \"ply\"",
+        "end",
+    ] {
+        if key == "end" {
+            assert!(
+                !scene.contains("\nend ="),
+                "an open-ended load has no `end`:\n{scene}"
+            );
+        } else {
+            assert!(scene.contains(key), "`{key}` missing from\n{scene}");
+        }
+    }
+    let o = cosserat(dir, &["run", "out/scene.toml", "--out", "again", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s2 = summary(&dir.join("again"));
+    assert_eq!(s2["steps"], s["steps"]);
+    assert_eq!(s2["final_displacement"], s["final_displacement"]);
+    assert_eq!(s2["final_energy"], s["final_energy"]);
+
+    // A non-empty run folder is refused without --force, and reused with it.
+    let o = cosserat(dir, &["run", "tiny.toml", "--out", "out"]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("not empty") && err.contains("--force"),
+        "{err}"
+    );
+    let o = cosserat(dir, &["run", "tiny.toml", "--out", "out", "--force", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(summary(&out)["final_energy"], s["final_energy"]);
+}
+
+#[test]
+fn obj_frames_include_the_last_step_and_steps_override_duration() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let text = TINY.replace("width = 64", "frames = \"obj\"\npng = false\ngif = false");
+    write_scene(dir, "t.toml", &text);
+    let o = cosserat(dir, &["run", "t.toml", "--out", "o", "--steps", "25", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.join("o");
+    let s = summary(&out);
+    assert_eq!(
+        (s["steps"].as_u64(), s["frames"].as_u64()),
+        (Some(25), Some(4))
+    );
+    assert!((num(&s, "time") - 0.025).abs() < 1e-12);
+    let (_, rows) = metrics(&out);
+    let steps: Vec<f64> = rows.iter().map(|r| r[1]).collect();
+    assert_eq!(steps, [0.0, 10.0, 20.0, 25.0]);
+    for k in 0..4 {
+        let obj = std::fs::read_to_string(out.join(format!("frames/frame_{k:05}.obj"))).unwrap();
+        assert_eq!(obj.lines().filter(|l| l.starts_with("v ")).count(), 25);
+        assert_eq!(obj.lines().filter(|l| l.starts_with("f ")).count(), 32);
+    }
+    assert!(!out.join("frames/frame_00004.obj").exists());
+    assert!(!out.join("animation.gif").exists());
+    assert_eq!(s["png_frames"], 0);
+    assert_eq!(s["gif"], false);
+}
+
+#[test]
+fn free_fall_is_a_rigid_translation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let text = r#"
+[mesh]
+generator = "irregular"
+segments = 4
+[material]
+stretch = 10.0
+bend = 1e-5
+coupling = 0.0
+density = 0.1
+[[loads]]
+kind = "gravity"
+g = [0.0, 0.0, -9.81]
+[time]
+dt = 1e-3
+duration = 0.4
+[output]
+every = 100
+frames = "none"
+png = false
+gif = false
+"#;
+    write_scene(dir, "fall.toml", text);
+    let o = cosserat(dir, &["run", "fall.toml", "--out", "f", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&dir.join("f"));
+    let (g, h, n) = (9.81, 1e-3, 400.0);
+    let t = h * n;
+    let d = num(&s, "final_displacement");
+    // Continuous ½ g t² within 1%; symplectic Euler's exact ½ g h² n (n + 1) to rounding.
+    assert!((d / (0.5 * g * t * t) - 1.0).abs() < 0.01, "{d}");
+    let exact = 0.5 * g * h * h * n * (n + 1.0);
+    assert!((d - exact).abs() < 1e-9 * exact, "{d} vs {exact}");
+    assert_eq!(num(&s, "peak_displacement"), d);
+    let e = &s["final_energy"];
+    let ke = num(e, "kinetic");
+    // KE = ½ M (g t)², M = μ × area = 0.1 kg.
+    assert!((ke - 0.5 * 0.1 * (g * t).powi(2)).abs() < 1e-9 * ke, "{ke}");
+    assert!(num(e, "internal").abs() < 1e-12 * ke, "{e}");
+    // Mechanical energy drift of symplectic Euler under a constant force: −½ M g² h t.
+    let drift = -0.5 * 0.1 * g * g * h * t;
+    assert!((num(e, "total") - drift).abs() < 1e-6 * drift.abs(), "{e}");
+    let (_, rows) = metrics(&dir.join("f"));
+    assert_eq!(rows.len(), 5);
+    for r in &rows {
+        assert!(
+            (r[4] + r[5] + r[6]).abs() <= 1e-12 * r[3].max(1e-300) + 1e-30,
+            "{r:?}"
+        );
+    }
+}
+
+#[test]
+fn a_blow_up_stops_cleanly_and_exits_nonzero() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    // dt = 0.2 s is ~50× the stable step of this stiff, light sheet; the documented override
+    // `stability_check = false` lets it run anyway.
+    let text = r#"
+[mesh]
+generator = "grid"
+segments = 6
+[material]
+density = 1e-3
+[[pins]]
+select = "boundary"
+[[loads]]
+kind = "gravity"
+[time]
+dt = 0.2
+duration = 10.0
+stability_check = false
+[output]
+every = 1
+frames = "obj"
+width = 32
+height = 32
+"#;
+    write_scene(dir, "boom.toml", text);
+    let o = cosserat(dir, &["run", "boom.toml", "--out", "b", "-q"]);
+    assert!(!o.status.success(), "the run should fail");
+    let err = stderr(&o);
+    assert!(
+        err.contains("the run stopped") && err.contains("step"),
+        "{err}"
+    );
+    let out = dir.join("b");
+    let s = summary(&out);
+    let status = s["status"].as_str().unwrap();
+    assert!(
+        ["non-finite", "blow-up", "blew up", "collapsed"]
+            .iter()
+            .any(|w| status.contains(w)),
+        "{status}"
+    );
+    assert!(err.contains(status), "stderr names the same error");
+    let done = s["steps"].as_u64().unwrap();
+    assert!(done < 50, "{done} steps");
+    // One frame per good state: the start and each completed step (every = 1), except a
+    // state whose energy overflowed, which is refused.
+    let frames = s["frames"].as_u64().unwrap();
+    assert!(
+        frames == done + 1 || frames == done,
+        "{frames} frames, {done} steps"
+    );
+    // Every frame written is finite; none is written for the failed step.
+    for k in 0..frames {
+        let obj = std::fs::read_to_string(out.join(format!("frames/frame_{k:05}.obj"))).unwrap();
+        for l in obj.lines().filter(|l| l.starts_with("v ")) {
+            for x in l[2..].split_whitespace() {
+                assert!(x.parse::<f64>().unwrap().is_finite(), "frame {k}: {l}");
+            }
+        }
+    }
+    assert!(!out.join(format!("frames/frame_{frames:05}.obj")).exists());
+    let (_, rows) = metrics(&out);
+    assert_eq!(rows.len() as u64, frames);
+    assert!(rows.iter().flatten().all(|x| x.is_finite()));
+    assert!(out.join("animation.gif").is_file());
+    assert!(num(&s, "final_displacement").is_finite());
+
+    // With the check on (the default), the same dt is refused before anything is written.
+    let checked = text.replace("stability_check = false", "");
+    write_scene(dir, "checked.toml", &checked);
+    let o = cosserat(dir, &["run", "checked.toml", "--out", "c"]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("time.dt: time step dt = 2.000e-1 exceeds the stable limit"),
+        "{err}"
+    );
+    assert!(!dir.join("c").exists());
+    // So is a --dt override above it.
+    let o = cosserat(dir, &["run", "checked.toml", "--out", "c", "--dt", "0.05"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("time.dt"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn bad_scenes_are_refused_with_the_key_path() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let base = "[mesh]\ngenerator = \"grid\"\nsegments = 4\n";
+    let cases = [
+        (
+            format!("{base}[material]\ndensty = 1.0\n"),
+            "material.densty: unknown key `densty`",
+        ),
+        (
+            format!("{base}[material]\ndensity = nan\n"),
+            "material.density: must be a finite number, got NaN",
+        ),
+        (
+            format!("{base}[material]\ndensity = -1.0\n"),
+            "material.density: must be > 0, got -1",
+        ),
+        (
+            format!("{base}[time]\nduration = inf\n"),
+            "time.duration: must be a finite number, got inf",
+        ),
+        (
+            "[mesh]\nfile = \"missing.obj\"\n".into(),
+            "mesh.file: mesh file `missing.obj` not found",
+        ),
+        (
+            format!("{base}[[pins]]\nselect = \"edge\"\nedge = \"middle\"\n"),
+            "pins[0].edge: unknown variant `middle`",
+        ),
+        (
+            format!("{base}[[pins]]\nselect = \"predicate\"\nexpr = \"x <\"\n"),
+            "pins[0].expr: `x <`: column 4",
+        ),
+    ];
+    for (k, (text, want)) in cases.iter().enumerate() {
+        let name = format!("bad{k}.toml");
+        write_scene(dir, &name, text);
+        let o = cosserat(dir, &["run", &name, "--out", "never"]);
+        assert!(!o.status.success(), "{text}");
+        let err = stderr(&o);
+        assert!(
+            err.contains(&format!("bad{k}.toml: {want}")),
+            "want `{want}`, got:\n{err}"
+        );
+    }
+    assert!(!dir.join("never").exists());
+    let o = cosserat(dir, &["run", "no-such-scene"]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("`no-such-scene` is neither a built-in scene"),
+        "{}",
+        stderr(&o)
+    );
+    let o = cosserat(dir, &["run", "tiny.toml", "--duration", "nan"]);
+    assert!(!o.status.success());
+}
+
+#[test]
+fn scenes_lists_every_builtin() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = cosserat(tmp.path(), &["scenes", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let list: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let list = list.as_array().unwrap();
+    let names: Vec<&str> = list.iter().map(|e| e["name"].as_str().unwrap()).collect();
+    assert_eq!(
+        names,
+        [
+            "stretch-release",
+            "gravity-sag-a",
+            "gravity-sag-b",
+            "fig8",
+            "curtain",
+            "corner-hang",
+            "flag",
+            "free-fall",
+            "hole",
+            "shake"
+        ]
+    );
+    for (k, e) in list.iter().enumerate() {
+        assert_eq!(e["number"].as_u64(), Some(k as u64 + 1));
+        assert!(e["description"].as_str().unwrap().len() > 20, "{e}");
+    }
+    let o = cosserat(tmp.path(), &["scenes"]);
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    for (k, n) in names.iter().enumerate() {
+        assert!(text.contains(&format!("{:>2}  {n}", k + 1)), "{text}");
+    }
+    let o = cosserat(tmp.path(), &["scenes", "--show", "curtain"]);
+    let shown = String::from_utf8_lossy(&o.stdout).into_owned();
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/scenes/builtin/curtain.toml");
+    assert_eq!(shown, std::fs::read_to_string(file).unwrap());
+}
+
+#[test]
+fn a_builtin_runs_by_number_into_runs_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Built-in 8 is free-fall; two steps are enough to exercise the default run folder.
+    let o = cosserat(tmp.path(), &["run", "8", "--steps", "2", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&tmp.path().join("runs/free-fall"));
+    assert_eq!(
+        (s["status"].as_str(), s["steps"].as_u64()),
+        (Some("ok"), Some(2))
+    );
+    assert_eq!(s["source"], "builtin:free-fall");
+}

@@ -1,0 +1,306 @@
+//! Scene files: schema rejections with their key paths, vertex selections on a known grid,
+//! and every built-in scene parsing, resolving, and round-tripping through its resolved TOML.
+//!
+//! The CLI has no library target, so the scene module (and the loader it uses for mesh files)
+//! is compiled into this test binary directly.
+#![allow(dead_code)]
+
+#[path = "../src/input/mod.rs"]
+mod input;
+#[path = "../src/scenes/mod.rs"]
+mod scenes;
+
+use std::path::Path;
+
+use scenes::{parse_scene, Overrides, SceneErrorKind, BUILTINS};
+
+/// Parses and resolves `text`; the error's `PATH: MESSAGE` text.
+fn reject(text: &str) -> (SceneErrorKind, String, String) {
+    let r = parse_scene(text).and_then(|s| s.resolve(Path::new("."), "t", &Overrides::default()));
+    match r {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => (e.kind, e.path.clone(), e.to_string()),
+    }
+}
+
+const GRID: &str = "[mesh]\ngenerator = \"grid\"\nsegments = 4\n";
+
+#[test]
+fn unknown_keys_are_rejected_with_their_path() {
+    let cases = [
+        (format!("{GRID}[material]\ndensty = 1.0\n"), "material.densty"),
+        (format!("{GRID}colour = 3\n"), "mesh.colour"),
+        ("naem = \"x\"\n[mesh]\ngenerator = \"grid\"\n".to_string(), "naem"),
+        (
+            format!("{GRID}[[pins]]\nselect = \"edge\"\nedge = \"top\"\n[[pins]]\nselect = \"edge\"\nedge = \"left\"\nmotion = {{ kind = \"sinusoidal\", amplitude = [0, 0, 1], frequency = 1.0, phase = 2.0 }}\n"),
+            "pins[1].motion.phase",
+        ),
+        (format!("{GRID}[[loads]]\nkind = \"gravity\"\nacceleration = [0, 0, -1]\n"), "loads[0].acceleration"),
+        (format!("{GRID}[output]\nfps = 3\n"), "output.fps"),
+    ];
+    for (text, path) in cases {
+        let (kind, p, msg) = reject(&text);
+        assert_eq!(kind, SceneErrorKind::UnknownKey, "{msg}");
+        assert_eq!(p, path, "{msg}");
+        let key = path.rsplit('.').next().unwrap();
+        assert!(
+            msg.contains(&format!("unknown key `{key}`")) && msg.contains("expected"),
+            "{msg}"
+        );
+    }
+}
+
+#[test]
+fn non_finite_and_out_of_range_values_name_their_key() {
+    let cases = [
+        (format!("{GRID}[material]\ndensity = nan\n"), "material.density: must be a finite number, got NaN"),
+        (format!("{GRID}[material]\ndensity = -1.0\n"), "material.density: must be > 0, got -1"),
+        (format!("{GRID}[material]\ndamping = -inf\n"), "material.damping: must be a finite number, got -inf"),
+        (format!("{GRID}[material]\nstretch = 0.0\n"), "material.stretch: must be > 0, got 0"),
+        (format!("{GRID}[material]\ncoupling = 0.5\n"), "material.coupling: "),
+        (format!("{GRID}[time]\ndt = inf\n"), "time.dt: must be a finite number, got inf"),
+        (format!("{GRID}[time]\nduration = -2.0\n"), "time.duration: must be > 0, got -2"),
+        (format!("{GRID}size = [1.0, nan]\n"), "mesh.size[1]: must be a finite number, got NaN"),
+        (format!("{GRID}[[loads]]\nkind = \"region\"\ncenter = [0.5, 0.5]\nradius = 0.3\nforce = [0.0, nan, 0.0]\n"), "loads[0].force[1]: must be a finite number"),
+        (format!("{GRID}[[loads]]\nkind = \"wind\"\nvelocity = [1, 0, 0]\ndrag = -0.1\n"), "loads[0].drag: must be ≥ 0, got -0.1"),
+        (format!("{GRID}[[pins]]\nselect = \"boundary\"\nmotion = {{ kind = \"linear\", velocity = [0, inf, 0] }}\n"), "pins[0].motion.velocity[1]: must be a finite number, got inf"),
+        (format!("{GRID}[output]\nwidth = 2\n"), "output.width: must be in 16..=4096"),
+        (format!("{GRID}[output]\nevery = 2\ninterval = 0.1\n"), "output: give `interval`"),
+        ("[mesh]\ngenerator = \"grid\"\nsegments = -3\n".to_string(), "mesh.segments: invalid value: integer `-3`"),
+        ("[mesh]\ngenerator = \"grid\"\nsegments = 0\n".to_string(), "mesh.segments: must be in 1..=400, got 0"),
+        ("[mesh]\ngenerator = \"sphere\"\n".to_string(), "mesh.generator: unknown variant `sphere`"),
+        ("[mesh]\ngenerator = \"grid\"\nradius = 2.0\n".to_string(), "mesh.radius: does not apply to generator `grid`"),
+        (format!("{GRID}[time]\nstability_check = false\n"), "time.dt: required when time.stability_check = false"),
+    ];
+    for (text, want) in cases {
+        let (_, _, msg) = reject(&text);
+        assert!(msg.starts_with(want), "want `{want}`, got `{msg}`");
+    }
+}
+
+#[test]
+fn mesh_files_are_checked() {
+    let (kind, path, msg) = reject("[mesh]\nfile = \"no/such/sheet.obj\"\n");
+    assert_eq!(
+        (kind, path.as_str()),
+        (SceneErrorKind::MeshFile, "mesh.file")
+    );
+    assert!(msg.contains("`no/such/sheet.obj` not found"), "{msg}");
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bad.obj"), "v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap();
+    // A 5 × 5-segment grid, bent into a quarter cylinder of radius 1 (so no (u, v) chart).
+    let mut obj = String::new();
+    for j in 0..6 {
+        for i in 0..6 {
+            let a = std::f64::consts::FRAC_PI_2 * f64::from(i) / 5.0;
+            obj += &format!("v {} {} {}\n", a.sin(), f64::from(j) / 5.0, 1.0 - a.cos());
+        }
+    }
+    for j in 0..5 {
+        for i in 0..5 {
+            let v = |i: u32, j: u32| j * 6 + i + 1;
+            obj += &format!("f {} {} {}\n", v(i, j), v(i + 1, j), v(i + 1, j + 1));
+            obj += &format!("f {} {} {}\n", v(i, j), v(i + 1, j + 1), v(i, j + 1));
+        }
+    }
+    std::fs::write(dir.path().join("ok.obj"), obj).unwrap();
+    let s = parse_scene("[mesh]\nfile = \"bad.obj\"\n").unwrap();
+    let e = s
+        .resolve(dir.path(), "t", &Overrides::default())
+        .unwrap_err();
+    assert_eq!(
+        (e.kind, e.path.as_str()),
+        (SceneErrorKind::MeshFile, "mesh.file")
+    );
+    assert!(e.message.contains("bad.obj"), "{e}");
+    // A valid file without texture coordinates resolves with tangent charts; `uv` is refused.
+    let s = parse_scene("[mesh]\nfile = \"ok.obj\"\n[time]\ndt = 1e-4\n").unwrap();
+    let r = s.resolve(dir.path(), "t", &Overrides::default()).unwrap();
+    assert_eq!(r.sim.n_vertices(), 36);
+    assert_eq!(r.scene.mesh.chart, Some(scenes::ChartKind::Auto));
+    let s = parse_scene("[mesh]\nfile = \"ok.obj\"\nchart = \"uv\"\n").unwrap();
+    let e = s
+        .resolve(dir.path(), "t", &Overrides::default())
+        .unwrap_err();
+    assert_eq!(e.path, "mesh.chart", "{e}");
+}
+
+#[test]
+fn bad_pin_selections_name_the_selector() {
+    let cases = [
+        (format!("{GRID}[[pins]]\nselect = \"middle\"\n"), "pins[0].select: unknown variant `middle`"),
+        (format!("{GRID}[[pins]]\nselect = \"edge\"\n"), "pins[0].edge: required for select = \"edge\""),
+        (format!("{GRID}[[pins]]\nselect = \"corners\"\n"), "pins[0].which: required for select = \"corners\""),
+        (format!("{GRID}[[pins]]\nselect = \"edge\"\nedge = \"top\"\nwhich = [\"top-left\"]\n"), "pins[0].which: only applies to select = \"corners\""),
+        (format!("{GRID}[[pins]]\nselect = \"predicate\"\nexpr = \"x < 0.1 && q > 1\"\n"), "pins[0].expr: `x < 0.1 && q > 1`: column 12: unknown name `q`"),
+        (format!("{GRID}[[pins]]\nselect = \"predicate\"\nexpr = \"x < -5\"\n"), "pins[0].select: `predicate `x < -5`` selects no vertex"),
+        (format!("{GRID}[[pins]]\nselect = \"indices\"\nindices = [0, 3, 99]\n"), "pins[0].indices[2]: vertex 99 is out of range (the mesh has 25 vertices"),
+        (format!("{GRID}[[pins]]\nselect = \"boundary\"\n[[pins]]\nselect = \"corners\"\nwhich = [\"top-left\"]\n"), "pins[1]: vertex 20 (selected by `corners top-left`) is already pinned by pins[0]"),
+        (format!("{GRID}[[pins]]\nselect = \"boundary\"\nmotion = {{ kind = \"rotation\", center = [0, 0, 0], axis = [0, 0, 0], angular_velocity = 1.0 }}\n"), "pins[0].motion.axis: must be non-zero"),
+    ];
+    for (text, want) in cases {
+        let (_, _, msg) = reject(&text);
+        assert!(msg.starts_with(want), "want `{want}`, got `{msg}`");
+    }
+}
+
+#[test]
+fn selections_pick_the_expected_vertices_of_a_4x4_grid() {
+    // Vertex (i, j) of the 4×4 grid is j·5 + i at (i/4, j/4).
+    let text = format!(
+        "{GRID}[[pins]]\nselect = \"corners\"\nwhich = [\"top-left\", \"bottom-right\"]\n\
+         [[pins]]\nselect = \"predicate\"\nexpr = \"u > 0.6 && v > 0.3 && v < 0.8\"\n\
+         [[pins]]\nselect = \"predicate\"\nexpr = \"u < 0.3 && v < 0.3\"\n\
+         [[pins]]\nselect = \"indices\"\nindices = [12, 12, 7]\n\
+         [[loads]]\nkind = \"region\"\ncenter = [0.5, 0.75]\nradius = 0.26\nforce = [0, 0, 1]\nend = 1.0\n"
+    );
+    let r = parse_scene(&text)
+        .unwrap()
+        .resolve(Path::new("."), "t", &Overrides::default())
+        .unwrap();
+    let ids = |k: usize| -> Vec<u32> { r.sim.pins[k].vertices.iter().map(|v| v.0).collect() };
+    assert_eq!(ids(0), vec![4, 20]);
+    assert_eq!(ids(1), vec![13, 14, 18, 19]);
+    assert_eq!(ids(2), vec![0, 1, 5, 6]);
+    assert_eq!(ids(3), vec![7, 12]);
+    match &r.sim.loads[0] {
+        cosserat::sim::Load::Region { vertices, end, .. } => {
+            let v: Vec<u32> = vertices.iter().map(|v| v.0).collect();
+            assert_eq!(v, vec![12, 16, 17, 18, 22]);
+            assert_eq!(*end, 1.0);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        r.sim.pins[0].name,
+        "pins[0] (corners top-left, bottom-right)"
+    );
+    let r = parse_scene(&format!(
+        "{GRID}[[pins]]\nselect = \"edge\"\nedge = \"right\"\n"
+    ))
+    .unwrap()
+    .resolve(Path::new("."), "t", &Overrides::default())
+    .unwrap();
+    let v: Vec<u32> = r.sim.pins[0].vertices.iter().map(|v| v.0).collect();
+    assert_eq!(v, vec![4, 9, 14, 19, 24]);
+    assert_eq!(r.sim.pins[0].name, "pins[0] (edge right)");
+}
+
+#[test]
+fn defaults_are_filled_in_and_steps_follow_duration_over_dt() {
+    let r = parse_scene(&format!("{GRID}[time]\ndt = 1e-3\nduration = 0.25\n"))
+        .unwrap()
+        .resolve(Path::new("."), "tiny", &Overrides::default())
+        .unwrap();
+    assert_eq!(r.steps, 250);
+    assert_eq!(r.name, "tiny");
+    let s = &r.scene;
+    assert_eq!(s.material.density, Some(1.0));
+    assert_eq!(s.material.damping, Some(0.0));
+    assert_eq!(s.material.stretch, Some(0.1));
+    assert_eq!(s.output.every, Some(4)); // round(0.25 / 60 / 1e-3)
+    assert_eq!(s.output.width, Some(480));
+    assert_eq!(s.time.stability_check, Some(true));
+    // Overrides.
+    let o = Overrides {
+        steps: Some(7),
+        ..Overrides::default()
+    };
+    let r2 = parse_scene(&format!("{GRID}[time]\ndt = 1e-3\n"))
+        .unwrap()
+        .resolve(Path::new("."), "t", &o)
+        .unwrap();
+    assert_eq!(r2.steps, 7);
+    assert!((r2.scene.time.duration.unwrap() - 7e-3).abs() < 1e-15);
+    // dt left out: half the critical estimate, rounded down to a round number.
+    let r3 = parse_scene(GRID)
+        .unwrap()
+        .resolve(Path::new("."), "t", &Overrides::default())
+        .unwrap();
+    let (dt, crit) = (r3.sim.dt, r3.sim.critical_dt.unwrap());
+    assert!(
+        dt <= 0.5 * crit && dt > 0.5 / 1.5 * crit,
+        "dt {dt}, critical {crit}"
+    );
+    let mantissa = dt / 10f64.powf(dt.log10().floor());
+    assert!(
+        scenes::NICE_MANTISSAS
+            .iter()
+            .any(|m| (mantissa - m).abs() < 1e-9),
+        "{dt}"
+    );
+    // A dt above the stable estimate is refused at time.dt unless sub-stepping.
+    let text = format!("{GRID}[material]\ndensity = 1e-4\n[time]\ndt = 0.5\n");
+    let (kind, path, msg) = reject(&text);
+    assert_eq!((kind, path.as_str()), (SceneErrorKind::Setup, "time.dt"));
+    assert!(msg.contains("exceeds the stable limit"), "{msg}");
+    let r4 = parse_scene(&format!("{text}substep = true\n"))
+        .unwrap()
+        .resolve(Path::new("."), "t", &Overrides::default())
+        .unwrap();
+    assert!(r4.sim.substeps > 1);
+}
+
+#[test]
+fn every_builtin_parses_resolves_and_round_trips() {
+    let names: Vec<&str> = BUILTINS.iter().map(|b| b.name).collect();
+    assert_eq!(
+        names,
+        [
+            "stretch-release",
+            "gravity-sag-a",
+            "gravity-sag-b",
+            "fig8",
+            "curtain",
+            "corner-hang",
+            "flag",
+            "free-fall",
+            "hole",
+            "shake"
+        ]
+    );
+    for b in BUILTINS {
+        let s = parse_scene(b.toml).unwrap_or_else(|e| panic!("{}: {e}", b.name));
+        assert_eq!(s.name.as_deref(), Some(b.name));
+        assert!(!b.about().is_empty(), "{} has no description", b.name);
+        let r = s
+            .resolve(Path::new("."), b.name, &Overrides::default())
+            .unwrap_or_else(|e| panic!("{}: {e}", b.name));
+        assert!(r.steps >= 100, "{}: {} steps", b.name, r.steps);
+        assert!(r.sim.dt <= 0.9 * r.sim.critical_dt.unwrap(), "{}", b.name);
+        // The resolved scene (scene.toml of a run) parses back to itself and the same run.
+        let text = toml::to_string(&r.scene).unwrap();
+        let again = parse_scene(&text).unwrap_or_else(|e| panic!("{}: {e}\n{text}", b.name));
+        assert_eq!(again, r.scene, "{}", b.name);
+        let r2 = again
+            .resolve(Path::new("."), "other", &Overrides::default())
+            .unwrap();
+        assert_eq!(
+            (r2.steps, r2.sim.dt, &r2.name),
+            (r.steps, r.sim.dt, &r.name)
+        );
+        assert_eq!(r2.sim.n_vertices(), r.sim.n_vertices());
+    }
+    // Fig. 7: a and b differ only in the moduli (same density, damping, gravity, mesh).
+    let a = parse_scene(BUILTINS[1].toml).unwrap();
+    let b = parse_scene(BUILTINS[2].toml).unwrap();
+    assert_eq!(
+        (a.mesh.clone(), a.loads.clone(), a.time.clone()),
+        (b.mesh.clone(), b.loads.clone(), b.time.clone())
+    );
+    assert_eq!(
+        (a.material.density, a.material.damping),
+        (b.material.density, b.material.damping)
+    );
+    assert_eq!(
+        (a.material.preset, b.material.preset),
+        (Some(scenes::Preset::PaperA), Some(scenes::Preset::PaperB))
+    );
+}
+
+#[test]
+fn syntax_errors_give_line_and_column() {
+    let e = parse_scene("[mesh]\ngenerator = \"grid\nsegments = 3\n").unwrap_err();
+    assert_eq!(e.kind, SceneErrorKind::Syntax);
+    assert!(e.message.contains("line 2"), "{e}");
+}
