@@ -31,7 +31,7 @@ use crate::scenes::{find_scene, parse_scene, Field, FrameFormat, Overrides, Reso
 pub struct RunArgs {
     /// Built-in scene name or number (see `cosserat scenes`), or a scene file (.toml).
     pub scene: String,
-    /// Run folder [default: runs/<scene name>].
+    /// Run folder [default: `runs/SCENE-NAME`].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Overwrite the files of a previous run in a non-empty run folder.

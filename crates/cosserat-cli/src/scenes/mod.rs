@@ -177,7 +177,7 @@ pub struct MeshSpec {
     /// Disc radius (m). Default 0.5.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,
-    /// Hole radius (m, for a square of side `size[0]`). Default 0.2·size[0].
+    /// Hole radius (m, for a square of side `size[0]`). Default `0.2 * size[0]`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hole_radius: Option<f64>,
     /// Random seed (irregular, hole). Default 1.
@@ -368,15 +368,15 @@ pub enum LoadSpec {
         end: Option<f64>,
     },
     /// Drag of the sheet's normal motion relative to a wind ([`Load::Wind`]), optionally
-    /// gusting: w(t) = w (1 + a sin(2π f t)).
+    /// gusting: w(t) = w + g sin(2π f t).
     Wind {
         /// w (m/s).
         velocity: [f64; 3],
         /// Drag coefficient k (kg/(m² s)), ≥ 0.
         drag: f64,
-        /// Gust amplitude a, ≥ 0. Default 0 (steady).
+        /// Gust amplitude vector g (m/s). Default [0, 0, 0] (steady).
         #[serde(skip_serializing_if = "Option::is_none")]
-        gust: Option<f64>,
+        gust: Option<[f64; 3]>,
         /// Gust frequency f (Hz), ≥ 0. Default 0.5.
         #[serde(skip_serializing_if = "Option::is_none")]
         gust_frequency: Option<f64>,
@@ -707,15 +707,15 @@ pub struct OutputPlan {
     pub follow: bool,
 }
 
-/// A gusting wind: `loads[load]` gets velocity `base (1 + amplitude sin(2π frequency t))`.
+/// A gusting wind: `loads[load]` gets velocity `base + amplitude sin(2π frequency t)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gust {
     /// Index into [`Simulation::loads`].
     pub load: usize,
     /// Mean wind velocity (m/s).
     pub base: Vec3,
-    /// Relative amplitude.
-    pub amplitude: f64,
+    /// Amplitude (m/s).
+    pub amplitude: Vec3,
     /// Frequency (Hz).
     pub frequency: f64,
     /// Drag coefficient.
@@ -726,9 +726,9 @@ impl Gust {
     /// The wind load at time `t`.
     #[must_use]
     pub fn load_at(&self, t: f64) -> Load {
-        let s = 1.0 + self.amplitude * (std::f64::consts::TAU * self.frequency * t).sin();
+        let s = (std::f64::consts::TAU * self.frequency * t).sin();
         Load::Wind {
-            velocity: self.base * s,
+            velocity: self.base + self.amplitude * s,
             drag: self.drag,
         }
     }
@@ -1340,7 +1340,7 @@ fn resolve_pins(pins: &mut [PinSpec], sheet: &Sheet) -> Result<Vec<PinGroup>, Sc
                 angular_velocity,
             } => {
                 let axis3 = finite3(&format!("{mp}.axis"), axis)?;
-                if !(axis3.norm() > 0.0) {
+                if axis3.norm() <= 0.0 {
                     return Err(invalid(format!("{mp}.axis"), "must be non-zero"));
                 }
                 PinMotion::Rotation {
@@ -1458,14 +1458,14 @@ fn resolve_loads(
             } => {
                 let w = finite3(&format!("{p}.velocity"), *velocity)?;
                 let d = non_negative(&format!("{p}.drag"), *drag)?;
-                let a = non_negative(&format!("{p}.gust"), gust.unwrap_or(0.0))?;
+                let a = finite3(&format!("{p}.gust"), gust.unwrap_or([0.0; 3]))?;
                 let f = non_negative(
                     &format!("{p}.gust_frequency"),
                     gust_frequency.unwrap_or(0.5),
                 )?;
-                *gust = Some(a);
+                *gust = Some(gust.unwrap_or([0.0; 3]));
                 *gust_frequency = Some(f);
-                if a > 0.0 {
+                if a.norm() > 0.0 {
                     gusts.push(Gust {
                         load: out.len(),
                         base: w,
@@ -1526,7 +1526,7 @@ fn resolve_output(
     if let Some(r) = o.range {
         finite("output.range[0]", r[0])?;
         finite("output.range[1]", r[1])?;
-        if !(r[0] < r[1]) {
+        if r[0] >= r[1] {
             return Err(invalid(
                 "output.range",
                 format!("low must be below high, got [{}, {}]", r[0], r[1]),
@@ -1535,7 +1535,7 @@ fn resolve_output(
     }
     if let Some(d) = o.view_dir {
         let v = finite3("output.view_dir", d)?;
-        if !(v.norm() > 0.0) {
+        if v.norm() <= 0.0 {
             return Err(invalid("output.view_dir", "must be non-zero"));
         }
     }

@@ -946,7 +946,7 @@ pub fn torus(around: usize, tube: usize, major: Real, minor: Real) -> GeneratedM
 /// ```
 #[must_use]
 pub fn square_with_hole(n: usize, hole_radius: Real, seed: u64) -> GeneratedMesh {
-    let n = (n.max(4) + 1) / 2 * 2;
+    let n = n.max(4).div_ceil(2) * 2;
     let m = 4 * n;
     let r = if hole_radius.is_nan() {
         0.2
@@ -1039,7 +1039,7 @@ mod square_with_hole_tests {
     fn square_with_hole_is_a_valid_annulus_with_a_round_hole() {
         for (n, r, seed) in [(8, 0.2, 1), (16, 0.2, 7), (24, 0.3, 3), (5, 0.1, 9)] {
             let g = square_with_hole(n, r, seed);
-            let n_even = (n.max(4) + 1) / 2 * 2;
+            let n_even = n.max(4).div_ceil(2) * 2;
             let m = 4 * n_even;
             assert_eq!(g.positions.len() % m, 0, "n={n}");
             let k = g.positions.len() / m - 1;
