@@ -436,8 +436,24 @@ fn bad_scenes_are_refused_with_the_key_path() {
         "{}",
         stderr(&o)
     );
-    let o = cosserat(dir, &["run", "tiny.toml", "--duration", "nan"]);
+    write_scene(dir, "tiny.toml", TINY);
+    let o = cosserat(
+        dir,
+        &["run", "tiny.toml", "--duration", "nan", "--out", "never"],
+    );
     assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("tiny.toml: --duration: must be a finite number, got NaN"),
+        "{err}"
+    );
+    let o = cosserat(dir, &["run", "tiny.toml", "--dt=-1", "--out", "never"]);
+    assert!(
+        stderr(&o).contains("time.dt: must be > 0, got -1"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("never").exists());
 }
 
 #[test]
