@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 mod cmd;
 mod input;
 mod output;
+mod scenes;
 
 /// cosserat: cloth and thin elastic sheets as discrete Cosserat surfaces.
 #[derive(Parser, Debug)]
@@ -22,6 +23,10 @@ enum Command {
     Validate(cmd::validate::ValidateArgs),
     /// Regenerate the paper's results section (Figs 3–8, Table 1) into a Markdown report.
     Paper(cmd::paper::PaperArgs),
+    /// List the built-in scenes.
+    Scenes(cmd::scenes::ScenesArgs),
+    /// Run a scene (built-in name or number, or a TOML file) and write a run folder.
+    Run(cmd::run::RunArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -30,5 +35,7 @@ fn main() -> anyhow::Result<()> {
         Command::Inspect(args) => cmd::inspect::run(&args),
         Command::Validate(a) => cmd::validate::run(&a),
         Command::Paper(a) => cmd::paper::run(&a),
+        Command::Scenes(a) => cmd::scenes::run(&a),
+        Command::Run(a) => cmd::run::run(&a),
     }
 }

@@ -3,4 +3,6 @@
 pub mod figures;
 pub mod inspect;
 pub mod paper;
+pub mod run;
+pub mod scenes;
 pub mod validate;

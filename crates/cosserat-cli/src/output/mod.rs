@@ -4,3 +4,4 @@ pub mod atomic;
 pub mod meshio;
 pub mod plot;
 pub mod render;
+pub mod run_folder;
