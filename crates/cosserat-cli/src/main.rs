@@ -18,6 +18,8 @@ struct Cli {
 enum Command {
     /// Load a mesh file (OBJ or PLY) and describe it.
     Inspect(cmd::inspect::InspectArgs),
+    /// Time per simulation step by stage, threads and mesh size, beside the paper's Table 1.
+    Bench(cmd::bench::BenchArgs),
     /// Estimator errors against exact surfaces (paper §6.1, Fig. 3).
     Validate(cmd::validate::ValidateArgs),
 }
@@ -27,5 +29,6 @@ fn main() -> anyhow::Result<()> {
     match cli.command {
         Command::Inspect(args) => cmd::inspect::run(&args),
         Command::Validate(a) => cmd::validate::run(&a),
+        Command::Bench(a) => cmd::bench::run(&a),
     }
 }

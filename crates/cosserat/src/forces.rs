@@ -33,10 +33,13 @@
 //!
 //! Units: nodal forces in N (force per vertex, not densities). Energies in J.
 
+use std::time::Instant;
+
 use crate::constitutive::{
     constitutive, curvature_mixed, energy_density, membrane_resultant, ConstitutiveStress,
     EnergyDensity, Strain,
 };
+use crate::diagnostics::{vec_bytes, StageTimings};
 use crate::geometry::{ReferenceGeometry, StepGeometry};
 use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
@@ -259,6 +262,23 @@ impl InternalForces {
         self.scheme
     }
 
+    /// Bytes held by the evaluator's buffers (capacities × element sizes).
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        let t = &self.transpose;
+        vec_bytes(&t.offsets)
+            + vec_bytes(&t.sources)
+            + vec_bytes(&t.centre)
+            + vec_bytes(&self.faces)
+            + vec_bytes(&self.vertex_face_offsets)
+            + vec_bytes(&self.vertex_faces)
+            + vec_bytes(&self.face_forces)
+            + vec_bytes(&self.generalized)
+            + vec_bytes(&self.moments)
+            + vec_bytes(&self.fluxes)
+            + vec_bytes(&self.stresses)
+    }
+
     /// Evaluates strains, stresses, energies and the internal nodal forces at `positions`, whose
     /// per-vertex `geometry` must already be updated. `forces` (one entry per vertex,
     /// N) is overwritten. Returns the area-weighted energy by term.
@@ -270,6 +290,28 @@ impl InternalForces {
         positions: &[Point3],
         forces: &mut [Vec3],
     ) -> InternalEnergy {
+        self.compute_timed(
+            reference,
+            material,
+            geometry,
+            positions,
+            forces,
+            &mut StageTimings::default(),
+        )
+    }
+
+    /// [`Self::compute`], adding the time of its stages to `timings` (`stress`, `membrane`,
+    /// `divergence`).
+    pub(crate) fn compute_timed(
+        &mut self,
+        reference: &ReferenceGeometry,
+        material: &CosseratMaterial,
+        geometry: &StepGeometry,
+        positions: &[Point3],
+        forces: &mut [Vec3],
+        timings: &mut StageTimings,
+    ) -> InternalEnergy {
+        let start = Instant::now();
         // Pass 1: strains, stresses, densities (independent per vertex).
         let rest = &reference.rest.vertices;
         par_for_each(&mut self.stresses, |i, s| {
@@ -287,12 +329,18 @@ impl InternalForces {
                 density: energy_density(material, &r.metric.upper, &strain),
             };
         });
+        timings.stress += start.elapsed();
         match self.scheme {
             ForceScheme::Variational => {
-                self.variational(reference, material, geometry, positions, forces)
+                self.variational(reference, material, geometry, positions, forces, timings)
             }
-            ForceScheme::PaperDivergence => self.paper(reference, geometry, forces),
+            ForceScheme::PaperDivergence => {
+                let start = Instant::now();
+                self.paper(reference, geometry, forces);
+                timings.divergence += start.elapsed();
+            }
         }
+        let start = Instant::now();
         let mut e = InternalEnergy::default();
         for (s, a) in self.stresses.iter().zip(&reference.rest_areas) {
             e.stretch += a * s.density.stretch;
@@ -304,6 +352,7 @@ impl InternalForces {
             // the faces' energies shared out to their corners, so the sums agree).
             e.stretch = self.face_forces.iter().map(|(_, w)| w).sum();
         }
+        timings.stress += start.elapsed();
         e
     }
 
@@ -314,7 +363,9 @@ impl InternalForces {
         geometry: &StepGeometry,
         positions: &[Point3],
         forces: &mut [Vec3],
+        timings: &mut StageTimings,
     ) {
+        let start = Instant::now();
         let zeta = material.stretch;
         let phi = material.coupling;
         // Pass 2a: P1 membrane per face: F = [x1−x0, x2−x0] D⁻¹, ε = ½(FᵀF − I),
@@ -346,6 +397,8 @@ impl InternalForces {
                 s.density.stretch = w / areas[i];
             });
         }
+        let mid = Instant::now();
+        timings.membrane += mid - start;
         let areas = &reference.rest_areas;
         let stresses = &self.stresses;
         // Pass 2: generalized stresses H_k(i) = A_i G_k(i) with ∂W_i/∂r_j = Σ_k G_k w_ijk.
@@ -400,6 +453,7 @@ impl InternalForces {
             }
             *f = acc;
         });
+        timings.divergence += mid.elapsed();
     }
 
     fn paper(

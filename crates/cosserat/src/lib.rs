@@ -19,6 +19,7 @@
 
 pub mod analytic;
 pub mod constitutive;
+pub mod diagnostics;
 pub mod error;
 pub mod forces;
 pub mod geometry;

@@ -16,6 +16,9 @@
 //! directional differences of the forces; a dt above 0.9 × that is refused, or sub-stepped when
 //! the caller opts in.
 
+use std::time::Instant;
+
+use crate::diagnostics::{vec_bytes, StageTimings};
 use crate::error::SimError;
 use crate::forces::{dominant_term, ForceScheme, InternalEnergy, InternalForces};
 use crate::geometry::{
@@ -253,6 +256,8 @@ pub struct StepReport {
     pub max_speed: Real,
     /// Vertices with a degenerate geometry estimate in the last sub-step.
     pub degenerate_vertices: usize,
+    /// Wall-clock time of each stage, summed over the sub-steps.
+    pub timings: StageTimings,
 }
 
 /// A simulation: every piece of state in `pub` fields, so callers can borrow what they need
@@ -424,15 +429,23 @@ impl Simulation {
     }
 
     fn evaluate_internal(&mut self) -> InternalEnergy {
-        self.reference
-            .estimator
-            .update(&self.topology, &self.state.positions, &mut self.geometry);
-        self.internal.compute(
+        self.evaluate_internal_timed(&mut StageTimings::default())
+    }
+
+    fn evaluate_internal_timed(&mut self, timings: &mut StageTimings) -> InternalEnergy {
+        self.reference.estimator.update_timed(
+            &self.topology,
+            &self.state.positions,
+            &mut self.geometry,
+            timings,
+        );
+        self.internal.compute_timed(
             &self.reference,
             &self.material,
             &self.geometry,
             &self.state.positions,
             &mut self.internal_forces,
+            timings,
         )
     }
 
@@ -522,9 +535,11 @@ impl Simulation {
         let h = self.dt / Real::from(self.substeps);
         let mut energies = Energies::default();
         let mut degenerate = 0;
+        let mut timings = StageTimings::default();
+        let step_start = Instant::now();
         for s in 0..self.substeps {
             let t = t0 + h * Real::from(s);
-            let internal = self.evaluate_internal();
+            let internal = self.evaluate_internal_timed(&mut timings);
             degenerate = self.geometry.degenerate.len();
             energies = Energies {
                 kinetic: self.kinetic_energy(),
@@ -580,6 +595,8 @@ impl Simulation {
             .iter()
             .map(|v| v.norm())
             .fold(0.0, Real::max);
+        let inner = timings.geometry + timings.stress + timings.membrane + timings.divergence;
+        timings.integration = step_start.elapsed().saturating_sub(inner);
         Ok(StepReport {
             step: self.state.step,
             time: self.state.time,
@@ -587,6 +604,7 @@ impl Simulation {
             energies,
             max_speed,
             degenerate_vertices: degenerate,
+            timings,
         })
     }
 
@@ -759,6 +777,54 @@ impl Simulation {
             .zip(&self.reference.rest_positions)
             .map(|(p, r)| (p - r).norm())
             .fold(0.0, Real::max)
+    }
+
+    /// Bytes held by the simulation's heap buffers (the sum of their `Vec` capacities times the
+    /// element sizes): state, rest geometry and fitting operators, per-step geometry, force
+    /// evaluator and integrator buffers. The topology is counted from the lengths of its public
+    /// slices (faces, one-rings, vertex faces) plus one offset per vertex for each, so that part
+    /// is a close lower bound. Pin groups and loads are counted by their vertex lists.
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        let topo = &self.topology;
+        let n = topo.n_vertices();
+        let mut ring = 0;
+        let mut vf = 0;
+        for v in 0..n {
+            ring += topo.one_ring(VertexId(v as u32)).len();
+            vf += topo.vertex_faces(VertexId(v as u32)).len();
+        }
+        let topology = std::mem::size_of_val(topo.faces())
+            + (ring + vf) * std::mem::size_of::<u32>()
+            + 2 * (n + 1) * std::mem::size_of::<u32>();
+        let state = vec_bytes(&self.state.positions) + vec_bytes(&self.state.velocities);
+        let reference = self.reference.estimator.heap_bytes()
+            + self.reference.rest.heap_bytes()
+            + vec_bytes(&self.reference.rest_areas)
+            + vec_bytes(&self.reference.rest_positions);
+        let pins: usize = self.pins.iter().map(|p| vec_bytes(&p.vertices)).sum();
+        let loads: usize = self
+            .loads
+            .iter()
+            .map(|l| match l {
+                Load::Region { vertices, .. } => vec_bytes(vertices),
+                _ => 0,
+            })
+            .sum();
+        topology
+            + state
+            + reference
+            + self.geometry.heap_bytes()
+            + self.internal.heap_bytes()
+            + vec_bytes(&self.internal_forces)
+            + vec_bytes(&self.masses)
+            + vec_bytes(&self.pinned)
+            + vec_bytes(&self.anchors)
+            + vec_bytes(&self.external)
+            + vec_bytes(&self.backup.0)
+            + vec_bytes(&self.backup.1)
+            + pins
+            + loads
     }
 
     /// Which estimator set the simulation uses.

@@ -12,6 +12,8 @@
 //!   converted to the a_α basis. Kept for reproduction and comparison; it does not converge at
 //!   boundaries or on irregular meshes (spec §5.1, §5.3).
 
+use std::time::Instant;
+
 use crate::ids::VertexId;
 use crate::math::{Covariant2, Mat2, Mat3x2, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
@@ -26,6 +28,7 @@ use super::stencil::{
     build_gradient_operator, build_jet_operator, ChartIncrements, GradientOperator, JetOperator,
     JetStencil,
 };
+use crate::diagnostics::{vec_bytes, StageTimings};
 use crate::error::ReferenceError;
 use crate::parallel::par_for_each;
 
@@ -101,6 +104,12 @@ impl StepGeometry {
             normals: vec![Vec3::zeros(); n],
         }
     }
+
+    /// Bytes held by the buffers (capacities × element sizes).
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        vec_bytes(&self.vertices) + vec_bytes(&self.degenerate) + vec_bytes(&self.normals)
+    }
 }
 
 /// The paper's two reference-neighbour edges per vertex (§5.1):
@@ -138,6 +147,17 @@ fn singular(what: &'static str) -> impl Fn((VertexId, usize)) -> ReferenceError 
 }
 
 impl Estimator {
+    /// Bytes held by the fitting operators (capacities × element sizes).
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        let edges = self.edges.as_ref().map_or(0, |e| {
+            vec_bytes(&e.neighbours) + vec_bytes(&e.inverse) + vec_bytes(&e.frame_edge)
+        });
+        self.jet.as_ref().map_or(0, JetOperator::heap_bytes)
+            + self.gradient.as_ref().map_or(0, GradientOperator::heap_bytes)
+            + edges
+    }
+
     /// Builds the operators for `options` from the topology and the chart increments.
     pub(crate) fn new(
         topo: &MeshTopology,
@@ -169,6 +189,19 @@ impl Estimator {
 
     /// Recomputes the geometry of every vertex at `positions` into `out`, in a fixed order.
     pub fn update(&self, topo: &MeshTopology, positions: &[Point3], out: &mut StepGeometry) {
+        self.update_timed(topo, positions, out, &mut StageTimings::default());
+    }
+
+    /// [`Self::update`], adding the time of its stages to `timings` (`geometry`, and `frames`,
+    /// `christoffel` for the paper's set).
+    pub(crate) fn update_timed(
+        &self,
+        topo: &MeshTopology,
+        positions: &[Point3],
+        out: &mut StepGeometry,
+        timings: &mut StageTimings,
+    ) {
+        let start = Instant::now();
         let n = topo.n_vertices();
         if out.vertices.len() != n {
             *out = StepGeometry::new(n);
@@ -184,7 +217,7 @@ impl Estimator {
                     *g = jet_at(jet, positions, i);
                 });
             }
-            EstimatorKind::Paper => self.update_paper(topo, positions, out),
+            EstimatorKind::Paper => self.update_paper(topo, positions, out, timings),
         }
         for (i, g) in out.vertices.iter().enumerate() {
             let ok = g.metric.det > 0.0
@@ -194,9 +227,17 @@ impl Estimator {
                 out.degenerate.push(VertexId(i as u32));
             }
         }
+        timings.geometry += start.elapsed();
     }
 
-    fn update_paper(&self, topo: &MeshTopology, positions: &[Point3], out: &mut StepGeometry) {
+    fn update_paper(
+        &self,
+        topo: &MeshTopology,
+        positions: &[Point3],
+        out: &mut StepGeometry,
+        timings: &mut StageTimings,
+    ) {
+        let start = Instant::now();
         let edges = self.edges.as_ref().expect("edges built for the paper set");
         let grad = self
             .gradient
@@ -226,6 +267,8 @@ impl Estimator {
             g.metric = g.frame.metric_or_nan();
             g.hessian = [Vec3::zeros(); 3];
         });
+        let mid = Instant::now();
+        timings.frames += mid - start;
         // Pass 3: Christoffel symbols from LSQ-1 differences of the metric; Batagelo–Wu b_αβ.
         let snapshot: Vec<Metric> = out.vertices.iter().map(|g| g.metric).collect();
         par_for_each(&mut out.vertices, |i, g| {
@@ -252,6 +295,7 @@ impl Estimator {
                 })
                 .unwrap_or(Covariant2(Mat2::from_element(Real::NAN)));
         });
+        timings.christoffel += mid.elapsed();
     }
 }
 

@@ -71,6 +71,14 @@ impl<const K: usize> Operator<K> {
         self.offsets.len() - 1
     }
 
+    /// Bytes held by the operator (capacities × element sizes).
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        crate::diagnostics::vec_bytes(&self.offsets)
+            + crate::diagnostics::vec_bytes(&self.neighbours)
+            + crate::diagnostics::vec_bytes(&self.weights)
+    }
+
     /// Total number of stencil entries (for memory accounting).
     #[must_use]
     pub fn n_entries(&self) -> usize {

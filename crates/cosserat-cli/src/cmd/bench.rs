@@ -1,0 +1,368 @@
+//! `cosserat bench`: time per simulation step on the paper's grid and an irregular mesh, with a
+//! per-stage breakdown, single-thread and all-thread figures, memory per vertex, and the paper's
+//! Table 1 beside our times.
+//!
+//! The scene is the paper's performance scene (§6.4.1): a unit square with its boundary fixed,
+//! the paper's material set A (ζ, ξ, φ) = (1e-1, 1e-4, 1e-6), density 1, gravity and a pull on
+//! the central region. Each case builds the simulation once, then for each thread count runs
+//! `--warmup` steps and `--steps` timed steps inside a rayon pool of that size; the reported time
+//! is the median over the timed steps (each step timed on its own).
+
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use cosserat::diagnostics::{with_threads, StageTimings};
+use cosserat::forces::ForceScheme;
+use cosserat::geometry::{EstimatorKind, EstimatorOptions, JetStencil, MaterialChart};
+use cosserat::material::CosseratMaterial;
+use cosserat::mesh::build::{irregular_square, paper_grid, GeneratedMesh};
+use cosserat::mesh::Mesh;
+use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation};
+use cosserat::{Real, Vec2, Vec3, VertexId};
+use serde::Serialize;
+
+/// The paper's Table 1: single-threaded step time (ms) on an Intel i5-2500K, by segments.
+pub const PAPER_TABLE_1: [(usize, f64); 3] = [(20, 7.52), (40, 24.97), (80, 70.87)];
+
+/// Arguments of `cosserat bench`.
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    /// Grid sizes (segments per side) of the paper's grid.
+    #[arg(long, value_delimiter = ',', default_value = "20,40,80,160,320")]
+    pub sizes: Vec<usize>,
+    /// Segments per side of the irregular mesh (0: skip it).
+    #[arg(long, default_value_t = 80)]
+    pub irregular: usize,
+    /// Thread count of the all-thread figure (default: all available cores). Every case is
+    /// also run on one thread.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Timed steps per case and thread count (the median is reported).
+    #[arg(long, default_value_t = 20)]
+    pub steps: usize,
+    /// Untimed warm-up steps before the timed ones.
+    #[arg(long, default_value_t = 3)]
+    pub warmup: usize,
+    /// Estimators and forces: `variational` (jet estimator, variational forces; the default
+    /// simulation options) or `paper` (the paper's estimators and its divergence scheme).
+    #[arg(long, default_value = "variational")]
+    pub scheme: SchemeArg,
+    /// Jet stencil rule (variational scheme only).
+    #[arg(long, default_value = "two-ring")]
+    pub stencil: StencilArg,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Estimator set and force scheme on the command line.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SchemeArg {
+    /// Jet estimator and the variational forces (the default simulation options).
+    Variational,
+    /// The paper's estimators (§5.1–5.2) and its covariant divergence (§5.3–5.4).
+    Paper,
+}
+
+/// The jet stencil rule on the command line.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StencilArg {
+    /// Two-ring everywhere (the default simulation options).
+    TwoRing,
+    /// One-ring where it has ≥ 6 neighbours, else two-ring.
+    Adaptive,
+}
+
+/// Per-stage cost, ns per vertex per step (medians over the timed steps).
+#[derive(Serialize, Debug, Clone, Copy, Default)]
+pub struct StagesJson {
+    /// Whole geometry update (frames, metric, Christoffel, curvature).
+    pub geometry: f64,
+    /// Paper set only: normals, tangents and metric.
+    pub frames: f64,
+    /// Paper set only: Christoffel symbols and curvature.
+    pub christoffel: f64,
+    /// Strains, stresses, energy densities.
+    pub stress: f64,
+    /// P1 membrane faces (variational scheme).
+    pub membrane: f64,
+    /// Nodal forces: generalized stresses and gather, or the paper's divergence.
+    pub divergence: f64,
+    /// Energies, checks, loads, symplectic Euler update.
+    pub integration: f64,
+}
+
+/// One case of the `--json` output.
+#[derive(Serialize, Debug, Clone)]
+pub struct CaseJson {
+    /// Segments per side.
+    pub segments: usize,
+    /// `"grid"` or `"irregular"`.
+    pub mesh: &'static str,
+    /// `"variational"` or `"paper"`.
+    pub scheme: &'static str,
+    /// Vertices.
+    pub vertices: usize,
+    /// Rayon threads.
+    pub threads: usize,
+    /// Median wall time of one step (ms).
+    pub ms_per_step: f64,
+    /// ms_per_step / vertices, in ns.
+    pub ns_per_vertex_step: f64,
+    /// Per-stage medians, ns per vertex per step.
+    pub stages: StagesJson,
+    /// Heap bytes of the simulation's buffers per vertex.
+    pub bytes_per_vertex: f64,
+    /// Process peak resident set (VmHWM) after this case, bytes (`null` where unavailable).
+    pub peak_rss_bytes: Option<u64>,
+    /// The paper's Table 1 time for this grid size (ms; single thread, i5-2500K), if any.
+    pub paper_ms_per_step: Option<f64>,
+}
+
+/// The whole `--json` output.
+#[derive(Serialize, Debug)]
+pub struct BenchJson {
+    /// All cases, in run order.
+    pub cases: Vec<CaseJson>,
+}
+
+/// The process's peak resident set size from `/proc/self/status` (VmHWM), in bytes.
+#[must_use]
+pub fn peak_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
+/// Builds the benchmark scene on a generated mesh.
+///
+/// # Errors
+/// Mesh or simulation setup errors.
+pub fn build_scene(
+    g: GeneratedMesh,
+    scheme: SchemeArg,
+    stencil: StencilArg,
+    dt: Real,
+) -> anyhow::Result<Simulation> {
+    let chart = MaterialChart::Global(g.material.clone().context("flat mesh has a chart")?);
+    let mesh = Mesh::try_new(g.positions, &g.faces)?;
+    let topo = &mesh.topology;
+    let n = topo.n_vertices();
+    let boundary: Vec<VertexId> = (0..n as u32)
+        .map(VertexId)
+        .filter(|v| topo.is_boundary(*v))
+        .collect();
+    let centre: Vec<VertexId> = (0..n)
+        .filter(|&i| {
+            let p = mesh.positions[i];
+            (p.x - 0.5).abs() <= 0.1 && (p.y - 0.5).abs() <= 0.1
+        })
+        .map(|i| VertexId(i as u32))
+        .collect();
+    let mut loads = vec![Load::Gravity {
+        acceleration: Vec3::new(0.0, 0.0, -9.81e-3),
+    }];
+    if !centre.is_empty() {
+        loads.push(Load::Region {
+            name: "centre pull".into(),
+            vertices: centre,
+            force: Vec3::new(0.0, 0.0, 1e-3),
+            start: 0.0,
+            end: Real::INFINITY,
+        });
+    }
+    let pins = vec![PinGroup {
+        name: "boundary".into(),
+        vertices: boundary,
+        motion: PinMotion::Fixed,
+    }];
+    let (kind, scheme) = match scheme {
+        SchemeArg::Variational => (EstimatorKind::Jet, ForceScheme::Variational),
+        SchemeArg::Paper => (EstimatorKind::Paper, ForceScheme::PaperDivergence),
+    };
+    let options = SimOptions {
+        chart,
+        estimator: EstimatorOptions {
+            kind,
+            stencil: match stencil {
+                StencilArg::TwoRing => JetStencil::TwoRing,
+                StencilArg::Adaptive => JetStencil::Adaptive,
+            },
+            reference_shift: 0,
+        },
+        scheme,
+        dt,
+        substep: false,
+        skip_stability_check: true,
+    };
+    Ok(Simulation::try_new(
+        mesh,
+        CosseratMaterial::paper_set_a(),
+        pins,
+        loads,
+        &options,
+    )?)
+}
+
+fn generate(mesh: &'static str, n: usize) -> GeneratedMesh {
+    let (lo, hi) = (Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
+    if mesh == "grid" {
+        paper_grid(n, lo, hi)
+    } else {
+        irregular_square(n, lo, hi, 7)
+    }
+}
+
+/// A step size safely below the explicit limit at `n` segments: the paper's 2e-4, or half the
+/// critical step estimated at 20 segments scaled by (20/n)² (bending, the stiffest term at fine
+/// resolution, scales with h²), whichever is smaller.
+fn pick_dt(args: &BenchArgs, mesh: &'static str, n: usize) -> anyhow::Result<Real> {
+    let mut probe = build_scene(generate(mesh, 20), args.scheme, args.stencil, 1e-6)?;
+    let crit = probe.estimate_critical_dt(40);
+    let scale = (20.0 / n as Real).min(1.0).powi(2);
+    Ok((0.5 * crit * scale).min(2e-4))
+}
+
+fn run_case(
+    args: &BenchArgs,
+    mesh: &'static str,
+    n: usize,
+    threads: &[usize],
+) -> anyhow::Result<Vec<CaseJson>> {
+    let dt = pick_dt(args, mesh, n)?;
+    let mut sim = build_scene(generate(mesh, n), args.scheme, args.stencil, dt)
+        .with_context(|| format!("{mesh} {n}"))?;
+    let nv = sim.n_vertices();
+    let mut out = Vec::new();
+    for &t in threads {
+        let samples: Vec<(Duration, StageTimings)> = with_threads(t, || {
+            for _ in 0..args.warmup {
+                sim.step()?;
+            }
+            let mut samples = Vec::with_capacity(args.steps);
+            for _ in 0..args.steps {
+                let start = Instant::now();
+                let report = sim.step()?;
+                samples.push((start.elapsed(), report.timings));
+            }
+            Ok::<_, cosserat::SimError>(samples)
+        })??;
+        let per_vertex = |f: &dyn Fn(&(Duration, StageTimings)) -> Duration| {
+            median(samples.iter().map(|s| f(s).as_secs_f64()).collect()) * 1e9 / nv as f64
+        };
+        let ms = median(samples.iter().map(|s| s.0.as_secs_f64()).collect()) * 1e3;
+        out.push(CaseJson {
+            segments: n,
+            mesh,
+            scheme: match args.scheme {
+                SchemeArg::Variational => "variational",
+                SchemeArg::Paper => "paper",
+            },
+            vertices: nv,
+            threads: t,
+            ms_per_step: ms,
+            ns_per_vertex_step: ms * 1e6 / nv as f64,
+            stages: StagesJson {
+                geometry: per_vertex(&|s| s.1.geometry),
+                frames: per_vertex(&|s| s.1.frames),
+                christoffel: per_vertex(&|s| s.1.christoffel),
+                stress: per_vertex(&|s| s.1.stress),
+                membrane: per_vertex(&|s| s.1.membrane),
+                divergence: per_vertex(&|s| s.1.divergence),
+                integration: per_vertex(&|s| s.1.integration),
+            },
+            bytes_per_vertex: sim.heap_bytes() as f64 / nv as f64,
+            peak_rss_bytes: peak_rss_bytes(),
+            paper_ms_per_step: (mesh == "grid")
+                .then(|| PAPER_TABLE_1.iter().find(|(s, _)| *s == n).map(|p| p.1))
+                .flatten(),
+        });
+    }
+    Ok(out)
+}
+
+/// Runs every case: the grid sizes in order, then the irregular mesh; each on one thread and
+/// on the all-thread count.
+///
+/// # Errors
+/// Invalid options, setup errors, or a simulation failure during the timed steps.
+pub fn run_all(args: &BenchArgs) -> anyhow::Result<Vec<CaseJson>> {
+    anyhow::ensure!(args.steps >= 1, "--steps must be at least 1");
+    anyhow::ensure!(
+        args.sizes.iter().all(|&n| n >= 2),
+        "--sizes must be at least 2 segments"
+    );
+    let all = args.threads.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    anyhow::ensure!(all >= 1, "--threads must be at least 1");
+    let threads: Vec<usize> = if all == 1 { vec![1] } else { vec![1, all] };
+    let mut cases = Vec::new();
+    for &n in &args.sizes {
+        cases.extend(run_case(args, "grid", n, &threads)?);
+    }
+    if args.irregular > 0 {
+        anyhow::ensure!(args.irregular >= 2, "--irregular must be 0 or at least 2");
+        cases.extend(run_case(args, "irregular", args.irregular, &threads)?);
+    }
+    Ok(cases)
+}
+
+/// Prints the table.
+pub fn print_table(cases: &[CaseJson]) {
+    println!("cosserat bench: median time per step; stage columns in ns per vertex per step.");
+    println!("geom = frames + metric + Christoffel + curvature (one fused pass for the jet set); stress = strains,");
+    println!("resultants, densities; memb = P1 membrane faces; div = nodal forces; integ = loads, checks, update.");
+    println!("paper = Table 1 of the paper (1 thread, i5-2500K).\n");
+    println!(
+        "{:<9} {:>4} {:>7} {:>3} | {:>9} {:>8} | {:>7} {:>7} {:>7} {:>7} {:>7} | {:>8} {:>8} | {:>8} {:>7}",
+        "mesh", "n", "verts", "thr", "ms/step", "ns/v", "geom", "stress", "memb", "div", "integ",
+        "B/vert", "peakRSS", "paper ms", "x"
+    );
+    for c in cases {
+        let s = &c.stages;
+        let paper = c
+            .paper_ms_per_step
+            .map_or_else(|| "-".to_string(), |p| format!("{p:.2}"));
+        let speedup = c
+            .paper_ms_per_step
+            .map_or_else(|| "-".to_string(), |p| format!("{:.0}", p / c.ms_per_step));
+        let rss = c
+            .peak_rss_bytes
+            .map_or_else(|| "-".to_string(), |b| format!("{:.0}M", b as f64 / 1e6));
+        println!(
+            "{:<9} {:>4} {:>7} {:>3} | {:>9.3} {:>8.1} | {:>7.1} {:>7.1} {:>7.1} {:>7.1} {:>7.1} | {:>8.0} {:>8} | {:>8} {:>7}",
+            c.mesh, c.segments, c.vertices, c.threads, c.ms_per_step, c.ns_per_vertex_step,
+            s.geometry, s.stress, s.membrane, s.divergence, s.integration,
+            c.bytes_per_vertex, rss, paper, speedup
+        );
+    }
+}
+
+/// `cosserat bench`.
+///
+/// # Errors
+/// See [`run_all`].
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    let cases = run_all(args)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&BenchJson { cases })?);
+    } else {
+        print_table(&cases);
+    }
+    Ok(())
+}

@@ -1,0 +1,111 @@
+//! Cost accounting of a simulation step: wall-clock time per stage and the bytes held by the
+//! simulation's buffers.
+//!
+//! The timers are always on: one [`std::time::Instant`] read per stage per sub-step (about a dozen
+//! reads per step, independent of the mesh size), never per vertex.
+
+use std::time::Duration;
+
+/// Wall-clock time of each stage of [`crate::sim::Simulation::step`], summed over its sub-steps.
+///
+/// The stages follow the data flow of paper Fig. 1. Which fields are filled depends on the
+/// estimator set and the force scheme:
+///
+/// * the jet estimator computes frames, metric, curvature and Christoffel symbols in **one fused
+///   pass** per vertex (one read of the stencil); its whole cost is in [`Self::geometry`] and the
+///   four parts are zero. The criterion benches (`cargo bench -p cosserat`) time the four parts
+///   separately on the same data.
+/// * the paper's estimator runs separate passes: [`Self::frames`] (Max-weighted normals, rotated
+///   reference-edge tangents and the metric), [`Self::christoffel`] (LSQ-1 differences of the
+///   metric together with the Batagelo–Wu curvature, which share the pass) and
+///   [`Self::geometry`] is their sum plus the degeneracy scan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StageTimings {
+    /// The whole geometry update (`Estimator::update`): frames a_α, a_3, metric a_αβ,
+    /// Christoffel symbols Γ^γ_αβ, curvature b_αβ and the degeneracy scan.
+    pub geometry: Duration,
+    /// Paper set only: normals, tangents and metric (zero for the jet set, see above).
+    pub frames: Duration,
+    /// Paper set only: Christoffel symbols and curvature (zero for the jet set, see above).
+    pub christoffel: Duration,
+    /// Strains ε, κ, constitutive resultants N′, M, N and energy densities per vertex.
+    pub stress: Duration,
+    /// Variational scheme only: the P1 membrane per face and its energy shared out to vertices.
+    pub membrane: Duration,
+    /// Nodal forces: generalized stresses and the fixed-order gather through the transposed jet
+    /// stencil (variational), or the paper's covariant divergence N^α|_α.
+    pub divergence: Duration,
+    /// Everything else in the step: energy sums, checks, external loads, the symplectic Euler
+    /// update with pins, and the end-of-step finiteness scan.
+    pub integration: Duration,
+}
+
+impl StageTimings {
+    /// The whole step: geometry + stress + membrane + divergence + integration (the parts of
+    /// the geometry are inside [`Self::geometry`] and not added again).
+    #[must_use]
+    pub fn total(&self) -> Duration {
+        self.geometry + self.stress + self.membrane + self.divergence + self.integration
+    }
+
+    /// Adds `other` field by field (to accumulate sub-steps).
+    pub fn accumulate(&mut self, other: &Self) {
+        self.geometry += other.geometry;
+        self.frames += other.frames;
+        self.christoffel += other.christoffel;
+        self.stress += other.stress;
+        self.membrane += other.membrane;
+        self.divergence += other.divergence;
+        self.integration += other.integration;
+    }
+}
+
+/// Heap bytes of a `Vec`'s buffer (capacity × element size).
+#[must_use]
+pub(crate) fn vec_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
+}
+
+/// Why [`with_threads`] could not build its pool.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("cannot build a pool of {threads} threads: {reason}; try a smaller --threads")]
+pub struct ThreadPoolError {
+    /// The requested thread count.
+    pub threads: usize,
+    /// The runtime's message.
+    pub reason: String,
+}
+
+/// Runs `f` with the library's data-parallel loops on a dedicated pool of `threads` threads
+/// (rayon's `ThreadPool::install`). Results do not depend on the count: every loop writes its own
+/// elements and every reduction runs in a fixed order. Without the `parallel` feature `f` runs
+/// on the calling thread.
+///
+/// # Errors
+/// [`ThreadPoolError`] when `threads` is 0 or the pool cannot be created.
+pub fn with_threads<R: Send>(
+    threads: usize,
+    f: impl FnOnce() -> R + Send,
+) -> Result<R, ThreadPoolError> {
+    if threads == 0 {
+        return Err(ThreadPoolError {
+            threads,
+            reason: "at least one thread is needed".into(),
+        });
+    }
+    #[cfg(feature = "parallel")]
+    {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| ThreadPoolError {
+                threads,
+                reason: e.to_string(),
+            })?;
+        Ok(pool.install(f))
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        Ok(f())
+    }
+}
