@@ -36,11 +36,10 @@
 use std::time::Instant;
 
 use crate::constitutive::{
-    constitutive, curvature_mixed, energy_density, membrane_resultant, ConstitutiveStress,
-    EnergyDensity, Strain,
+    c_apply, curvature_mixed, membrane_resultant, ConstitutiveStress, EnergyDensity, Strain,
 };
 use crate::diagnostics::{vec_bytes, StageTimings};
-use crate::geometry::{ReferenceGeometry, StepGeometry};
+use crate::geometry::{ReferenceGeometry, StepGeometry, VertexGeometry};
 use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
 use crate::math::{Contravariant2, Mat3, Point3, Real, Vec2, Vec3};
@@ -102,13 +101,14 @@ pub struct VertexStress {
     pub density: EnergyDensity,
 }
 
-/// Transposed jet stencils: for every vertex j, the (i, weights) pairs with j ∈ S_i, in
-/// increasing i, so that forces can be gathered in a fixed order (identical for any thread
-/// count).
+/// Transposed jet stencils: for every vertex j, the (i, e) pairs with j ∈ S_i, in increasing
+/// i, where e is the index of the entry (i → j) in the jet operator's flat weight array, so that
+/// forces can be gathered in a fixed order (identical for any thread count) without a second
+/// copy of the weights.
 #[derive(Debug, Clone, Default)]
 struct Transpose {
     offsets: Vec<u32>,
-    sources: Vec<(u32, [Real; 5])>,
+    sources: Vec<(u32, u32)>,
     /// Σ_l w_jl per vertex j (= −c_jj).
     centre: Vec<[Real; 5]>,
 }
@@ -180,13 +180,14 @@ impl InternalForces {
                     counts[k + 1] += counts[k];
                 }
                 let mut fill = counts.clone();
-                let mut sources = vec![(0u32, [0.0; 5]); counts[n] as usize];
+                let mut sources = vec![(0u32, 0u32); counts[n] as usize];
                 let mut centre = vec![[0.0; 5]; n];
                 for i in 0..n {
                     let (nb, w) = jet.stencil(i);
-                    for (j, c) in nb.iter().zip(w) {
+                    let first = jet.entry_range(i).start;
+                    for (e, (j, c)) in nb.iter().zip(w).enumerate() {
                         let slot = &mut fill[j.idx()];
-                        sources[*slot as usize] = (i as u32, *c);
+                        sources[*slot as usize] = (i as u32, (first + e) as u32);
                         *slot += 1;
                         for k in 0..5 {
                             centre[i][k] += c[k];
@@ -249,9 +250,19 @@ impl InternalForces {
             vertex_faces,
             scheme,
             transpose,
-            generalized: vec![[Vec3::zeros(); 5]; n],
-            moments: vec![Mat3::zeros(); n],
-            fluxes: vec![Mat3::zeros(); n],
+            // Each scheme allocates only the buffers it uses.
+            generalized: match scheme {
+                ForceScheme::Variational => vec![[Vec3::zeros(); 5]; n],
+                ForceScheme::PaperDivergence => Vec::new(),
+            },
+            moments: match scheme {
+                ForceScheme::Variational => Vec::new(),
+                ForceScheme::PaperDivergence => vec![Mat3::zeros(); n],
+            },
+            fluxes: match scheme {
+                ForceScheme::Variational => Vec::new(),
+                ForceScheme::PaperDivergence => vec![Mat3::zeros(); n],
+            },
             stresses: vec![VertexStress::default(); n],
         })
     }
@@ -312,29 +323,45 @@ impl InternalForces {
         timings: &mut StageTimings,
     ) -> InternalEnergy {
         let start = Instant::now();
-        // Pass 1: strains, stresses, densities (independent per vertex).
         let rest = &reference.rest.vertices;
-        par_for_each(&mut self.stresses, |i, s| {
-            let g = &geometry.vertices[i];
-            let r = &rest[i];
-            let strain =
-                Strain::from_geometry(&g.metric.lower, &g.curvature, &r.metric.lower, &r.curvature);
-            let c = constitutive(material, &r.metric.upper, &strain);
-            let b_mixed = curvature_mixed(&g.metric.upper, &g.curvature);
-            *s = VertexStress {
-                strain,
-                constitutive: c,
-                membrane: membrane_resultant(&c.effective_membrane, &b_mixed, &c.bending),
-                transverse: Vec2::zeros(),
-                density: energy_density(material, &r.metric.upper, &strain),
-            };
-        });
-        timings.stress += start.elapsed();
+        let areas = &reference.rest_areas;
         match self.scheme {
             ForceScheme::Variational => {
-                self.variational(reference, material, geometry, positions, forces, timings)
+                // Pass 1 (fused): strains, stresses, densities and the generalized stresses
+                // H_k(i) = A_i G_k(i), with ∂W_i/∂r_j = Σ_k G_k w_ijk (independent per vertex).
+                let phi = material.coupling;
+                par_for_each_pair(&mut self.stresses, &mut self.generalized, |i, s, h| {
+                    let g = &geometry.vertices[i];
+                    let ck = vertex_stress(material, g, &rest[i], s);
+                    // ∂W_i/∂ε_i of the vertex energy ½ξC(κ,κ) + φC(ε,κ): φ C[κ].
+                    let n_eff = phi * ck.0;
+                    let m = s.constitutive.bending.0;
+                    let a3 = g.frame.normal;
+                    // P_β = N′^αβ a_α (column β of a · N′).
+                    let p = g.frame.tangents * n_eff;
+                    // m_γ = M^αβ Γ^γ_αβ.
+                    let mg = [
+                        m.component_mul(&g.christoffel.second_kind[0]).sum(),
+                        m.component_mul(&g.christoffel.second_kind[1]).sum(),
+                    ];
+                    let a = areas[i];
+                    *h = [
+                        (p.column(0) + a3 * mg[0]) * a,
+                        (p.column(1) + a3 * mg[1]) * a,
+                        a3 * (-m[(0, 0)] * a),
+                        a3 * (-(m[(0, 1)] + m[(1, 0)]) * a),
+                        a3 * (-m[(1, 1)] * a),
+                    ];
+                });
+                timings.stress += start.elapsed();
+                self.variational(reference, material, positions, forces, timings);
             }
             ForceScheme::PaperDivergence => {
+                // Pass 1: strains, stresses, densities (independent per vertex).
+                par_for_each(&mut self.stresses, |i, s| {
+                    vertex_stress(material, &geometry.vertices[i], &rest[i], s);
+                });
+                timings.stress += start.elapsed();
                 let start = Instant::now();
                 self.paper(reference, geometry, forces);
                 timings.divergence += start.elapsed();
@@ -342,7 +369,7 @@ impl InternalForces {
         }
         let start = Instant::now();
         let mut e = InternalEnergy::default();
-        for (s, a) in self.stresses.iter().zip(&reference.rest_areas) {
+        for (s, a) in self.stresses.iter().zip(areas) {
             e.stretch += a * s.density.stretch;
             e.bend += a * s.density.bend;
             e.coupling += a * s.density.coupling;
@@ -360,15 +387,13 @@ impl InternalForces {
         &mut self,
         reference: &ReferenceGeometry,
         material: &CosseratMaterial,
-        geometry: &StepGeometry,
         positions: &[Point3],
         forces: &mut [Vec3],
         timings: &mut StageTimings,
     ) {
         let start = Instant::now();
         let zeta = material.stretch;
-        let phi = material.coupling;
-        // Pass 2a: P1 membrane per face: F = [x1−x0, x2−x0] D⁻¹, ε = ½(FᵀF − I),
+        // Pass 2: P1 membrane per face: F = [x1−x0, x2−x0] D⁻¹, ε = ½(FᵀF − I),
         // S = ζ(tr ε I + 2ε) (= N′, second Piola), nodal forces −A_f F S D⁻ᵀ.
         let faces = &self.faces;
         par_for_each(&mut self.face_forces, |f, out| {
@@ -384,72 +409,42 @@ impl InternalForces {
                 face.rest_area * 0.5 * zeta * (eps.trace().powi(2) + 2.0 * eps.norm_squared());
             *out = ([-(f1 + f2), f1, f2], energy);
         });
-        // The faces' stretching energy, shared out to corners, replaces the vertex estimate.
-        {
-            let ff = &self.face_forces;
-            let (off, vf) = (&self.vertex_face_offsets, &self.vertex_faces);
-            let areas = &reference.rest_areas;
-            par_for_each(&mut self.stresses, |i, s| {
-                let w: Real = vf[off[i] as usize..off[i + 1] as usize]
-                    .iter()
-                    .map(|(f, _)| ff[*f as usize].1 / 3.0)
-                    .sum();
-                s.density.stretch = w / areas[i];
-            });
-        }
         let mid = Instant::now();
         timings.membrane += mid - start;
+        // Pass 3: gather F_j = Σ_{f∋j} F_f,j − Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk,
+        // and share the faces' stretching energy out to their corners (it replaces the vertex
+        // estimate of the stretching density).
+        let weights = reference
+            .estimator
+            .jet
+            .as_ref()
+            .expect("checked in InternalForces::new")
+            .flat_weights();
         let areas = &reference.rest_areas;
-        let stresses = &self.stresses;
-        // Pass 2: generalized stresses H_k(i) = A_i G_k(i) with ∂W_i/∂r_j = Σ_k G_k w_ijk.
-        par_for_each(&mut self.generalized, |i, h| {
-            let g = &geometry.vertices[i];
-            let s = &stresses[i];
-            // ∂W_i/∂ε_i of the vertex energy ½ξC(κ,κ) + φC(ε,κ): φ C[κ].
-            let n_eff = phi
-                * crate::constitutive::c_apply(
-                    &reference.rest.vertices[i].metric.upper,
-                    &s.strain.bend,
-                )
-                .0;
-            let m = s.constitutive.bending.0;
-            let a3 = g.frame.normal;
-            // P_β = N′^αβ a_α (column β of a · N′).
-            let p = g.frame.tangents * n_eff;
-            // m_γ = M^αβ Γ^γ_αβ.
-            let mg = [
-                m.component_mul(&g.christoffel.second_kind[0]).sum(),
-                m.component_mul(&g.christoffel.second_kind[1]).sum(),
-            ];
-            let a = areas[i];
-            *h = [
-                (p.column(0) + a3 * mg[0]) * a,
-                (p.column(1) + a3 * mg[1]) * a,
-                a3 * (-m[(0, 0)] * a),
-                a3 * (-(m[(0, 1)] + m[(1, 0)]) * a),
-                a3 * (-m[(1, 1)] * a),
-            ];
-        });
-        // Pass 3: gather F_j = −Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk.
         let h = &self.generalized;
         let t = &self.transpose;
         let ff = &self.face_forces;
         let (off, vf) = (&self.vertex_face_offsets, &self.vertex_faces);
-        par_for_each(forces, |j, f| {
-            let (a, b) = (t.offsets[j] as usize, t.offsets[j + 1] as usize);
+        par_for_each_pair(forces, &mut self.stresses, |j, f, s| {
             let mut acc = Vec3::zeros();
+            let mut w = 0.0;
             for (face, corner) in &vf[off[j] as usize..off[j + 1] as usize] {
-                acc += ff[*face as usize].0[*corner as usize];
+                let (nodal, energy) = &ff[*face as usize];
+                acc += nodal[*corner as usize];
+                w += energy / 3.0;
             }
-            for (i, w) in &t.sources[a..b] {
+            s.density.stretch = w / areas[j];
+            for (i, e) in &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize] {
                 let hi = &h[*i as usize];
+                let w = &weights[*e as usize];
                 for k in 0..5 {
                     acc -= hi[k] * w[k];
                 }
             }
             let hj = &h[j];
+            let cj = &t.centre[j];
             for k in 0..5 {
-                acc += hj[k] * t.centre[j][k];
+                acc += hj[k] * cj[k];
             }
             *f = acc;
         });
@@ -525,6 +520,40 @@ impl InternalForces {
             *f = (dt[0] * dual.column(0) + dt[1] * dual.column(1)) * areas[i];
         });
     }
+}
+
+/// Strains, constitutive and membrane resultants and energy densities at one vertex into `s`
+/// (its `transverse` set to zero); returns C[κ], which the variational scheme reuses.
+#[inline]
+fn vertex_stress(
+    material: &CosseratMaterial,
+    g: &VertexGeometry,
+    r: &VertexGeometry,
+    s: &mut VertexStress,
+) -> Contravariant2 {
+    let strain =
+        Strain::from_geometry(&g.metric.lower, &g.curvature, &r.metric.lower, &r.curvature);
+    let ai = &r.metric.upper;
+    // C[ε] and C[κ] once: N′ = ζC[ε] + φC[κ], M = ξC[κ] + φC[ε], and the densities
+    // ½ζ ε:C[ε], ½ξ κ:C[κ], φ ε:C[κ] (the same operations as `constitutive` and
+    // `energy_density`).
+    let ce = c_apply(ai, &strain.stretch);
+    let ck = c_apply(ai, &strain.bend);
+    let c = ConstitutiveStress {
+        effective_membrane: material.stretch * ce + material.coupling * ck,
+        bending: material.bend * ck + material.coupling * ce,
+    };
+    let b_mixed = curvature_mixed(&g.metric.upper, &g.curvature);
+    s.strain = strain;
+    s.constitutive = c;
+    s.membrane = membrane_resultant(&c.effective_membrane, &b_mixed, &c.bending);
+    s.transverse = Vec2::zeros();
+    s.density = EnergyDensity {
+        stretch: 0.5 * material.stretch * strain.stretch.contract(&ce),
+        bend: 0.5 * material.bend * strain.bend.contract(&ck),
+        coupling: material.coupling * strain.stretch.contract(&ck),
+    };
+    ck
 }
 
 /// The vertex whose energy density is largest, with the dominant term's name (for blow-up

@@ -154,7 +154,10 @@ impl Estimator {
             vec_bytes(&e.neighbours) + vec_bytes(&e.inverse) + vec_bytes(&e.frame_edge)
         });
         self.jet.as_ref().map_or(0, JetOperator::heap_bytes)
-            + self.gradient.as_ref().map_or(0, GradientOperator::heap_bytes)
+            + self
+                .gradient
+                .as_ref()
+                .map_or(0, GradientOperator::heap_bytes)
             + edges
     }
 

@@ -65,6 +65,18 @@ impl<const K: usize> Operator<K> {
         (&self.neighbours[a..b], &self.weights[a..b])
     }
 
+    /// The range of vertex `i`'s entries in the flat arrays ([`Self::flat_weights`]).
+    #[inline]
+    pub(crate) fn entry_range(&self, i: usize) -> std::ops::Range<usize> {
+        self.offsets[i] as usize..self.offsets[i + 1] as usize
+    }
+
+    /// All weights, vertex after vertex (entry `e` of vertex `i` is at `entry_range(i).start + e`).
+    #[inline]
+    pub(crate) fn flat_weights(&self) -> &[[Real; K]] {
+        &self.weights
+    }
+
     /// Number of vertices covered.
     #[must_use]
     pub fn n_vertices(&self) -> usize {

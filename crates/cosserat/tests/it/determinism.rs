@@ -1,0 +1,165 @@
+//! Bitwise determinism: a simulation gives the same bits on 1, 2, 3 and 4 threads (every
+//! per-vertex loop writes its own element and every reduction runs in a fixed order).
+
+use cosserat::diagnostics::with_threads;
+use cosserat::forces::ForceScheme;
+use cosserat::geometry::{EstimatorKind, EstimatorOptions, JetStencil, MaterialChart};
+use cosserat::material::CosseratMaterial;
+use cosserat::math::{Real, Vec2, Vec3};
+use cosserat::mesh::build::{irregular_square, paper_grid};
+use cosserat::mesh::Mesh;
+use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation};
+use cosserat::VertexId;
+
+/// A sheet with a fixed bottom edge, a slowly rising top edge, gravity, wind and a pull at the centre:
+/// every load and pin path of the step runs.
+fn scene(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme) -> Simulation {
+    let (lo, hi) = (Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
+    let g = if grid {
+        paper_grid(n, lo, hi)
+    } else {
+        irregular_square(n, lo, hi, 3)
+    };
+    let chart = MaterialChart::Global(g.material.clone().unwrap());
+    let mesh = Mesh::try_new(g.positions, &g.faces).unwrap();
+    let p = mesh.positions.clone();
+    let select = |f: &dyn Fn(Real, Real) -> bool| -> Vec<VertexId> {
+        (0..p.len())
+            .filter(|&i| f(p[i].x, p[i].y))
+            .map(|i| VertexId(i as u32))
+            .collect()
+    };
+    let pins = vec![
+        PinGroup {
+            name: "bottom".into(),
+            vertices: select(&|_, y| y < 1e-9),
+            motion: PinMotion::Fixed,
+        },
+        PinGroup {
+            name: "top".into(),
+            vertices: select(&|_, y| y > 1.0 - 1e-9),
+            motion: PinMotion::Linear {
+                velocity: Vec3::new(0.0, 0.0, 1e-3),
+            },
+        },
+    ];
+    let loads = vec![
+        Load::Gravity {
+            acceleration: Vec3::new(0.0, 0.0, -9.81),
+        },
+        Load::Wind {
+            velocity: Vec3::new(0.3, 0.0, 1.0),
+            drag: 0.05,
+        },
+        Load::Region {
+            name: "centre".into(),
+            vertices: select(&|x, y| (x - 0.5).abs() < 0.15 && (y - 0.5).abs() < 0.15),
+            force: Vec3::new(0.01, 0.0, 0.5),
+            start: 0.0,
+            end: Real::INFINITY,
+        },
+    ];
+    let material = CosseratMaterial::try_new(1.0, 1e-3, 1e-4)
+        .unwrap()
+        .with_damping(0.01)
+        .unwrap();
+    let options = SimOptions {
+        chart,
+        estimator: EstimatorOptions {
+            kind,
+            stencil: JetStencil::TwoRing,
+            reference_shift: 0,
+        },
+        scheme,
+        dt: 2e-3,
+        substep: true,
+        skip_stability_check: false,
+    };
+    Simulation::try_new(mesh, material, pins, loads, &options).unwrap()
+}
+
+/// Every number the step produces, as bits: positions, velocities, internal forces, strains and
+/// stresses, the geometry's normals and metric determinants, and the reported energies.
+fn fingerprint(sim: &Simulation, energies: &[Real]) -> Vec<u64> {
+    let mut bits = Vec::new();
+    for i in 0..sim.n_vertices() {
+        bits.extend(sim.state.positions[i].iter().map(|c| c.to_bits()));
+        bits.extend(sim.state.velocities[i].iter().map(|c| c.to_bits()));
+        bits.extend(sim.internal_forces[i].iter().map(|c| c.to_bits()));
+        let s = &sim.internal.stresses[i];
+        bits.extend(s.strain.stretch.0.iter().map(|c| c.to_bits()));
+        bits.extend(s.strain.bend.0.iter().map(|c| c.to_bits()));
+        bits.extend(s.membrane.0.iter().map(|c| c.to_bits()));
+        bits.extend(s.transverse.iter().map(|c| c.to_bits()));
+        bits.push(s.density.total().to_bits());
+        let g = &sim.geometry.vertices[i];
+        bits.extend(g.frame.normal.iter().map(|c| c.to_bits()));
+        bits.push(g.metric.det.to_bits());
+    }
+    bits.extend(energies.iter().map(|e| e.to_bits()));
+    bits
+}
+
+fn run(
+    grid: bool,
+    n: usize,
+    kind: EstimatorKind,
+    scheme: ForceScheme,
+    threads: usize,
+) -> (Vec<u64>, Real) {
+    with_threads(threads, || {
+        let mut sim = scene(grid, n, kind, scheme);
+        let mut energies = Vec::new();
+        for _ in 0..12 {
+            let r = sim.step().unwrap();
+            energies.push(r.energies.total());
+            energies.push(r.max_speed);
+        }
+        (fingerprint(&sim, &energies), sim.max_displacement())
+    })
+    .unwrap()
+}
+
+fn check(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme) {
+    let (one, moved) = run(grid, n, kind, scheme, 1);
+    // Non-vacuity: the sheet moved, so the comparison is between non-trivial states.
+    assert!(moved > 1e-6, "the scene did not move ({moved})");
+    for threads in [2, 3, 4] {
+        let (many, _) = run(grid, n, kind, scheme, threads);
+        assert_eq!(one.len(), many.len());
+        let first = one.iter().zip(&many).position(|(a, b)| a != b);
+        assert_eq!(
+            first,
+            None,
+            "{} {n} {kind:?} {scheme:?}: {threads} threads differ from 1 thread at word {first:?}",
+            if grid { "grid" } else { "irregular" }
+        );
+    }
+}
+
+#[test]
+fn variational_step_is_bitwise_identical_for_any_thread_count() {
+    // 33² = 1089 vertices: several parallel chunks per loop.
+    check(true, 32, EstimatorKind::Jet, ForceScheme::Variational);
+    check(false, 32, EstimatorKind::Jet, ForceScheme::Variational);
+}
+
+#[test]
+fn paper_step_is_bitwise_identical_for_any_thread_count() {
+    check(true, 32, EstimatorKind::Paper, ForceScheme::PaperDivergence);
+}
+
+#[test]
+fn zz_print_fingerprint() {
+    for (grid, kind, scheme) in [
+        (true, EstimatorKind::Jet, ForceScheme::Variational),
+        (false, EstimatorKind::Jet, ForceScheme::Variational),
+        (true, EstimatorKind::Paper, ForceScheme::PaperDivergence),
+    ] {
+        let (bits, _) = run(grid, 32, kind, scheme, 1);
+        let mut h: u64 = 1469598103934665603;
+        for b in &bits { h = (h ^ b).wrapping_mul(1099511628211); }
+        // Also the largest relative deviation carrier: print first few position bits.
+        println!("FP {grid} {kind:?} {h:016x} {:?}", &bits[..3]);
+    }
+}
