@@ -39,6 +39,7 @@ use crate::constitutive::{
     c_apply, curvature_mixed, membrane_resultant, ConstitutiveStress, EnergyDensity, Strain,
 };
 use crate::diagnostics::{vec_bytes, StageTimings};
+use crate::geometry::stencil::Lanes;
 use crate::geometry::{ReferenceGeometry, StepGeometry, VertexGeometry};
 use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
@@ -133,8 +134,8 @@ pub struct InternalForces {
     vertex_faces: Vec<(u32, u8)>,
     /// Per-face membrane nodal forces (3 corners) and energy, reused every step.
     face_forces: Vec<([Vec3; 3], Real)>,
-    /// Per-vertex A_i G_k (variational) or tensor fields (paper), reused every step.
-    generalized: Vec<[Vec3; 5]>,
+    /// Per-vertex H_k = A_i G_k (variational), padded to four lanes, reused every step.
+    generalized: Vec<[Lanes; 5]>,
     moments: Vec<Mat3>,
     fluxes: Vec<Mat3>,
     /// Per-vertex strain, stress and energy density of the last evaluation.
@@ -252,7 +253,7 @@ impl InternalForces {
             transpose,
             // Each scheme allocates only the buffers it uses.
             generalized: match scheme {
-                ForceScheme::Variational => vec![[Vec3::zeros(); 5]; n],
+                ForceScheme::Variational => vec![[[0.0; 4]; 5]; n],
                 ForceScheme::PaperDivergence => Vec::new(),
             },
             moments: match scheme {
@@ -351,7 +352,8 @@ impl InternalForces {
                         a3 * (-m[(0, 0)] * a),
                         a3 * (-(m[(0, 1)] + m[(1, 0)]) * a),
                         a3 * (-m[(1, 1)] * a),
-                    ];
+                    ]
+                    .map(|v| [v.x, v.y, v.z, 0.0]);
                 });
                 timings.stress += start.elapsed();
                 self.variational(reference, material, positions, forces, timings);
@@ -434,19 +436,16 @@ impl InternalForces {
                 w += energy / 3.0;
             }
             s.density.stretch = w / areas[j];
-            for (i, e) in &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize] {
-                let hi = &h[*i as usize];
-                let w = &weights[*e as usize];
-                for k in 0..5 {
-                    acc -= hi[k] * w[k];
-                }
-            }
-            let hj = &h[j];
-            let cj = &t.centre[j];
-            for k in 0..5 {
-                acc += hj[k] * cj[k];
-            }
-            *f = acc;
+            let sources = &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize];
+            let acc = gather(
+                [acc.x, acc.y, acc.z, 0.0],
+                sources,
+                h,
+                weights,
+                &t.centre[j],
+                j,
+            );
+            *f = Vec3::new(acc[0], acc[1], acc[2]);
         });
         timings.divergence += mid.elapsed();
     }
@@ -520,6 +519,66 @@ impl InternalForces {
             *f = (dt[0] * dual.column(0) + dt[1] * dual.column(1)) * areas[i];
         });
     }
+}
+
+/// The jet part of the gather at vertex j, starting from `acc`:
+/// `acc − Σ_{(i, e) ∈ sources} Σ_k H_k(i) w_ek + Σ_k H_k(j) centre_k`, per lane, in that order
+/// (compiled for AVX where the CPU has it; bitwise the same either way).
+#[inline]
+fn gather(
+    acc: Lanes,
+    sources: &[(u32, u32)],
+    h: &[[Lanes; 5]],
+    weights: &[[Real; 5]],
+    centre: &[Real; 5],
+    j: usize,
+) -> Lanes {
+    #[cfg(target_arch = "x86_64")]
+    if crate::parallel::has_avx() {
+        // SAFETY: AVX was detected at run time.
+        return unsafe { gather_avx(acc, sources, h, weights, centre, j) };
+    }
+    gather_portable(acc, sources, h, weights, centre, j)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn gather_avx(
+    acc: Lanes,
+    sources: &[(u32, u32)],
+    h: &[[Lanes; 5]],
+    weights: &[[Real; 5]],
+    centre: &[Real; 5],
+    j: usize,
+) -> Lanes {
+    gather_portable(acc, sources, h, weights, centre, j)
+}
+
+#[inline(always)]
+fn gather_portable(
+    mut acc: Lanes,
+    sources: &[(u32, u32)],
+    h: &[[Lanes; 5]],
+    weights: &[[Real; 5]],
+    centre: &[Real; 5],
+    j: usize,
+) -> Lanes {
+    for (i, e) in sources {
+        let hi = &h[*i as usize];
+        let w = &weights[*e as usize];
+        for k in 0..5 {
+            for l in 0..4 {
+                acc[l] -= hi[k][l] * w[k];
+            }
+        }
+    }
+    let hj = &h[j];
+    for k in 0..5 {
+        for l in 0..4 {
+            acc[l] += hj[k][l] * centre[k];
+        }
+    }
+    acc
 }
 
 /// Strains, constitutive and membrane resultants and energy densities at one vertex into `s`

@@ -45,3 +45,19 @@ pub(crate) fn par_for_each_pair<A: Send, B: Send>(
             .for_each(|(i, (x, y))| f(i, x, y));
     }
 }
+
+/// True when the CPU runs AVX instructions, detected once at run time. The hot stencil loops are
+/// compiled twice, for the baseline target and with AVX enabled, from the same source: both do
+/// the same IEEE operations per lane in the same order (no fused multiply-add, which Rust never
+/// introduces on its own), so their results are bitwise identical and only the speed differs.
+#[inline]
+pub(crate) fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}

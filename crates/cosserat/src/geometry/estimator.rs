@@ -26,7 +26,7 @@ use super::frame::{minimal_rotation, Frame};
 use super::metric::Metric;
 use super::stencil::{
     build_gradient_operator, build_jet_operator, ChartIncrements, GradientOperator, JetOperator,
-    JetStencil,
+    JetStencil, Lanes,
 };
 use crate::diagnostics::{vec_bytes, StageTimings};
 use crate::error::ReferenceError;
@@ -92,6 +92,10 @@ pub struct StepGeometry {
     /// estimator, and the list is sorted.
     pub degenerate: Vec<VertexId>,
     normals: Vec<Vec3>,
+    /// Positions padded to four lanes (jet set; sized on first use).
+    padded: Vec<Lanes>,
+    /// Snapshot of the metrics (paper set; sized on first use).
+    metrics: Vec<Metric>,
 }
 
 impl StepGeometry {
@@ -101,14 +105,20 @@ impl StepGeometry {
         Self {
             vertices: vec![VertexGeometry::default(); n],
             degenerate: Vec::new(),
-            normals: vec![Vec3::zeros(); n],
+            normals: Vec::new(),
+            padded: Vec::new(),
+            metrics: Vec::new(),
         }
     }
 
     /// Bytes held by the buffers (capacities × element sizes).
     #[must_use]
     pub fn heap_bytes(&self) -> usize {
-        vec_bytes(&self.vertices) + vec_bytes(&self.degenerate) + vec_bytes(&self.normals)
+        vec_bytes(&self.vertices)
+            + vec_bytes(&self.degenerate)
+            + vec_bytes(&self.normals)
+            + vec_bytes(&self.padded)
+            + vec_bytes(&self.metrics)
     }
 }
 
@@ -216,8 +226,16 @@ impl Estimator {
                     .jet
                     .as_ref()
                     .expect("jet operator built for the jet set");
+                // The bulk path: the same sums as `jet_at` (bitwise), from positions padded to
+                // four lanes.
+                out.padded.resize(n, [0.0; 4]);
+                for (q, p) in out.padded.iter_mut().zip(positions) {
+                    *q = [p.x, p.y, p.z, 0.0];
+                }
+                let padded = &out.padded;
                 par_for_each(&mut out.vertices, |i, g| {
-                    *g = jet_at(jet, positions, i);
+                    let d = jet.apply_padded(padded, i);
+                    *g = jet_from_sums(d.map(|v| Vec3::new(v[0], v[1], v[2])));
                 });
             }
             EstimatorKind::Paper => self.update_paper(topo, positions, out, timings),
@@ -246,6 +264,9 @@ impl Estimator {
             .gradient
             .as_ref()
             .expect("gradient built for the paper set");
+        let n = topo.n_vertices();
+        out.normals.resize(n, Vec3::zeros());
+        out.metrics.resize(n, Metric::default());
         // Pass 1: Max-weighted vertex normals (face scatter).
         vertex_normals_max(topo, positions, &mut out.normals);
         let normals = &out.normals;
@@ -273,7 +294,10 @@ impl Estimator {
         let mid = Instant::now();
         timings.frames += mid - start;
         // Pass 3: Christoffel symbols from LSQ-1 differences of the metric; Batagelo–Wu b_αβ.
-        let snapshot: Vec<Metric> = out.vertices.iter().map(|g| g.metric).collect();
+        for (m, g) in out.metrics.iter_mut().zip(&out.vertices) {
+            *m = g.metric;
+        }
+        let snapshot = &out.metrics;
         par_for_each(&mut out.vertices, |i, g| {
             let (nb, w) = grad.stencil(i);
             let mut dm = [Mat2::zeros(); 2];
@@ -317,6 +341,12 @@ pub fn jet_at(jet: &JetOperator, positions: &[Point3], i: usize) -> VertexGeomet
             d[k] += e * c[k];
         }
     }
+    jet_from_sums(d)
+}
+
+/// The jet geometry from the sums d = `[r_,0, r_,1, r_,00, r_,01, r_,11]` (see [`jet_at`]).
+#[inline]
+fn jet_from_sums(d: [Vec3; 5]) -> VertexGeometry {
     let tangents = Mat3x2::from_columns(&[d[0], d[1]]);
     let normal = d[0].cross(&d[1]).normalize();
     let hessian = [d[2], d[3], d[4]];

@@ -98,6 +98,48 @@ impl<const K: usize> Operator<K> {
     }
 }
 
+/// A Cartesian vector padded to four lanes `[x, y, z, 0]`, so that per-lane loops map onto one
+/// 256-bit register (AVX) or two 128-bit ones.
+pub(crate) type Lanes = [Real; 4];
+
+impl Operator<5> {
+    /// The jet sums d_k = Σ_j c_ijk (r_j − r_i), k = 0..5 (`[r_,0, r_,1, r_,00, r_,01, r_,11]`),
+    /// from positions padded to four lanes; lane 3 is 0. The same sums in the same order as
+    /// `d[k] += (r_j − r_i) c_ijk` on 3-vectors, so bitwise equal to them.
+    #[inline]
+    pub(crate) fn apply_padded(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
+        #[cfg(target_arch = "x86_64")]
+        if crate::parallel::has_avx() {
+            // SAFETY: AVX was detected at run time.
+            return unsafe { self.apply_padded_avx(padded, i) };
+        }
+        self.apply_padded_portable(padded, i)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn apply_padded_avx(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
+        self.apply_padded_portable(padded, i)
+    }
+
+    #[inline(always)]
+    fn apply_padded_portable(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
+        let range = self.entry_range(i);
+        let ri = padded[i];
+        let mut d = [[0.0; 4]; 5];
+        for (j, c) in self.neighbours[range.clone()].iter().zip(&self.weights[range]) {
+            let p = &padded[j.idx()];
+            let e = [p[0] - ri[0], p[1] - ri[1], p[2] - ri[2], p[3] - ri[3]];
+            for k in 0..5 {
+                for l in 0..4 {
+                    d[k][l] += e[l] * c[k];
+                }
+            }
+        }
+        d
+    }
+}
+
 /// Quadratic least-squares fit ("jet", spec §3.2): weights for
 /// `[∂_0 f, ∂_1 f, ∂_00 f, ∂_01 f, ∂_11 f](i) ≈ Σ_j C_ij (f_j − f_i)`, in that order.
 pub type JetOperator = Operator<5>;
