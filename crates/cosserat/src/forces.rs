@@ -522,7 +522,7 @@ impl InternalForces {
 }
 
 /// The jet part of the gather at vertex j, starting from `acc`:
-/// `acc − Σ_{(i, e) ∈ sources} Σ_k H_k(i) w_ek + Σ_k H_k(j) centre_k`, per lane, in that order
+/// `acc − Σ_k [Σ_{(i, e) ∈ sources} H_k(i) w_ek − H_k(j) centre_k]`, per lane, in a fixed order
 /// (compiled for AVX where the CPU has it; bitwise the same either way).
 #[inline]
 fn gather(
@@ -556,29 +556,36 @@ unsafe fn gather_avx(
 
 #[inline(always)]
 fn gather_portable(
-    mut acc: Lanes,
+    acc: Lanes,
     sources: &[(u32, u32)],
     h: &[[Lanes; 5]],
     weights: &[[Real; 5]],
     centre: &[Real; 5],
     j: usize,
 ) -> Lanes {
+    // One partial sum per k (five independent dependency chains instead of one long one):
+    // part_k = Σ_i H_k(i) w_ijk − H_k(j) Σ_l w_jlk.
+    let hj = &h[j];
+    let mut part = [[0.0; 4]; 5];
+    for k in 0..5 {
+        for l in 0..4 {
+            part[k][l] = -(hj[k][l] * centre[k]);
+        }
+    }
     for (i, e) in sources {
         let hi = &h[*i as usize];
         let w = &weights[*e as usize];
         for k in 0..5 {
             for l in 0..4 {
-                acc[l] -= hi[k][l] * w[k];
+                part[k][l] += hi[k][l] * w[k];
             }
         }
     }
-    let hj = &h[j];
-    for k in 0..5 {
-        for l in 0..4 {
-            acc[l] += hj[k][l] * centre[k];
-        }
+    let mut out = acc;
+    for l in 0..4 {
+        out[l] -= ((part[0][l] + part[1][l]) + (part[2][l] + part[3][l])) + part[4][l];
     }
-    acc
+    out
 }
 
 /// Strains, constitutive and membrane resultants and energy densities at one vertex into `s`

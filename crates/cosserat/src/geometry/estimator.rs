@@ -235,7 +235,7 @@ impl Estimator {
                 let padded = &out.padded;
                 par_for_each(&mut out.vertices, |i, g| {
                     let d = jet.apply_padded(padded, i);
-                    *g = jet_from_sums(d.map(|v| Vec3::new(v[0], v[1], v[2])));
+                    jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
                 });
             }
             EstimatorKind::Paper => self.update_paper(topo, positions, out, timings),
@@ -347,24 +347,29 @@ pub fn jet_at(jet: &JetOperator, positions: &[Point3], i: usize) -> VertexGeomet
 /// The jet geometry from the sums d = `[r_,0, r_,1, r_,00, r_,01, r_,11]` (see [`jet_at`]).
 #[inline]
 fn jet_from_sums(d: [Vec3; 5]) -> VertexGeometry {
+    let mut g = VertexGeometry::default();
+    jet_into(&d, &mut g);
+    g
+}
+
+/// [`jet_from_sums`] written field by field into `g` (no 376-byte temporary to copy).
+#[inline(always)]
+fn jet_into(d: &[Vec3; 5], g: &mut VertexGeometry) {
     let tangents = Mat3x2::from_columns(&[d[0], d[1]]);
     let normal = d[0].cross(&d[1]).normalize();
     let hessian = [d[2], d[3], d[4]];
     let metric = Metric::from_lower_or_nan(Covariant2(tangents.transpose() * tangents));
-    let curvature = Covariant2(Mat2::new(
+    g.curvature = Covariant2(Mat2::new(
         normal.dot(&hessian[0]),
         normal.dot(&hessian[1]),
         normal.dot(&hessian[1]),
         normal.dot(&hessian[2]),
     ));
-    let christoffel = Christoffel::from_second_derivatives(&tangents, &metric, &hessian);
-    VertexGeometry {
-        frame: Frame { tangents, normal },
-        metric,
-        curvature,
-        christoffel,
-        hessian,
-    }
+    g.christoffel = Christoffel::from_second_derivatives(&tangents, &metric, &hessian);
+    g.frame.tangents = tangents;
+    g.frame.normal = normal;
+    g.metric = metric;
+    g.hessian = hessian;
 }
 
 fn reference_edges(
