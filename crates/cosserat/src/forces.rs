@@ -40,6 +40,7 @@ use crate::constitutive::{
 };
 use crate::diagnostics::{vec_bytes, StageTimings};
 use crate::geometry::stencil::Lanes;
+use crate::geometry::estimator::{is_degenerate, jet_vertex};
 use crate::geometry::{ReferenceGeometry, StepGeometry, VertexGeometry};
 use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
@@ -140,6 +141,10 @@ pub struct InternalForces {
     fluxes: Vec<Mat3>,
     /// Per-vertex strain, stress and energy density of the last evaluation.
     pub stresses: Vec<VertexStress>,
+    /// Variational: for every j, the largest vertex index whose H_k the forces of vertices
+    /// 0..=j read (a prefix maximum, so non-decreasing): the forces of j can be gathered once
+    /// H is known for all vertices up to `reach[j]`.
+    reach: Vec<u32>,
 }
 
 /// Why an internal-force evaluator cannot be built.
@@ -244,7 +249,19 @@ impl InternalForces {
                 *slot += 1;
             }
         }
+        let mut reach = Vec::new();
+        if scheme == ForceScheme::Variational {
+            reach.reserve_exact(n);
+            let mut m = 0u32;
+            for j in 0..n {
+                let sources = &transpose.sources
+                    [transpose.offsets[j] as usize..transpose.offsets[j + 1] as usize];
+                m = sources.iter().fold(m.max(j as u32), |m, (i, _)| m.max(*i));
+                reach.push(m);
+            }
+        }
         Ok(Self {
+            reach,
             face_forces: vec![([Vec3::zeros(); 3], 0.0); faces.len()],
             faces,
             vertex_face_offsets,
@@ -289,6 +306,7 @@ impl InternalForces {
             + vec_bytes(&self.moments)
             + vec_bytes(&self.fluxes)
             + vec_bytes(&self.stresses)
+            + vec_bytes(&self.reach)
     }
 
     /// Evaluates strains, stresses, energies and the internal nodal forces at `positions`, whose
@@ -330,30 +348,8 @@ impl InternalForces {
             ForceScheme::Variational => {
                 // Pass 1 (fused): strains, stresses, densities and the generalized stresses
                 // H_k(i) = A_i G_k(i), with ∂W_i/∂r_j = Σ_k G_k w_ijk (independent per vertex).
-                let phi = material.coupling;
                 par_for_each_pair(&mut self.stresses, &mut self.generalized, |i, s, h| {
-                    let g = &geometry.vertices[i];
-                    let ck = vertex_stress(material, g, &rest[i], s);
-                    // ∂W_i/∂ε_i of the vertex energy ½ξC(κ,κ) + φC(ε,κ): φ C[κ].
-                    let n_eff = phi * ck.0;
-                    let m = s.constitutive.bending.0;
-                    let a3 = g.frame.normal;
-                    // P_β = N′^αβ a_α (column β of a · N′).
-                    let p = g.frame.tangents * n_eff;
-                    // m_γ = M^αβ Γ^γ_αβ.
-                    let mg = [
-                        m.component_mul(&g.christoffel.second_kind[0]).sum(),
-                        m.component_mul(&g.christoffel.second_kind[1]).sum(),
-                    ];
-                    let a = areas[i];
-                    *h = [
-                        (p.column(0) + a3 * mg[0]) * a,
-                        (p.column(1) + a3 * mg[1]) * a,
-                        a3 * (-m[(0, 0)] * a),
-                        a3 * (-(m[(0, 1)] + m[(1, 0)]) * a),
-                        a3 * (-m[(1, 1)] * a),
-                    ]
-                    .map(|v| [v.x, v.y, v.z, 0.0]);
+                    variational_vertex(material, &geometry.vertices[i], &rest[i], areas[i], s, h);
                 });
                 timings.stress += start.elapsed();
                 self.variational(reference, material, positions, forces, timings);
@@ -394,9 +390,31 @@ impl InternalForces {
         timings: &mut StageTimings,
     ) {
         let start = Instant::now();
+        self.membrane(material, positions);
+        let mid = Instant::now();
+        timings.membrane += mid - start;
+        let ctx = GatherContext {
+            weights: reference
+                .estimator
+                .jet
+                .as_ref()
+                .expect("checked in InternalForces::new")
+                .flat_weights(),
+            areas: &reference.rest_areas,
+            h: &self.generalized,
+            transpose: &self.transpose,
+            face_forces: &self.face_forces,
+            vertex_face_offsets: &self.vertex_face_offsets,
+            vertex_faces: &self.vertex_faces,
+        };
+        par_for_each_pair(forces, &mut self.stresses, |j, f, s| ctx.at(j, f, s));
+        timings.divergence += mid.elapsed();
+    }
+
+    /// Pass 2: P1 membrane per face: F = [x1−x0, x2−x0] D⁻¹, ε = ½(FᵀF − I),
+    /// S = ζ(tr ε I + 2ε) (= N′, second Piola), nodal forces −A_f F S D⁻ᵀ.
+    fn membrane(&mut self, material: &CosseratMaterial, positions: &[Point3]) {
         let zeta = material.stretch;
-        // Pass 2: P1 membrane per face: F = [x1−x0, x2−x0] D⁻¹, ε = ½(FᵀF − I),
-        // S = ζ(tr ε I + 2ε) (= N′, second Piola), nodal forces −A_f F S D⁻ᵀ.
         let faces = &self.faces;
         par_for_each(&mut self.face_forces, |f, out| {
             let face = &faces[f];
@@ -411,43 +429,100 @@ impl InternalForces {
                 face.rest_area * 0.5 * zeta * (eps.trace().powi(2) + 2.0 * eps.norm_squared());
             *out = ([-(f1 + f2), f1, f2], energy);
         });
-        let mid = Instant::now();
-        timings.membrane += mid - start;
-        // Pass 3: gather F_j = Σ_{f∋j} F_f,j − Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk,
-        // and share the faces' stretching energy out to their corners (it replaces the vertex
-        // estimate of the stretching density).
-        let weights = reference
-            .estimator
-            .jet
-            .as_ref()
-            .expect("checked in InternalForces::new")
-            .flat_weights();
+    }
+
+    /// The geometry update ([`crate::geometry::Estimator::update`]) and [`Self::compute`] of the
+    /// variational scheme in one sweep over blocks of consecutive vertices, so that each block's
+    /// stencil weights are read from memory once and reused from cache by the gather: per block,
+    /// the jet geometry, the stresses and H_k; then the forces of every vertex whose sources
+    /// are all done. Every value is computed by the same function of the same inputs as in the
+    /// two-call path, so the results are bitwise identical to it (and to any thread count).
+    /// Returns `None` (and does nothing) for the paper's scheme or estimator set.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn evaluate_blocked(
+        &mut self,
+        estimator: &crate::geometry::Estimator,
+        reference: &ReferenceGeometry,
+        material: &CosseratMaterial,
+        positions: &[Point3],
+        geometry: &mut StepGeometry,
+        forces: &mut [Vec3],
+        timings: &mut StageTimings,
+    ) -> Option<InternalEnergy> {
+        if self.scheme != ForceScheme::Variational {
+            return None;
+        }
+        let t0 = Instant::now();
+        let jet = estimator.jet_prepare(positions, geometry)?;
+        let (padded, verts, degenerate) = geometry.jet_parts();
+        let t1 = Instant::now();
+        timings.geometry += t1 - t0;
+        self.membrane(material, positions);
+        timings.membrane += t1.elapsed();
+        let n = verts.len();
+        let rest = &reference.rest.vertices;
         let areas = &reference.rest_areas;
-        let h = &self.generalized;
-        let t = &self.transpose;
-        let ff = &self.face_forces;
-        let (off, vf) = (&self.vertex_face_offsets, &self.vertex_faces);
-        par_for_each_pair(forces, &mut self.stresses, |j, f, s| {
-            let mut acc = Vec3::zeros();
-            let mut w = 0.0;
-            for (face, corner) in &vf[off[j] as usize..off[j + 1] as usize] {
-                let (nodal, energy) = &ff[*face as usize];
-                acc += nodal[*corner as usize];
-                w += energy / 3.0;
+        let block = BLOCK * crate::parallel::current_threads();
+        let mut e = InternalEnergy::default();
+        let (mut lo, mut ready) = (0, 0);
+        while lo < n {
+            let hi = (lo + block).min(n);
+            let a = Instant::now();
+            par_for_each(&mut verts[lo..hi], |k, g| jet_vertex(jet, padded, lo + k, g));
+            for (k, g) in verts[lo..hi].iter().enumerate() {
+                if is_degenerate(g) {
+                    degenerate.push(VertexId((lo + k) as u32));
+                }
             }
-            s.density.stretch = w / areas[j];
-            let sources = &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize];
-            let acc = gather(
-                [acc.x, acc.y, acc.z, 0.0],
-                sources,
-                h,
-                weights,
-                &t.centre[j],
-                j,
-            );
-            *f = Vec3::new(acc[0], acc[1], acc[2]);
-        });
-        timings.divergence += mid.elapsed();
+            let b = Instant::now();
+            timings.geometry += b - a;
+            {
+                let verts = &*verts;
+                par_for_each_pair(
+                    &mut self.stresses[lo..hi],
+                    &mut self.generalized[lo..hi],
+                    |k, s, h| {
+                        let i = lo + k;
+                        variational_vertex(material, &verts[i], &rest[i], areas[i], s, h);
+                    },
+                );
+            }
+            for (s, a) in self.stresses[lo..hi].iter().zip(&areas[lo..hi]) {
+                e.bend += a * s.density.bend;
+                e.coupling += a * s.density.coupling;
+            }
+            let c = Instant::now();
+            timings.stress += c - b;
+            let next = if hi == n {
+                n
+            } else {
+                self.reach.partition_point(|&m| (m as usize) < hi)
+            };
+            if next > ready {
+                let ctx = GatherContext {
+                    weights: jet.flat_weights(),
+                    areas,
+                    h: &self.generalized,
+                    transpose: &self.transpose,
+                    face_forces: &self.face_forces,
+                    vertex_face_offsets: &self.vertex_face_offsets,
+                    vertex_faces: &self.vertex_faces,
+                };
+                let base = ready;
+                par_for_each_pair(
+                    &mut forces[ready..next],
+                    &mut self.stresses[ready..next],
+                    |k, f, s| ctx.at(base + k, f, s),
+                );
+                ready = next;
+            }
+            timings.divergence += c.elapsed();
+            lo = hi;
+        }
+        let start = Instant::now();
+        e.stretch = self.face_forces.iter().map(|(_, w)| w).sum();
+        timings.stress += start.elapsed();
+        Some(e)
     }
 
     fn paper(
@@ -518,6 +593,86 @@ impl InternalForces {
             }
             *f = (dt[0] * dual.column(0) + dt[1] * dual.column(1)) * areas[i];
         });
+    }
+}
+
+/// Vertices per block of [`InternalForces::evaluate_blocked`] and thread: small enough that a
+/// block's jet weights (about 0.9 kB per vertex with two-ring stencils) and the rows the gather
+/// reaches stay in a core's cache.
+const BLOCK: usize = 512;
+
+/// Strains, stresses and densities of vertex i ([`vertex_stress`]) and its generalized stresses
+/// H_k(i) = A_i G_k(i) (variational scheme), with ∂W_i/∂r_j = Σ_k G_k w_ijk:
+/// `H = A_i [P_0 + a_3 m_0, P_1 + a_3 m_1, −M^00 a_3, −(M^01 + M^10) a_3, −M^11 a_3]`,
+/// P_β = N′^αβ a_α with N′ = φ C[κ] (the vertex energy's part), m_γ = M^αβ Γ^γ_αβ.
+#[inline]
+fn variational_vertex(
+    material: &CosseratMaterial,
+    g: &VertexGeometry,
+    r: &VertexGeometry,
+    a: Real,
+    s: &mut VertexStress,
+    h: &mut [Lanes; 5],
+) {
+    let ck = vertex_stress(material, g, r, s);
+    // ∂W_i/∂ε_i of the vertex energy ½ξC(κ,κ) + φC(ε,κ): φ C[κ].
+    let n_eff = material.coupling * ck.0;
+    let m = s.constitutive.bending.0;
+    let a3 = g.frame.normal;
+    // P_β = N′^αβ a_α (column β of a · N′).
+    let p = g.frame.tangents * n_eff;
+    // m_γ = M^αβ Γ^γ_αβ.
+    let mg = [
+        m.component_mul(&g.christoffel.second_kind[0]).sum(),
+        m.component_mul(&g.christoffel.second_kind[1]).sum(),
+    ];
+    *h = [
+        (p.column(0) + a3 * mg[0]) * a,
+        (p.column(1) + a3 * mg[1]) * a,
+        a3 * (-m[(0, 0)] * a),
+        a3 * (-(m[(0, 1)] + m[(1, 0)]) * a),
+        a3 * (-m[(1, 1)] * a),
+    ]
+    .map(|v| [v.x, v.y, v.z, 0.0]);
+}
+
+/// The read-only inputs of the gather (pass 3 of the variational scheme).
+struct GatherContext<'a> {
+    weights: &'a [[Real; 5]],
+    areas: &'a [Real],
+    h: &'a [[Lanes; 5]],
+    transpose: &'a Transpose,
+    face_forces: &'a [([Vec3; 3], Real)],
+    vertex_face_offsets: &'a [u32],
+    vertex_faces: &'a [(u32, u8)],
+}
+
+impl GatherContext<'_> {
+    /// F_j = Σ_{f∋j} F_f,j − Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk into `f`, and
+    /// the faces' stretching energy shared out to vertex j (it replaces the vertex estimate of
+    /// the stretching density in `s`).
+    #[inline]
+    fn at(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
+        let (off, vf) = (self.vertex_face_offsets, self.vertex_faces);
+        let mut acc = Vec3::zeros();
+        let mut w = 0.0;
+        for (face, corner) in &vf[off[j] as usize..off[j + 1] as usize] {
+            let (nodal, energy) = &self.face_forces[*face as usize];
+            acc += nodal[*corner as usize];
+            w += energy / 3.0;
+        }
+        s.density.stretch = w / self.areas[j];
+        let t = self.transpose;
+        let sources = &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize];
+        let acc = gather(
+            [acc.x, acc.y, acc.z, 0.0],
+            sources,
+            self.h,
+            self.weights,
+            &t.centre[j],
+            j,
+        );
+        *f = Vec3::new(acc[0], acc[1], acc[2]);
     }
 }
 

@@ -61,3 +61,16 @@ pub(crate) fn has_avx() -> bool {
         false
     }
 }
+
+/// Threads of the pool the loops run in (1 without the `parallel` feature).
+#[inline]
+pub(crate) fn current_threads() -> usize {
+    #[cfg(feature = "parallel")]
+    {
+        rayon::current_num_threads()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        1
+    }
+}

@@ -433,6 +433,19 @@ impl Simulation {
     }
 
     fn evaluate_internal_timed(&mut self, timings: &mut StageTimings) -> InternalEnergy {
+        // The variational scheme runs geometry and forces in one blocked sweep (bitwise the
+        // same results as the two calls below).
+        if let Some(e) = self.internal.evaluate_blocked(
+            &self.reference.estimator,
+            &self.reference,
+            &self.material,
+            &self.state.positions,
+            &mut self.geometry,
+            &mut self.internal_forces,
+            timings,
+        ) {
+            return e;
+        }
         self.reference.estimator.update_timed(
             &self.topology,
             &self.state.positions,

@@ -233,22 +233,37 @@ impl Estimator {
                     *q = [p.x, p.y, p.z, 0.0];
                 }
                 let padded = &out.padded;
-                par_for_each(&mut out.vertices, |i, g| {
-                    let d = jet.apply_padded(padded, i);
-                    jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
-                });
+                par_for_each(&mut out.vertices, |i, g| jet_vertex(jet, padded, i, g));
             }
             EstimatorKind::Paper => self.update_paper(topo, positions, out, timings),
         }
         for (i, g) in out.vertices.iter().enumerate() {
-            let ok = g.metric.det > 0.0
-                && g.curvature.0.iter().all(|c| c.is_finite())
-                && g.frame.normal.iter().all(|c| c.is_finite());
-            if !ok {
+            if is_degenerate(g) {
                 out.degenerate.push(VertexId(i as u32));
             }
         }
         timings.geometry += start.elapsed();
+    }
+
+    /// Jet set, for a blocked sweep: sizes `out` for `positions`, clears its degenerate list and
+    /// fills the padded positions; then [`jet_vertex`] gives each vertex's geometry exactly as
+    /// [`Self::update`] does. Returns the jet operator, `None` for the paper's set.
+    pub(crate) fn jet_prepare(
+        &self,
+        positions: &[Point3],
+        out: &mut StepGeometry,
+    ) -> Option<&JetOperator> {
+        let jet = self.jet.as_ref().filter(|_| self.options.kind == EstimatorKind::Jet)?;
+        let n = positions.len();
+        if out.vertices.len() != n {
+            *out = StepGeometry::new(n);
+        }
+        out.degenerate.clear();
+        out.padded.resize(n, [0.0; 4]);
+        for (q, p) in out.padded.iter_mut().zip(positions) {
+            *q = [p.x, p.y, p.z, 0.0];
+        }
+        Some(jet)
     }
 
     fn update_paper(
@@ -324,6 +339,31 @@ impl Estimator {
         });
         timings.christoffel += mid.elapsed();
     }
+}
+
+impl StepGeometry {
+    /// The padded positions, the per-vertex geometry and the degenerate list, borrowed apart (for
+    /// the blocked sweep after [`Estimator::jet_prepare`]).
+    pub(crate) fn jet_parts(&mut self) -> (&[Lanes], &mut [VertexGeometry], &mut Vec<VertexId>) {
+        (&self.padded, &mut self.vertices, &mut self.degenerate)
+    }
+}
+
+/// True when a vertex's estimate is degenerate: a ≤ 0 (or NaN), or a non-finite curvature or
+/// normal.
+#[inline]
+pub(crate) fn is_degenerate(g: &VertexGeometry) -> bool {
+    !(g.metric.det > 0.0
+        && g.curvature.0.iter().all(|c| c.is_finite())
+        && g.frame.normal.iter().all(|c| c.is_finite()))
+}
+
+/// The jet geometry of vertex `i` into `g`, from positions padded to four lanes (bitwise equal to
+/// [`jet_at`]).
+#[inline]
+pub(crate) fn jet_vertex(jet: &JetOperator, padded: &[Lanes], i: usize, g: &mut VertexGeometry) {
+    let d = jet.apply_padded(padded, i);
+    jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
 }
 
 /// The jet estimate at vertex `i` (the immediate counterpart of [`Estimator::update`]).
