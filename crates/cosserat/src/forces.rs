@@ -145,6 +145,9 @@ pub struct InternalForces {
     /// 0..=j read (a prefix maximum, so non-decreasing): the forces of j can be gathered once
     /// H is known for all vertices up to `reach[j]`.
     reach: Vec<u32>,
+    /// Variational: for every j, one past the largest face index that the forces of vertices
+    /// 0..=j read (a prefix maximum).
+    face_reach: Vec<u32>,
 }
 
 /// Why an internal-force evaluator cannot be built.
@@ -260,8 +263,20 @@ impl InternalForces {
                 reach.push(m);
             }
         }
+        let mut face_reach = Vec::new();
+        if scheme == ForceScheme::Variational {
+            face_reach.reserve_exact(n);
+            let mut m = 0u32;
+            for j in 0..n {
+                let incident = &vertex_faces
+                    [vertex_face_offsets[j] as usize..vertex_face_offsets[j + 1] as usize];
+                m = incident.iter().fold(m, |m, (f, _)| m.max(f + 1));
+                face_reach.push(m);
+            }
+        }
         Ok(Self {
             reach,
+            face_reach,
             face_forces: vec![([Vec3::zeros(); 3], 0.0); faces.len()],
             faces,
             vertex_face_offsets,
@@ -307,6 +322,7 @@ impl InternalForces {
             + vec_bytes(&self.fluxes)
             + vec_bytes(&self.stresses)
             + vec_bytes(&self.reach)
+            + vec_bytes(&self.face_reach)
     }
 
     /// Evaluates strains, stresses, energies and the internal nodal forces at `positions`, whose
@@ -414,9 +430,19 @@ impl InternalForces {
     /// Pass 2: P1 membrane per face: F = [x1−x0, x2−x0] D⁻¹, ε = ½(FᵀF − I),
     /// S = ζ(tr ε I + 2ε) (= N′, second Piola), nodal forces −A_f F S D⁻ᵀ.
     fn membrane(&mut self, material: &CosseratMaterial, positions: &[Point3]) {
+        self.membrane_range(material, positions, 0..self.faces.len());
+    }
+
+    /// [`Self::membrane`] for the faces in `range`.
+    fn membrane_range(
+        &mut self,
+        material: &CosseratMaterial,
+        positions: &[Point3],
+        range: std::ops::Range<usize>,
+    ) {
         let zeta = material.stretch;
-        let faces = &self.faces;
-        par_for_each(&mut self.face_forces, |f, out| {
+        let faces = &self.faces[range.clone()];
+        par_for_each(&mut self.face_forces[range], |f, out| {
             let face = &faces[f];
             let [i0, i1, i2] = face.corners.map(|c| positions[c as usize]);
             let ds = crate::math::Mat3x2::from_columns(&[i1 - i0, i2 - i0]);
@@ -455,16 +481,13 @@ impl InternalForces {
         let t0 = Instant::now();
         let jet = estimator.jet_prepare(positions, geometry)?;
         let (padded, verts, degenerate) = geometry.jet_parts();
-        let t1 = Instant::now();
-        timings.geometry += t1 - t0;
-        self.membrane(material, positions);
-        timings.membrane += t1.elapsed();
+        timings.geometry += t0.elapsed();
         let n = verts.len();
         let rest = &reference.rest.vertices;
         let areas = &reference.rest_areas;
         let block = BLOCK * crate::parallel::current_threads();
         let mut e = InternalEnergy::default();
-        let (mut lo, mut ready) = (0, 0);
+        let (mut lo, mut ready, mut faces_done) = (0, 0, 0);
         while lo < n {
             let hi = (lo + block).min(n);
             let a = Instant::now();
@@ -499,6 +522,15 @@ impl InternalForces {
                 self.reach.partition_point(|&m| (m as usize) < hi)
             };
             if next > ready {
+                // The faces these forces read, just before the gather (still in cache).
+                let faces_needed = self.face_reach[next - 1] as usize;
+                if faces_needed > faces_done {
+                    let m = Instant::now();
+                    self.membrane_range(material, positions, faces_done..faces_needed);
+                    timings.membrane += m.elapsed();
+                    faces_done = faces_needed;
+                }
+                let g = Instant::now();
                 let ctx = GatherContext {
                     weights: jet.flat_weights(),
                     areas,
@@ -515,9 +547,15 @@ impl InternalForces {
                     |k, f, s| ctx.at(base + k, f, s),
                 );
                 ready = next;
+                timings.divergence += g.elapsed();
             }
-            timings.divergence += c.elapsed();
             lo = hi;
+        }
+        if faces_done < self.faces.len() {
+            // Faces no vertex reads (none in a valid mesh); computed for their energy.
+            let m = Instant::now();
+            self.membrane_range(material, positions, faces_done..self.faces.len());
+            timings.membrane += m.elapsed();
         }
         let start = Instant::now();
         e.stretch = self.face_forces.iter().map(|(_, w)| w).sum();
