@@ -39,8 +39,8 @@ use crate::constitutive::{
     c_apply, curvature_mixed, membrane_resultant, ConstitutiveStress, EnergyDensity, Strain,
 };
 use crate::diagnostics::{vec_bytes, StageTimings};
-use crate::geometry::stencil::Lanes;
 use crate::geometry::estimator::{is_degenerate, jet_vertex};
+use crate::geometry::stencil::Lanes;
 use crate::geometry::{ReferenceGeometry, StepGeometry, VertexGeometry};
 use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
@@ -148,6 +148,9 @@ pub struct InternalForces {
     /// Variational: for every j, one past the largest face index that the forces of vertices
     /// 0..=j read (a prefix maximum).
     face_reach: Vec<u32>,
+    /// The first vertex (index order) whose area ratio a/A is not above 1e-8, with the ratio, as
+    /// found by the last blocked sweep; `None` when the last evaluation was not blocked.
+    collapse: Option<Option<(usize, Real)>>,
 }
 
 /// Why an internal-force evaluator cannot be built.
@@ -277,6 +280,7 @@ impl InternalForces {
         Ok(Self {
             reach,
             face_reach,
+            collapse: None,
             face_forces: vec![([Vec3::zeros(); 3], 0.0); faces.len()],
             faces,
             vertex_face_offsets,
@@ -304,6 +308,11 @@ impl InternalForces {
     #[must_use]
     pub fn scheme(&self) -> ForceScheme {
         self.scheme
+    }
+
+    /// The collapse scan of the last blocked sweep (see the `collapse` field).
+    pub(crate) fn collapse(&self) -> Option<Option<(usize, Real)>> {
+        self.collapse
     }
 
     /// Bytes held by the evaluator's buffers (capacities × element sizes).
@@ -475,10 +484,12 @@ impl InternalForces {
         forces: &mut [Vec3],
         timings: &mut StageTimings,
     ) -> Option<InternalEnergy> {
+        self.collapse = None;
         if self.scheme != ForceScheme::Variational {
             return None;
         }
         let t0 = Instant::now();
+        let mut collapse = None;
         let jet = estimator.jet_prepare(positions, geometry)?;
         let (padded, verts, degenerate) = geometry.jet_parts();
         timings.geometry += t0.elapsed();
@@ -491,10 +502,17 @@ impl InternalForces {
         while lo < n {
             let hi = (lo + block).min(n);
             let a = Instant::now();
-            par_for_each(&mut verts[lo..hi], |k, g| jet_vertex(jet, padded, lo + k, g));
+            par_for_each(&mut verts[lo..hi], |k, g| {
+                jet_vertex(jet, padded, lo + k, g)
+            });
             for (k, g) in verts[lo..hi].iter().enumerate() {
                 if is_degenerate(g) {
                     degenerate.push(VertexId((lo + k) as u32));
+                }
+                // The simulation's collapse check, while the block is in cache.
+                let ratio = g.metric.det / rest[lo + k].metric.det;
+                if !(ratio > 1e-8) && collapse.is_none() {
+                    collapse = Some((lo + k, ratio));
                 }
             }
             let b = Instant::now();
@@ -560,6 +578,7 @@ impl InternalForces {
         let start = Instant::now();
         e.stretch = self.face_forces.iter().map(|(_, w)| w).sum();
         timings.stress += start.elapsed();
+        self.collapse = Some(collapse);
         Some(e)
     }
 

@@ -664,22 +664,23 @@ impl Simulation {
                 });
             }
         }
-        for (i, (g, r)) in self
-            .geometry
-            .vertices
-            .iter()
-            .zip(&self.reference.rest.vertices)
-            .enumerate()
-        {
-            let ratio = g.metric.det / r.metric.det;
-            if !(ratio > 1e-8) {
-                return Err(SimError::Collapsed {
-                    step,
-                    time,
-                    vertex: VertexId(i as u32),
-                    ratio,
-                });
-            }
+        // The blocked sweep already scanned for collapse; otherwise scan here (same rule).
+        let collapsed = self.internal.collapse().unwrap_or_else(|| {
+            self.geometry
+                .vertices
+                .iter()
+                .zip(&self.reference.rest.vertices)
+                .map(|(g, r)| g.metric.det / r.metric.det)
+                .enumerate()
+                .find(|(_, ratio)| !(*ratio > 1e-8))
+        });
+        if let Some((i, ratio)) = collapsed {
+            return Err(SimError::Collapsed {
+                step,
+                time,
+                vertex: VertexId(i as u32),
+                ratio,
+            });
         }
         let total = e.total();
         let scale = e

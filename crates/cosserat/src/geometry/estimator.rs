@@ -253,7 +253,10 @@ impl Estimator {
         positions: &[Point3],
         out: &mut StepGeometry,
     ) -> Option<&JetOperator> {
-        let jet = self.jet.as_ref().filter(|_| self.options.kind == EstimatorKind::Jet)?;
+        let jet = self
+            .jet
+            .as_ref()
+            .filter(|_| self.options.kind == EstimatorKind::Jet)?;
         let n = positions.len();
         if out.vertices.len() != n {
             *out = StepGeometry::new(n);

@@ -127,7 +127,10 @@ impl Operator<5> {
         let range = self.entry_range(i);
         let ri = padded[i];
         let mut d = [[0.0; 4]; 5];
-        for (j, c) in self.neighbours[range.clone()].iter().zip(&self.weights[range]) {
+        for (j, c) in self.neighbours[range.clone()]
+            .iter()
+            .zip(&self.weights[range])
+        {
             let p = &padded[j.idx()];
             let e = [p[0] - ri[0], p[1] - ri[1], p[2] - ri[2], p[3] - ri[3]];
             for k in 0..5 {

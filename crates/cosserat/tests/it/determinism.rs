@@ -149,17 +149,72 @@ fn paper_step_is_bitwise_identical_for_any_thread_count() {
     check(true, 32, EstimatorKind::Paper, ForceScheme::PaperDivergence);
 }
 
+/// The simulation evaluates the variational scheme in one blocked sweep; it must give the same
+/// bits as the public two-call path `Estimator::update` + `InternalForces::compute`.
 #[test]
-fn zz_print_fingerprint() {
-    for (grid, kind, scheme) in [
-        (true, EstimatorKind::Jet, ForceScheme::Variational),
-        (false, EstimatorKind::Jet, ForceScheme::Variational),
-        (true, EstimatorKind::Paper, ForceScheme::PaperDivergence),
-    ] {
-        let (bits, _) = run(grid, 32, kind, scheme, 1);
-        let mut h: u64 = 1469598103934665603;
-        for b in &bits { h = (h ^ b).wrapping_mul(1099511628211); }
-        // Also the largest relative deviation carrier: print first few position bits.
-        println!("FP {grid} {kind:?} {h:016x} {:?}", &bits[..3]);
+fn blocked_sweep_equals_update_then_compute() {
+    for grid in [true, false] {
+        let mut sim = scene(grid, 32, EstimatorKind::Jet, ForceScheme::Variational);
+        for _ in 0..5 {
+            sim.step().unwrap();
+        }
+        // Move off the stepped state so that nothing is stale.
+        for (k, p) in sim.state.positions.iter_mut().enumerate() {
+            p.z += 1e-3 * ((k as Real) * 0.37).sin();
+        }
+        let swept = sim.energies().internal;
+        let mut geometry = sim.geometry.clone();
+        let mut internal = sim.internal.clone();
+        let mut forces = vec![Vec3::zeros(); sim.n_vertices()];
+        sim.reference
+            .estimator
+            .update(&sim.topology, &sim.state.positions, &mut geometry);
+        let two_call = internal.compute(
+            &sim.reference,
+            &sim.material,
+            &geometry,
+            &sim.state.positions,
+            &mut forces,
+        );
+        assert_eq!(swept.total().to_bits(), two_call.total().to_bits());
+        assert!(swept.total() > 0.0);
+        for i in 0..sim.n_vertices() {
+            assert_eq!(sim.internal_forces[i], forces[i], "force at {i}");
+            assert_eq!(
+                sim.geometry.vertices[i], geometry.vertices[i],
+                "geometry at {i}"
+            );
+            assert_eq!(
+                sim.internal.stresses[i], internal.stresses[i],
+                "stress at {i}"
+            );
+        }
+        assert_eq!(sim.geometry.degenerate, geometry.degenerate);
+    }
+}
+
+/// The sweep's collapse scan names the same first vertex as a scan of the public geometry.
+#[test]
+fn blocked_sweep_reports_the_first_collapsed_vertex() {
+    let mut sim = scene(true, 32, EstimatorKind::Jet, ForceScheme::Variational);
+    // Squash the right part of the sheet towards the line x = 0.7 by 1e-6: area ratio 1e-6,
+    // then 1e-12 in the metric determinant, all still finite.
+    for p in sim.state.positions.iter_mut() {
+        if p.x > 0.7 {
+            p.x = 0.7 + (p.x - 0.7) * 1e-6;
+        }
+    }
+    let err = sim.step().unwrap_err();
+    let expected = sim
+        .geometry
+        .vertices
+        .iter()
+        .zip(&sim.reference.rest.vertices)
+        .position(|(g, r)| !(g.metric.det / r.metric.det > 1e-8))
+        .unwrap();
+    assert!(expected > 0);
+    match err {
+        cosserat::SimError::Collapsed { vertex, .. } => assert_eq!(vertex.idx(), expected),
+        other => panic!("expected a collapse, got {other:?}"),
     }
 }
