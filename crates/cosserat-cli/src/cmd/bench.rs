@@ -6,7 +6,7 @@
 //! the paper's material set A (ζ, ξ, φ) = (1e-1, 1e-4, 1e-6), density 1, gravity and a pull on
 //! the central region. Each case builds the simulation once, then for each thread count runs
 //! `--warmup` steps and `--steps` timed steps inside a rayon pool of that size; the reported time
-//! is the median over the timed steps (each step timed on its own).
+//! is the median over the timed steps (each step timed on its own), with the fastest step beside it.
 
 use std::time::{Duration, Instant};
 
@@ -107,8 +107,12 @@ pub struct CaseJson {
     pub threads: usize,
     /// Median wall time of one step (ms).
     pub ms_per_step: f64,
+    /// Fastest timed step (ms): less sensitive to other load on the machine than the median.
+    pub min_ms_per_step: f64,
     /// ms_per_step / vertices, in ns.
     pub ns_per_vertex_step: f64,
+    /// min_ms_per_step / vertices, in ns.
+    pub min_ns_per_vertex_step: f64,
     /// Per-stage medians, ns per vertex per step.
     pub stages: StagesJson,
     /// Heap bytes of the simulation's buffers per vertex.
@@ -265,6 +269,11 @@ fn run_case(
             median(samples.iter().map(|s| f(s).as_secs_f64()).collect()) * 1e9 / nv as f64
         };
         let ms = median(samples.iter().map(|s| s.0.as_secs_f64()).collect()) * 1e3;
+        let min_ms = samples
+            .iter()
+            .map(|s| s.0.as_secs_f64())
+            .fold(f64::INFINITY, f64::min)
+            * 1e3;
         out.push(CaseJson {
             segments: n,
             mesh,
@@ -275,7 +284,9 @@ fn run_case(
             vertices: nv,
             threads: t,
             ms_per_step: ms,
+            min_ms_per_step: min_ms,
             ns_per_vertex_step: ms * 1e6 / nv as f64,
+            min_ns_per_vertex_step: min_ms * 1e6 / nv as f64,
             stages: StagesJson {
                 geometry: per_vertex(&|s| s.1.geometry),
                 frames: per_vertex(&|s| s.1.frames),
@@ -324,13 +335,13 @@ pub fn run_all(args: &BenchArgs) -> anyhow::Result<Vec<CaseJson>> {
 
 /// Prints the table.
 pub fn print_table(cases: &[CaseJson]) {
-    println!("cosserat bench: median time per step; stage columns in ns per vertex per step.");
+    println!("cosserat bench: median (and fastest) time per step; stage columns: medians in ns per vertex per step.");
     println!("geom = frames + metric + Christoffel + curvature (one fused pass for the jet set); stress = strains,");
     println!("resultants, densities; memb = P1 membrane faces; div = nodal forces; integ = loads, checks, update.");
     println!("paper = Table 1 of the paper (1 thread, i5-2500K).\n");
     println!(
-        "{:<9} {:>4} {:>7} {:>3} | {:>9} {:>8} | {:>7} {:>7} {:>7} {:>7} {:>7} | {:>8} {:>8} | {:>8} {:>7}",
-        "mesh", "n", "verts", "thr", "ms/step", "ns/v", "geom", "stress", "memb", "div", "integ",
+        "{:<9} {:>4} {:>7} {:>3} | {:>9} {:>8} {:>8} | {:>7} {:>7} {:>7} {:>7} {:>7} | {:>8} {:>8} | {:>8} {:>7}",
+        "mesh", "n", "verts", "thr", "ms/step", "ns/v", "min ns/v", "geom", "stress", "memb", "div", "integ",
         "B/vert", "peakRSS", "paper ms", "x"
     );
     for c in cases {
@@ -345,8 +356,8 @@ pub fn print_table(cases: &[CaseJson]) {
             .peak_rss_bytes
             .map_or_else(|| "-".to_string(), |b| format!("{:.0}M", b as f64 / 1e6));
         println!(
-            "{:<9} {:>4} {:>7} {:>3} | {:>9.3} {:>8.1} | {:>7.1} {:>7.1} {:>7.1} {:>7.1} {:>7.1} | {:>8.0} {:>8} | {:>8} {:>7}",
-            c.mesh, c.segments, c.vertices, c.threads, c.ms_per_step, c.ns_per_vertex_step,
+            "{:<9} {:>4} {:>7} {:>3} | {:>9.3} {:>8.1} {:>8.1} | {:>7.1} {:>7.1} {:>7.1} {:>7.1} {:>7.1} | {:>8.0} {:>8} | {:>8} {:>7}",
+            c.mesh, c.segments, c.vertices, c.threads, c.ms_per_step, c.ns_per_vertex_step, c.min_ns_per_vertex_step,
             s.geometry, s.stress, s.membrane, s.divergence, s.integration,
             c.bytes_per_vertex, rss, paper, speedup
         );

@@ -178,8 +178,8 @@ fn blocked_sweep_equals_update_then_compute() {
         );
         assert_eq!(swept.total().to_bits(), two_call.total().to_bits());
         assert!(swept.total() > 0.0);
-        for i in 0..sim.n_vertices() {
-            assert_eq!(sim.internal_forces[i], forces[i], "force at {i}");
+        for (i, f) in forces.iter().enumerate() {
+            assert_eq!(&sim.internal_forces[i], f, "force at {i}");
             assert_eq!(
                 sim.geometry.vertices[i], geometry.vertices[i],
                 "geometry at {i}"
@@ -210,7 +210,10 @@ fn blocked_sweep_reports_the_first_collapsed_vertex() {
         .vertices
         .iter()
         .zip(&sim.reference.rest.vertices)
-        .position(|(g, r)| !(g.metric.det / r.metric.det > 1e-8))
+        .position(|(g, r)| {
+            let ratio = g.metric.det / r.metric.det;
+            ratio.is_nan() || ratio <= 1e-8
+        })
         .unwrap();
     assert!(expected > 0);
     match err {
