@@ -19,6 +19,8 @@ struct Cli {
 enum Command {
     /// Load a mesh file (OBJ or PLY) and describe it.
     Inspect(cmd::inspect::InspectArgs),
+    /// Time per simulation step by stage, threads and mesh size, beside the paper's Table 1.
+    Bench(cmd::bench::BenchArgs),
     /// Estimator errors against exact surfaces (paper §6.1, Fig. 3).
     Validate(cmd::validate::ValidateArgs),
     /// Regenerate the paper's results section (Figs 3–8, Table 1) into a Markdown report.
@@ -37,5 +39,6 @@ fn main() -> anyhow::Result<()> {
         Command::Paper(a) => cmd::paper::run(&a),
         Command::Scenes(a) => cmd::scenes::run(&a),
         Command::Run(a) => cmd::run::run(&a),
+        Command::Bench(a) => cmd::bench::run(&a),
     }
 }

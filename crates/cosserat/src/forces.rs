@@ -33,11 +33,15 @@
 //!
 //! Units: nodal forces in N (force per vertex, not densities). Energies in J.
 
+use std::time::Instant;
+
 use crate::constitutive::{
-    constitutive, curvature_mixed, energy_density, membrane_resultant, ConstitutiveStress,
-    EnergyDensity, Strain,
+    c_apply, curvature_mixed, membrane_resultant, ConstitutiveStress, EnergyDensity, Strain,
 };
-use crate::geometry::{ReferenceGeometry, StepGeometry};
+use crate::diagnostics::{vec_bytes, StageTimings};
+use crate::geometry::estimator::{is_degenerate, jet_vertex};
+use crate::geometry::stencil::Lanes;
+use crate::geometry::{ReferenceGeometry, StepGeometry, VertexGeometry};
 use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
 use crate::math::{Contravariant2, Mat3, Point3, Real, Vec2, Vec3};
@@ -99,13 +103,14 @@ pub struct VertexStress {
     pub density: EnergyDensity,
 }
 
-/// Transposed jet stencils: for every vertex j, the (i, weights) pairs with j ∈ S_i, in
-/// increasing i, so that forces can be gathered in a fixed order (identical for any thread
-/// count).
+/// Transposed jet stencils: for every vertex j, the (i, e) pairs with j ∈ S_i, in increasing
+/// i, where e is the index of the entry (i → j) in the jet operator's flat weight array, so that
+/// forces can be gathered in a fixed order (identical for any thread count) without a second
+/// copy of the weights.
 #[derive(Debug, Clone, Default)]
 struct Transpose {
     offsets: Vec<u32>,
-    sources: Vec<(u32, [Real; 5])>,
+    sources: Vec<(u32, u32)>,
     /// Σ_l w_jl per vertex j (= −c_jj).
     centre: Vec<[Real; 5]>,
 }
@@ -130,12 +135,22 @@ pub struct InternalForces {
     vertex_faces: Vec<(u32, u8)>,
     /// Per-face membrane nodal forces (3 corners) and energy, reused every step.
     face_forces: Vec<([Vec3; 3], Real)>,
-    /// Per-vertex A_i G_k (variational) or tensor fields (paper), reused every step.
-    generalized: Vec<[Vec3; 5]>,
+    /// Per-vertex H_k = A_i G_k (variational), padded to four lanes, reused every step.
+    generalized: Vec<[Lanes; 5]>,
     moments: Vec<Mat3>,
     fluxes: Vec<Mat3>,
     /// Per-vertex strain, stress and energy density of the last evaluation.
     pub stresses: Vec<VertexStress>,
+    /// Variational: for every j, the largest vertex index whose H_k the forces of vertices
+    /// 0..=j read (a prefix maximum, so non-decreasing): the forces of j can be gathered once
+    /// H is known for all vertices up to `reach[j]`.
+    reach: Vec<u32>,
+    /// Variational: for every j, one past the largest face index that the forces of vertices
+    /// 0..=j read (a prefix maximum).
+    face_reach: Vec<u32>,
+    /// The first vertex (index order) whose area ratio a/A is not above 1e-8, with the ratio, as
+    /// found by the last blocked sweep; `None` when the last evaluation was not blocked.
+    collapse: Option<Option<(usize, Real)>>,
 }
 
 /// Why an internal-force evaluator cannot be built.
@@ -177,13 +192,14 @@ impl InternalForces {
                     counts[k + 1] += counts[k];
                 }
                 let mut fill = counts.clone();
-                let mut sources = vec![(0u32, [0.0; 5]); counts[n] as usize];
+                let mut sources = vec![(0u32, 0u32); counts[n] as usize];
                 let mut centre = vec![[0.0; 5]; n];
                 for i in 0..n {
                     let (nb, w) = jet.stencil(i);
-                    for (j, c) in nb.iter().zip(w) {
+                    let first = jet.entry_range(i).start;
+                    for (e, (j, c)) in nb.iter().zip(w).enumerate() {
                         let slot = &mut fill[j.idx()];
-                        sources[*slot as usize] = (i as u32, *c);
+                        sources[*slot as usize] = (i as u32, (first + e) as u32);
                         *slot += 1;
                         for k in 0..5 {
                             centre[i][k] += c[k];
@@ -239,16 +255,51 @@ impl InternalForces {
                 *slot += 1;
             }
         }
+        let mut reach = Vec::new();
+        if scheme == ForceScheme::Variational {
+            reach.reserve_exact(n);
+            let mut m = 0u32;
+            for j in 0..n {
+                let sources = &transpose.sources
+                    [transpose.offsets[j] as usize..transpose.offsets[j + 1] as usize];
+                m = sources.iter().fold(m.max(j as u32), |m, (i, _)| m.max(*i));
+                reach.push(m);
+            }
+        }
+        let mut face_reach = Vec::new();
+        if scheme == ForceScheme::Variational {
+            face_reach.reserve_exact(n);
+            let mut m = 0u32;
+            for j in 0..n {
+                let incident = &vertex_faces
+                    [vertex_face_offsets[j] as usize..vertex_face_offsets[j + 1] as usize];
+                m = incident.iter().fold(m, |m, (f, _)| m.max(f + 1));
+                face_reach.push(m);
+            }
+        }
         Ok(Self {
+            reach,
+            face_reach,
+            collapse: None,
             face_forces: vec![([Vec3::zeros(); 3], 0.0); faces.len()],
             faces,
             vertex_face_offsets,
             vertex_faces,
             scheme,
             transpose,
-            generalized: vec![[Vec3::zeros(); 5]; n],
-            moments: vec![Mat3::zeros(); n],
-            fluxes: vec![Mat3::zeros(); n],
+            // Each scheme allocates only the buffers it uses.
+            generalized: match scheme {
+                ForceScheme::Variational => vec![[[0.0; 4]; 5]; n],
+                ForceScheme::PaperDivergence => Vec::new(),
+            },
+            moments: match scheme {
+                ForceScheme::Variational => Vec::new(),
+                ForceScheme::PaperDivergence => vec![Mat3::zeros(); n],
+            },
+            fluxes: match scheme {
+                ForceScheme::Variational => Vec::new(),
+                ForceScheme::PaperDivergence => vec![Mat3::zeros(); n],
+            },
             stresses: vec![VertexStress::default(); n],
         })
     }
@@ -257,6 +308,30 @@ impl InternalForces {
     #[must_use]
     pub fn scheme(&self) -> ForceScheme {
         self.scheme
+    }
+
+    /// The collapse scan of the last blocked sweep (see the `collapse` field).
+    pub(crate) fn collapse(&self) -> Option<Option<(usize, Real)>> {
+        self.collapse
+    }
+
+    /// Bytes held by the evaluator's buffers (capacities × element sizes).
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        let t = &self.transpose;
+        vec_bytes(&t.offsets)
+            + vec_bytes(&t.sources)
+            + vec_bytes(&t.centre)
+            + vec_bytes(&self.faces)
+            + vec_bytes(&self.vertex_face_offsets)
+            + vec_bytes(&self.vertex_faces)
+            + vec_bytes(&self.face_forces)
+            + vec_bytes(&self.generalized)
+            + vec_bytes(&self.moments)
+            + vec_bytes(&self.fluxes)
+            + vec_bytes(&self.stresses)
+            + vec_bytes(&self.reach)
+            + vec_bytes(&self.face_reach)
     }
 
     /// Evaluates strains, stresses, energies and the internal nodal forces at `positions`, whose
@@ -270,31 +345,54 @@ impl InternalForces {
         positions: &[Point3],
         forces: &mut [Vec3],
     ) -> InternalEnergy {
-        // Pass 1: strains, stresses, densities (independent per vertex).
+        self.compute_timed(
+            reference,
+            material,
+            geometry,
+            positions,
+            forces,
+            &mut StageTimings::default(),
+        )
+    }
+
+    /// [`Self::compute`], adding the time of its stages to `timings` (`stress`, `membrane`,
+    /// `divergence`).
+    pub(crate) fn compute_timed(
+        &mut self,
+        reference: &ReferenceGeometry,
+        material: &CosseratMaterial,
+        geometry: &StepGeometry,
+        positions: &[Point3],
+        forces: &mut [Vec3],
+        timings: &mut StageTimings,
+    ) -> InternalEnergy {
+        let start = Instant::now();
         let rest = &reference.rest.vertices;
-        par_for_each(&mut self.stresses, |i, s| {
-            let g = &geometry.vertices[i];
-            let r = &rest[i];
-            let strain =
-                Strain::from_geometry(&g.metric.lower, &g.curvature, &r.metric.lower, &r.curvature);
-            let c = constitutive(material, &r.metric.upper, &strain);
-            let b_mixed = curvature_mixed(&g.metric.upper, &g.curvature);
-            *s = VertexStress {
-                strain,
-                constitutive: c,
-                membrane: membrane_resultant(&c.effective_membrane, &b_mixed, &c.bending),
-                transverse: Vec2::zeros(),
-                density: energy_density(material, &r.metric.upper, &strain),
-            };
-        });
+        let areas = &reference.rest_areas;
         match self.scheme {
             ForceScheme::Variational => {
-                self.variational(reference, material, geometry, positions, forces)
+                // Pass 1 (fused): strains, stresses, densities and the generalized stresses
+                // H_k(i) = A_i G_k(i), with ∂W_i/∂r_j = Σ_k G_k w_ijk (independent per vertex).
+                par_for_each_pair(&mut self.stresses, &mut self.generalized, |i, s, h| {
+                    variational_vertex(material, &geometry.vertices[i], &rest[i], areas[i], s, h);
+                });
+                timings.stress += start.elapsed();
+                self.variational(reference, material, positions, forces, timings);
             }
-            ForceScheme::PaperDivergence => self.paper(reference, geometry, forces),
+            ForceScheme::PaperDivergence => {
+                // Pass 1: strains, stresses, densities (independent per vertex).
+                par_for_each(&mut self.stresses, |i, s| {
+                    vertex_stress(material, &geometry.vertices[i], &rest[i], s);
+                });
+                timings.stress += start.elapsed();
+                let start = Instant::now();
+                self.paper(reference, geometry, forces);
+                timings.divergence += start.elapsed();
+            }
         }
+        let start = Instant::now();
         let mut e = InternalEnergy::default();
-        for (s, a) in self.stresses.iter().zip(&reference.rest_areas) {
+        for (s, a) in self.stresses.iter().zip(areas) {
             e.stretch += a * s.density.stretch;
             e.bend += a * s.density.bend;
             e.coupling += a * s.density.coupling;
@@ -304,6 +402,7 @@ impl InternalForces {
             // the faces' energies shared out to their corners, so the sums agree).
             e.stretch = self.face_forces.iter().map(|(_, w)| w).sum();
         }
+        timings.stress += start.elapsed();
         e
     }
 
@@ -311,16 +410,48 @@ impl InternalForces {
         &mut self,
         reference: &ReferenceGeometry,
         material: &CosseratMaterial,
-        geometry: &StepGeometry,
         positions: &[Point3],
         forces: &mut [Vec3],
+        timings: &mut StageTimings,
+    ) {
+        let start = Instant::now();
+        self.membrane(material, positions);
+        let mid = Instant::now();
+        timings.membrane += mid - start;
+        let ctx = GatherContext {
+            weights: reference
+                .estimator
+                .jet
+                .as_ref()
+                .expect("checked in InternalForces::new")
+                .flat_weights(),
+            areas: &reference.rest_areas,
+            h: &self.generalized,
+            transpose: &self.transpose,
+            face_forces: &self.face_forces,
+            vertex_face_offsets: &self.vertex_face_offsets,
+            vertex_faces: &self.vertex_faces,
+        };
+        par_for_each_pair(forces, &mut self.stresses, |j, f, s| ctx.at(j, f, s));
+        timings.divergence += mid.elapsed();
+    }
+
+    /// Pass 2: P1 membrane per face: F = [x1−x0, x2−x0] D⁻¹, ε = ½(FᵀF − I),
+    /// S = ζ(tr ε I + 2ε) (= N′, second Piola), nodal forces −A_f F S D⁻ᵀ.
+    fn membrane(&mut self, material: &CosseratMaterial, positions: &[Point3]) {
+        self.membrane_range(material, positions, 0..self.faces.len());
+    }
+
+    /// [`Self::membrane`] for the faces in `range`.
+    fn membrane_range(
+        &mut self,
+        material: &CosseratMaterial,
+        positions: &[Point3],
+        range: std::ops::Range<usize>,
     ) {
         let zeta = material.stretch;
-        let phi = material.coupling;
-        // Pass 2a: P1 membrane per face: F = [x1−x0, x2−x0] D⁻¹, ε = ½(FᵀF − I),
-        // S = ζ(tr ε I + 2ε) (= N′, second Piola), nodal forces −A_f F S D⁻ᵀ.
-        let faces = &self.faces;
-        par_for_each(&mut self.face_forces, |f, out| {
+        let faces = &self.faces[range.clone()];
+        par_for_each(&mut self.face_forces[range], |f, out| {
             let face = &faces[f];
             let [i0, i1, i2] = face.corners.map(|c| positions[c as usize]);
             let ds = crate::math::Mat3x2::from_columns(&[i1 - i0, i2 - i0]);
@@ -333,73 +464,122 @@ impl InternalForces {
                 face.rest_area * 0.5 * zeta * (eps.trace().powi(2) + 2.0 * eps.norm_squared());
             *out = ([-(f1 + f2), f1, f2], energy);
         });
-        // The faces' stretching energy, shared out to corners, replaces the vertex estimate.
-        {
-            let ff = &self.face_forces;
-            let (off, vf) = (&self.vertex_face_offsets, &self.vertex_faces);
-            let areas = &reference.rest_areas;
-            par_for_each(&mut self.stresses, |i, s| {
-                let w: Real = vf[off[i] as usize..off[i + 1] as usize]
-                    .iter()
-                    .map(|(f, _)| ff[*f as usize].1 / 3.0)
-                    .sum();
-                s.density.stretch = w / areas[i];
-            });
+    }
+
+    /// The geometry update ([`crate::geometry::Estimator::update`]) and [`Self::compute`] of the
+    /// variational scheme in one sweep over blocks of consecutive vertices, so that each block's
+    /// stencil weights are read from memory once and reused from cache by the gather: per block,
+    /// the jet geometry, the stresses and H_k; then the forces of every vertex whose sources
+    /// are all done. Every value is computed by the same function of the same inputs as in the
+    /// two-call path, so the results are bitwise identical to it (and to any thread count).
+    /// Returns `None` (and does nothing) for the paper's scheme or estimator set.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn evaluate_blocked(
+        &mut self,
+        estimator: &crate::geometry::Estimator,
+        reference: &ReferenceGeometry,
+        material: &CosseratMaterial,
+        positions: &[Point3],
+        geometry: &mut StepGeometry,
+        forces: &mut [Vec3],
+        timings: &mut StageTimings,
+    ) -> Option<InternalEnergy> {
+        self.collapse = None;
+        if self.scheme != ForceScheme::Variational {
+            return None;
         }
+        let t0 = Instant::now();
+        let mut collapse = None;
+        let jet = estimator.jet_prepare(positions, geometry)?;
+        let (padded, verts, degenerate) = geometry.jet_parts();
+        timings.geometry += t0.elapsed();
+        let n = verts.len();
+        let rest = &reference.rest.vertices;
         let areas = &reference.rest_areas;
-        let stresses = &self.stresses;
-        // Pass 2: generalized stresses H_k(i) = A_i G_k(i) with ∂W_i/∂r_j = Σ_k G_k w_ijk.
-        par_for_each(&mut self.generalized, |i, h| {
-            let g = &geometry.vertices[i];
-            let s = &stresses[i];
-            // ∂W_i/∂ε_i of the vertex energy ½ξC(κ,κ) + φC(ε,κ): φ C[κ].
-            let n_eff = phi
-                * crate::constitutive::c_apply(
-                    &reference.rest.vertices[i].metric.upper,
-                    &s.strain.bend,
-                )
-                .0;
-            let m = s.constitutive.bending.0;
-            let a3 = g.frame.normal;
-            // P_β = N′^αβ a_α (column β of a · N′).
-            let p = g.frame.tangents * n_eff;
-            // m_γ = M^αβ Γ^γ_αβ.
-            let mg = [
-                m.component_mul(&g.christoffel.second_kind[0]).sum(),
-                m.component_mul(&g.christoffel.second_kind[1]).sum(),
-            ];
-            let a = areas[i];
-            *h = [
-                (p.column(0) + a3 * mg[0]) * a,
-                (p.column(1) + a3 * mg[1]) * a,
-                a3 * (-m[(0, 0)] * a),
-                a3 * (-(m[(0, 1)] + m[(1, 0)]) * a),
-                a3 * (-m[(1, 1)] * a),
-            ];
-        });
-        // Pass 3: gather F_j = −Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk.
-        let h = &self.generalized;
-        let t = &self.transpose;
-        let ff = &self.face_forces;
-        let (off, vf) = (&self.vertex_face_offsets, &self.vertex_faces);
-        par_for_each(forces, |j, f| {
-            let (a, b) = (t.offsets[j] as usize, t.offsets[j + 1] as usize);
-            let mut acc = Vec3::zeros();
-            for (face, corner) in &vf[off[j] as usize..off[j + 1] as usize] {
-                acc += ff[*face as usize].0[*corner as usize];
-            }
-            for (i, w) in &t.sources[a..b] {
-                let hi = &h[*i as usize];
-                for k in 0..5 {
-                    acc -= hi[k] * w[k];
+        let block = BLOCK * crate::parallel::current_threads();
+        let mut e = InternalEnergy::default();
+        let (mut lo, mut ready, mut faces_done) = (0, 0, 0);
+        while lo < n {
+            let hi = (lo + block).min(n);
+            let a = Instant::now();
+            par_for_each(&mut verts[lo..hi], |k, g| {
+                jet_vertex(jet, padded, lo + k, g)
+            });
+            for (k, g) in verts[lo..hi].iter().enumerate() {
+                if is_degenerate(g) {
+                    degenerate.push(VertexId((lo + k) as u32));
+                }
+                // The simulation's collapse check, while the block is in cache.
+                let ratio = g.metric.det / rest[lo + k].metric.det;
+                if !(ratio > 1e-8) && collapse.is_none() {
+                    collapse = Some((lo + k, ratio));
                 }
             }
-            let hj = &h[j];
-            for k in 0..5 {
-                acc += hj[k] * t.centre[j][k];
+            let b = Instant::now();
+            timings.geometry += b - a;
+            {
+                let verts = &*verts;
+                par_for_each_pair(
+                    &mut self.stresses[lo..hi],
+                    &mut self.generalized[lo..hi],
+                    |k, s, h| {
+                        let i = lo + k;
+                        variational_vertex(material, &verts[i], &rest[i], areas[i], s, h);
+                    },
+                );
             }
-            *f = acc;
-        });
+            for (s, a) in self.stresses[lo..hi].iter().zip(&areas[lo..hi]) {
+                e.bend += a * s.density.bend;
+                e.coupling += a * s.density.coupling;
+            }
+            let c = Instant::now();
+            timings.stress += c - b;
+            let next = if hi == n {
+                n
+            } else {
+                self.reach.partition_point(|&m| (m as usize) < hi)
+            };
+            if next > ready {
+                // The faces these forces read, just before the gather (still in cache).
+                let faces_needed = self.face_reach[next - 1] as usize;
+                if faces_needed > faces_done {
+                    let m = Instant::now();
+                    self.membrane_range(material, positions, faces_done..faces_needed);
+                    timings.membrane += m.elapsed();
+                    faces_done = faces_needed;
+                }
+                let g = Instant::now();
+                let ctx = GatherContext {
+                    weights: jet.flat_weights(),
+                    areas,
+                    h: &self.generalized,
+                    transpose: &self.transpose,
+                    face_forces: &self.face_forces,
+                    vertex_face_offsets: &self.vertex_face_offsets,
+                    vertex_faces: &self.vertex_faces,
+                };
+                let base = ready;
+                par_for_each_pair(
+                    &mut forces[ready..next],
+                    &mut self.stresses[ready..next],
+                    |k, f, s| ctx.at(base + k, f, s),
+                );
+                ready = next;
+                timings.divergence += g.elapsed();
+            }
+            lo = hi;
+        }
+        if faces_done < self.faces.len() {
+            // Faces no vertex reads (none in a valid mesh); computed for their energy.
+            let m = Instant::now();
+            self.membrane_range(material, positions, faces_done..self.faces.len());
+            timings.membrane += m.elapsed();
+        }
+        let start = Instant::now();
+        e.stretch = self.face_forces.iter().map(|(_, w)| w).sum();
+        timings.stress += start.elapsed();
+        self.collapse = Some(collapse);
+        Some(e)
     }
 
     fn paper(
@@ -471,6 +651,187 @@ impl InternalForces {
             *f = (dt[0] * dual.column(0) + dt[1] * dual.column(1)) * areas[i];
         });
     }
+}
+
+/// Vertices per block of [`InternalForces::evaluate_blocked`] and thread: small enough that a
+/// block's jet weights (about 0.9 kB per vertex with two-ring stencils) and the rows the gather
+/// reaches stay in a core's cache.
+const BLOCK: usize = 512;
+
+/// Strains, stresses and densities of vertex i ([`vertex_stress`]) and its generalized stresses
+/// H_k(i) = A_i G_k(i) (variational scheme), with ∂W_i/∂r_j = Σ_k G_k w_ijk:
+/// `H = A_i [P_0 + a_3 m_0, P_1 + a_3 m_1, −M^00 a_3, −(M^01 + M^10) a_3, −M^11 a_3]`,
+/// P_β = N′^αβ a_α with N′ = φ C[κ] (the vertex energy's part), m_γ = M^αβ Γ^γ_αβ.
+#[inline]
+fn variational_vertex(
+    material: &CosseratMaterial,
+    g: &VertexGeometry,
+    r: &VertexGeometry,
+    a: Real,
+    s: &mut VertexStress,
+    h: &mut [Lanes; 5],
+) {
+    let ck = vertex_stress(material, g, r, s);
+    // ∂W_i/∂ε_i of the vertex energy ½ξC(κ,κ) + φC(ε,κ): φ C[κ].
+    let n_eff = material.coupling * ck.0;
+    let m = s.constitutive.bending.0;
+    let a3 = g.frame.normal;
+    // P_β = N′^αβ a_α (column β of a · N′).
+    let p = g.frame.tangents * n_eff;
+    // m_γ = M^αβ Γ^γ_αβ.
+    let mg = [
+        m.component_mul(&g.christoffel.second_kind[0]).sum(),
+        m.component_mul(&g.christoffel.second_kind[1]).sum(),
+    ];
+    *h = [
+        (p.column(0) + a3 * mg[0]) * a,
+        (p.column(1) + a3 * mg[1]) * a,
+        a3 * (-m[(0, 0)] * a),
+        a3 * (-(m[(0, 1)] + m[(1, 0)]) * a),
+        a3 * (-m[(1, 1)] * a),
+    ]
+    .map(|v| [v.x, v.y, v.z, 0.0]);
+}
+
+/// The read-only inputs of the gather (pass 3 of the variational scheme).
+struct GatherContext<'a> {
+    weights: &'a [[Real; 5]],
+    areas: &'a [Real],
+    h: &'a [[Lanes; 5]],
+    transpose: &'a Transpose,
+    face_forces: &'a [([Vec3; 3], Real)],
+    vertex_face_offsets: &'a [u32],
+    vertex_faces: &'a [(u32, u8)],
+}
+
+impl GatherContext<'_> {
+    /// F_j = Σ_{f∋j} F_f,j − Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk into `f`, and
+    /// the faces' stretching energy shared out to vertex j (it replaces the vertex estimate of
+    /// the stretching density in `s`).
+    #[inline]
+    fn at(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
+        let (off, vf) = (self.vertex_face_offsets, self.vertex_faces);
+        let mut acc = Vec3::zeros();
+        let mut w = 0.0;
+        for (face, corner) in &vf[off[j] as usize..off[j + 1] as usize] {
+            let (nodal, energy) = &self.face_forces[*face as usize];
+            acc += nodal[*corner as usize];
+            w += energy / 3.0;
+        }
+        s.density.stretch = w / self.areas[j];
+        let t = self.transpose;
+        let sources = &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize];
+        let acc = gather(
+            [acc.x, acc.y, acc.z, 0.0],
+            sources,
+            self.h,
+            self.weights,
+            &t.centre[j],
+            j,
+        );
+        *f = Vec3::new(acc[0], acc[1], acc[2]);
+    }
+}
+
+/// The jet part of the gather at vertex j, starting from `acc`:
+/// `acc − Σ_k [Σ_{(i, e) ∈ sources} H_k(i) w_ek − H_k(j) centre_k]`, per lane, in a fixed order
+/// (compiled for AVX where the CPU has it; bitwise the same either way).
+#[inline]
+fn gather(
+    acc: Lanes,
+    sources: &[(u32, u32)],
+    h: &[[Lanes; 5]],
+    weights: &[[Real; 5]],
+    centre: &[Real; 5],
+    j: usize,
+) -> Lanes {
+    #[cfg(target_arch = "x86_64")]
+    if crate::parallel::has_avx() {
+        // SAFETY: AVX was detected at run time.
+        return unsafe { gather_avx(acc, sources, h, weights, centre, j) };
+    }
+    gather_portable(acc, sources, h, weights, centre, j)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn gather_avx(
+    acc: Lanes,
+    sources: &[(u32, u32)],
+    h: &[[Lanes; 5]],
+    weights: &[[Real; 5]],
+    centre: &[Real; 5],
+    j: usize,
+) -> Lanes {
+    gather_portable(acc, sources, h, weights, centre, j)
+}
+
+#[inline(always)]
+fn gather_portable(
+    acc: Lanes,
+    sources: &[(u32, u32)],
+    h: &[[Lanes; 5]],
+    weights: &[[Real; 5]],
+    centre: &[Real; 5],
+    j: usize,
+) -> Lanes {
+    // One partial sum per k (five independent dependency chains instead of one long one):
+    // part_k = Σ_i H_k(i) w_ijk − H_k(j) Σ_l w_jlk.
+    let hj = &h[j];
+    let mut part = [[0.0; 4]; 5];
+    for k in 0..5 {
+        for l in 0..4 {
+            part[k][l] = -(hj[k][l] * centre[k]);
+        }
+    }
+    for (i, e) in sources {
+        let hi = &h[*i as usize];
+        let w = &weights[*e as usize];
+        for k in 0..5 {
+            for l in 0..4 {
+                part[k][l] += hi[k][l] * w[k];
+            }
+        }
+    }
+    let mut out = acc;
+    for l in 0..4 {
+        out[l] -= ((part[0][l] + part[1][l]) + (part[2][l] + part[3][l])) + part[4][l];
+    }
+    out
+}
+
+/// Strains, constitutive and membrane resultants and energy densities at one vertex into `s`
+/// (its `transverse` set to zero); returns C[κ], which the variational scheme reuses.
+#[inline]
+fn vertex_stress(
+    material: &CosseratMaterial,
+    g: &VertexGeometry,
+    r: &VertexGeometry,
+    s: &mut VertexStress,
+) -> Contravariant2 {
+    let strain =
+        Strain::from_geometry(&g.metric.lower, &g.curvature, &r.metric.lower, &r.curvature);
+    let ai = &r.metric.upper;
+    // C[ε] and C[κ] once: N′ = ζC[ε] + φC[κ], M = ξC[κ] + φC[ε], and the densities
+    // ½ζ ε:C[ε], ½ξ κ:C[κ], φ ε:C[κ] (the same operations as `constitutive` and
+    // `energy_density`).
+    let ce = c_apply(ai, &strain.stretch);
+    let ck = c_apply(ai, &strain.bend);
+    let c = ConstitutiveStress {
+        effective_membrane: material.stretch * ce + material.coupling * ck,
+        bending: material.bend * ck + material.coupling * ce,
+    };
+    let b_mixed = curvature_mixed(&g.metric.upper, &g.curvature);
+    s.strain = strain;
+    s.constitutive = c;
+    s.membrane = membrane_resultant(&c.effective_membrane, &b_mixed, &c.bending);
+    s.transverse = Vec2::zeros();
+    s.density = EnergyDensity {
+        stretch: 0.5 * material.stretch * strain.stretch.contract(&ce),
+        bend: 0.5 * material.bend * strain.bend.contract(&ck),
+        coupling: material.coupling * strain.stretch.contract(&ck),
+    };
+    ck
 }
 
 /// The vertex whose energy density is largest, with the dominant term's name (for blow-up

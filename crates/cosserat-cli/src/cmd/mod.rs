@@ -1,5 +1,6 @@
 //! Subcommands, one module each.
 
+pub mod bench;
 pub mod figures;
 pub mod inspect;
 pub mod paper;

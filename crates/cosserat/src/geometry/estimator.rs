@@ -12,6 +12,8 @@
 //!   converted to the a_α basis. Kept for reproduction and comparison; it does not converge at
 //!   boundaries or on irregular meshes (spec §5.1, §5.3).
 
+use std::time::Instant;
+
 use crate::ids::VertexId;
 use crate::math::{Covariant2, Mat2, Mat3x2, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
@@ -24,8 +26,9 @@ use super::frame::{minimal_rotation, Frame};
 use super::metric::Metric;
 use super::stencil::{
     build_gradient_operator, build_jet_operator, ChartIncrements, GradientOperator, JetOperator,
-    JetStencil,
+    JetStencil, Lanes,
 };
+use crate::diagnostics::{vec_bytes, StageTimings};
 use crate::error::ReferenceError;
 use crate::parallel::par_for_each;
 
@@ -89,6 +92,10 @@ pub struct StepGeometry {
     /// estimator, and the list is sorted.
     pub degenerate: Vec<VertexId>,
     normals: Vec<Vec3>,
+    /// Positions padded to four lanes (jet set; sized on first use).
+    padded: Vec<Lanes>,
+    /// Snapshot of the metrics (paper set; sized on first use).
+    metrics: Vec<Metric>,
 }
 
 impl StepGeometry {
@@ -98,8 +105,20 @@ impl StepGeometry {
         Self {
             vertices: vec![VertexGeometry::default(); n],
             degenerate: Vec::new(),
-            normals: vec![Vec3::zeros(); n],
+            normals: Vec::new(),
+            padded: Vec::new(),
+            metrics: Vec::new(),
         }
+    }
+
+    /// Bytes held by the buffers (capacities × element sizes).
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        vec_bytes(&self.vertices)
+            + vec_bytes(&self.degenerate)
+            + vec_bytes(&self.normals)
+            + vec_bytes(&self.padded)
+            + vec_bytes(&self.metrics)
     }
 }
 
@@ -138,6 +157,20 @@ fn singular(what: &'static str) -> impl Fn((VertexId, usize)) -> ReferenceError 
 }
 
 impl Estimator {
+    /// Bytes held by the fitting operators (capacities × element sizes).
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        let edges = self.edges.as_ref().map_or(0, |e| {
+            vec_bytes(&e.neighbours) + vec_bytes(&e.inverse) + vec_bytes(&e.frame_edge)
+        });
+        self.jet.as_ref().map_or(0, JetOperator::heap_bytes)
+            + self
+                .gradient
+                .as_ref()
+                .map_or(0, GradientOperator::heap_bytes)
+            + edges
+    }
+
     /// Builds the operators for `options` from the topology and the chart increments.
     pub(crate) fn new(
         topo: &MeshTopology,
@@ -169,6 +202,19 @@ impl Estimator {
 
     /// Recomputes the geometry of every vertex at `positions` into `out`, in a fixed order.
     pub fn update(&self, topo: &MeshTopology, positions: &[Point3], out: &mut StepGeometry) {
+        self.update_timed(topo, positions, out, &mut StageTimings::default());
+    }
+
+    /// [`Self::update`], adding the time of its stages to `timings` (`geometry`, and `frames`,
+    /// `christoffel` for the paper's set).
+    pub(crate) fn update_timed(
+        &self,
+        topo: &MeshTopology,
+        positions: &[Point3],
+        out: &mut StepGeometry,
+        timings: &mut StageTimings,
+    ) {
+        let start = Instant::now();
         let n = topo.n_vertices();
         if out.vertices.len() != n {
             *out = StepGeometry::new(n);
@@ -180,28 +226,65 @@ impl Estimator {
                     .jet
                     .as_ref()
                     .expect("jet operator built for the jet set");
-                par_for_each(&mut out.vertices, |i, g| {
-                    *g = jet_at(jet, positions, i);
-                });
+                // The bulk path: the same sums as `jet_at` (bitwise), from positions padded to
+                // four lanes.
+                out.padded.resize(n, [0.0; 4]);
+                for (q, p) in out.padded.iter_mut().zip(positions) {
+                    *q = [p.x, p.y, p.z, 0.0];
+                }
+                let padded = &out.padded;
+                par_for_each(&mut out.vertices, |i, g| jet_vertex(jet, padded, i, g));
             }
-            EstimatorKind::Paper => self.update_paper(topo, positions, out),
+            EstimatorKind::Paper => self.update_paper(topo, positions, out, timings),
         }
         for (i, g) in out.vertices.iter().enumerate() {
-            let ok = g.metric.det > 0.0
-                && g.curvature.0.iter().all(|c| c.is_finite())
-                && g.frame.normal.iter().all(|c| c.is_finite());
-            if !ok {
+            if is_degenerate(g) {
                 out.degenerate.push(VertexId(i as u32));
             }
         }
+        timings.geometry += start.elapsed();
     }
 
-    fn update_paper(&self, topo: &MeshTopology, positions: &[Point3], out: &mut StepGeometry) {
+    /// Jet set, for a blocked sweep: sizes `out` for `positions`, clears its degenerate list and
+    /// fills the padded positions; then [`jet_vertex`] gives each vertex's geometry exactly as
+    /// [`Self::update`] does. Returns the jet operator, `None` for the paper's set.
+    pub(crate) fn jet_prepare(
+        &self,
+        positions: &[Point3],
+        out: &mut StepGeometry,
+    ) -> Option<&JetOperator> {
+        let jet = self
+            .jet
+            .as_ref()
+            .filter(|_| self.options.kind == EstimatorKind::Jet)?;
+        let n = positions.len();
+        if out.vertices.len() != n {
+            *out = StepGeometry::new(n);
+        }
+        out.degenerate.clear();
+        out.padded.resize(n, [0.0; 4]);
+        for (q, p) in out.padded.iter_mut().zip(positions) {
+            *q = [p.x, p.y, p.z, 0.0];
+        }
+        Some(jet)
+    }
+
+    fn update_paper(
+        &self,
+        topo: &MeshTopology,
+        positions: &[Point3],
+        out: &mut StepGeometry,
+        timings: &mut StageTimings,
+    ) {
+        let start = Instant::now();
         let edges = self.edges.as_ref().expect("edges built for the paper set");
         let grad = self
             .gradient
             .as_ref()
             .expect("gradient built for the paper set");
+        let n = topo.n_vertices();
+        out.normals.resize(n, Vec3::zeros());
+        out.metrics.resize(n, Metric::default());
         // Pass 1: Max-weighted vertex normals (face scatter).
         vertex_normals_max(topo, positions, &mut out.normals);
         let normals = &out.normals;
@@ -226,8 +309,13 @@ impl Estimator {
             g.metric = g.frame.metric_or_nan();
             g.hessian = [Vec3::zeros(); 3];
         });
+        let mid = Instant::now();
+        timings.frames += mid - start;
         // Pass 3: Christoffel symbols from LSQ-1 differences of the metric; Batagelo–Wu b_αβ.
-        let snapshot: Vec<Metric> = out.vertices.iter().map(|g| g.metric).collect();
+        for (m, g) in out.metrics.iter_mut().zip(&out.vertices) {
+            *m = g.metric;
+        }
+        let snapshot = &out.metrics;
         par_for_each(&mut out.vertices, |i, g| {
             let (nb, w) = grad.stencil(i);
             let mut dm = [Mat2::zeros(); 2];
@@ -252,7 +340,33 @@ impl Estimator {
                 })
                 .unwrap_or(Covariant2(Mat2::from_element(Real::NAN)));
         });
+        timings.christoffel += mid.elapsed();
     }
+}
+
+impl StepGeometry {
+    /// The padded positions, the per-vertex geometry and the degenerate list, borrowed apart (for
+    /// the blocked sweep after [`Estimator::jet_prepare`]).
+    pub(crate) fn jet_parts(&mut self) -> (&[Lanes], &mut [VertexGeometry], &mut Vec<VertexId>) {
+        (&self.padded, &mut self.vertices, &mut self.degenerate)
+    }
+}
+
+/// True when a vertex's estimate is degenerate: a ≤ 0 (or NaN), or a non-finite curvature or
+/// normal.
+#[inline]
+pub(crate) fn is_degenerate(g: &VertexGeometry) -> bool {
+    !(g.metric.det > 0.0
+        && g.curvature.0.iter().all(|c| c.is_finite())
+        && g.frame.normal.iter().all(|c| c.is_finite()))
+}
+
+/// The jet geometry of vertex `i` into `g`, from positions padded to four lanes (bitwise equal to
+/// [`jet_at`]).
+#[inline]
+pub(crate) fn jet_vertex(jet: &JetOperator, padded: &[Lanes], i: usize, g: &mut VertexGeometry) {
+    let d = jet.apply_padded(padded, i);
+    jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
 }
 
 /// The jet estimate at vertex `i` (the immediate counterpart of [`Estimator::update`]).
@@ -270,24 +384,35 @@ pub fn jet_at(jet: &JetOperator, positions: &[Point3], i: usize) -> VertexGeomet
             d[k] += e * c[k];
         }
     }
+    jet_from_sums(d)
+}
+
+/// The jet geometry from the sums d = `[r_,0, r_,1, r_,00, r_,01, r_,11]` (see [`jet_at`]).
+#[inline]
+fn jet_from_sums(d: [Vec3; 5]) -> VertexGeometry {
+    let mut g = VertexGeometry::default();
+    jet_into(&d, &mut g);
+    g
+}
+
+/// [`jet_from_sums`] written field by field into `g` (no 376-byte temporary to copy).
+#[inline(always)]
+fn jet_into(d: &[Vec3; 5], g: &mut VertexGeometry) {
     let tangents = Mat3x2::from_columns(&[d[0], d[1]]);
     let normal = d[0].cross(&d[1]).normalize();
     let hessian = [d[2], d[3], d[4]];
     let metric = Metric::from_lower_or_nan(Covariant2(tangents.transpose() * tangents));
-    let curvature = Covariant2(Mat2::new(
+    g.curvature = Covariant2(Mat2::new(
         normal.dot(&hessian[0]),
         normal.dot(&hessian[1]),
         normal.dot(&hessian[1]),
         normal.dot(&hessian[2]),
     ));
-    let christoffel = Christoffel::from_second_derivatives(&tangents, &metric, &hessian);
-    VertexGeometry {
-        frame: Frame { tangents, normal },
-        metric,
-        curvature,
-        christoffel,
-        hessian,
-    }
+    g.christoffel = Christoffel::from_second_derivatives(&tangents, &metric, &hessian);
+    g.frame.tangents = tangents;
+    g.frame.normal = normal;
+    g.metric = metric;
+    g.hessian = hessian;
 }
 
 fn reference_edges(

@@ -70,16 +70,81 @@ impl<const K: usize> Operator<K> {
         (&self.neighbours[a..b], &self.weights[a..b])
     }
 
+    /// The range of vertex `i`'s entries in the flat arrays ([`Self::flat_weights`]).
+    #[inline]
+    pub(crate) fn entry_range(&self, i: usize) -> std::ops::Range<usize> {
+        self.offsets[i] as usize..self.offsets[i + 1] as usize
+    }
+
+    /// All weights, vertex after vertex (entry `e` of vertex `i` is at `entry_range(i).start + e`).
+    #[inline]
+    pub(crate) fn flat_weights(&self) -> &[[Real; K]] {
+        &self.weights
+    }
+
     /// Number of vertices covered.
     #[must_use]
     pub fn n_vertices(&self) -> usize {
         self.offsets.len() - 1
     }
 
+    /// Bytes held by the operator (capacities × element sizes).
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        crate::diagnostics::vec_bytes(&self.offsets)
+            + crate::diagnostics::vec_bytes(&self.neighbours)
+            + crate::diagnostics::vec_bytes(&self.weights)
+    }
+
     /// Total number of stencil entries (for memory accounting).
     #[must_use]
     pub fn n_entries(&self) -> usize {
         self.neighbours.len()
+    }
+}
+
+/// A Cartesian vector padded to four lanes `[x, y, z, 0]`, so that per-lane loops map onto one
+/// 256-bit register (AVX) or two 128-bit ones.
+pub(crate) type Lanes = [Real; 4];
+
+impl Operator<5> {
+    /// The jet sums d_k = Σ_j c_ijk (r_j − r_i), k = 0..5 (`[r_,0, r_,1, r_,00, r_,01, r_,11]`),
+    /// from positions padded to four lanes; lane 3 is 0. The same sums in the same order as
+    /// `d[k] += (r_j − r_i) c_ijk` on 3-vectors, so bitwise equal to them.
+    #[inline]
+    pub(crate) fn apply_padded(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
+        #[cfg(target_arch = "x86_64")]
+        if crate::parallel::has_avx() {
+            // SAFETY: AVX was detected at run time.
+            return unsafe { self.apply_padded_avx(padded, i) };
+        }
+        self.apply_padded_portable(padded, i)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn apply_padded_avx(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
+        self.apply_padded_portable(padded, i)
+    }
+
+    #[inline(always)]
+    fn apply_padded_portable(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
+        let range = self.entry_range(i);
+        let ri = padded[i];
+        let mut d = [[0.0; 4]; 5];
+        for (j, c) in self.neighbours[range.clone()]
+            .iter()
+            .zip(&self.weights[range])
+        {
+            let p = &padded[j.idx()];
+            let e = [p[0] - ri[0], p[1] - ri[1], p[2] - ri[2], p[3] - ri[3]];
+            for k in 0..5 {
+                for l in 0..4 {
+                    d[k][l] += e[l] * c[k];
+                }
+            }
+        }
+        d
     }
 }
 
