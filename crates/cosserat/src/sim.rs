@@ -700,11 +700,26 @@ impl Simulation {
             }
         }
         let total = kinetic + e.internal.total() + gravity;
+        if !total.is_finite() {
+            // An energy that overflowed (finite positions, forces of huge magnitude): report
+            // it as non-finite, naming the vertex with the largest energy density.
+            let (vertex, term) =
+                dominant_term(&self.internal.stresses).unwrap_or((VertexId(0), "stretch"));
+            return Err(SimError::NonFinite {
+                step,
+                time,
+                vertex,
+                quantity: "energy",
+                term,
+            });
+        }
         let budget = *self.budget.get_or_insert(total);
+        // The slack is 10% of the largest energy scale seen *before* this step, so that a
+        // runaway cannot widen its own tolerance.
+        let slack = 0.1 * self.peak_energy_scale.max(budget.abs()) + 1e-300;
         let scale = kinetic.max(e.internal.total().abs()).max(gravity.abs());
         self.peak_energy_scale = self.peak_energy_scale.max(scale);
-        let slack = 0.1 * self.peak_energy_scale.max(budget.abs()) + 1e-300;
-        if total > budget + slack && kinetic > 0.1 * self.peak_energy_scale {
+        if total > budget + slack {
             let (vertex, term) =
                 dominant_term(&self.internal.stresses).unwrap_or((VertexId(0), "stretch"));
             return Err(SimError::EnergyBlowUp {

@@ -10,9 +10,16 @@ use cosserat::analytic::surface_by_name;
 use cosserat::geometry::{EstimatorKind, EstimatorOptions};
 use cosserat::validation::{covariant_case, run_case, MeshKind};
 
+use clap::Parser as _;
+
+use super::bench;
+use super::run::{execute, RunReport};
+use crate::output::plot::{line_plot, PlotOptions, Series};
 use crate::output::render::{
     render_mesh, save_png, side_by_side, ColorMap, FieldStyle, RenderOptions,
 };
+use crate::output::run_folder::{MetricsRow, RunFolder};
+use crate::scenes::{find_scene, parse_scene, Overrides};
 
 /// Arguments of `cosserat paper`.
 #[derive(clap::Args, Debug)]
@@ -182,7 +189,299 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Runs a built-in scene into `DIR/runs/NAME` (as `cosserat run NAME --out DIR/runs/NAME
+/// --force` would), failing if the run failed.
+fn run_builtin(dir: &Path, name: &str) -> anyhow::Result<(RunReport, PathBuf)> {
+    let src = find_scene(name)?;
+    let scene = parse_scene(&src.text).map_err(|e| anyhow::anyhow!("{}: {e}", src.origin))?;
+    let resolved = scene
+        .resolve(&src.base_dir, &src.default_name, &Overrides::default())
+        .map_err(|e| anyhow::anyhow!("{}: {e}", src.origin))?;
+    let root = dir.join("runs").join(name);
+    let folder = RunFolder::prepare(&root, true)?;
+    let body = toml::to_string(&resolved.scene).context("serializing the resolved scene")?;
+    folder.write_text("scene.toml", &body)?;
+    eprintln!("paper: running scene {name} …");
+    let report = execute(resolved, &folder, &src.origin, false)?;
+    if let Some(e) = &report.error {
+        anyhow::bail!("scene {name} failed: {e}");
+    }
+    Ok((report, root))
+}
+
+/// The PNG frames of a run nearest to the given times, side by side with their times.
+fn frame_strip(root: &Path, rows: &[MetricsRow], times: &[f64], out: &Path) -> anyhow::Result<()> {
+    let mut imgs = Vec::new();
+    let mut labels = Vec::new();
+    for &t in times {
+        let row = rows
+            .iter()
+            .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
+            .context("a run without frames")?;
+        let path = root.join("png").join(format!("frame_{:05}.png", row.frame));
+        let img = image::open(&path)
+            .with_context(|| format!("reading {}", path.display()))?
+            .to_rgb8();
+        imgs.push(img);
+        labels.push(format!("t = {:.2} s", row.time));
+    }
+    let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
+    save_png(&side_by_side(&imgs, &labels), out)
+}
+
+fn num(v: &serde_json::Value, key: &str) -> f64 {
+    v[key].as_f64().unwrap_or(f64::NAN)
+}
+
+/// Figs 6–8 (the dynamic scenes) and Table 1 (timings).
 fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
-    let _ = (dir, md);
+    // Fig. 6: stretch and release.
+    let (fig6, root6) = run_builtin(dir, "stretch-release")?;
+    let s6 = &fig6.summary;
+    let peak = num(s6, "peak_displacement");
+    let release = 1.5;
+    let settle = |tol: f64| {
+        fig6.rows
+            .iter()
+            .filter(|r| r.time > release)
+            .rev()
+            .take_while(|r| r.max_displacement <= tol * peak)
+            .last()
+            .map(|r| r.time - release)
+    };
+    writeln!(
+        md,
+        "## Fig. 6 — stretching a cloth and releasing it (no gravity)\n"
+    )?;
+    writeln!(md, "Scene `stretch-release` (`cosserat run stretch-release`): a 24×24 paper grid, boundary fixed, material set a; a force of 0.03 N pulls a central disc of radius 0.1 out of plane until t = {release} s, then lets go. The paper shows frames only; its claim is that the mesh returns to its initial state once the external forces vanish.\n")?;
+    let strip = dir.join("fig6_frames.png");
+    frame_strip(
+        &root6,
+        &fig6.rows,
+        &[0.5, release, release + 0.5, num(s6, "time")],
+        &strip,
+    )?;
+    let points: Vec<(f64, f64)> = fig6
+        .rows
+        .iter()
+        .map(|r| (r.time, r.max_displacement))
+        .collect();
+    let plot = dir.join("fig6_displacement.png");
+    save_png(
+        &line_plot(
+            &[Series {
+                label: "max |r - R| (m)",
+                points: &points,
+                color: [31, 119, 180],
+            }],
+            &PlotOptions {
+                title: "Fig. 6: largest displacement from rest; release at t = 1.5 s",
+                x_label: "time (s)",
+                y_label: "displacement (m)",
+                log_y: false,
+                size: (720, 420),
+            },
+        ),
+        &plot,
+    )?;
+    let points_log: Vec<(f64, f64)> = fig6
+        .rows
+        .iter()
+        .map(|r| (r.time, r.max_displacement.max(1e-12)))
+        .collect();
+    let plot_log = dir.join("fig6_displacement_log.png");
+    save_png(
+        &line_plot(
+            &[Series {
+                label: "max |r - R| (m)",
+                points: &points_log,
+                color: [31, 119, 180],
+            }],
+            &PlotOptions {
+                title: "Fig. 6: the return to rest after release (log scale)",
+                x_label: "time (s)",
+                y_label: "displacement (m)",
+                log_y: true,
+                size: (720, 420),
+            },
+        ),
+        &plot_log,
+    )?;
+    let fmt_t = |t: Option<f64>| t.map_or("not reached".to_string(), |t| format!("{t:.2} s"));
+    writeln!(md, "| quantity | value |\n|---|---|")?;
+    writeln!(md, "| peak displacement (during the pull) | {peak:.4} m |")?;
+    writeln!(
+        md,
+        "| final displacement (t = {:.1} s) | {:.3e} m ({:.2e} of the peak) |",
+        num(s6, "time"),
+        num(s6, "final_displacement"),
+        num(s6, "final_displacement") / peak
+    )?;
+    writeln!(
+        md,
+        "| time after release to stay within 1% of the peak | {} |",
+        fmt_t(settle(1e-2))
+    )?;
+    writeln!(
+        md,
+        "| time after release to stay within 0.1% of the peak | {} |",
+        fmt_t(settle(1e-3))
+    )?;
+    writeln!(
+        md,
+        "| final / peak kinetic energy | {:.2e} |",
+        num(s6, "final_kinetic_energy") / num(s6, "peak_kinetic_energy")
+    )?;
+    writeln!(
+        md,
+        "| steps, wall time | {}, {:.2} s |\n",
+        s6["steps"],
+        num(s6, "wall_seconds")
+    )?;
+    writeln!(md, "![Fig. 6 frames]({})\n", rel(&strip, dir))?;
+    writeln!(md, "![Fig. 6 displacement]({})\n", rel(&plot, dir))?;
+    writeln!(md, "![Fig. 6 displacement, log]({})\n", rel(&plot_log, dir))?;
+    writeln!(
+        md,
+        "Animation: [{0}]({0}).\n",
+        rel(&root6.join("animation.gif"), dir)
+    )?;
+
+    // Fig. 7: the two sag states.
+    writeln!(
+        md,
+        "## Fig. 7 — stable states under gravity, two material sets\n"
+    )?;
+    writeln!(md, "Scenes `gravity-sag-a` (ζ, ξ, φ) = (1e-1, 1e-4, 1e-6) and `gravity-sag-b` (1e-2, 1e-5, 1e-7): boundary fixed, gravity on every free vertex, damped to rest. The paper shows the two stable states, the softer set b sagging more.\n")?;
+    let (a, root_a) = run_builtin(dir, "gravity-sag-a")?;
+    let (b, root_b) = run_builtin(dir, "gravity-sag-b")?;
+    let last_png = |root: &Path, rows: &[MetricsRow]| -> anyhow::Result<image::RgbImage> {
+        let f = rows.last().context("no frames")?.frame;
+        let p = root.join("png").join(format!("frame_{f:05}.png"));
+        Ok(image::open(&p)
+            .with_context(|| format!("reading {}", p.display()))?
+            .to_rgb8())
+    };
+    let fig7 = dir.join("fig7_sag.png");
+    save_png(
+        &side_by_side(
+            &[last_png(&root_a, &a.rows)?, last_png(&root_b, &b.rows)?],
+            &[
+                "(a) zeta=1e-1, xi=1e-4, phi=1e-6",
+                "(b) zeta=1e-2, xi=1e-5, phi=1e-7",
+            ],
+        ),
+        &fig7,
+    )?;
+    let (pa, pb): (Vec<(f64, f64)>, Vec<(f64, f64)>) = (
+        a.rows
+            .iter()
+            .map(|r| (r.time, r.max_displacement))
+            .collect(),
+        b.rows
+            .iter()
+            .map(|r| (r.time, r.max_displacement))
+            .collect(),
+    );
+    let plot7 = dir.join("fig7_sag_history.png");
+    save_png(
+        &line_plot(
+            &[
+                Series {
+                    label: "(a)",
+                    points: &pa,
+                    color: [31, 119, 180],
+                },
+                Series {
+                    label: "(b)",
+                    points: &pb,
+                    color: [214, 39, 40],
+                },
+            ],
+            &PlotOptions {
+                title: "Fig. 7: sag (largest displacement) against time",
+                x_label: "time (s)",
+                y_label: "sag (m)",
+                log_y: false,
+                size: (720, 420),
+            },
+        ),
+        &plot7,
+    )?;
+    writeln!(md, "| set | final sag | peak displacement | final / peak kinetic energy | steps |\n|---|---|---|---|---|")?;
+    for (label, r) in [("a", &a), ("b", &b)] {
+        let s = &r.summary;
+        writeln!(
+            md,
+            "| {label} | {:.4} m | {:.4} m | {:.2e} | {} |",
+            num(s, "final_displacement"),
+            num(s, "peak_displacement"),
+            num(s, "final_kinetic_energy") / num(s, "peak_kinetic_energy"),
+            s["steps"]
+        )?;
+    }
+    writeln!(
+        md,
+        "\nSag ratio b / a: {:.2} (the paper gives no number; softer sags more, as it shows).\n",
+        num(&b.summary, "final_displacement") / num(&a.summary, "final_displacement")
+    )?;
+    writeln!(md, "![Fig. 7]({})\n", rel(&fig7, dir))?;
+    writeln!(md, "![Fig. 7 history]({})\n", rel(&plot7, dir))?;
+
+    // Fig. 8: the motion of a mesh.
+    writeln!(md, "## Fig. 8 — the physical motion of a mesh\n")?;
+    let (f8, root8) = run_builtin(dir, "fig8")?;
+    let s8 = &f8.summary;
+    writeln!(
+        md,
+        "Scene `fig8`: {}\n",
+        s8["description"].as_str().unwrap_or("")
+    )?;
+    let end = num(s8, "time");
+    let strip8 = dir.join("fig8_frames.png");
+    frame_strip(
+        &root8,
+        &f8.rows,
+        &[0.0, 0.2 * end, 0.4 * end, 0.6 * end, end],
+        &strip8,
+    )?;
+    writeln!(md, "{} steps in {:.2} s of wall time; peak displacement {:.3} m; final / peak kinetic energy {:.2e}.\n", s8["steps"], num(s8, "wall_seconds"), num(s8, "peak_displacement"), num(s8, "final_kinetic_energy") / num(s8, "peak_kinetic_energy"))?;
+    writeln!(md, "![Fig. 8]({})\n", rel(&strip8, dir))?;
+    writeln!(
+        md,
+        "Animation: [{0}]({0}).\n",
+        rel(&root8.join("animation.gif"), dir)
+    )?;
+
+    // Table 1.
+    writeln!(md, "## Table 1 — performance\n")?;
+    let args = BenchCli::parse_from(["bench", "--sizes", "20,40,80", "--irregular", "0"]).bench;
+    eprintln!("paper: timing steps (cosserat bench --sizes 20,40,80) …");
+    let cases = bench::run_all(&args)?;
+    writeln!(md, "Median time of one step (`cosserat bench --sizes 20,40,80`, default scheme) on this machine beside the paper's (one thread of an Intel i5-2500K). The paper's \"rendering time\" is its total time for a 19 s animation; ours is the wall time of rendering the PNG frames and GIF of the `stretch-release` run above ({:.1} s for {} frames).\n", num(s6, "render_seconds"), s6["png_frames"])?;
+    writeln!(md, "| mesh | paper step (ms) | paper rendering (ms) | ours, 1 thread (ms) | ours, all threads (ms) | ns/vertex/step (1 thread) | speed-up (1 thread) |\n|---|---|---|---|---|---|---|")?;
+    for (n, paper_ms) in bench::PAPER_TABLE_1 {
+        let paper_render = match n {
+            20 => "14·10³",
+            40 => "140·10³",
+            _ => "400·10³",
+        };
+        let one = cases.iter().find(|c| c.segments == n && c.threads == 1);
+        let all = cases
+            .iter()
+            .filter(|c| c.segments == n)
+            .max_by_key(|c| c.threads);
+        if let (Some(one), Some(all)) = (one, all) {
+            writeln!(md, "| {n}×{n} | {paper_ms:.2} | {paper_render} | {:.3} | {:.3} ({} threads) | {:.0} | {:.0}× |", one.ms_per_step, all.ms_per_step, all.threads, one.ns_per_vertex_step, paper_ms / one.ms_per_step)?;
+        }
+    }
+    writeln!(md)?;
     Ok(())
+}
+
+/// `cosserat bench`'s options, parsed from an argument list (so that its defaults apply).
+#[derive(clap::Parser)]
+struct BenchCli {
+    #[command(flatten)]
+    bench: bench::BenchArgs,
 }

@@ -20,6 +20,7 @@ use cosserat::sim::{Energies, Simulation};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::output::meshio::{write_obj, write_ply, PlyOptions};
+use crate::output::plot::{line_plot, PlotOptions, Series};
 use crate::output::render::{
     render_mesh, save_png, Camera, ColorMap, FieldStyle, GifWriter, RenderOptions,
 };
@@ -103,6 +104,21 @@ pub struct RunReport {
     pub error: Option<String>,
     /// A few human-readable lines.
     pub text: String,
+    /// The `metrics.csv` rows, one per output frame.
+    pub rows: Vec<MetricsRow>,
+    /// The `summary.json` object.
+    pub summary: serde_json::Value,
+}
+
+/// Largest and mean |κ| = max(|κ₁|, |κ₂|) (1/m) of the estimated principal curvatures over the
+/// free boundary vertices and over the free interior vertices of one frame (pinned vertices
+/// excluded): the check that free edges do not crumple or carry spurious curvature.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct CurvatureStats {
+    boundary_max: f64,
+    boundary_mean: f64,
+    interior_max: f64,
+    interior_mean: f64,
 }
 
 /// Per-vertex fields of one frame, all finite.
@@ -136,6 +152,8 @@ struct Recorder<'a> {
     /// Non-finite field values replaced by 0 (degenerate geometry estimates).
     sanitized: usize,
     peak_kinetic: f64,
+    /// Curvature statistics of the last captured frame.
+    curvature: CurvatureStats,
 }
 
 /// The first energy term that is not finite.
@@ -202,6 +220,29 @@ impl Recorder<'_> {
                 s,
             ));
         }
+        let (mut bmax, mut bsum, mut bn, mut imax, mut isum, mut inn) =
+            (0.0_f64, 0.0, 0, 0.0_f64, 0.0, 0);
+        for i in 0..n {
+            if sim.is_pinned(i) {
+                continue;
+            }
+            let k = f.k1[i].abs().max(f.k2[i].abs());
+            if sim.topology.is_boundary(cosserat::ids::VertexId(i as u32)) {
+                bmax = bmax.max(k);
+                bsum += k;
+                bn += 1;
+            } else {
+                imax = imax.max(k);
+                isum += k;
+                inn += 1;
+            }
+        }
+        self.curvature = CurvatureStats {
+            boundary_max: bmax,
+            boundary_mean: if bn > 0 { bsum / bn as f64 } else { 0.0 },
+            interior_max: imax,
+            interior_mean: if inn > 0 { isum / inn as f64 } else { 0.0 },
+        };
         let index = self.rows.len();
         match self.frames {
             FrameFormat::None => {}
@@ -448,6 +489,7 @@ pub fn execute(
         snapshots: Vec::new(),
         sanitized: 0,
         peak_kinetic: 0.0,
+        curvature: CurvatureStats::default(),
     };
     let pb = if progress {
         ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::stdout())
@@ -521,6 +563,13 @@ pub fn execute(
             }
         }
     }
+    if plan.png || plan.gif {
+        if let Err(e) = plot_metrics(&name, &rec.rows, folder) {
+            if error.is_none() {
+                error = Some(format!("plotting metrics: {e:#}"));
+            }
+        }
+    }
     let render_wall = start.elapsed().as_secs_f64() - wall;
     folder.write_text("metrics.csv", &metrics_csv(&rec.rows))?;
     let ratio = (rec.peak_kinetic > 0.0).then(|| final_e.kinetic / rec.peak_kinetic);
@@ -556,6 +605,12 @@ pub fn execute(
             "gravity": final_e.gravity,
             "total": final_e.total(),
         },
+        "final_curvature": {
+            "boundary_max": rec.curvature.boundary_max,
+            "boundary_mean": rec.curvature.boundary_mean,
+            "interior_max": rec.curvature.interior_max,
+            "interior_mean": rec.curvature.interior_mean,
+        },
         "max_degenerate_vertices": max_degenerate,
         "sanitized_field_values": rec.sanitized,
         "wall_seconds": wall,
@@ -577,5 +632,75 @@ pub fn execute(
         folder.root.display(),
         rec.rows.len(),
     );
-    Ok(RunReport { error, text })
+    Ok(RunReport {
+        error,
+        text,
+        rows: rec.rows,
+        summary,
+    })
+}
+
+/// `energy.png` (kinetic, stretching, bending and |coupling| energy against time, log scale) and
+/// `displacement.png` (largest displacement from rest against time) from the metrics rows.
+fn plot_metrics(name: &str, rows: &[MetricsRow], folder: &RunFolder) -> Result<()> {
+    let series = |f: &dyn Fn(&MetricsRow) -> f64| -> Vec<(f64, f64)> {
+        rows.iter().map(|r| (r.time, f(r))).collect()
+    };
+    let (kin, st, be, co) = (
+        series(&|r| r.kinetic),
+        series(&|r| r.stretch),
+        series(&|r| r.bend),
+        series(&|r| r.coupling.abs()),
+    );
+    let title = format!("{name}: energies");
+    let img = line_plot(
+        &[
+            Series {
+                label: "kinetic",
+                points: &kin,
+                color: [31, 119, 180],
+            },
+            Series {
+                label: "stretch",
+                points: &st,
+                color: [214, 39, 40],
+            },
+            Series {
+                label: "bend",
+                points: &be,
+                color: [44, 160, 44],
+            },
+            Series {
+                label: "|coupling|",
+                points: &co,
+                color: [148, 103, 189],
+            },
+        ],
+        &PlotOptions {
+            title: &title,
+            x_label: "time (s)",
+            y_label: "energy (J)",
+            log_y: true,
+            size: (640, 400),
+        },
+    );
+    save_png(&img, folder.root.join("energy.png"))?;
+    let disp = series(&|r| r.max_displacement);
+    let title = format!("{name}: largest displacement from rest");
+    let img = line_plot(
+        &[Series {
+            label: "max |r - R|",
+            points: &disp,
+            color: [31, 119, 180],
+        }],
+        &PlotOptions {
+            title: &title,
+            x_label: "time (s)",
+            y_label: "displacement (m)",
+            log_y: false,
+            size: (640, 400),
+        },
+    );
+    save_png(&img, folder.root.join("displacement.png"))?;
+    Ok(())
 }
