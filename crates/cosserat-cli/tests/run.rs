@@ -507,3 +507,43 @@ fn a_builtin_runs_by_number_into_runs_name() {
     );
     assert_eq!(s["source"], "builtin:free-fall");
 }
+
+/// Issue #5's settling check on the built-in hanging scenes, run in full as a user runs them
+/// (frames and pictures off to save time): damped, they come to rest with the final kinetic
+/// energy below 1e-6 of its peak, and their free edges carry no crease (a fold closed into a
+/// one-vertex crease shows as |κ| ≳ 1e3 1/m; a smoothly hanging cloth stays below 1e2 1/m at
+/// these resolutions); the mesh resolves the scene (no warning).
+#[test]
+fn hanging_scenes_settle_without_creases() {
+    let tmp = tempfile::tempdir().unwrap();
+    for name in ["curtain", "corner-hang"] {
+        let builtin = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("src/scenes/builtin")
+            .join(format!("{name}.toml"));
+        let text = std::fs::read_to_string(builtin).unwrap()
+            + "frames = \"none\"\npng = false\ngif = false\n";
+        let scene = write_scene(tmp.path(), &format!("{name}.toml"), &text);
+        let out = tmp.path().join(name);
+        let o = cosserat(
+            tmp.path(),
+            &[
+                "run",
+                scene.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "-q",
+            ],
+        );
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let s = summary(&out);
+        assert_eq!(s["status"], "ok", "{name}");
+        let ratio = num(&s, "final_kinetic_energy") / num(&s, "peak_kinetic_energy");
+        assert!(ratio <= 1e-6, "{name}: kinetic energy ratio {ratio:e}");
+        assert!(num(&s, "peak_kinetic_energy") > 1e-3, "{name}: it moved");
+        let k = &s["final_curvature"];
+        let (kb, ki) = (num(k, "boundary_max"), num(k, "interior_max"));
+        assert!(kb.is_finite() && kb < 100.0, "{name}: boundary |κ| {kb}");
+        assert!(ki.is_finite() && ki < 100.0, "{name}: interior |κ| {ki}");
+        assert_eq!(s["warnings"], serde_json::json!([]), "{name}");
+    }
+}

@@ -298,6 +298,10 @@ pub struct Simulation {
     /// the work supplied since by non-conservative loads and by the pins (`None` before the first
     /// step, so that velocities set by hand after construction are counted).
     budget: Option<Real>,
+    /// The last sub-step's pin interval (t_a, t_b) and Σ_pins F_int(t_a)·Δr, whose work entered
+    /// the budget at the left end; the next check completes it to the trapezoid rule with the
+    /// forces at t_b (so that the budget is second-order accurate in the step).
+    pending_pin_work: Option<(Real, Real, Real)>,
     peak_energy_scale: Real,
     failed: bool,
 }
@@ -382,6 +386,7 @@ impl Simulation {
             masses,
             pinned,
             budget: None,
+            pending_pin_work: None,
             peak_energy_scale: 0.0,
             failed: false,
         };
@@ -570,6 +575,7 @@ impl Simulation {
             self.assemble_external(t);
             let t1 = t + h;
             let mut work = 0.0;
+            let mut pin_dot = 0.0;
             for i in 0..self.state.positions.len() {
                 let r = &mut self.state.positions[i];
                 let v = &mut self.state.velocities[i];
@@ -577,7 +583,9 @@ impl Simulation {
                     Some(g) => {
                         let target = self.pins[g as usize].motion.position(&self.anchors[i], t1);
                         // Work the pin does on the free part through the internal forces.
-                        work -= self.internal_forces[i].dot(&(target - *r));
+                        let d = self.internal_forces[i].dot(&(target - *r));
+                        work -= d;
+                        pin_dot += d;
                         *v = (target - *r) / h;
                         *r = target;
                     }
@@ -595,6 +603,11 @@ impl Simulation {
             if let Some(b) = self.budget.as_mut() {
                 *b += work;
             }
+            self.pending_pin_work = self
+                .pins
+                .iter()
+                .any(|p| !matches!(p.motion, PinMotion::Fixed))
+                .then_some((t, t1, pin_dot));
             self.state.time = t1;
         }
         self.state.step += 1;
@@ -698,6 +711,19 @@ impl Simulation {
                 kinetic += 0.5 * m * self.state.velocities[i].norm_squared();
                 gravity -= m * g.dot(&self.state.positions[i].coords);
             }
+        }
+        if let (Some((ta, tb, old)), Some(b)) = (self.pending_pin_work.take(), self.budget.as_mut())
+        {
+            // Trapezoid rule for the pins' work over [t_a, t_b]: −½ Σ (F(t_a) + F(t_b))·Δr.
+            let mut new = 0.0;
+            for (i, g) in self.pinned.iter().enumerate() {
+                if let Some(g) = g {
+                    let m = &self.pins[*g as usize].motion;
+                    let d = m.position(&self.anchors[i], tb) - m.position(&self.anchors[i], ta);
+                    new += self.internal_forces[i].dot(&d);
+                }
+            }
+            *b -= 0.5 * (new - old);
         }
         let total = kinetic + e.internal.total() + gravity;
         if !total.is_finite() {

@@ -154,6 +154,10 @@ struct Recorder<'a> {
     peak_kinetic: f64,
     /// Curvature statistics of the last captured frame.
     curvature: CurvatureStats,
+    /// Mean rest edge length h (m).
+    edge: f64,
+    /// The largest |κ| h over the free vertices of all frames, with its vertex and time.
+    worst_crease: (f64, usize, f64),
 }
 
 /// The first energy term that is not finite.
@@ -227,6 +231,9 @@ impl Recorder<'_> {
                 continue;
             }
             let k = f.k1[i].abs().max(f.k2[i].abs());
+            if k * self.edge > self.worst_crease.0 {
+                self.worst_crease = (k * self.edge, i, sim.state.time);
+            }
             if sim.topology.is_boundary(cosserat::ids::VertexId(i as u32)) {
                 bmax = bmax.max(k);
                 bsum += k;
@@ -490,6 +497,8 @@ pub fn execute(
         sanitized: 0,
         peak_kinetic: 0.0,
         curvature: CurvatureStats::default(),
+        edge: mean_edge_length(&sim),
+        worst_crease: (0.0, 0, 0.0),
     };
     let pb = if progress {
         ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::stdout())
@@ -572,6 +581,23 @@ pub fn execute(
     }
     let render_wall = start.elapsed().as_secs_f64() - wall;
     folder.write_text("metrics.csv", &metrics_csv(&rec.rows))?;
+    // A radius of curvature below a tenth of the edge length is a fold closed into a crease at
+    // one vertex, which the mesh cannot represent (too coarse for the bending stiffness).
+    let mut warnings = Vec::new();
+    let (kh, v, t) = rec.worst_crease;
+    if kh > 10.0 {
+        warnings.push(format!(
+            "crease: at t = {t:.3} s vertex {v} has |kappa| = {:.3e} 1/m, a radius of curvature of {:.1e} mean edge lengths (h = {:.3e} m): a fold narrower than the mesh can represent; refine the mesh or raise material.bend",
+            kh / rec.edge,
+            1.0 / kh,
+            rec.edge
+        ));
+    }
+    if progress {
+        for w in &warnings {
+            eprintln!("warning: {w}");
+        }
+    }
     let ratio = (rec.peak_kinetic > 0.0).then(|| final_e.kinetic / rec.peak_kinetic);
     let summary = serde_json::json!({
         "status": error.clone().unwrap_or_else(|| "ok".into()),
@@ -611,6 +637,7 @@ pub fn execute(
             "interior_max": rec.curvature.interior_max,
             "interior_mean": rec.curvature.interior_mean,
         },
+        "warnings": warnings,
         "max_degenerate_vertices": max_degenerate,
         "sanitized_field_values": rec.sanitized,
         "wall_seconds": wall,
@@ -632,12 +659,28 @@ pub fn execute(
         folder.root.display(),
         rec.rows.len(),
     );
+    let text = warnings
+        .iter()
+        .fold(text, |acc, w| acc + "\n  warning: " + w);
     Ok(RunReport {
         error,
         text,
         rows: rec.rows,
         summary,
     })
+}
+
+/// The mean rest edge length h (m).
+fn mean_edge_length(sim: &Simulation) -> f64 {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for f in sim.topology.faces() {
+        for k in 0..3 {
+            let (a, b) = (f[k].idx(), f[(k + 1) % 3].idx());
+            sum += (sim.reference.rest_positions[a] - sim.reference.rest_positions[b]).norm();
+            count += 1;
+        }
+    }
+    sum / count.max(1) as f64
 }
 
 /// `energy.png` (kinetic, stretching, bending and |coupling| energy against time, log scale) and
