@@ -373,16 +373,16 @@ fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
         ),
         &fig7,
     )?;
-    let (pa, pb): (Vec<(f64, f64)>, Vec<(f64, f64)>) = (
-        a.rows
-            .iter()
-            .map(|r| (r.time, r.max_displacement))
-            .collect(),
-        b.rows
-            .iter()
-            .map(|r| (r.time, r.max_displacement))
-            .collect(),
-    );
+    let pa: Vec<(f64, f64)> = a
+        .rows
+        .iter()
+        .map(|r| (r.time, r.max_displacement))
+        .collect();
+    let pb: Vec<(f64, f64)> = b
+        .rows
+        .iter()
+        .map(|r| (r.time, r.max_displacement))
+        .collect();
     let plot7 = dir.join("fig7_sag_history.png");
     save_png(
         &line_plot(
