@@ -41,6 +41,44 @@ fn metrics(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     (header, rows)
 }
 
+/// The vertex properties of a binary little-endian PLY whose vertex properties are all
+/// `double`, by name.
+fn ply_vertex_doubles(ply: &[u8]) -> std::collections::HashMap<String, Vec<f64>> {
+    let end = ply
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .expect("a PLY header")
+        + 11;
+    let header = String::from_utf8_lossy(&ply[..end]).into_owned();
+    let mut count = 0usize;
+    let mut names = Vec::new();
+    let mut in_vertex = false;
+    for line in header.lines() {
+        let w: Vec<&str> = line.split_whitespace().collect();
+        match w.as_slice() {
+            ["element", "vertex", n] => {
+                count = n.parse().unwrap();
+                in_vertex = true;
+            }
+            ["element", ..] => in_vertex = false,
+            ["property", "double", name] if in_vertex => names.push((*name).to_string()),
+            ["property", ..] if in_vertex => panic!("non-double vertex property: {line}"),
+            _ => {}
+        }
+    }
+    let mut out: std::collections::HashMap<String, Vec<f64>> =
+        names.iter().map(|n| (n.clone(), Vec::new())).collect();
+    let body = &ply[end..];
+    for i in 0..count {
+        for (k, name) in names.iter().enumerate() {
+            let at = 8 * (i * names.len() + k);
+            let x = f64::from_le_bytes(body[at..at + 8].try_into().unwrap());
+            out.get_mut(name).unwrap().push(x);
+        }
+    }
+    out
+}
+
 fn num(v: &Value, key: &str) -> f64 {
     v[key]
         .as_f64()
@@ -101,6 +139,31 @@ fn tiny_run_writes_every_file_consistently() {
                 head.contains(&format!("property double {p}\n")),
                 "{p}: {head}"
             );
+        }
+        if k == 0 {
+            // Frame 0 is the flat rest state in its own (u, v) chart: a_αβ = δ_αβ, b = ε = κ =
+            // N′ = M = 0, normal +z, exactly.
+            let v = ply_vertex_doubles(&ply);
+            for (name, want) in [
+                ("a00", 1.0),
+                ("a01", 0.0),
+                ("a11", 1.0),
+                ("b00", 0.0),
+                ("b11", 0.0),
+                ("eps00", 0.0),
+                ("eps01", 0.0),
+                ("kap11", 0.0),
+                ("nprime00", 0.0),
+                ("m11", 0.0),
+                ("nx", 0.0),
+                ("nz", 1.0),
+            ] {
+                let col = &v[name];
+                assert_eq!(col.len(), 25, "{name}");
+                for x in col {
+                    assert!((x - want).abs() < 1e-12, "{name} = {x}, want {want}");
+                }
+            }
         }
         let png = std::fs::read(out.join(format!("png/frame_{k:05}.png"))).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");

@@ -183,6 +183,57 @@ fn clean(v: f64, count: &mut usize) -> f64 {
     }
 }
 
+/// PLY property names of the per-vertex tensor fields, in the (u, v) material chart, three
+/// components (00, 01, 11) of each symmetric tensor: the metric a_αβ and curvature b_αβ
+/// (covariant; b_αβ = a_3 · r_,αβ, 1/m for unit chart scale), the strains ε_αβ = ½(a_αβ − A_αβ)
+/// and κ_αβ = −(b_αβ − B_αβ) (eq 17, covariant), and the stresses N′^αβ (N/m) and M^αβ (N),
+/// contravariant (eq 27).
+const TENSOR_NAMES: [&str; 18] = [
+    "a00", "a01", "a11", "b00", "b01", "b11", "eps00", "eps01", "eps11", "kap00", "kap01", "kap11",
+    "nprime00", "nprime01", "nprime11", "m00", "m01", "m11",
+];
+
+/// Per-vertex tensor fields of the last evaluation, in [`TENSOR_NAMES`] order, and the unit
+/// normals a_3; non-finite values (degenerate vertices) are written as 0 and counted.
+struct TensorFields {
+    components: Vec<Vec<f64>>,
+    normals: Vec<cosserat::Vec3>,
+}
+
+fn tensor_fields(sim: &Simulation, sanitized: &mut usize) -> TensorFields {
+    let n = sim.n_vertices();
+    let mut components = vec![Vec::with_capacity(n); TENSOR_NAMES.len()];
+    let mut normals = Vec::with_capacity(n);
+    for i in 0..n {
+        let g = &sim.geometry.vertices[i];
+        let st = &sim.internal.stresses[i];
+        let tensors = [
+            g.metric.lower.0,
+            g.curvature.0,
+            st.strain.stretch.0,
+            st.strain.bend.0,
+            st.constitutive.effective_membrane.0,
+            st.constitutive.bending.0,
+        ];
+        for (k, m) in tensors.iter().enumerate() {
+            for (c, (r, col)) in [(0, 0), (0, 1), (1, 1)].into_iter().enumerate() {
+                components[3 * k + c].push(clean(m[(r, col)], sanitized));
+            }
+        }
+        let nrm = g.frame.normal;
+        normals.push(if nrm.iter().all(|c| c.is_finite()) {
+            nrm
+        } else {
+            *sanitized += 1;
+            cosserat::Vec3::zeros()
+        });
+    }
+    TensorFields {
+        components,
+        normals,
+    }
+}
+
 impl Recorder<'_> {
     /// Evaluates the current state, writes its mesh frame and records its metrics row. A
     /// state whose energy is not finite (finite positions, overflowing energy: a blow-up the
@@ -262,7 +313,8 @@ impl Recorder<'_> {
                 )?;
             }
             FrameFormat::Ply => {
-                let scalars: [(&str, &[f64]); 8] = [
+                let t = tensor_fields(sim, &mut self.sanitized);
+                let mut scalars: Vec<(&str, &[f64])> = vec![
                     ("energy", &f.energy),
                     ("stretch", &f.stretch),
                     ("bend", &f.bend),
@@ -272,12 +324,15 @@ impl Recorder<'_> {
                     ("speed", &f.speed),
                     ("displacement", &f.displacement),
                 ];
+                for (name, values) in TENSOR_NAMES.iter().zip(&t.components) {
+                    scalars.push((name, values));
+                }
                 write_ply(
                     &self.folder.frame_path(index, "ply"),
                     &sim.state.positions,
                     self.faces,
                     &scalars,
-                    &[],
+                    &[("normal", &t.normals)],
                     &PlyOptions::default(),
                 )?;
             }
