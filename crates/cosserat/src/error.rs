@@ -381,11 +381,14 @@ pub enum SimError {
         /// Initial mechanical energy plus external and pin work (J).
         budget: Real,
     },
-    /// A triangle collapsed during the motion (deformed metric determinant ≤ 1e-8 × rest).
+    /// The surface collapsed at a vertex during the motion: the deformed metric determinant of
+    /// its jet fit fell to ≤ 1e-8 × rest.
     ///
     /// # How to fix
-    /// Lower dt or the loads; the sheet was crushed at this vertex.
-    #[error("step {step} (t = {time:.6e}): the surface collapsed at {vertex} (area ratio a/A = {ratio:.3e}); state kept at the last good step — lower dt or the loads")]
+    /// Usually a fold narrower than the two-ring jet stencil closed onto the vertex (the mesh is
+    /// too coarse for the bending stiffness: refine it or raise the bending modulus ξ); else the
+    /// sheet was crushed by the loads or an unstable step (lower them or dt).
+    #[error("step {step} (t = {time:.6e}): the surface collapsed at {vertex} (area ratio a/A = {ratio:.3e}); state kept at the last good step — usually a fold narrower than the mesh can represent: refine the mesh or raise material.bend (else lower the loads or dt)")]
     Collapsed {
         /// The step that failed.
         step: u64,
