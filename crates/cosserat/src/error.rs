@@ -362,11 +362,13 @@ pub enum SimError {
         /// `"stretch"`, `"bend"`, `"coupling"` or `"external"`.
         term: &'static str,
     },
-    /// The mechanical energy grew beyond what the loads supplied: an instability.
+    /// The mechanical energy grew beyond what the loads supplied by more than the largest
+    /// energy scale seen before: an instability.
     ///
     /// # How to fix
-    /// Lower dt (the message gives the stable estimate), or raise damping.
-    #[error("step {step} (t = {time:.6e}): energy blow-up, mechanical energy {energy:.3e} exceeds the supplied budget {budget:.3e} by more than 10% (largest density at {vertex}, term {term}); state kept at the last good step — lower dt")]
+    /// Lower dt, or turn on sub-stepping (which renews the stable-step estimate as the sheet
+    /// stiffens), or raise damping.
+    #[error("step {step} (t = {time:.6e}): energy blow-up, mechanical energy {energy:.3e} exceeds the supplied budget {budget:.3e} by more than the largest energy scale seen before (largest density at {vertex}, term {term}); state kept at the last good step — lower dt or turn on sub-stepping (time.substep = true)")]
     EnergyBlowUp {
         /// The step that failed.
         step: u64,

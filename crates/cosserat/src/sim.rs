@@ -201,6 +201,9 @@ pub struct SimOptions {
     /// Time step (s).
     pub dt: Real,
     /// Sub-step when dt is above the stable estimate instead of refusing it (default false).
+    /// The estimate is then also renewed every [`RECHECK_INTERVAL`] steps at the current state
+    /// (a stretched or folded sheet can be stiffer than at rest), and the sub-step count follows
+    /// it, up or down.
     pub substep: bool,
     /// Skip the stable-step check entirely (for reproducing unstable runs; default false).
     pub skip_stability_check: bool,
@@ -220,6 +223,25 @@ impl Default for SimOptions {
             skip_stability_check: false,
         }
     }
+}
+
+/// Steps between two renewals of the stable-step estimate when sub-stepping is on.
+pub const RECHECK_INTERVAL: u64 = 100;
+
+/// Power iterations of a renewal (warm-started from the last dominant mode).
+const RECHECK_ITERATIONS: usize = 12;
+
+/// Safety factor on the estimated critical step: sub-steps are at most `SAFETY × dt_crit`.
+const SAFETY: Real = 0.9;
+
+/// Preallocated buffers of the stable-step renewal (present only with sub-stepping on).
+#[derive(Debug, Clone)]
+struct Renewal {
+    /// The last dominant mode of M⁻¹K (warm start of the next renewal).
+    mode: Vec<Vec3>,
+    base: Vec<Point3>,
+    plus: Vec<Vec3>,
+    image: Vec<Vec3>,
 }
 
 /// Energies of the current state (J).
@@ -302,6 +324,9 @@ pub struct Simulation {
     /// the budget at the left end; the next check completes it to the trapezoid rule with the
     /// forces at t_b (so that the budget is second-order accurate in the step).
     pending_pin_work: Option<(Real, Real, Real)>,
+    renewal: Option<Box<Renewal>>,
+    /// The free part's gravity potential at the first step (the datum of the budget).
+    gravity_datum: Option<Real>,
     peak_energy_scale: Real,
     failed: bool,
 }
@@ -387,23 +412,30 @@ impl Simulation {
             pinned,
             budget: None,
             pending_pin_work: None,
+            renewal: None,
+            gravity_datum: None,
             peak_energy_scale: 0.0,
             failed: false,
         };
         if !options.skip_stability_check {
-            let critical = sim.estimate_critical_dt(40);
+            let mut buffers = Renewal {
+                mode: start_vector(&sim.pinned),
+                base: vec![Point3::origin(); n],
+                plus: vec![Vec3::zeros(); n],
+                image: vec![Vec3::zeros(); n],
+            };
+            let critical = sim.power_iteration(&mut buffers, 40);
             sim.critical_dt = Some(critical);
-            let safe = 0.9 * critical;
-            if options.dt > safe {
-                if options.substep {
-                    sim.substeps = (options.dt / safe).ceil() as u32;
-                } else {
-                    return Err(SimError::TimeStepTooLarge {
-                        dt: options.dt,
-                        critical,
-                        safe,
-                    });
-                }
+            let safe = SAFETY * critical;
+            if options.substep {
+                sim.substeps = substeps_for(options.dt, critical);
+                sim.renewal = Some(Box::new(buffers));
+            } else if options.dt > safe {
+                return Err(SimError::TimeStepTooLarge {
+                    dt: options.dt,
+                    critical,
+                    safe,
+                });
             }
         }
         sim.evaluate_internal();
@@ -554,6 +586,14 @@ impl Simulation {
         }
         self.backup.0.copy_from_slice(&self.state.positions);
         self.backup.1.copy_from_slice(&self.state.velocities);
+        if self.state.step > 0 && self.state.step % RECHECK_INTERVAL == 0 {
+            if let Some(mut buffers) = self.renewal.take() {
+                let critical = self.power_iteration(&mut buffers, RECHECK_ITERATIONS);
+                self.critical_dt = Some(critical);
+                self.substeps = substeps_for(self.dt, critical);
+                self.renewal = Some(buffers);
+            }
+        }
         let (t0, step0) = (self.state.time, self.state.step);
         let h = self.dt / Real::from(self.substeps);
         let mut energies = Energies::default();
@@ -725,6 +765,8 @@ impl Simulation {
             }
             *b -= 0.5 * (new - old);
         }
+        // Gravity potential relative to the first step's (its datum is arbitrary).
+        let gravity = gravity - *self.gravity_datum.get_or_insert(gravity);
         let total = kinetic + e.internal.total() + gravity;
         if !total.is_finite() {
             // An energy that overflowed (finite positions, forces of huge magnitude): report
@@ -740,9 +782,12 @@ impl Simulation {
             });
         }
         let budget = *self.budget.get_or_insert(total);
-        // The slack is 10% of the largest energy scale seen *before* this step, so that a
-        // runaway cannot widen its own tolerance.
-        let slack = 0.1 * self.peak_energy_scale.max(budget.abs()) + 1e-300;
+        // Symplectic Euler's energy is not conserved but oscillates, by up to a factor
+        // 1/(1 − (ω h/2)²) for a mode of frequency ω (about 5 for the stiffest mode at
+        // 0.9 dt_crit). The slack is therefore the largest energy scale seen *before* this step
+        // (so that a runaway cannot widen its own tolerance): a run-away, which grows
+        // geometrically, passes it within a few steps; a stable run stays below it.
+        let slack = self.peak_energy_scale.max(budget.abs()) + 1e-300;
         let scale = kinetic.max(e.internal.total().abs()).max(gravity.abs());
         self.peak_energy_scale = self.peak_energy_scale.max(scale);
         if total > budget + slack {
@@ -773,7 +818,20 @@ impl Simulation {
     /// vector). The current state is restored afterwards.
     pub fn estimate_critical_dt(&mut self, iterations: usize) -> Real {
         let n = self.n_vertices();
-        let base = self.state.positions.clone();
+        let mut buffers = Renewal {
+            mode: start_vector(&self.pinned),
+            base: vec![Point3::origin(); n],
+            plus: vec![Vec3::zeros(); n],
+            image: vec![Vec3::zeros(); n],
+        };
+        self.power_iteration(&mut buffers, iterations)
+    }
+
+    /// [`Self::estimate_critical_dt`] from the start vector `b.mode` (left holding the last
+    /// iterate), in the preallocated buffers `b`.
+    fn power_iteration(&mut self, b: &mut Renewal, iterations: usize) -> Real {
+        let n = self.n_vertices();
+        b.base.copy_from_slice(&self.state.positions);
         let scale = self
             .reference
             .rest_areas
@@ -782,53 +840,48 @@ impl Simulation {
             .sum::<Real>()
             / n as Real;
         let eps = 1e-6 * scale;
-        // Deterministic pseudo-random start vector over the free DOFs.
-        let mut x: Vec<Vec3> = (0..n)
-            .map(|i| {
-                if self.pinned[i].is_some() {
-                    Vec3::zeros()
-                } else {
-                    let s = (i as Real + 1.0) * 0.618_033_988_75;
-                    Vec3::new((s * 12.9898).sin(), (s * 78.233).sin(), (s * 37.719).sin())
-                }
-            })
-            .collect();
         let mut lambda = 0.0;
-        let mut fplus = vec![Vec3::zeros(); n];
         for _ in 0..iterations {
-            let norm = x.iter().map(|v| v.norm_squared()).sum::<Real>().sqrt();
+            let norm = b.mode.iter().map(|v| v.norm_squared()).sum::<Real>().sqrt();
             if !(norm > 0.0) {
                 break;
             }
-            x.iter_mut().for_each(|v| *v /= norm);
+            b.mode.iter_mut().for_each(|v| *v /= norm);
             for i in 0..n {
-                self.state.positions[i] = base[i] + x[i] * eps;
+                self.state.positions[i] = b.base[i] + b.mode[i] * eps;
             }
             self.evaluate_internal();
-            fplus.copy_from_slice(&self.internal_forces);
+            b.plus.copy_from_slice(&self.internal_forces);
             for i in 0..n {
-                self.state.positions[i] = base[i] - x[i] * eps;
+                self.state.positions[i] = b.base[i] - b.mode[i] * eps;
             }
             self.evaluate_internal();
             // y = M⁻¹ K x = −M⁻¹ (F(+) − F(−)) / 2ε
-            let mut y: Vec<Vec3> = (0..n)
-                .map(|i| {
-                    if self.pinned[i].is_some() {
-                        Vec3::zeros()
-                    } else {
-                        -(fplus[i] - self.internal_forces[i]) / (2.0 * eps * self.masses[i])
-                    }
-                })
-                .collect();
+            for i in 0..n {
+                b.image[i] = if self.pinned[i].is_some() {
+                    Vec3::zeros()
+                } else {
+                    -(b.plus[i] - self.internal_forces[i]) / (2.0 * eps * self.masses[i])
+                };
+            }
             // Rayleigh quotient in the mass inner product: λ ≈ xᵀ M y / xᵀ M x (M-symmetric
             // for the variational scheme); fall back to |y| for the non-symmetric scheme.
-            let num: Real = (0..n).map(|i| self.masses[i] * x[i].dot(&y[i])).sum();
-            let den: Real = (0..n).map(|i| self.masses[i] * x[i].norm_squared()).sum();
-            let ynorm = y.iter().map(|v| v.norm_squared()).sum::<Real>().sqrt();
+            let num: Real = (0..n)
+                .map(|i| self.masses[i] * b.mode[i].dot(&b.image[i]))
+                .sum();
+            let den: Real = (0..n)
+                .map(|i| self.masses[i] * b.mode[i].norm_squared())
+                .sum();
+            let ynorm = b
+                .image
+                .iter()
+                .map(|v| v.norm_squared())
+                .sum::<Real>()
+                .sqrt();
             lambda = (num / den).abs().max(ynorm);
-            std::mem::swap(&mut x, &mut y);
+            std::mem::swap(&mut b.mode, &mut b.image);
         }
-        self.state.positions.copy_from_slice(&base);
+        self.state.positions.copy_from_slice(&b.base);
         self.evaluate_internal();
         if lambda > 0.0 && lambda.is_finite() {
             2.0 / lambda.sqrt()
@@ -900,6 +953,32 @@ impl Simulation {
     #[must_use]
     pub fn estimator(&self) -> EstimatorKind {
         self.reference.estimator.options.kind
+    }
+}
+
+/// Deterministic pseudo-random start vector of the power iteration over the free DOFs.
+fn start_vector(pinned: &[Option<u32>]) -> Vec<Vec3> {
+    pinned
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            if p.is_some() {
+                Vec3::zeros()
+            } else {
+                let s = (i as Real + 1.0) * 0.618_033_988_75;
+                Vec3::new((s * 12.9898).sin(), (s * 78.233).sin(), (s * 37.719).sin())
+            }
+        })
+        .collect()
+}
+
+/// Sub-steps needed for `dt` against a critical step: ⌈dt / (SAFETY × critical)⌉, at least 1.
+fn substeps_for(dt: Real, critical: Real) -> u32 {
+    let k = (dt / (SAFETY * critical)).ceil();
+    if k.is_finite() && k >= 1.0 {
+        k.min(f64::from(u32::MAX)) as u32
+    } else {
+        1
     }
 }
 

@@ -418,3 +418,99 @@ fn long_free_energy_drift() {
     );
     assert!(max_dev < 0.05);
 }
+
+/// With sub-stepping on, the stable-step estimate is renewed as the sheet stiffens: a sheet
+/// stretched by its pins (St-Venant–Kirchhoff stiffens in tension) at a dt that is stable at
+/// rest but not at the stretched state blows up without renewal and runs through with it,
+/// sub-stepping more as the critical step falls.
+#[test]
+fn the_stable_step_is_renewed_as_the_sheet_stiffens() {
+    let (mesh, chart) = sheet(10);
+    let topo = mesh.topology.clone();
+    let x = |i: usize| mesh.positions[i].x;
+    let edge = |pred: &dyn Fn(Real) -> bool| -> Vec<VertexId> {
+        (0..topo.n_vertices())
+            .filter(|&i| pred(x(i)))
+            .map(|i| VertexId(i as u32))
+            .collect()
+    };
+    let pins = vec![
+        PinGroup {
+            name: "left".into(),
+            vertices: edge(&|x| x < 1e-9),
+            motion: PinMotion::Fixed,
+        },
+        PinGroup {
+            name: "right".into(),
+            vertices: edge(&|x| x > 1.0 - 1e-9),
+            motion: PinMotion::Linear {
+                velocity: Vec3::new(0.5, 0.0, 0.0),
+            },
+        },
+    ];
+    // Light (μ = 0.01 kg/m²), so that the stretch takes many critical steps.
+    let light = || {
+        CosseratMaterial::try_new(1.0, 1e-3, 1e-5)
+            .unwrap()
+            .with_density(0.01)
+            .unwrap()
+            .with_damping(0.005)
+            .unwrap()
+    };
+    let rest_critical = {
+        let sim = Simulation::try_new(
+            mesh.clone(),
+            light(),
+            pins.clone(),
+            vec![],
+            &options(chart.clone(), 1e-9),
+        )
+        .unwrap();
+        sim.critical_dt.unwrap()
+    };
+    let dt = 0.8 * rest_critical;
+    let duration = 2.0; // stretched to 2× its length
+                        // Without renewal: stopped by a typed error once the stretched sheet is unstable at dt.
+    let mut sim = Simulation::try_new(
+        mesh.clone(),
+        light(),
+        pins.clone(),
+        vec![],
+        &options(chart.clone(), dt),
+    )
+    .unwrap();
+    let mut failure = None;
+    while sim.state.time < duration {
+        if let Err(e) = sim.step() {
+            failure = Some(e);
+            break;
+        }
+    }
+    let e = failure.expect("a fixed dt of 0.8 × the rest estimate must fail at 2× stretch");
+    assert!(
+        matches!(
+            e,
+            SimError::EnergyBlowUp { .. } | SimError::NonFinite { .. } | SimError::Collapsed { .. }
+        ),
+        "{e}"
+    );
+    // With sub-stepping: renewed estimates, more sub-steps, a run to the end.
+    let mut o = options(chart, dt);
+    o.substep = true;
+    let mut sim = Simulation::try_new(mesh, light(), pins, vec![], &o).unwrap();
+    assert_eq!(sim.substeps, 1);
+    let mut most = 1;
+    while sim.state.time < duration {
+        let r = sim
+            .step()
+            .unwrap_or_else(|e| panic!("t = {}: {e}", sim.state.time));
+        most = most.max(r.substeps);
+    }
+    let last = sim.critical_dt.unwrap();
+    assert!(
+        last < 0.7 * rest_critical,
+        "stiffer when stretched: {last} vs {rest_critical}"
+    );
+    assert!(most >= 2, "sub-stepped: {most}");
+    assert!(sim.max_displacement() > 0.99, "the right edge moved by 1 m");
+}
