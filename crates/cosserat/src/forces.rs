@@ -111,7 +111,7 @@ pub struct VertexStress {
 struct Transpose {
     offsets: Vec<u32>,
     sources: Vec<(u32, u32)>,
-    /// Σ_l w_jl per vertex j (= −c_jj).
+    /// Σ_l w_jl per weight table of the jet operator (= −c_jj for every vertex j using it).
     centre: Vec<[Real; 5]>,
 }
 
@@ -193,19 +193,27 @@ impl InternalForces {
                 }
                 let mut fill = counts.clone();
                 let mut sources = vec![(0u32, 0u32); counts[n] as usize];
-                let mut centre = vec![[0.0; 5]; n];
                 for i in 0..n {
-                    let (nb, w) = jet.stencil(i);
-                    let first = jet.entry_range(i).start;
-                    for (e, (j, c)) in nb.iter().zip(w).enumerate() {
+                    let (nb, _) = jet.stencil(i);
+                    let first = jet.weight_range(i).start;
+                    for (e, j) in nb.iter().enumerate() {
                         let slot = &mut fill[j.idx()];
                         sources[*slot as usize] = (i as u32, (first + e) as u32);
                         *slot += 1;
-                        for k in 0..5 {
-                            centre[i][k] += c[k];
-                        }
                     }
                 }
+                // Σ_l w_jlk per weight table (shared by the vertices sharing the table).
+                let centre = (0..jet.n_tables())
+                    .map(|t| {
+                        let mut c = [0.0; 5];
+                        for w in jet.table_rows(t) {
+                            for k in 0..5 {
+                                c[k] += w[k];
+                            }
+                        }
+                        c
+                    })
+                    .collect();
                 Transpose {
                     offsets: counts,
                     sources,
@@ -419,12 +427,11 @@ impl InternalForces {
         let mid = Instant::now();
         timings.membrane += mid - start;
         let ctx = GatherContext {
-            weights: reference
+            jet: reference
                 .estimator
                 .jet
                 .as_ref()
-                .expect("checked in InternalForces::new")
-                .flat_weights(),
+                .expect("checked in InternalForces::new"),
             areas: &reference.rest_areas,
             h: &self.generalized,
             transpose: &self.transpose,
@@ -550,7 +557,7 @@ impl InternalForces {
                 }
                 let g = Instant::now();
                 let ctx = GatherContext {
-                    weights: jet.flat_weights(),
+                    jet,
                     areas,
                     h: &self.generalized,
                     transpose: &self.transpose,
@@ -695,7 +702,7 @@ fn variational_vertex(
 
 /// The read-only inputs of the gather (pass 3 of the variational scheme).
 struct GatherContext<'a> {
-    weights: &'a [[Real; 5]],
+    jet: &'a crate::geometry::stencil::JetOperator,
     areas: &'a [Real],
     h: &'a [[Lanes; 5]],
     transpose: &'a Transpose,
@@ -725,8 +732,8 @@ impl GatherContext<'_> {
             [acc.x, acc.y, acc.z, 0.0],
             sources,
             self.h,
-            self.weights,
-            &t.centre[j],
+            self.jet.flat_weights(),
+            &t.centre[self.jet.table(j)],
             j,
         );
         *f = Vec3::new(acc[0], acc[1], acc[2]);

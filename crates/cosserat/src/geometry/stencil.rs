@@ -34,12 +34,68 @@ pub enum JetStencil {
     TwoRing,
 }
 
-/// A compressed (CSR) per-vertex list of neighbours, each with `K` weights.
+/// A compressed (CSR) per-vertex list of neighbours, each with `K` weights, with the weight
+/// tables shared between vertices whose stencils are congruent.
+///
+/// Layout: vertex i's neighbours are `neighbours[offsets[i]..offsets[i + 1]]` (CSR, `u32` ids);
+/// its weights are table `tables[i]`, the `offsets[i + 1] − offsets[i]` rows of `weights`
+/// starting at `table_starts[tables[i]]`, in the same order as the neighbours. Two vertices share
+/// a table when their material increments dx_ij agree entry by entry (same order, same count) to
+/// within 2⁻⁴⁰ h ≈ 1e-12 h (h: the RMS increment length; candidates are found through a hash of
+/// the increments rounded to 2⁻²⁰ of a power of two near h, see [`StencilKey`]), so the interior of a regular grid needs one table per distinct pattern
+/// instead of one per vertex. The shared weights are those of the first such vertex in index
+/// order (deterministic); for the others they are exact for increments within 1e-12 h of theirs,
+/// i.e. the fit is that of a rest state moved by at most 1e-12 h, far below the round-off of the
+/// rest positions' own construction on a grid.
 #[derive(Debug, Clone, Default)]
 pub struct Operator<const K: usize> {
     offsets: Vec<u32>,
     neighbours: Vec<VertexId>,
+    /// Weight table of each vertex (index into `table_starts`).
+    tables: Vec<u32>,
+    /// First row of each table in `weights`.
+    table_starts: Vec<u32>,
+    /// All distinct tables, concatenated.
     weights: Vec<[Real; K]>,
+    /// Build-time index of the tables by coarsely quantized increments, with each table's
+    /// increments for the exact comparison (both emptied by `finish`).
+    index: std::collections::HashMap<StencilKey, Vec<u32>>,
+    table_increments: Vec<Vec<Vec2>>,
+}
+
+/// The coarsely quantized increments of one stencil, a hash key for finding congruent stencils:
+/// the exponent e of the quantum 2^e and round(dx / 2^e) for every component, in stencil order.
+/// The quantum is 2⁻²⁰ times the power of two just below the stencil's RMS increment length, so
+/// keys are scale-aware exact integers and round-off copies (differences near 1e-14 h) fall in
+/// the same cell except with probability ~1e-8 per component (a miss only costs a table).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+struct StencilKey {
+    exponent: i32,
+    quantized: Vec<i64>,
+}
+
+impl StencilKey {
+    /// The key of the increments `dx`; `None` for an empty or non-finite stencil (never shared).
+    fn new(dx: &[Vec2]) -> Option<Self> {
+        if dx.is_empty() {
+            return None;
+        }
+        let h = (dx.iter().map(|d| d.norm_squared()).sum::<Real>() / dx.len() as Real).sqrt();
+        if !(h.is_finite() && h > 0.0) {
+            return None;
+        }
+        let exponent = h.log2().floor() as i32 - 20;
+        let quantum = Real::powi(2.0, exponent);
+        let quantized = dx
+            .iter()
+            .flat_map(|d| [d.x, d.y])
+            .map(|c| (c / quantum).round() as i64)
+            .collect();
+        Some(Self {
+            exponent,
+            quantized,
+        })
+    }
 }
 
 impl<const K: usize> Operator<K> {
@@ -49,16 +105,65 @@ impl<const K: usize> Operator<K> {
         Self {
             offsets,
             neighbours: Vec::new(),
+            tables: Vec::with_capacity(n),
+            table_starts: Vec::new(),
             weights: Vec::new(),
+            index: std::collections::HashMap::new(),
+            table_increments: Vec::new(),
         }
     }
 
-    fn push_vertex(&mut self, entries: impl IntoIterator<Item = (VertexId, [Real; K])>) {
-        for (j, w) in entries {
-            self.neighbours.push(j);
-            self.weights.push(w);
-        }
+    /// The first table built for increments within 2⁻⁴⁰ h of `dx` (entry by entry, max norm),
+    /// if any.
+    fn find_table(&self, dx: &[Vec2]) -> Option<u32> {
+        let key = StencilKey::new(dx)?;
+        let h = (dx.iter().map(|d| d.norm_squared()).sum::<Real>() / dx.len() as Real).sqrt();
+        let tol = h * Real::powi(2.0, -40);
+        self.index.get(&key)?.iter().copied().find(|&t| {
+            let other = &self.table_increments[t as usize];
+            other.len() == dx.len()
+                && other
+                    .iter()
+                    .zip(dx)
+                    .all(|(a, b)| (a.x - b.x).abs() <= tol && (a.y - b.y).abs() <= tol)
+        })
+    }
+
+    /// Appends a vertex with neighbours `nb` whose increments `dx` have the weight table
+    /// `table` (from [`Self::find_table`]) or, when `None`, the new weights `w`.
+    fn push_vertex(
+        &mut self,
+        nb: Vec<VertexId>,
+        dx: &[Vec2],
+        table: Option<u32>,
+        w: Vec<[Real; K]>,
+    ) {
+        let table = table.unwrap_or_else(|| {
+            debug_assert_eq!(w.len(), nb.len());
+            let t = self.table_starts.len() as u32;
+            self.table_starts.push(self.weights.len() as u32);
+            self.weights.extend(w);
+            if let Some(k) = StencilKey::new(dx) {
+                self.index.entry(k).or_default().push(t);
+            }
+            self.table_increments.push(dx.to_vec());
+            t
+        });
+        self.neighbours.extend(nb);
         self.offsets.push(self.neighbours.len() as u32);
+        self.tables.push(table);
+    }
+
+    /// Drops the build-time index and trims the buffers to their lengths.
+    fn finish(mut self) -> Self {
+        self.index = std::collections::HashMap::new();
+        self.table_increments = Vec::new();
+        self.offsets.shrink_to_fit();
+        self.neighbours.shrink_to_fit();
+        self.tables.shrink_to_fit();
+        self.table_starts.shrink_to_fit();
+        self.weights.shrink_to_fit();
+        self
     }
 
     /// The stencil of vertex `i`: neighbour ids and their weights c_ij (the centre's weight is
@@ -67,16 +172,42 @@ impl<const K: usize> Operator<K> {
     #[inline]
     pub fn stencil(&self, i: usize) -> (&[VertexId], &[[Real; K]]) {
         let (a, b) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
-        (&self.neighbours[a..b], &self.weights[a..b])
+        let t = self.table_starts[self.tables[i] as usize] as usize;
+        (&self.neighbours[a..b], &self.weights[t..t + (b - a)])
     }
 
-    /// The range of vertex `i`'s entries in the flat arrays ([`Self::flat_weights`]).
+    /// The rows of vertex `i`'s weights in [`Self::flat_weights`] (entry `e` of its stencil is
+    /// row `weight_range(i).start + e`; vertices sharing a table share the rows).
     #[inline]
-    pub(crate) fn entry_range(&self, i: usize) -> std::ops::Range<usize> {
-        self.offsets[i] as usize..self.offsets[i + 1] as usize
+    pub(crate) fn weight_range(&self, i: usize) -> std::ops::Range<usize> {
+        let len = (self.offsets[i + 1] - self.offsets[i]) as usize;
+        let t = self.table_starts[self.tables[i] as usize] as usize;
+        t..t + len
     }
 
-    /// All weights, vertex after vertex (entry `e` of vertex `i` is at `entry_range(i).start + e`).
+    /// The weight table of vertex `i` (an index below [`Self::n_tables`]).
+    #[inline]
+    pub(crate) fn table(&self, i: usize) -> usize {
+        self.tables[i] as usize
+    }
+
+    /// Number of distinct weight tables.
+    #[must_use]
+    pub fn n_tables(&self) -> usize {
+        self.table_starts.len()
+    }
+
+    /// The rows of table `t` in [`Self::flat_weights`].
+    pub(crate) fn table_rows(&self, t: usize) -> &[[Real; K]] {
+        let a = self.table_starts[t] as usize;
+        let b = self
+            .table_starts
+            .get(t + 1)
+            .map_or(self.weights.len(), |&b| b as usize);
+        &self.weights[a..b]
+    }
+
+    /// All distinct weight tables, concatenated (see [`Self::weight_range`]).
     #[inline]
     pub(crate) fn flat_weights(&self) -> &[[Real; K]] {
         &self.weights
@@ -93,6 +224,8 @@ impl<const K: usize> Operator<K> {
     pub fn heap_bytes(&self) -> usize {
         crate::diagnostics::vec_bytes(&self.offsets)
             + crate::diagnostics::vec_bytes(&self.neighbours)
+            + crate::diagnostics::vec_bytes(&self.tables)
+            + crate::diagnostics::vec_bytes(&self.table_starts)
             + crate::diagnostics::vec_bytes(&self.weights)
     }
 
@@ -129,13 +262,10 @@ impl Operator<5> {
 
     #[inline(always)]
     fn apply_padded_portable(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
-        let range = self.entry_range(i);
+        let (nb, w) = self.stencil(i);
         let ri = padded[i];
         let mut d = [[0.0; 4]; 5];
-        for (j, c) in self.neighbours[range.clone()]
-            .iter()
-            .zip(&self.weights[range])
-        {
+        for (j, c) in nb.iter().zip(w) {
             let p = &padded[j.idx()];
             let e = [p[0] - ri[0], p[1] - ri[1], p[2] - ri[2], p[3] - ri[3]];
             for k in 0..5 {
@@ -256,15 +386,20 @@ pub fn build_jet_operator(
             let nb = topo.k_ring(v, rings);
             last = nb.len();
             let dx: Vec<Vec2> = nb.iter().map(|j| chart.dx(i, j.idx())).collect();
+            // A congruent stencil seen before passed the same fit: share its table.
+            if let Some(t) = op.find_table(&dx) {
+                found = Some((nb, dx, Some(t), Vec::new()));
+                break;
+            }
             if let Some(w) = jet_weights(&dx) {
-                found = Some((nb, w));
+                found = Some((nb, dx, None, w));
                 break;
             }
         }
-        let (nb, w) = found.ok_or((v, last))?;
-        op.push_vertex(nb.into_iter().zip(w));
+        let (nb, dx, t, w) = found.ok_or((v, last))?;
+        op.push_vertex(nb, &dx, t, w);
     }
-    Ok(op)
+    Ok(op.finish())
 }
 
 /// Builds the LSQ-1 gradient operator over one-rings (two-rings where the one-ring is
@@ -286,15 +421,19 @@ pub fn build_gradient_operator(
             let nb = topo.k_ring(v, rings);
             last = nb.len();
             let dx: Vec<Vec2> = nb.iter().map(|j| chart.dx(i, j.idx())).collect();
+            if let Some(t) = op.find_table(&dx) {
+                found = Some((nb, dx, Some(t), Vec::new()));
+                break;
+            }
             if let Some(w) = gradient_weights(&dx) {
-                found = Some((nb, w));
+                found = Some((nb, dx, None, w));
                 break;
             }
         }
-        let (nb, w) = found.ok_or((v, last))?;
-        op.push_vertex(nb.into_iter().zip(w));
+        let (nb, dx, t, w) = found.ok_or((v, last))?;
+        op.push_vertex(nb, &dx, t, w);
     }
-    Ok(op)
+    Ok(op.finish())
 }
 
 #[cfg(test)]
