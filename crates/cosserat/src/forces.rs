@@ -39,14 +39,15 @@ use crate::constitutive::{
     c_apply, curvature_mixed, membrane_resultant, ConstitutiveStress, EnergyDensity, Strain,
 };
 use crate::diagnostics::{vec_bytes, StageTimings};
-use crate::geometry::estimator::{is_degenerate, jet_vertex};
+use crate::geometry::estimator::{is_degenerate, jet_vertex_portable};
+use crate::geometry::stencil::JetOperator;
 use crate::geometry::stencil::Lanes;
 use crate::geometry::{ReferenceGeometry, StepGeometry, VertexGeometry};
 use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
 use crate::math::{Contravariant2, Mat3, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
-use crate::parallel::{par_for_each, par_for_each_pair};
+use crate::parallel::{par_for_each, par_for_each_pair, par_for_each_triple};
 
 /// How internal forces are assembled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -133,10 +134,12 @@ pub struct InternalForces {
     /// CSR of (face, corner) per vertex, for a fixed-order gather of face forces.
     vertex_face_offsets: Vec<u32>,
     vertex_faces: Vec<(u32, u8)>,
-    /// Per-face membrane nodal forces (3 corners) and energy, reused every step.
-    face_forces: Vec<([Vec3; 3], Real)>,
-    /// Per-vertex H_k = A_i G_k (variational), padded to four lanes, reused every step.
-    generalized: Vec<[Lanes; 5]>,
+    /// Per-face membrane nodal forces (corners 1 and 2; corner 0 is minus their sum) and
+    /// energy, reused every step.
+    face_forces: Vec<FaceForce>,
+    /// Per-vertex generalized stresses H_k = A_i G_k (variational) in three four-lane rows,
+    /// reused every step: see [`Generalized`].
+    generalized: Vec<Generalized>,
     moments: Vec<Mat3>,
     fluxes: Vec<Mat3>,
     /// Per-vertex strain, stress and energy density of the last evaluation.
@@ -289,7 +292,7 @@ impl InternalForces {
             reach,
             face_reach,
             collapse: None,
-            face_forces: vec![([Vec3::zeros(); 3], 0.0); faces.len()],
+            face_forces: vec![([Vec3::zeros(); 2], 0.0); faces.len()],
             faces,
             vertex_face_offsets,
             vertex_faces,
@@ -297,7 +300,7 @@ impl InternalForces {
             transpose,
             // Each scheme allocates only the buffers it uses.
             generalized: match scheme {
-                ForceScheme::Variational => vec![[[0.0; 4]; 5]; n],
+                ForceScheme::Variational => vec![[[0.0; 4]; 3]; n],
                 ForceScheme::PaperDivergence => Vec::new(),
             },
             moments: match scheme {
@@ -459,17 +462,7 @@ impl InternalForces {
         let zeta = material.stretch;
         let faces = &self.faces[range.clone()];
         par_for_each(&mut self.face_forces[range], |f, out| {
-            let face = &faces[f];
-            let [i0, i1, i2] = face.corners.map(|c| positions[c as usize]);
-            let ds = crate::math::Mat3x2::from_columns(&[i1 - i0, i2 - i0]);
-            let def = ds * face.rest_inverse;
-            let eps = 0.5 * (def.transpose() * def - crate::math::Mat2::identity());
-            let stress = zeta * (eps.trace() * crate::math::Mat2::identity() + 2.0 * eps);
-            let h = -(def * stress * face.rest_inverse.transpose()) * face.rest_area;
-            let (f1, f2) = (h.column(0).into_owned(), h.column(1).into_owned());
-            let energy =
-                face.rest_area * 0.5 * zeta * (eps.trace().powi(2) + 2.0 * eps.norm_squared());
-            *out = ([-(f1 + f2), f1, f2], energy);
+            *out = membrane_face(zeta, &faces[f], positions);
         });
     }
 
@@ -509,33 +502,32 @@ impl InternalForces {
         while lo < n {
             let hi = (lo + block).min(n);
             let a = Instant::now();
-            par_for_each(&mut verts[lo..hi], |k, g| {
-                jet_vertex(jet, padded, lo + k, g)
-            });
-            for (k, g) in verts[lo..hi].iter().enumerate() {
+            // Fused per-vertex pass: jet geometry, strains, stresses, densities and H_k, while
+            // the vertex's values are still in registers (the same functions of the same inputs
+            // as the two-call path, so bitwise equal to it).
+            par_for_each_triple(
+                &mut verts[lo..hi],
+                &mut self.stresses[lo..hi],
+                &mut self.generalized[lo..hi],
+                |k, g, s, h| {
+                    let i = lo + k;
+                    vertex_pass(jet, padded, material, &rest[i], areas[i], i, g, s, h);
+                },
+            );
+            let b = Instant::now();
+            timings.geometry += b - a;
+            for (k, (g, s)) in verts[lo..hi].iter().zip(&self.stresses[lo..hi]).enumerate() {
                 if is_degenerate(g) {
                     degenerate.push(VertexId((lo + k) as u32));
                 }
                 // The simulation's collapse check, while the block is in cache.
-                let ratio = g.metric.det / rest[lo + k].metric.det;
-                if !(ratio > 1e-8) && collapse.is_none() {
-                    collapse = Some((lo + k, ratio));
+                if collapse.is_none() {
+                    let ratio = g.metric.det / rest[lo + k].metric.det;
+                    if !(ratio > 1e-8) {
+                        collapse = Some((lo + k, ratio));
+                    }
                 }
-            }
-            let b = Instant::now();
-            timings.geometry += b - a;
-            {
-                let verts = &*verts;
-                par_for_each_pair(
-                    &mut self.stresses[lo..hi],
-                    &mut self.generalized[lo..hi],
-                    |k, s, h| {
-                        let i = lo + k;
-                        variational_vertex(material, &verts[i], &rest[i], areas[i], s, h);
-                    },
-                );
-            }
-            for (s, a) in self.stresses[lo..hi].iter().zip(&areas[lo..hi]) {
+                let a = areas[lo + k];
                 e.bend += a * s.density.bend;
                 e.coupling += a * s.density.coupling;
             }
@@ -665,18 +657,28 @@ impl InternalForces {
 /// reaches stay in a core's cache.
 const BLOCK: usize = 512;
 
+/// The generalized stresses H_k(i) = A_i G_k(i) of one vertex (variational scheme), with
+/// ∂W_i/∂r_j = Σ_k G_k w_ijk, packed into three four-lane rows (96 bytes instead of five padded
+/// 3-vectors): H_2, H_3, H_4 are all multiples of the normal a_3, so only their scalar factors
+/// are stored, in the otherwise unused fourth lanes.
+///
+/// `[[H_0, s_2], [H_1, s_3], [a_3, s_4]]` with H_k = s_k a_3 for k = 2, 3, 4; units N·m (H_0,
+/// H_1: N′ and M times area, per unit of the first-derivative weights, 1/m) and N·m² (s_k).
+type Generalized = [Lanes; 3];
+
 /// Strains, stresses and densities of vertex i ([`vertex_stress`]) and its generalized stresses
-/// H_k(i) = A_i G_k(i) (variational scheme), with ∂W_i/∂r_j = Σ_k G_k w_ijk:
+/// H_k(i) = A_i G_k(i) (variational scheme, layout [`Generalized`]), with
+/// ∂W_i/∂r_j = Σ_k G_k w_ijk:
 /// `H = A_i [P_0 + a_3 m_0, P_1 + a_3 m_1, −M^00 a_3, −(M^01 + M^10) a_3, −M^11 a_3]`,
 /// P_β = N′^αβ a_α with N′ = φ C[κ] (the vertex energy's part), m_γ = M^αβ Γ^γ_αβ.
-#[inline]
+#[inline(always)]
 fn variational_vertex(
     material: &CosseratMaterial,
     g: &VertexGeometry,
     r: &VertexGeometry,
     a: Real,
     s: &mut VertexStress,
-    h: &mut [Lanes; 5],
+    h: &mut Generalized,
 ) {
     let ck = vertex_stress(material, g, r, s);
     // ∂W_i/∂ε_i of the vertex energy ½ξC(κ,κ) + φC(ε,κ): φ C[κ].
@@ -690,23 +692,124 @@ fn variational_vertex(
         m.component_mul(&g.christoffel.second_kind[0]).sum(),
         m.component_mul(&g.christoffel.second_kind[1]).sum(),
     ];
+    let h0 = (p.column(0) + a3 * mg[0]) * a;
+    let h1 = (p.column(1) + a3 * mg[1]) * a;
     *h = [
-        (p.column(0) + a3 * mg[0]) * a,
-        (p.column(1) + a3 * mg[1]) * a,
-        a3 * (-m[(0, 0)] * a),
-        a3 * (-(m[(0, 1)] + m[(1, 0)]) * a),
-        a3 * (-m[(1, 1)] * a),
-    ]
-    .map(|v| [v.x, v.y, v.z, 0.0]);
+        [h0.x, h0.y, h0.z, -m[(0, 0)] * a],
+        [h1.x, h1.y, h1.z, -(m[(0, 1)] + m[(1, 0)]) * a],
+        [a3.x, a3.y, a3.z, -m[(1, 1)] * a],
+    ];
+}
+
+/// Nodal forces of the P1 membrane on one face at corners 1 and 2 (N; the force at corner 0 is
+/// −(F_1 + F_2), formed by the gather) and the face's stretching energy A_f ½ζ C(ε, ε) (J).
+///
+/// F = [x_1 − x_0, x_2 − x_0] D⁻¹ (3×2, columns = deformed images of the rest triangle's
+/// orthonormal axes), ε = ½(FᵀF − I) (symmetric 2×2, dimensionless), S = ζ(tr ε I + 2ε) (second
+/// Piola stress, N/m), nodal forces −A_f F S D⁻ᵀ (column c = corner c + 1). Written out per
+/// component (about 90 flops) with the rest data D⁻¹ and A_f precomputed per face. A degenerate
+/// rest face has D⁻¹ = 0 and gives zero force and energy.
+#[inline]
+fn membrane_face(zeta: Real, face: &MembraneFace, positions: &[Point3]) -> FaceForce {
+    let [p0, p1, p2] = face.corners.map(|c| positions[c as usize]);
+    let (e1, e2) = (p1 - p0, p2 - p0);
+    let d = &face.rest_inverse;
+    // Columns of the deformation gradient F = [e1, e2] D⁻¹.
+    let f0 = e1 * d[(0, 0)] + e2 * d[(1, 0)];
+    let f1 = e1 * d[(0, 1)] + e2 * d[(1, 1)];
+    // Green strain ε = ½(FᵀF − I).
+    let e00 = 0.5 * (f0.dot(&f0) - 1.0);
+    let e01 = 0.5 * f0.dot(&f1);
+    let e11 = 0.5 * (f1.dot(&f1) - 1.0);
+    let tr = e00 + e11;
+    // S = ζ(tr ε I + 2ε), then P = F S (first Piola, column c = f0 S_0c + f1 S_1c).
+    let (s00, s01, s11) = (
+        zeta * (tr + 2.0 * e00),
+        zeta * (2.0 * e01),
+        zeta * (tr + 2.0 * e11),
+    );
+    let q0 = f0 * s00 + f1 * s01;
+    let q1 = f0 * s01 + f1 * s11;
+    // −A_f P D⁻ᵀ: column c = −A_f (q0 D⁻¹_c0 + q1 D⁻¹_c1).
+    let a = face.rest_area;
+    let h1 = (q0 * d[(0, 0)] + q1 * d[(0, 1)]) * -a;
+    let h2 = (q0 * d[(1, 0)] + q1 * d[(1, 1)]) * -a;
+    let energy = a * 0.5 * zeta * (tr * tr + 2.0 * (e00 * e00 + 2.0 * (e01 * e01) + e11 * e11));
+    ([h1, h2], energy)
+}
+
+/// Membrane result of one face: nodal forces at corners 1 and 2 (N) and the energy (J), see
+/// [`membrane_face`].
+type FaceForce = ([Vec3; 2], Real);
+
+/// The fused per-vertex pass of the blocked sweep at vertex `i`: the jet geometry into `g`
+/// ([`crate::geometry::estimator::jet_vertex`]), then strains, stresses and densities into `s`
+/// and the generalized stresses into `h` ([`variational_vertex`]) from it and the rest geometry
+/// `r` and rest area `area` (m²). Compiled for AVX where the CPU has it (bitwise the same either
+/// way: the same IEEE operations in the same order, no fused multiply-add).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn vertex_pass(
+    jet: &JetOperator,
+    padded: &[Lanes],
+    material: &CosseratMaterial,
+    r: &VertexGeometry,
+    area: Real,
+    i: usize,
+    g: &mut VertexGeometry,
+    s: &mut VertexStress,
+    h: &mut Generalized,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::parallel::has_avx() {
+        // SAFETY: AVX was detected at run time.
+        return unsafe { vertex_pass_avx(jet, padded, material, r, area, i, g, s, h) };
+    }
+    vertex_pass_portable(jet, padded, material, r, area, i, g, s, h);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn vertex_pass_avx(
+    jet: &JetOperator,
+    padded: &[Lanes],
+    material: &CosseratMaterial,
+    r: &VertexGeometry,
+    area: Real,
+    i: usize,
+    g: &mut VertexGeometry,
+    s: &mut VertexStress,
+    h: &mut Generalized,
+) {
+    crate::geometry::estimator::jet_vertex_avx(jet, padded, i, g);
+    variational_vertex(material, g, r, area, s, h);
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn vertex_pass_portable(
+    jet: &JetOperator,
+    padded: &[Lanes],
+    material: &CosseratMaterial,
+    r: &VertexGeometry,
+    area: Real,
+    i: usize,
+    g: &mut VertexGeometry,
+    s: &mut VertexStress,
+    h: &mut Generalized,
+) {
+    jet_vertex_portable(jet, padded, i, g);
+    variational_vertex(material, g, r, area, s, h);
 }
 
 /// The read-only inputs of the gather (pass 3 of the variational scheme).
 struct GatherContext<'a> {
     jet: &'a crate::geometry::stencil::JetOperator,
     areas: &'a [Real],
-    h: &'a [[Lanes; 5]],
+    h: &'a [Generalized],
     transpose: &'a Transpose,
-    face_forces: &'a [([Vec3; 3], Real)],
+    face_forces: &'a [FaceForce],
     vertex_face_offsets: &'a [u32],
     vertex_faces: &'a [(u32, u8)],
 }
@@ -715,20 +818,61 @@ impl GatherContext<'_> {
     /// F_j = Σ_{f∋j} F_f,j − Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk into `f`, and
     /// the faces' stretching energy shared out to vertex j (it replaces the vertex estimate of
     /// the stretching density in `s`).
+    /// Compiled for AVX where the CPU has it (bitwise the same either way).
     #[inline]
     fn at(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::parallel::has_avx() {
+            // SAFETY: AVX was detected at run time.
+            return unsafe { self.at_avx(j, f, s) };
+        }
+        self.at_portable(j, f, s);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn at_avx(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
+        let (acc, w) = self.faces_at(j);
+        s.density.stretch = w / self.areas[j];
+        let t = self.transpose;
+        let sources = &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize];
+        let acc = gather_avx(
+            [acc.x, acc.y, acc.z, 0.0],
+            sources,
+            self.h,
+            self.jet.flat_weights(),
+            &t.centre[self.jet.table(j)],
+            j,
+        );
+        *f = Vec3::new(acc[0], acc[1], acc[2]);
+    }
+
+    /// Σ_{f∋j} F_f,j (N) and the faces' energy shared out to j (J), in the fixed order of the
+    /// vertex's face list.
+    #[inline(always)]
+    fn faces_at(&self, j: usize) -> (Vec3, Real) {
         let (off, vf) = (self.vertex_face_offsets, self.vertex_faces);
         let mut acc = Vec3::zeros();
         let mut w = 0.0;
         for (face, corner) in &vf[off[j] as usize..off[j + 1] as usize] {
-            let (nodal, energy) = &self.face_forces[*face as usize];
-            acc += nodal[*corner as usize];
+            let ([f1, f2], energy) = &self.face_forces[*face as usize];
+            acc += match corner {
+                0 => -(f1 + f2),
+                1 => *f1,
+                _ => *f2,
+            };
             w += energy / 3.0;
         }
+        (acc, w)
+    }
+
+    #[inline(always)]
+    fn at_portable(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
+        let (acc, w) = self.faces_at(j);
         s.density.stretch = w / self.areas[j];
         let t = self.transpose;
         let sources = &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize];
-        let acc = gather(
+        let acc = gather_portable(
             [acc.x, acc.y, acc.z, 0.0],
             sources,
             self.h,
@@ -742,74 +886,91 @@ impl GatherContext<'_> {
 
 /// The jet part of the gather at vertex j, starting from `acc`:
 /// `acc − Σ_k [Σ_{(i, e) ∈ sources} H_k(i) w_ek − H_k(j) centre_k]`, per lane, in a fixed order
-/// (compiled for AVX where the CPU has it; bitwise the same either way).
-#[inline]
-fn gather(
-    acc: Lanes,
-    sources: &[(u32, u32)],
-    h: &[[Lanes; 5]],
-    weights: &[[Real; 5]],
-    centre: &[Real; 5],
-    j: usize,
-) -> Lanes {
-    #[cfg(target_arch = "x86_64")]
-    if crate::parallel::has_avx() {
-        // SAFETY: AVX was detected at run time.
-        return unsafe { gather_avx(acc, sources, h, weights, centre, j) };
-    }
-    gather_portable(acc, sources, h, weights, centre, j)
-}
-
+/// (inlined into [`GatherContext::at`], which is compiled for AVX where the CPU has it).
+/// [`gather_portable`] in 256-bit AVX intrinsics: the same operations per lane in the same
+/// order (separate multiply and add, exact negation), so bitwise equal to it.
+///
+/// # Safety
+/// The CPU must support AVX.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
+#[inline]
 unsafe fn gather_avx(
     acc: Lanes,
     sources: &[(u32, u32)],
-    h: &[[Lanes; 5]],
+    h: &[Generalized],
     weights: &[[Real; 5]],
     centre: &[Real; 5],
     j: usize,
 ) -> Lanes {
-    gather_portable(acc, sources, h, weights, centre, j)
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
+        _mm256_sub_pd, _mm256_xor_pd,
+    };
+    let neg = _mm256_set1_pd(-0.0);
+    let hj = &h[j];
+    let tj = hj[0][3] * centre[2] + hj[1][3] * centre[3] + hj[2][3] * centre[4];
+    let row = |r: &Lanes| _mm256_loadu_pd(r.as_ptr());
+    let mut p0 = _mm256_xor_pd(_mm256_mul_pd(row(&hj[0]), _mm256_set1_pd(centre[0])), neg);
+    let mut p1 = _mm256_xor_pd(_mm256_mul_pd(row(&hj[1]), _mm256_set1_pd(centre[1])), neg);
+    let mut p2 = _mm256_xor_pd(_mm256_mul_pd(row(&hj[2]), _mm256_set1_pd(tj)), neg);
+    for (i, e) in sources {
+        let hi = &h[*i as usize];
+        let w = &weights[*e as usize];
+        let t = hi[0][3] * w[2] + hi[1][3] * w[3] + hi[2][3] * w[4];
+        p0 = _mm256_add_pd(p0, _mm256_mul_pd(row(&hi[0]), _mm256_set1_pd(w[0])));
+        p1 = _mm256_add_pd(p1, _mm256_mul_pd(row(&hi[1]), _mm256_set1_pd(w[1])));
+        p2 = _mm256_add_pd(p2, _mm256_mul_pd(row(&hi[2]), _mm256_set1_pd(t)));
+    }
+    let sum = _mm256_add_pd(_mm256_add_pd(p0, p1), p2);
+    let out = _mm256_sub_pd(_mm256_loadu_pd(acc.as_ptr()), sum);
+    let mut o = [0.0; 4];
+    _mm256_storeu_pd(o.as_mut_ptr(), out);
+    [o[0], o[1], o[2], acc[3]]
 }
 
 #[inline(always)]
 fn gather_portable(
     acc: Lanes,
     sources: &[(u32, u32)],
-    h: &[[Lanes; 5]],
+    h: &[Generalized],
     weights: &[[Real; 5]],
     centre: &[Real; 5],
     j: usize,
 ) -> Lanes {
-    // One partial sum per k (five independent dependency chains instead of one long one):
-    // part_k = Σ_i H_k(i) w_ijk − H_k(j) Σ_l w_jlk.
+    // Three partial sums (independent dependency chains): the two tangential rows
+    // part_β = Σ_i H_β(i) w_ijβ − H_β(j) Σ_l w_jlβ, and the normal one
+    // part_n = Σ_i a_3(i) t_i − a_3(j) t_j with t_i = Σ_{k≥2} s_k(i) w_ijk (t_j with the centre
+    // sums), which is Σ_{k≥2} of the same terms since H_k = s_k a_3. Lane 3 of the sums carries
+    // the scalars along and is discarded.
     let hj = &h[j];
-    let mut part = [[0.0; 4]; 5];
-    for k in 0..5 {
-        for l in 0..4 {
-            part[k][l] = -(hj[k][l] * centre[k]);
-        }
+    let tj = hj[0][3] * centre[2] + hj[1][3] * centre[3] + hj[2][3] * centre[4];
+    let mut part = [[0.0; 4]; 3];
+    for l in 0..4 {
+        part[0][l] = -(hj[0][l] * centre[0]);
+        part[1][l] = -(hj[1][l] * centre[1]);
+        part[2][l] = -(hj[2][l] * tj);
     }
     for (i, e) in sources {
         let hi = &h[*i as usize];
         let w = &weights[*e as usize];
-        for k in 0..5 {
-            for l in 0..4 {
-                part[k][l] += hi[k][l] * w[k];
-            }
+        let t = hi[0][3] * w[2] + hi[1][3] * w[3] + hi[2][3] * w[4];
+        for l in 0..4 {
+            part[0][l] += hi[0][l] * w[0];
+            part[1][l] += hi[1][l] * w[1];
+            part[2][l] += hi[2][l] * t;
         }
     }
     let mut out = acc;
-    for l in 0..4 {
-        out[l] -= ((part[0][l] + part[1][l]) + (part[2][l] + part[3][l])) + part[4][l];
+    for l in 0..3 {
+        out[l] -= (part[0][l] + part[1][l]) + part[2][l];
     }
     out
 }
 
 /// Strains, constitutive and membrane resultants and energy densities at one vertex into `s`
 /// (its `transverse` set to zero); returns C[κ], which the variational scheme reuses.
-#[inline]
+#[inline(always)]
 fn vertex_stress(
     material: &CosseratMaterial,
     g: &VertexGeometry,

@@ -46,6 +46,34 @@ pub(crate) fn par_for_each_pair<A: Send, B: Send>(
     }
 }
 
+/// `f(i, &mut a[i], &mut b[i], &mut c[i])` for every i; `a`, `b` and `c` have equal lengths.
+pub(crate) fn par_for_each_triple<A: Send, B: Send, C: Send>(
+    a: &mut [A],
+    b: &mut [B],
+    c: &mut [C],
+    f: impl Fn(usize, &mut A, &mut B, &mut C) + Sync + Send,
+) {
+    debug_assert!(a.len() == b.len() && b.len() == c.len());
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        a.par_iter_mut()
+            .zip(b.par_iter_mut())
+            .zip(c.par_iter_mut())
+            .with_min_len(256)
+            .enumerate()
+            .for_each(|(i, ((x, y), z))| f(i, x, y, z));
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        a.iter_mut()
+            .zip(b.iter_mut())
+            .zip(c.iter_mut())
+            .enumerate()
+            .for_each(|(i, ((x, y), z))| f(i, x, y, z));
+    }
+}
+
 /// True when the CPU runs AVX instructions, detected once at run time. The hot stencil loops are
 /// compiled twice, for the baseline target and with AVX enabled, from the same source: both do
 /// the same IEEE operations per lane in the same order (no fused multiply-add, which Rust never

@@ -369,6 +369,37 @@ pub(crate) fn jet_vertex(jet: &JetOperator, padded: &[Lanes], i: usize, g: &mut 
     jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
 }
 
+/// [`jet_vertex`] with the stencil sums compiled for the caller's target features, for inlining
+/// into a caller that is itself compiled for AVX (bitwise equal to [`jet_vertex`]).
+#[inline(always)]
+pub(crate) fn jet_vertex_portable(
+    jet: &JetOperator,
+    padded: &[Lanes],
+    i: usize,
+    g: &mut VertexGeometry,
+) {
+    let d = jet.apply_padded_portable(padded, i);
+    jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
+}
+
+/// [`jet_vertex`] with the stencil sums in AVX intrinsics, for inlining into a caller compiled
+/// for AVX (bitwise equal to [`jet_vertex`]).
+///
+/// # Safety
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+pub(crate) unsafe fn jet_vertex_avx(
+    jet: &JetOperator,
+    padded: &[Lanes],
+    i: usize,
+    g: &mut VertexGeometry,
+) {
+    let d = jet.apply_padded_intrinsics(padded, i);
+    jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
+}
+
 /// The jet estimate at vertex `i` (the immediate counterpart of [`Estimator::update`]).
 ///
 /// a_α and r_,αβ from the weights, a_3 = a_0 × a_1/|·| (NaN when the tangents are parallel),

@@ -257,11 +257,41 @@ impl Operator<5> {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     unsafe fn apply_padded_avx(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
-        self.apply_padded_portable(padded, i)
+        self.apply_padded_intrinsics(padded, i)
+    }
+
+    /// [`Self::apply_padded_portable`] written with 256-bit AVX intrinsics: one register per
+    /// sum d_k, a separate multiply and add per lane (no fused multiply-add), so bitwise equal.
+    /// LLVM's auto-vectorizer only used 128-bit halves for the portable loop.
+    ///
+    /// # Safety
+    /// The CPU must support AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline]
+    pub(crate) unsafe fn apply_padded_intrinsics(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
+        use std::arch::x86_64::{
+            _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
+            _mm256_storeu_pd, _mm256_sub_pd,
+        };
+        let (nb, w) = self.stencil(i);
+        let ri = _mm256_loadu_pd(padded[i].as_ptr());
+        let mut d = [_mm256_setzero_pd(); 5];
+        for (j, c) in nb.iter().zip(w) {
+            let e = _mm256_sub_pd(_mm256_loadu_pd(padded[j.idx()].as_ptr()), ri);
+            for k in 0..5 {
+                d[k] = _mm256_add_pd(d[k], _mm256_mul_pd(e, _mm256_set1_pd(c[k])));
+            }
+        }
+        let mut out = [[0.0; 4]; 5];
+        for k in 0..5 {
+            _mm256_storeu_pd(out[k].as_mut_ptr(), d[k]);
+        }
+        out
     }
 
     #[inline(always)]
-    fn apply_padded_portable(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
+    pub(crate) fn apply_padded_portable(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
         let (nb, w) = self.stencil(i);
         let ri = padded[i];
         let mut d = [[0.0; 4]; 5];
