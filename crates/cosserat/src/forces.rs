@@ -47,7 +47,7 @@ use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
 use crate::math::{Contravariant2, Mat3, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
-use crate::parallel::{par_for_each, par_for_each_pair, par_for_each_triple};
+use crate::parallel::{par_chunks_triple, par_for_each, par_for_each_pair};
 
 /// How internal forces are assembled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -151,6 +151,8 @@ pub struct InternalForces {
     /// Variational: for every j, one past the largest face index that the forces of vertices
     /// 0..=j read (a prefix maximum).
     face_reach: Vec<u32>,
+    /// Per-chunk results of the blocked sweep's fused pass (variational), reused every step.
+    summaries: Vec<ChunkSummary>,
     /// The first vertex (index order) whose area ratio a/A is not above 1e-8, with the ratio, as
     /// found by the last blocked sweep; `None` when the last evaluation was not blocked.
     collapse: Option<Option<(usize, Real)>>,
@@ -292,6 +294,10 @@ impl InternalForces {
             reach,
             face_reach,
             collapse: None,
+            summaries: match scheme {
+                ForceScheme::Variational => vec![ChunkSummary::default(); n.div_ceil(CHUNK)],
+                ForceScheme::PaperDivergence => Vec::new(),
+            },
             face_forces: vec![([Vec3::zeros(); 2], 0.0); faces.len()],
             faces,
             vertex_face_offsets,
@@ -343,6 +349,7 @@ impl InternalForces {
             + vec_bytes(&self.stresses)
             + vec_bytes(&self.reach)
             + vec_bytes(&self.face_reach)
+            + vec_bytes(&self.summaries)
     }
 
     /// Evaluates strains, stresses, energies and the internal nodal forces at `positions`, whose
@@ -403,10 +410,18 @@ impl InternalForces {
         }
         let start = Instant::now();
         let mut e = InternalEnergy::default();
-        for (s, a) in self.stresses.iter().zip(areas) {
-            e.stretch += a * s.density.stretch;
-            e.bend += a * s.density.bend;
-            e.coupling += a * s.density.coupling;
+        // Partial sums per chunk of CHUNK vertices, then over the chunks in order (the blocked
+        // sweep's order, see `ChunkSummary`).
+        for (s, a) in self.stresses.chunks(CHUNK).zip(areas.chunks(CHUNK)) {
+            let mut part = InternalEnergy::default();
+            for (s, a) in s.iter().zip(a) {
+                part.stretch += a * s.density.stretch;
+                part.bend += a * s.density.bend;
+                part.coupling += a * s.density.coupling;
+            }
+            e.stretch += part.stretch;
+            e.bend += part.bend;
+            e.coupling += part.coupling;
         }
         if self.scheme == ForceScheme::Variational {
             // The stretching energy is the faces' (the per-vertex densities above were replaced by
@@ -504,32 +519,44 @@ impl InternalForces {
             let a = Instant::now();
             // Fused per-vertex pass: jet geometry, strains, stresses, densities and H_k, while
             // the vertex's values are still in registers (the same functions of the same inputs
-            // as the two-call path, so bitwise equal to it).
-            par_for_each_triple(
+            // as the two-call path, so bitwise equal to it), then per chunk of CHUNK vertices
+            // the degeneracy and collapse scans and the energy partial sums, by the thread
+            // that computed the chunk (see `ChunkSummary`).
+            par_chunks_triple(
                 &mut verts[lo..hi],
                 &mut self.stresses[lo..hi],
                 &mut self.generalized[lo..hi],
-                |k, g, s, h| {
-                    let i = lo + k;
-                    vertex_pass(jet, padded, material, &rest[i], areas[i], i, g, s, h);
+                &mut self.summaries[lo / CHUNK..hi.div_ceil(CHUNK)],
+                CHUNK,
+                |first, gs, ss, hs| {
+                    let first = lo + first;
+                    for (k, ((g, s), h)) in gs.iter_mut().zip(ss.iter_mut()).zip(hs).enumerate() {
+                        let i = first + k;
+                        vertex_pass(jet, padded, material, &rest[i], areas[i], i, g, s, h);
+                    }
+                    ChunkSummary::scan(first, gs, ss, rest, areas)
                 },
             );
             let b = Instant::now();
             timings.geometry += b - a;
-            for (k, (g, s)) in verts[lo..hi].iter().zip(&self.stresses[lo..hi]).enumerate() {
-                if is_degenerate(g) {
-                    degenerate.push(VertexId((lo + k) as u32));
-                }
-                // The simulation's collapse check, while the block is in cache.
-                if collapse.is_none() {
-                    let ratio = g.metric.det / rest[lo + k].metric.det;
-                    if !(ratio > 1e-8) {
-                        collapse = Some((lo + k, ratio));
+            for (c, sum) in self.summaries[lo / CHUNK..hi.div_ceil(CHUNK)]
+                .iter()
+                .enumerate()
+            {
+                e.bend += sum.bend;
+                e.coupling += sum.coupling;
+                if sum.degenerate {
+                    let first = lo + c * CHUNK;
+                    let last = (first + CHUNK).min(hi);
+                    for (k, g) in verts[first..last].iter().enumerate() {
+                        if is_degenerate(g) {
+                            degenerate.push(VertexId((first + k) as u32));
+                        }
                     }
                 }
-                let a = areas[lo + k];
-                e.bend += a * s.density.bend;
-                e.coupling += a * s.density.coupling;
+                if collapse.is_none() {
+                    collapse = sum.collapse;
+                }
             }
             let c = Instant::now();
             timings.stress += c - b;
@@ -653,9 +680,53 @@ impl InternalForces {
 }
 
 /// Vertices per block of [`InternalForces::evaluate_blocked`] and thread: small enough that a
-/// block's jet weights (about 0.9 kB per vertex with two-ring stencils) and the rows the gather
-/// reaches stay in a core's cache.
+/// block's per-vertex geometry, stresses and H (about 0.7 kB per vertex) and the rows the
+/// gather reaches stay in a core's L2 cache. A multiple of [`CHUNK`].
 const BLOCK: usize = 512;
+
+/// Vertices per chunk of the fused pass: the unit of parallel work (four chunks at least per
+/// task) and of the energy partial sums. Fixed, so that the sums' order, and with it every bit
+/// of the energies, is the same for any thread count.
+const CHUNK: usize = 64;
+
+/// What one chunk of the fused pass reports, computed by the thread that computed the chunk (so
+/// the scans read cache-hot data): the partial energy sums Σ A_i W_i over its vertices in index
+/// order (J), whether any of its vertices is degenerate, and its first vertex whose area ratio
+/// a/A is not above 1e-8, with the ratio.
+#[derive(Debug, Clone, Copy, Default)]
+struct ChunkSummary {
+    bend: Real,
+    coupling: Real,
+    degenerate: bool,
+    collapse: Option<(usize, Real)>,
+}
+
+impl ChunkSummary {
+    /// The summary of the chunk of vertices `first..first + gs.len()`.
+    fn scan(
+        first: usize,
+        gs: &[VertexGeometry],
+        ss: &[VertexStress],
+        rest: &[VertexGeometry],
+        areas: &[Real],
+    ) -> Self {
+        let mut out = Self::default();
+        for (k, (g, s)) in gs.iter().zip(ss).enumerate() {
+            let i = first + k;
+            out.degenerate |= is_degenerate(g);
+            // The simulation's collapse check, while the chunk is in cache.
+            if out.collapse.is_none() {
+                let ratio = g.metric.det / rest[i].metric.det;
+                if !(ratio > 1e-8) {
+                    out.collapse = Some((i, ratio));
+                }
+            }
+            out.bend += areas[i] * s.density.bend;
+            out.coupling += areas[i] * s.density.coupling;
+        }
+        out
+    }
+}
 
 /// The generalized stresses H_k(i) = A_i G_k(i) of one vertex (variational scheme), with
 /// ∂W_i/∂r_j = Σ_k G_k w_ijk, packed into three four-lane rows (96 bytes instead of five padded
@@ -707,35 +778,132 @@ fn variational_vertex(
 /// F = [x_1 − x_0, x_2 − x_0] D⁻¹ (3×2, columns = deformed images of the rest triangle's
 /// orthonormal axes), ε = ½(FᵀF − I) (symmetric 2×2, dimensionless), S = ζ(tr ε I + 2ε) (second
 /// Piola stress, N/m), nodal forces −A_f F S D⁻ᵀ (column c = corner c + 1). Written out per
-/// component (about 90 flops) with the rest data D⁻¹ and A_f precomputed per face. A degenerate
-/// rest face has D⁻¹ = 0 and gives zero force and energy.
+/// component (about 90 flops) with the rest data D⁻¹ and A_f precomputed per face; compiled
+/// for AVX where the CPU has it (bitwise the same either way). A degenerate rest face has
+/// D⁻¹ = 0 and gives zero force and energy.
 #[inline]
 fn membrane_face(zeta: Real, face: &MembraneFace, positions: &[Point3]) -> FaceForce {
-    let [p0, p1, p2] = face.corners.map(|c| positions[c as usize]);
-    let (e1, e2) = (p1 - p0, p2 - p0);
-    let d = &face.rest_inverse;
-    // Columns of the deformation gradient F = [e1, e2] D⁻¹.
-    let f0 = e1 * d[(0, 0)] + e2 * d[(1, 0)];
-    let f1 = e1 * d[(0, 1)] + e2 * d[(1, 1)];
-    // Green strain ε = ½(FᵀF − I).
-    let e00 = 0.5 * (f0.dot(&f0) - 1.0);
-    let e01 = 0.5 * f0.dot(&f1);
-    let e11 = 0.5 * (f1.dot(&f1) - 1.0);
+    #[cfg(target_arch = "x86_64")]
+    if crate::parallel::has_avx() {
+        // SAFETY: AVX was detected at run time.
+        return unsafe { membrane_face_avx(zeta, face, positions) };
+    }
+    membrane_face_portable(zeta, face, positions)
+}
+
+/// The strain-to-energy part of [`membrane_face`] shared by both paths: from the metric
+/// entries c_αβ = f_α · f_β of FᵀF, the stress S = ζ(tr ε I + 2ε) as (S_00, S_01, S_11) and the
+/// energy density ½ζ(tr² ε + 2|ε|²) (J/m²).
+#[inline(always)]
+fn membrane_stress(zeta: Real, c00: Real, c01: Real, c11: Real) -> ([Real; 3], Real) {
+    let e00 = 0.5 * (c00 - 1.0);
+    let e01 = 0.5 * c01;
+    let e11 = 0.5 * (c11 - 1.0);
     let tr = e00 + e11;
-    // S = ζ(tr ε I + 2ε), then P = F S (first Piola, column c = f0 S_0c + f1 S_1c).
-    let (s00, s01, s11) = (
+    let stress = [
         zeta * (tr + 2.0 * e00),
         zeta * (2.0 * e01),
         zeta * (tr + 2.0 * e11),
+    ];
+    let density = 0.5 * zeta * (tr * tr + 2.0 * (e00 * e00 + 2.0 * (e01 * e01) + e11 * e11));
+    (stress, density)
+}
+
+/// (a_x b_x + a_y b_y) + a_z b_z, the summation order both membrane paths use.
+#[inline(always)]
+fn dot3(a: &[Real; 4], b: &[Real; 4]) -> Real {
+    (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]
+}
+
+#[inline(always)]
+fn membrane_face_portable(zeta: Real, face: &MembraneFace, positions: &[Point3]) -> FaceForce {
+    let [p0, p1, p2] = face.corners.map(|c| positions[c as usize]);
+    let d = &face.rest_inverse;
+    let (d00, d01, d10, d11) = (d[(0, 0)], d[(0, 1)], d[(1, 0)], d[(1, 1)]);
+    let mut e1 = [0.0; 4];
+    let mut e2 = [0.0; 4];
+    for l in 0..3 {
+        e1[l] = p1[l] - p0[l];
+        e2[l] = p2[l] - p0[l];
+    }
+    // Columns of the deformation gradient F = [e1, e2] D⁻¹.
+    let (mut f0, mut f1) = ([0.0; 4], [0.0; 4]);
+    for l in 0..4 {
+        f0[l] = e1[l] * d00 + e2[l] * d10;
+        f1[l] = e1[l] * d01 + e2[l] * d11;
+    }
+    let ([s00, s01, s11], w) =
+        membrane_stress(zeta, dot3(&f0, &f0), dot3(&f0, &f1), dot3(&f1, &f1));
+    // P = F S (column c = f0 S_0c + f1 S_1c), then −A_f P D⁻ᵀ (column c = −A_f (q0 D⁻¹_c0 +
+    // q1 D⁻¹_c1)).
+    let na = -face.rest_area;
+    let (mut h1, mut h2) = (Vec3::zeros(), Vec3::zeros());
+    for l in 0..3 {
+        let q0 = f0[l] * s00 + f1[l] * s01;
+        let q1 = f0[l] * s01 + f1[l] * s11;
+        h1[l] = (q0 * d00 + q1 * d01) * na;
+        h2[l] = (q0 * d10 + q1 * d11) * na;
+    }
+    ([h1, h2], face.rest_area * w)
+}
+
+/// [`membrane_face_portable`] in 256-bit AVX intrinsics (lanes x, y, z, 0): the same operations
+/// per lane in the same order, so bitwise equal.
+///
+/// # Safety
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn membrane_face_avx(zeta: Real, face: &MembraneFace, positions: &[Point3]) -> FaceForce {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_set_pd, _mm256_storeu_pd,
+        _mm256_sub_pd,
+    };
+    let [p0, p1, p2] = face
+        .corners
+        .map(|c| positions[c as usize])
+        .map(|p| _mm256_set_pd(0.0, p.z, p.y, p.x));
+    let d = &face.rest_inverse;
+    let (d00, d01, d10, d11) = (
+        _mm256_set1_pd(d[(0, 0)]),
+        _mm256_set1_pd(d[(0, 1)]),
+        _mm256_set1_pd(d[(1, 0)]),
+        _mm256_set1_pd(d[(1, 1)]),
     );
-    let q0 = f0 * s00 + f1 * s01;
-    let q1 = f0 * s01 + f1 * s11;
-    // −A_f P D⁻ᵀ: column c = −A_f (q0 D⁻¹_c0 + q1 D⁻¹_c1).
-    let a = face.rest_area;
-    let h1 = (q0 * d[(0, 0)] + q1 * d[(0, 1)]) * -a;
-    let h2 = (q0 * d[(1, 0)] + q1 * d[(1, 1)]) * -a;
-    let energy = a * 0.5 * zeta * (tr * tr + 2.0 * (e00 * e00 + 2.0 * (e01 * e01) + e11 * e11));
-    ([h1, h2], energy)
+    let (e1, e2) = (_mm256_sub_pd(p1, p0), _mm256_sub_pd(p2, p0));
+    let f0 = _mm256_add_pd(_mm256_mul_pd(e1, d00), _mm256_mul_pd(e2, d10));
+    let f1 = _mm256_add_pd(_mm256_mul_pd(e1, d01), _mm256_mul_pd(e2, d11));
+    let (mut a0, mut a1) = ([0.0; 4], [0.0; 4]);
+    _mm256_storeu_pd(a0.as_mut_ptr(), f0);
+    _mm256_storeu_pd(a1.as_mut_ptr(), f1);
+    let ([s00, s01, s11], w) =
+        membrane_stress(zeta, dot3(&a0, &a0), dot3(&a0, &a1), dot3(&a1, &a1));
+    let (s00, s01, s11) = (
+        _mm256_set1_pd(s00),
+        _mm256_set1_pd(s01),
+        _mm256_set1_pd(s11),
+    );
+    let q0 = _mm256_add_pd(_mm256_mul_pd(f0, s00), _mm256_mul_pd(f1, s01));
+    let q1 = _mm256_add_pd(_mm256_mul_pd(f0, s01), _mm256_mul_pd(f1, s11));
+    let na = _mm256_set1_pd(-face.rest_area);
+    let h1 = _mm256_mul_pd(
+        _mm256_add_pd(_mm256_mul_pd(q0, d00), _mm256_mul_pd(q1, d01)),
+        na,
+    );
+    let h2 = _mm256_mul_pd(
+        _mm256_add_pd(_mm256_mul_pd(q0, d10), _mm256_mul_pd(q1, d11)),
+        na,
+    );
+    let (mut o1, mut o2) = ([0.0; 4], [0.0; 4]);
+    _mm256_storeu_pd(o1.as_mut_ptr(), h1);
+    _mm256_storeu_pd(o2.as_mut_ptr(), h2);
+    (
+        [
+            Vec3::new(o1[0], o1[1], o1[2]),
+            Vec3::new(o2[0], o2[1], o2[2]),
+        ],
+        face.rest_area * w,
+    )
 }
 
 /// Membrane result of one face: nodal forces at corners 1 and 2 (N) and the energy (J), see
@@ -856,14 +1024,11 @@ impl GatherContext<'_> {
         let mut w = 0.0;
         for (face, corner) in &vf[off[j] as usize..off[j + 1] as usize] {
             let ([f1, f2], energy) = &self.face_forces[*face as usize];
-            acc += match corner {
-                0 => -(f1 + f2),
-                1 => *f1,
-                _ => *f2,
-            };
-            w += energy / 3.0;
+            // Indexed, not branched on: the corner pattern defeats the branch predictor.
+            acc += [-(f1 + f2), *f1, *f2][*corner as usize];
+            w += energy;
         }
-        (acc, w)
+        (acc, w / 3.0)
     }
 
     #[inline(always)]
@@ -904,24 +1069,55 @@ unsafe fn gather_avx(
     j: usize,
 ) -> Lanes {
     use std::arch::x86_64::{
-        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
-        _mm256_sub_pd, _mm256_xor_pd,
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
+        _mm256_storeu_pd, _mm256_sub_pd, _mm256_xor_pd,
     };
     let neg = _mm256_set1_pd(-0.0);
     let hj = &h[j];
     let tj = hj[0][3] * centre[2] + hj[1][3] * centre[3] + hj[2][3] * centre[4];
     let row = |r: &Lanes| _mm256_loadu_pd(r.as_ptr());
-    let mut p0 = _mm256_xor_pd(_mm256_mul_pd(row(&hj[0]), _mm256_set1_pd(centre[0])), neg);
-    let mut p1 = _mm256_xor_pd(_mm256_mul_pd(row(&hj[1]), _mm256_set1_pd(centre[1])), neg);
-    let mut p2 = _mm256_xor_pd(_mm256_mul_pd(row(&hj[2]), _mm256_set1_pd(tj)), neg);
-    for (i, e) in sources {
+    // Odd sources (and the centre) in `a`, even ones in `b`; unrolled by two so that the six
+    // accumulators stay in registers.
+    let mut a0 = _mm256_xor_pd(_mm256_mul_pd(row(&hj[0]), _mm256_set1_pd(centre[0])), neg);
+    let mut a1 = _mm256_xor_pd(_mm256_mul_pd(row(&hj[1]), _mm256_set1_pd(centre[1])), neg);
+    let mut a2 = _mm256_xor_pd(_mm256_mul_pd(row(&hj[2]), _mm256_set1_pd(tj)), neg);
+    let (mut b0, mut b1, mut b2) = (
+        _mm256_setzero_pd(),
+        _mm256_setzero_pd(),
+        _mm256_setzero_pd(),
+    );
+    let term = |(i, e): &(u32, u32)| {
         let hi = &h[*i as usize];
         let w = &weights[*e as usize];
         let t = hi[0][3] * w[2] + hi[1][3] * w[3] + hi[2][3] * w[4];
-        p0 = _mm256_add_pd(p0, _mm256_mul_pd(row(&hi[0]), _mm256_set1_pd(w[0])));
-        p1 = _mm256_add_pd(p1, _mm256_mul_pd(row(&hi[1]), _mm256_set1_pd(w[1])));
-        p2 = _mm256_add_pd(p2, _mm256_mul_pd(row(&hi[2]), _mm256_set1_pd(t)));
+        [
+            _mm256_mul_pd(row(&hi[0]), _mm256_set1_pd(w[0])),
+            _mm256_mul_pd(row(&hi[1]), _mm256_set1_pd(w[1])),
+            _mm256_mul_pd(row(&hi[2]), _mm256_set1_pd(t)),
+        ]
+    };
+    let mut pairs = sources.chunks_exact(2);
+    for pair in &mut pairs {
+        let [x0, x1, x2] = term(&pair[0]);
+        b0 = _mm256_add_pd(b0, x0);
+        b1 = _mm256_add_pd(b1, x1);
+        b2 = _mm256_add_pd(b2, x2);
+        let [y0, y1, y2] = term(&pair[1]);
+        a0 = _mm256_add_pd(a0, y0);
+        a1 = _mm256_add_pd(a1, y1);
+        a2 = _mm256_add_pd(a2, y2);
     }
+    if let [last] = pairs.remainder() {
+        let [x0, x1, x2] = term(last);
+        b0 = _mm256_add_pd(b0, x0);
+        b1 = _mm256_add_pd(b1, x1);
+        b2 = _mm256_add_pd(b2, x2);
+    }
+    let (p0, p1, p2) = (
+        _mm256_add_pd(a0, b0),
+        _mm256_add_pd(a1, b1),
+        _mm256_add_pd(a2, b2),
+    );
     let sum = _mm256_add_pd(_mm256_add_pd(p0, p1), p2);
     let out = _mm256_sub_pd(_mm256_loadu_pd(acc.as_ptr()), sum);
     let mut o = [0.0; 4];
@@ -943,18 +1139,21 @@ fn gather_portable(
     // part_n = Σ_i a_3(i) t_i − a_3(j) t_j with t_i = Σ_{k≥2} s_k(i) w_ijk (t_j with the centre
     // sums), which is Σ_{k≥2} of the same terms since H_k = s_k a_3. Lane 3 of the sums carries
     // the scalars along and is discarded.
+    // Each row is summed as two partial sums (the centre term and the odd sources; the even
+    // sources), added at the end: shorter add dependency chains.
     let hj = &h[j];
     let tj = hj[0][3] * centre[2] + hj[1][3] * centre[3] + hj[2][3] * centre[4];
-    let mut part = [[0.0; 4]; 3];
+    let mut part = [[[0.0; 4]; 3]; 2];
     for l in 0..4 {
-        part[0][l] = -(hj[0][l] * centre[0]);
-        part[1][l] = -(hj[1][l] * centre[1]);
-        part[2][l] = -(hj[2][l] * tj);
+        part[0][0][l] = -(hj[0][l] * centre[0]);
+        part[0][1][l] = -(hj[1][l] * centre[1]);
+        part[0][2][l] = -(hj[2][l] * tj);
     }
-    for (i, e) in sources {
+    for (n, (i, e)) in sources.iter().enumerate() {
         let hi = &h[*i as usize];
         let w = &weights[*e as usize];
         let t = hi[0][3] * w[2] + hi[1][3] * w[3] + hi[2][3] * w[4];
+        let part = &mut part[(n & 1) ^ 1];
         for l in 0..4 {
             part[0][l] += hi[0][l] * w[0];
             part[1][l] += hi[1][l] * w[1];
@@ -963,7 +1162,8 @@ fn gather_portable(
     }
     let mut out = acc;
     for l in 0..3 {
-        out[l] -= (part[0][l] + part[1][l]) + part[2][l];
+        let r = [0, 1, 2].map(|r| part[0][r][l] + part[1][r][l]);
+        out[l] -= (r[0] + r[1]) + r[2];
     }
     out
 }

@@ -46,31 +46,38 @@ pub(crate) fn par_for_each_pair<A: Send, B: Send>(
     }
 }
 
-/// `f(i, &mut a[i], &mut b[i], &mut c[i])` for every i; `a`, `b` and `c` have equal lengths.
-pub(crate) fn par_for_each_triple<A: Send, B: Send, C: Send>(
+/// `out[c] = f(c · chunk, &mut a[chunk c], &mut b[chunk c], &mut c[chunk c])` for every chunk c
+/// of `chunk` consecutive elements (the last one may be shorter); `a`, `b`, `c` have equal
+/// lengths and `out` one entry per chunk. Tasks hold four chunks at least.
+pub(crate) fn par_chunks_triple<A: Send, B: Send, C: Send, S: Send>(
     a: &mut [A],
     b: &mut [B],
     c: &mut [C],
-    f: impl Fn(usize, &mut A, &mut B, &mut C) + Sync + Send,
+    out: &mut [S],
+    chunk: usize,
+    f: impl Fn(usize, &mut [A], &mut [B], &mut [C]) -> S + Sync + Send,
 ) {
     debug_assert!(a.len() == b.len() && b.len() == c.len());
+    debug_assert_eq!(out.len(), a.len().div_ceil(chunk));
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        a.par_iter_mut()
-            .zip(b.par_iter_mut())
-            .zip(c.par_iter_mut())
-            .with_min_len(256)
+        a.par_chunks_mut(chunk)
+            .zip(b.par_chunks_mut(chunk))
+            .zip(c.par_chunks_mut(chunk))
+            .zip(out.par_iter_mut())
+            .with_min_len(4)
             .enumerate()
-            .for_each(|(i, ((x, y), z))| f(i, x, y, z));
+            .for_each(|(k, (((x, y), z), o))| *o = f(k * chunk, x, y, z));
     }
     #[cfg(not(feature = "parallel"))]
     {
-        a.iter_mut()
-            .zip(b.iter_mut())
-            .zip(c.iter_mut())
+        a.chunks_mut(chunk)
+            .zip(b.chunks_mut(chunk))
+            .zip(c.chunks_mut(chunk))
+            .zip(out.iter_mut())
             .enumerate()
-            .for_each(|(i, ((x, y), z))| f(i, x, y, z));
+            .for_each(|(k, (((x, y), z), o))| *o = f(k * chunk, x, y, z));
     }
 }
 

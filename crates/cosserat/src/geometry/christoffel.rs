@@ -20,6 +20,7 @@ impl Christoffel {
     /// From the tangents and the second derivatives r_,ab (spec §3.5 R): Γ_abg = a_g · r_,ab and
     /// Γ^g_ab = a^gl Γ_abl. `hessian = [r_,00, r_,01, r_,11]`.
     #[must_use]
+    #[inline]
     pub fn from_second_derivatives(
         tangents: &Mat3x2,
         metric: &Metric,
@@ -52,6 +53,7 @@ impl Christoffel {
 
     /// Raises the last index: Γ^g_ab = a^gl Γ_abl.
     #[must_use]
+    #[inline]
     pub fn from_first_kind(first: [Mat2; 2], metric: &Metric) -> Self {
         let up = metric.upper.0;
         let second = [

@@ -408,14 +408,15 @@ pub(crate) unsafe fn jet_vertex_avx(
 pub fn jet_at(jet: &JetOperator, positions: &[Point3], i: usize) -> VertexGeometry {
     let (nb, w) = jet.stencil(i);
     let ri = positions[i];
-    let mut d = [Vec3::zeros(); 5];
-    for (j, c) in nb.iter().zip(w) {
+    // Partial sums over the even and the odd entries (the bulk path's order).
+    let mut d = [[Vec3::zeros(); 5]; 2];
+    for (n, (j, c)) in nb.iter().zip(w).enumerate() {
         let e = positions[j.idx()] - ri;
         for k in 0..5 {
-            d[k] += e * c[k];
+            d[n & 1][k] += e * c[k];
         }
     }
-    jet_from_sums(d)
+    jet_from_sums(std::array::from_fn(|k| d[0][k] + d[1][k]))
 }
 
 /// The jet geometry from the sums d = `[r_,0, r_,1, r_,00, r_,01, r_,11]` (see [`jet_at`]).

@@ -242,8 +242,9 @@ pub(crate) type Lanes = [Real; 4];
 
 impl Operator<5> {
     /// The jet sums d_k = Σ_j c_ijk (r_j − r_i), k = 0..5 (`[r_,0, r_,1, r_,00, r_,01, r_,11]`),
-    /// from positions padded to four lanes; lane 3 is 0. The same sums in the same order as
-    /// `d[k] += (r_j − r_i) c_ijk` on 3-vectors, so bitwise equal to them.
+    /// from positions padded to four lanes; lane 3 is 0. Each sum is accumulated as two partial
+    /// sums, over the even and the odd stencil entries, added at the end: the same operations
+    /// in the same order as [`crate::geometry::jet_at`] on 3-vectors, so bitwise equal to it.
     #[inline]
     pub(crate) fn apply_padded(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
         #[cfg(target_arch = "x86_64")]
@@ -276,16 +277,32 @@ impl Operator<5> {
         };
         let (nb, w) = self.stencil(i);
         let ri = _mm256_loadu_pd(padded[i].as_ptr());
-        let mut d = [_mm256_setzero_pd(); 5];
-        for (j, c) in nb.iter().zip(w) {
-            let e = _mm256_sub_pd(_mm256_loadu_pd(padded[j.idx()].as_ptr()), ri);
+        // Two partial sums per k (even and odd entries), as in the portable loop, unrolled by
+        // two so that the ten accumulators stay in registers.
+        let mut a = [_mm256_setzero_pd(); 5];
+        let mut b = [_mm256_setzero_pd(); 5];
+        let n = nb.len();
+        let mut m = 0;
+        while m + 1 < n {
+            let e = _mm256_sub_pd(_mm256_loadu_pd(padded[nb[m].idx()].as_ptr()), ri);
+            let f = _mm256_sub_pd(_mm256_loadu_pd(padded[nb[m + 1].idx()].as_ptr()), ri);
+            let (c, g) = (&w[m], &w[m + 1]);
             for k in 0..5 {
-                d[k] = _mm256_add_pd(d[k], _mm256_mul_pd(e, _mm256_set1_pd(c[k])));
+                a[k] = _mm256_add_pd(a[k], _mm256_mul_pd(e, _mm256_set1_pd(c[k])));
+                b[k] = _mm256_add_pd(b[k], _mm256_mul_pd(f, _mm256_set1_pd(g[k])));
+            }
+            m += 2;
+        }
+        if m < n {
+            let e = _mm256_sub_pd(_mm256_loadu_pd(padded[nb[m].idx()].as_ptr()), ri);
+            let c = &w[m];
+            for k in 0..5 {
+                a[k] = _mm256_add_pd(a[k], _mm256_mul_pd(e, _mm256_set1_pd(c[k])));
             }
         }
         let mut out = [[0.0; 4]; 5];
         for k in 0..5 {
-            _mm256_storeu_pd(out[k].as_mut_ptr(), d[k]);
+            _mm256_storeu_pd(out[k].as_mut_ptr(), _mm256_add_pd(a[k], b[k]));
         }
         out
     }
@@ -294,17 +311,26 @@ impl Operator<5> {
     pub(crate) fn apply_padded_portable(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
         let (nb, w) = self.stencil(i);
         let ri = padded[i];
-        let mut d = [[0.0; 4]; 5];
-        for (j, c) in nb.iter().zip(w) {
+        // Two partial sums per k, over the even and the odd entries (halves the length of the
+        // add dependency chains), added at the end.
+        let mut d = [[[0.0; 4]; 5]; 2];
+        for (n, (j, c)) in nb.iter().zip(w).enumerate() {
             let p = &padded[j.idx()];
             let e = [p[0] - ri[0], p[1] - ri[1], p[2] - ri[2], p[3] - ri[3]];
+            let d = &mut d[n & 1];
             for k in 0..5 {
                 for l in 0..4 {
                     d[k][l] += e[l] * c[k];
                 }
             }
         }
-        d
+        let mut out = [[0.0; 4]; 5];
+        for k in 0..5 {
+            for l in 0..4 {
+                out[k][l] = d[0][k][l] + d[1][k][l];
+            }
+        }
+        out
     }
 }
 
