@@ -42,7 +42,7 @@ use crate::diagnostics::{vec_bytes, StageTimings};
 use crate::geometry::estimator::{is_degenerate, jet_vertex_portable};
 use crate::geometry::stencil::JetOperator;
 use crate::geometry::stencil::Lanes;
-use crate::geometry::{ReferenceGeometry, StepGeometry, VertexGeometry};
+use crate::geometry::{ReferenceGeometry, RestVertex, StepGeometry, VertexGeometry};
 use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
 use crate::math::{Contravariant2, Mat3, Point3, Real, Vec2, Vec3};
@@ -707,7 +707,7 @@ impl ChunkSummary {
         first: usize,
         gs: &[VertexGeometry],
         ss: &[VertexStress],
-        rest: &[VertexGeometry],
+        rest: &[RestVertex],
         areas: &[Real],
     ) -> Self {
         let mut out = Self::default();
@@ -746,7 +746,7 @@ type Generalized = [Lanes; 3];
 fn variational_vertex(
     material: &CosseratMaterial,
     g: &VertexGeometry,
-    r: &VertexGeometry,
+    r: &RestVertex,
     a: Real,
     s: &mut VertexStress,
     h: &mut Generalized,
@@ -921,7 +921,7 @@ fn vertex_pass(
     jet: &JetOperator,
     padded: &[Lanes],
     material: &CosseratMaterial,
-    r: &VertexGeometry,
+    r: &RestVertex,
     area: Real,
     i: usize,
     g: &mut VertexGeometry,
@@ -943,7 +943,7 @@ unsafe fn vertex_pass_avx(
     jet: &JetOperator,
     padded: &[Lanes],
     material: &CosseratMaterial,
-    r: &VertexGeometry,
+    r: &RestVertex,
     area: Real,
     i: usize,
     g: &mut VertexGeometry,
@@ -960,7 +960,7 @@ fn vertex_pass_portable(
     jet: &JetOperator,
     padded: &[Lanes],
     material: &CosseratMaterial,
-    r: &VertexGeometry,
+    r: &RestVertex,
     area: Real,
     i: usize,
     g: &mut VertexGeometry,
@@ -1174,7 +1174,7 @@ fn gather_portable(
 fn vertex_stress(
     material: &CosseratMaterial,
     g: &VertexGeometry,
-    r: &VertexGeometry,
+    r: &RestVertex,
     s: &mut VertexStress,
 ) -> Contravariant2 {
     let strain =

@@ -14,7 +14,9 @@
 
 use crate::analytic::ParametricSurface;
 use crate::error::{MeshError, ReferenceError};
-use crate::geometry::{EstimatorKind, EstimatorOptions, MaterialChart, ReferenceGeometry};
+use crate::geometry::{
+    EstimatorKind, EstimatorOptions, MaterialChart, ReferenceGeometry, StepGeometry,
+};
 use crate::math::{Covariant2, Mat2, Point3, Real, Vec2};
 use crate::mesh::build::{irregular_square, paper_grid, GeneratedMesh};
 use crate::mesh::MeshTopology;
@@ -171,8 +173,11 @@ pub fn run_case(
     let n = positions.len();
     let (mut me, mut ce, mut ge) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut excluded = vec![false; n];
+    // The full estimate at the rest positions (the rest state keeps only A, B and the frame).
+    let mut rest = StepGeometry::new(n);
+    reference.estimator.update(&topo, &positions, &mut rest);
     for i in 0..n {
-        let g = &reference.rest.vertices[i];
+        let g = &rest.vertices[i];
         let x = uv[i];
         me[i] = g.metric.lower.max_abs_diff(&surface.metric(x));
         ce[i] = g.curvature.max_abs_diff(&surface.curvature(x));

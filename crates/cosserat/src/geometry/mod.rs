@@ -25,5 +25,5 @@ pub use estimator::{
 };
 pub use frame::Frame;
 pub use metric::Metric;
-pub use reference::ReferenceGeometry;
+pub use reference::{ReferenceGeometry, RestGeometry, RestVertex};
 pub use stencil::JetStencil;

@@ -9,8 +9,49 @@ use crate::math::{Covariant2, Point3, Real};
 use crate::mesh::MeshTopology;
 
 use super::chart::{MaterialChart, ResolvedChart};
-use super::estimator::{Estimator, EstimatorOptions, StepGeometry};
+use super::estimator::{Estimator, EstimatorOptions, StepGeometry, VertexGeometry};
+use super::frame::Frame;
 use super::metric::Metric;
+
+/// The rest value of one vertex's geometry: the part of [`VertexGeometry`] the rest state
+/// uses (176 bytes instead of 376: no Christoffel symbols, no second derivatives).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RestVertex {
+    /// Rest convected basis A_α and normal A_3.
+    pub frame: Frame,
+    /// A_αβ, A^αβ, A (covariant, contravariant, determinant; m² per unit chart area squared).
+    pub metric: Metric,
+    /// B_αβ, covariant, in the A_α basis (1/m; sphere with outward normal: −A/R).
+    pub curvature: Covariant2,
+}
+
+impl From<&VertexGeometry> for RestVertex {
+    fn from(g: &VertexGeometry) -> Self {
+        Self {
+            frame: g.frame,
+            metric: g.metric,
+            curvature: g.curvature,
+        }
+    }
+}
+
+/// The rest geometry of every vertex, computed once by the step estimators.
+#[derive(Debug, Clone, Default)]
+pub struct RestGeometry {
+    /// One entry per vertex, indexed by [`VertexId`].
+    pub vertices: Vec<RestVertex>,
+    /// Vertices whose rest estimate was degenerate (sorted); see [`StepGeometry::degenerate`].
+    pub degenerate: Vec<VertexId>,
+}
+
+impl RestGeometry {
+    /// Bytes held by the buffers (capacities × element sizes).
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        crate::diagnostics::vec_bytes(&self.vertices)
+            + crate::diagnostics::vec_bytes(&self.degenerate)
+    }
+}
 
 /// Rest geometry: the fitting operators, the rest A_αβ, B_αβ and the lumped areas.
 #[derive(Debug, Clone)]
@@ -18,8 +59,8 @@ pub struct ReferenceGeometry {
     /// The estimator set and its precomputed operators.
     pub estimator: Estimator,
     /// The geometry of the rest positions (A_αβ = `rest.vertices[i].metric`, B_αβ =
-    /// `rest.vertices[i].curvature`).
-    pub rest: StepGeometry,
+    /// `rest.vertices[i].curvature`), reduced to what the rest state needs ([`RestVertex`]).
+    pub rest: RestGeometry,
     /// Dual area of each vertex at rest, A_i (units: length²): the mixed Voronoi area of Meyer et
     /// al. (2003) — the Voronoi cell within each non-obtuse triangle, and A_f/2 or A_f/4 of an
     /// obtuse one — so that Σ A_i is the rest area exactly. The lumped mass is μ A_i and A_i
@@ -65,8 +106,12 @@ impl ReferenceGeometry {
             }
         })?;
         let estimator = Estimator::new(topo, &resolved, options)?;
-        let mut rest = StepGeometry::new(topo.n_vertices());
-        estimator.update(topo, rest_positions, &mut rest);
+        let mut full = StepGeometry::new(topo.n_vertices());
+        estimator.update(topo, rest_positions, &mut full);
+        let rest = RestGeometry {
+            vertices: full.vertices.iter().map(RestVertex::from).collect(),
+            degenerate: full.degenerate,
+        };
         for (i, g) in rest.vertices.iter().enumerate() {
             if !(g.metric.det > 0.0) {
                 return Err(ReferenceError::DegenerateRestMetric {
