@@ -45,7 +45,7 @@ use crate::geometry::stencil::Lanes;
 use crate::geometry::{ReferenceGeometry, RestVertex, StepGeometry, VertexGeometry};
 use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
-use crate::math::{Contravariant2, Mat3, Point3, Real, Vec2, Vec3};
+use crate::math::{Contravariant2, Covariant2, Mat2, Mat3, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
 use crate::parallel::{par_chunks_triple, par_for_each, par_for_each_pair};
 
@@ -737,11 +737,18 @@ impl ChunkSummary {
 /// H_1: N′ and M times area, per unit of the first-derivative weights, 1/m) and N·m² (s_k).
 type Generalized = [Lanes; 3];
 
-/// Strains, stresses and densities of vertex i ([`vertex_stress`]) and its generalized stresses
-/// H_k(i) = A_i G_k(i) (variational scheme, layout [`Generalized`]), with
+/// Strains, stresses and densities of vertex i (as [`vertex_stress`]) and its generalized
+/// stresses H_k(i) = A_i G_k(i) (variational scheme, layout [`Generalized`]), with
 /// ∂W_i/∂r_j = Σ_k G_k w_ijk:
 /// `H = A_i [P_0 + a_3 m_0, P_1 + a_3 m_1, −M^00 a_3, −(M^01 + M^10) a_3, −M^11 a_3]`,
-/// P_β = N′^αβ a_α with N′ = φ C[κ] (the vertex energy's part), m_γ = M^αβ Γ^γ_αβ.
+/// P_β = N′^αβ a_α with N′ = φ C[κ] (the vertex energy's part), m_γ = M^αβ Γ^γ_αβ; `a` is the
+/// rest area A_i (m²).
+///
+/// Written out per component for the jet estimates, whose a_αβ, b_αβ, A_αβ, B_αβ, A^αβ and
+/// Γ^γ_αβ are symmetric by construction (every off-diagonal entry is computed once and stored
+/// twice), so each symmetric 2×2 tensor is handled as its three independent entries: the same
+/// formulas as [`vertex_stress`] (C[X] = tr(Ai X) Ai + 2 Ai X Ai for symmetric X, eq 19), about
+/// half the arithmetic. Outputs in `s` are stored in full (both off-diagonals).
 #[inline(always)]
 fn variational_vertex(
     material: &CosseratMaterial,
@@ -751,25 +758,90 @@ fn variational_vertex(
     s: &mut VertexStress,
     h: &mut Generalized,
 ) {
-    let ck = vertex_stress(material, g, r, s);
-    // ∂W_i/∂ε_i of the vertex energy ½ξC(κ,κ) + φC(ε,κ): φ C[κ].
-    let n_eff = material.coupling * ck.0;
-    let m = s.constitutive.bending.0;
+    let (zeta, xi, phi) = (material.stretch, material.bend, material.coupling);
+    let (m, b) = (&g.metric.lower.0, &g.curvature.0);
+    let (rm, rb) = (&r.metric.lower.0, &r.curvature.0);
+    // ε = ½(a − A), κ = −(b − B) (eq 17): entries 00, 01, 11.
+    let e = [
+        0.5 * (m[(0, 0)] - rm[(0, 0)]),
+        0.5 * (m[(0, 1)] - rm[(0, 1)]),
+        0.5 * (m[(1, 1)] - rm[(1, 1)]),
+    ];
+    let k = [
+        -(b[(0, 0)] - rb[(0, 0)]),
+        -(b[(0, 1)] - rb[(0, 1)]),
+        -(b[(1, 1)] - rb[(1, 1)]),
+    ];
+    let ai = &r.metric.upper.0;
+    let (i00, i01, i11) = (ai[(0, 0)], ai[(0, 1)], ai[(1, 1)]);
+    // C[X] = tr(Ai X) Ai + 2 Ai X Ai, X symmetric, entries 00, 01, 11.
+    let c = |x: &[Real; 3]| {
+        let m00 = i00 * x[0] + i01 * x[1];
+        let m01 = i00 * x[1] + i01 * x[2];
+        let m10 = i01 * x[0] + i11 * x[1];
+        let m11 = i01 * x[1] + i11 * x[2];
+        let tau = m00 + m11;
+        [
+            tau * i00 + 2.0 * (m00 * i00 + m01 * i01),
+            tau * i01 + 2.0 * (m00 * i01 + m01 * i11),
+            tau * i11 + 2.0 * (m10 * i01 + m11 * i11),
+        ]
+    };
+    let (ce, ck) = (c(&e), c(&k));
+    // N′ = ζC[ε] + φC[κ], M = ξC[κ] + φC[ε] (eq 27).
+    let nn: [Real; 3] = std::array::from_fn(|q| zeta * ce[q] + phi * ck[q]);
+    let mm: [Real; 3] = std::array::from_fn(|q| xi * ck[q] + phi * ce[q]);
+    // X : Y for symmetric X, Y.
+    let dot = |x: &[Real; 3], y: &[Real; 3]| x[0] * y[0] + 2.0 * (x[1] * y[1]) + x[2] * y[2];
+    // b^α_γ = a^αδ b_δγ (current inverse metric), then N = N′ − b^α_γ M^γβ (eq 28).
+    let au = &g.metric.upper.0;
+    let bx = [
+        au[(0, 0)] * b[(0, 0)] + au[(0, 1)] * b[(0, 1)],
+        au[(0, 0)] * b[(0, 1)] + au[(0, 1)] * b[(1, 1)],
+        au[(0, 1)] * b[(0, 0)] + au[(1, 1)] * b[(0, 1)],
+        au[(0, 1)] * b[(0, 1)] + au[(1, 1)] * b[(1, 1)],
+    ];
+    let sym = |x: &[Real; 3]| Mat2::new(x[0], x[1], x[1], x[2]);
+    s.strain = Strain {
+        stretch: Covariant2(sym(&e)),
+        bend: Covariant2(sym(&k)),
+    };
+    s.constitutive = ConstitutiveStress {
+        effective_membrane: Contravariant2(sym(&nn)),
+        bending: Contravariant2(sym(&mm)),
+    };
+    s.membrane = Contravariant2(Mat2::new(
+        nn[0] - (bx[0] * mm[0] + bx[1] * mm[1]),
+        nn[1] - (bx[0] * mm[1] + bx[1] * mm[2]),
+        nn[1] - (bx[2] * mm[0] + bx[3] * mm[1]),
+        nn[2] - (bx[2] * mm[1] + bx[3] * mm[2]),
+    ));
+    s.transverse = Vec2::zeros();
+    s.density = EnergyDensity {
+        stretch: 0.5 * zeta * dot(&e, &ce),
+        bend: 0.5 * xi * dot(&k, &ck),
+        coupling: phi * dot(&e, &ck),
+    };
+    // ∂W_i/∂ε_i of the vertex energy ½ξC(κ,κ) + φC(ε,κ): N′ = φ C[κ]; P_β = N′^αβ a_α.
+    let ne = [phi * ck[0], phi * ck[1], phi * ck[2]];
+    let (t0, t1) = (g.frame.tangents.column(0), g.frame.tangents.column(1));
     let a3 = g.frame.normal;
-    // P_β = N′^αβ a_α (column β of a · N′).
-    let p = g.frame.tangents * n_eff;
-    // m_γ = M^αβ Γ^γ_αβ.
-    let mg = [
-        m.component_mul(&g.christoffel.second_kind[0]).sum(),
-        m.component_mul(&g.christoffel.second_kind[1]).sum(),
-    ];
-    let h0 = (p.column(0) + a3 * mg[0]) * a;
-    let h1 = (p.column(1) + a3 * mg[1]) * a;
-    *h = [
-        [h0.x, h0.y, h0.z, -m[(0, 0)] * a],
-        [h1.x, h1.y, h1.z, -(m[(0, 1)] + m[(1, 0)]) * a],
-        [a3.x, a3.y, a3.z, -m[(1, 1)] * a],
-    ];
+    // m_γ = M^αβ Γ^γ_αβ (Γ^γ symmetric in αβ).
+    let gam = &g.christoffel.second_kind;
+    let mg = [0, 1].map(|q| {
+        let t = &gam[q];
+        mm[0] * t[(0, 0)] + 2.0 * (mm[1] * t[(0, 1)]) + mm[2] * t[(1, 1)]
+    });
+    let mut row = [[0.0; 4]; 3];
+    for l in 0..3 {
+        row[0][l] = ((t0[l] * ne[0] + t1[l] * ne[1]) + a3[l] * mg[0]) * a;
+        row[1][l] = ((t0[l] * ne[1] + t1[l] * ne[2]) + a3[l] * mg[1]) * a;
+        row[2][l] = a3[l];
+    }
+    row[0][3] = -mm[0] * a;
+    row[1][3] = -(2.0 * mm[1]) * a;
+    row[2][3] = -mm[2] * a;
+    *h = row;
 }
 
 /// Nodal forces of the P1 membrane on one face at corners 1 and 2 (N; the force at corner 0 is
