@@ -47,7 +47,7 @@ use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
 use crate::math::{Contravariant2, Covariant2, Mat2, Mat3, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
-use crate::parallel::{par_chunks_triple, par_for_each, par_for_each_pair};
+use crate::parallel::{par_chunks_triple, par_for_each, par_for_each_min, par_for_each_pair};
 
 /// How internal forces are assembled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -114,6 +114,9 @@ struct Transpose {
     sources: Vec<(u32, u32)>,
     /// Σ_l w_jl per weight table of the jet operator (= −c_jj for every vertex j using it).
     centre: Vec<[Real; 5]>,
+    /// One past the largest source vertex and weight row in `sources` (checked against the
+    /// buffers once per gather, see [`GatherContext::check`]).
+    source_end: (usize, usize),
 }
 
 /// P1 membrane data of one face: its corners, D⁻¹ of the rest edge matrix in an orthonormal
@@ -219,10 +222,14 @@ impl InternalForces {
                         c
                     })
                     .collect();
+                let source_end = sources.iter().fold((0, 0), |(a, b), &(i, e)| {
+                    (a.max(i as usize + 1), b.max(e as usize + 1))
+                });
                 Transpose {
                     offsets: counts,
                     sources,
                     centre,
+                    source_end,
                 }
             }
             ForceScheme::PaperDivergence => {
@@ -457,6 +464,7 @@ impl InternalForces {
             vertex_face_offsets: &self.vertex_face_offsets,
             vertex_faces: &self.vertex_faces,
         };
+        ctx.check();
         par_for_each_pair(forces, &mut self.stresses, |j, f, s| ctx.at(j, f, s));
         timings.divergence += mid.elapsed();
     }
@@ -476,7 +484,9 @@ impl InternalForces {
     ) {
         let zeta = material.stretch;
         let faces = &self.faces[range.clone()];
-        par_for_each(&mut self.face_forces[range], |f, out| {
+        // About 13 ns per face: tasks of 1024 faces (≈ 13 µs) at least, so that small meshes
+        // and short ranges do not pay for waking a second thread.
+        par_for_each_min(&mut self.face_forces[range], 1024, |f, out| {
             *out = membrane_face(zeta, &faces[f], positions);
         });
     }
@@ -584,6 +594,7 @@ impl InternalForces {
                     vertex_face_offsets: &self.vertex_face_offsets,
                     vertex_faces: &self.vertex_faces,
                 };
+                ctx.check();
                 let base = ready;
                 par_for_each_pair(
                     &mut forces[ready..next],
@@ -1055,6 +1066,20 @@ struct GatherContext<'a> {
 }
 
 impl GatherContext<'_> {
+    /// Checks that every source vertex and weight row of the transposed stencils lies inside
+    /// `h` and the jet's weights (true when the evaluator was built for this reference; the AVX
+    /// gather relies on it to skip per-entry bounds checks).
+    ///
+    /// # Panics
+    /// When the reference geometry is not the one the evaluator was built for.
+    fn check(&self) {
+        let (i, e) = self.transpose.source_end;
+        assert!(
+            i <= self.h.len() && e <= self.jet.flat_weights().len(),
+            "InternalForces used with another reference geometry than the one it was built for"
+        );
+    }
+
     /// F_j = Σ_{f∋j} F_f,j − Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk into `f`, and
     /// the faces' stretching energy shared out to vertex j (it replaces the vertex estimate of
     /// the stretching density in `s`).
@@ -1159,8 +1184,14 @@ unsafe fn gather_avx(
         _mm256_setzero_pd(),
     );
     let term = |(i, e): &(u32, u32)| {
-        let hi = &h[*i as usize];
-        let w = &weights[*e as usize];
+        // SAFETY: every source lies inside `h` and `weights` (`GatherContext::check`, called
+        // before every gather).
+        let (hi, w) = unsafe {
+            (
+                h.get_unchecked(*i as usize),
+                weights.get_unchecked(*e as usize),
+            )
+        };
         let t = hi[0][3] * w[2] + hi[1][3] * w[3] + hi[2][3] * w[4];
         [
             _mm256_mul_pd(row(&hi[0]), _mm256_set1_pd(w[0])),

@@ -6,17 +6,29 @@
 
 /// `f(i, &mut items[i])` for every i.
 pub(crate) fn par_for_each<T: Send>(items: &mut [T], f: impl Fn(usize, &mut T) + Sync + Send) {
+    par_for_each_min(items, 256, f);
+}
+
+/// [`par_for_each`] with tasks of at least `min_len` items: for cheap items, so that a task
+/// outweighs the cost of handing it to another thread (about 5–10 µs to wake one up). Below
+/// `2 · min_len` items the loop runs on the calling thread alone.
+pub(crate) fn par_for_each_min<T: Send>(
+    items: &mut [T],
+    min_len: usize,
+    f: impl Fn(usize, &mut T) + Sync + Send,
+) {
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
         items
             .par_iter_mut()
-            .with_min_len(256)
+            .with_min_len(min_len)
             .enumerate()
             .for_each(|(i, t)| f(i, t));
     }
     #[cfg(not(feature = "parallel"))]
     {
+        let _ = min_len;
         items.iter_mut().enumerate().for_each(|(i, t)| f(i, t));
     }
 }
