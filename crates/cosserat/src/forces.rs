@@ -47,7 +47,9 @@ use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
 use crate::math::{Contravariant2, Covariant2, Mat2, Mat3, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
-use crate::parallel::{par_chunks_triple, par_for_each, par_for_each_min, par_for_each_pair};
+use crate::parallel::{
+    par_chunks_triple, par_for_each, par_for_each_min, par_for_each_pair, par_for_each_pair_min,
+};
 
 /// How internal forces are assembled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -156,6 +158,8 @@ pub struct InternalForces {
     face_reach: Vec<u32>,
     /// Per-chunk results of the blocked sweep's fused pass (variational), reused every step.
     summaries: Vec<ChunkSummary>,
+    /// Whether the blocked sweep runs on the pool or on the calling thread (timed choice).
+    thread_choice: ThreadChoice,
     /// The first vertex (index order) whose area ratio a/A is not above 1e-8, with the ratio, as
     /// found by the last blocked sweep; `None` when the last evaluation was not blocked.
     collapse: Option<Option<(usize, Real)>>,
@@ -301,6 +305,7 @@ impl InternalForces {
             reach,
             face_reach,
             collapse: None,
+            thread_choice: ThreadChoice::default(),
             summaries: match scheme {
                 ForceScheme::Variational => vec![ChunkSummary::default(); n.div_ceil(CHUNK)],
                 ForceScheme::PaperDivergence => Vec::new(),
@@ -472,21 +477,21 @@ impl InternalForces {
     /// Pass 2: P1 membrane per face: F = [x1−x0, x2−x0] D⁻¹, ε = ½(FᵀF − I),
     /// S = ζ(tr ε I + 2ε) (= N′, second Piola), nodal forces −A_f F S D⁻ᵀ.
     fn membrane(&mut self, material: &CosseratMaterial, positions: &[Point3]) {
-        self.membrane_range(material, positions, 0..self.faces.len());
+        self.membrane_range(material, positions, 0..self.faces.len(), MIN_FACES_PER_TASK);
     }
 
-    /// [`Self::membrane`] for the faces in `range`.
+    /// [`Self::membrane`] for the faces in `range`, in parallel tasks of `min_len` faces at
+    /// least.
     fn membrane_range(
         &mut self,
         material: &CosseratMaterial,
         positions: &[Point3],
         range: std::ops::Range<usize>,
+        min_len: usize,
     ) {
         let zeta = material.stretch;
         let faces = &self.faces[range.clone()];
-        // About 13 ns per face: tasks of 1024 faces (≈ 13 µs) at least, so that small meshes
-        // and short ranges do not pay for waking a second thread.
-        par_for_each_min(&mut self.face_forces[range], 1024, |f, out| {
+        par_for_each_min(&mut self.face_forces[range], min_len, |f, out| {
             *out = membrane_face(zeta, &faces[f], positions);
         });
     }
@@ -521,7 +526,17 @@ impl InternalForces {
         let n = verts.len();
         let rest = &reference.rest.vertices;
         let areas = &reference.rest_areas;
-        let block = BLOCK * crate::parallel::current_threads();
+        // Small meshes run the sweep on one thread (see PARALLEL_MIN_VERTICES); the results do
+        // not depend on it (nor on the block size: every value is a per-vertex function, and
+        // the energy sums are chunked at fixed CHUNK boundaries).
+        let threads = crate::parallel::current_threads();
+        let parallel =
+            threads > 1 && n >= PARALLEL_MIN_VERTICES && self.thread_choice.parallel_next(threads);
+        let (block, min_chunks, min_faces, min_gather) = if parallel {
+            (BLOCK * threads, 4, MIN_FACES_PER_TASK, 256)
+        } else {
+            (BLOCK, usize::MAX, usize::MAX, usize::MAX)
+        };
         let mut e = InternalEnergy::default();
         let (mut lo, mut ready, mut faces_done) = (0, 0, 0);
         while lo < n {
@@ -537,7 +552,7 @@ impl InternalForces {
                 &mut self.stresses[lo..hi],
                 &mut self.generalized[lo..hi],
                 &mut self.summaries[lo / CHUNK..hi.div_ceil(CHUNK)],
-                CHUNK,
+                (CHUNK, min_chunks),
                 |first, gs, ss, hs| {
                     let first = lo + first;
                     for (k, ((g, s), h)) in gs.iter_mut().zip(ss.iter_mut()).zip(hs).enumerate() {
@@ -580,7 +595,7 @@ impl InternalForces {
                 let faces_needed = self.face_reach[next - 1] as usize;
                 if faces_needed > faces_done {
                     let m = Instant::now();
-                    self.membrane_range(material, positions, faces_done..faces_needed);
+                    self.membrane_range(material, positions, faces_done..faces_needed, min_faces);
                     timings.membrane += m.elapsed();
                     faces_done = faces_needed;
                 }
@@ -596,9 +611,10 @@ impl InternalForces {
                 };
                 ctx.check();
                 let base = ready;
-                par_for_each_pair(
+                par_for_each_pair_min(
                     &mut forces[ready..next],
                     &mut self.stresses[ready..next],
+                    min_gather,
                     |k, f, s| ctx.at(base + k, f, s),
                 );
                 ready = next;
@@ -609,13 +625,16 @@ impl InternalForces {
         if faces_done < self.faces.len() {
             // Faces no vertex reads (none in a valid mesh); computed for their energy.
             let m = Instant::now();
-            self.membrane_range(material, positions, faces_done..self.faces.len());
+            self.membrane_range(material, positions, faces_done..self.faces.len(), min_faces);
             timings.membrane += m.elapsed();
         }
         let start = Instant::now();
         e.stretch = self.face_forces.iter().map(|(_, w)| w).sum();
         timings.stress += start.elapsed();
         self.collapse = Some(collapse);
+        if threads > 1 && n >= PARALLEL_MIN_VERTICES {
+            self.thread_choice.record(parallel, t0.elapsed());
+        }
         Some(e)
     }
 
@@ -694,6 +713,78 @@ impl InternalForces {
 /// block's per-vertex geometry, stresses and H (about 0.7 kB per vertex) and the rows the
 /// gather reaches stay in a core's L2 cache. A multiple of [`CHUNK`].
 const BLOCK: usize = 512;
+
+/// Meshes with fewer vertices run the blocked sweep on the calling thread alone, whatever the
+/// pool size. Measured with `cosserat bench` on a 2-core machine: at 80×80 (6561 vertices) two
+/// threads were no faster than one (and at 40×40 slower: each parallel region is then a few
+/// tens of µs, comparable to waking the second thread and moving the block's data between the
+/// cores' caches), while at 160×160 (25921) they were 1.3–1.5× faster.
+pub const PARALLEL_MIN_VERTICES: usize = 10_000;
+
+/// The timed choice between running the blocked sweep on the thread pool and on the calling
+/// thread alone, for meshes of at least [`PARALLEL_MIN_VERTICES`] vertices in a pool of several
+/// threads. The results are bitwise the same either way (see
+/// [`InternalForces::evaluate_blocked`]), so the choice only affects speed: on a machine whose
+/// cores are shared with other work, or whose memory bandwidth one core already saturates, the
+/// pool can be slower than one thread, and this keeps "more threads" from ever costing much.
+///
+/// Protocol: the first [`Self::TRIALS`] sweeps after the pool size changes alternate between
+/// the two modes; then the mode with the smaller recorded time runs, each mode's time being the
+/// most recent one measured in it; every [`Self::RETRY`] sweeps the other mode runs once, so
+/// that a change of conditions is noticed.
+#[derive(Debug, Clone, Copy, Default)]
+struct ThreadChoice {
+    /// The pool size the times belong to (0: none yet).
+    threads: usize,
+    /// Sweeps since the pool size was last seen to change.
+    sweeps: u32,
+    /// Latest sweep time on the pool and on one thread (`None`: not measured yet).
+    parallel: Option<std::time::Duration>,
+    serial: Option<std::time::Duration>,
+}
+
+impl ThreadChoice {
+    /// Alternating trial sweeps after a change of pool size.
+    const TRIALS: u32 = 4;
+    /// One sweep in the other mode every this many.
+    const RETRY: u32 = 32;
+
+    /// Whether the next sweep in a pool of `threads` threads runs in parallel.
+    fn parallel_next(&mut self, threads: usize) -> bool {
+        if threads != self.threads {
+            *self = Self {
+                threads,
+                ..Self::default()
+            };
+        }
+        let k = self.sweeps;
+        self.sweeps = self.sweeps.wrapping_add(1);
+        if k < Self::TRIALS {
+            return k % 2 == 0;
+        }
+        let faster = match (self.parallel, self.serial) {
+            (Some(p), Some(s)) => p <= s,
+            _ => true,
+        };
+        if k % Self::RETRY == 0 {
+            !faster
+        } else {
+            faster
+        }
+    }
+
+    /// Records the time of a sweep run in parallel or not.
+    fn record(&mut self, parallel: bool, t: std::time::Duration) {
+        if parallel {
+            self.parallel = Some(t);
+        } else {
+            self.serial = Some(t);
+        }
+    }
+}
+
+/// Membrane faces per parallel task at least: about 13 ns per face, so ≈ 13 µs per task.
+const MIN_FACES_PER_TASK: usize = 1024;
 
 /// Vertices per chunk of the fused pass: the unit of parallel work (four chunks at least per
 /// task) and of the energy partial sums. Fixed, so that the sums' order, and with it every bit

@@ -39,18 +39,30 @@ pub(crate) fn par_for_each_pair<A: Send, B: Send>(
     b: &mut [B],
     f: impl Fn(usize, &mut A, &mut B) + Sync + Send,
 ) {
+    par_for_each_pair_min(a, b, 256, f);
+}
+
+/// [`par_for_each_pair`] with tasks of at least `min_len` items (`usize::MAX`: on the calling
+/// thread alone).
+pub(crate) fn par_for_each_pair_min<A: Send, B: Send>(
+    a: &mut [A],
+    b: &mut [B],
+    min_len: usize,
+    f: impl Fn(usize, &mut A, &mut B) + Sync + Send,
+) {
     debug_assert_eq!(a.len(), b.len());
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
         a.par_iter_mut()
             .zip(b.par_iter_mut())
-            .with_min_len(256)
+            .with_min_len(min_len)
             .enumerate()
             .for_each(|(i, (x, y))| f(i, x, y));
     }
     #[cfg(not(feature = "parallel"))]
     {
+        let _ = min_len;
         a.iter_mut()
             .zip(b.iter_mut())
             .enumerate()
@@ -60,13 +72,14 @@ pub(crate) fn par_for_each_pair<A: Send, B: Send>(
 
 /// `out[c] = f(c · chunk, &mut a[chunk c], &mut b[chunk c], &mut c[chunk c])` for every chunk c
 /// of `chunk` consecutive elements (the last one may be shorter); `a`, `b`, `c` have equal
-/// lengths and `out` one entry per chunk. Tasks hold four chunks at least.
+/// lengths and `out` one entry per chunk. Tasks hold `min_chunks` chunks at least
+/// (`usize::MAX`: all on the calling thread).
 pub(crate) fn par_chunks_triple<A: Send, B: Send, C: Send, S: Send>(
     a: &mut [A],
     b: &mut [B],
     c: &mut [C],
     out: &mut [S],
-    chunk: usize,
+    (chunk, min_chunks): (usize, usize),
     f: impl Fn(usize, &mut [A], &mut [B], &mut [C]) -> S + Sync + Send,
 ) {
     debug_assert!(a.len() == b.len() && b.len() == c.len());
@@ -78,12 +91,13 @@ pub(crate) fn par_chunks_triple<A: Send, B: Send, C: Send, S: Send>(
             .zip(b.par_chunks_mut(chunk))
             .zip(c.par_chunks_mut(chunk))
             .zip(out.par_iter_mut())
-            .with_min_len(4)
+            .with_min_len(min_chunks)
             .enumerate()
             .for_each(|(k, (((x, y), z), o))| *o = f(k * chunk, x, y, z));
     }
     #[cfg(not(feature = "parallel"))]
     {
+        let _ = min_chunks;
         a.chunks_mut(chunk)
             .zip(b.chunks_mut(chunk))
             .zip(c.chunks_mut(chunk))

@@ -139,9 +139,25 @@ fn check(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme) {
 
 #[test]
 fn variational_step_is_bitwise_identical_for_any_thread_count() {
-    // 33² = 1089 vertices: several parallel chunks per loop.
+    // 33² = 1089 vertices: below PARALLEL_MIN_VERTICES, so the blocked sweep runs on one thread
+    // (the other loops of the step still run in parallel chunks).
     check(true, 32, EstimatorKind::Jet, ForceScheme::Variational);
     check(false, 32, EstimatorKind::Jet, ForceScheme::Variational);
+}
+
+#[test]
+fn variational_parallel_sweep_is_bitwise_identical_for_any_thread_count() {
+    // 105² = 11025 vertices: above PARALLEL_MIN_VERTICES, so the blocked sweep itself runs in
+    // parallel (blocks of 512 vertices per thread, several chunk tasks per block) on its first
+    // and third sweeps at least (the timed choice's trials alternate parallel and serial).
+    for grid in [true, false] {
+        let n = scene(grid, 104, EstimatorKind::Jet, ForceScheme::Variational).n_vertices();
+        assert!(
+            n >= cosserat::forces::PARALLEL_MIN_VERTICES,
+            "{n} vertices: the parallel sweep is not exercised"
+        );
+        check(grid, 104, EstimatorKind::Jet, ForceScheme::Variational);
+    }
 }
 
 #[test]
