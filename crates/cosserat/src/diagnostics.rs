@@ -28,7 +28,10 @@ pub struct StageTimings {
     pub frames: Duration,
     /// Paper set only: Christoffel symbols and curvature (zero for the jet set, see above).
     pub christoffel: Duration,
-    /// Strains ε, κ, constitutive resultants N′, M, N and energy densities per vertex.
+    /// Strains ε, κ, constitutive resultants N′, M, N and energy densities per vertex. In the
+    /// variational scheme's blocked sweep (the simulation's default path) the per-vertex part
+    /// runs fused with the jet geometry and is counted in [`Self::geometry`]; this field then
+    /// holds only the energy sums.
     pub stress: Duration,
     /// Variational scheme only: the P1 membrane per face and its energy shared out to vertices.
     pub membrane: Duration,

@@ -336,7 +336,8 @@ pub fn run_all(args: &BenchArgs) -> anyhow::Result<Vec<CaseJson>> {
 /// Prints the table.
 pub fn print_table(cases: &[CaseJson]) {
     println!("cosserat bench: median (and fastest) time per step; stage columns: medians in ns per vertex per step.");
-    println!("geom = frames + metric + Christoffel + curvature (one fused pass for the jet set); stress = strains,");
+    println!("geom = frames + metric + Christoffel + curvature (one fused pass for the jet set; with the variational");
+    println!("scheme it also computes the strains, stresses and H, so stress = energy sums only); stress = strains,");
     println!("resultants, densities; memb = P1 membrane faces; div = nodal forces; integ = loads, checks, update.");
     println!("paper = Table 1 of the paper (1 thread, i5-2500K).\n");
     println!(
