@@ -48,7 +48,7 @@ use crate::material::CosseratMaterial;
 use crate::math::{Contravariant2, Covariant2, Mat2, Mat3, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
 use crate::parallel::{
-    par_chunks_triple, par_for_each, par_for_each_min, par_for_each_pair, par_for_each_pair_min,
+    par_chunks, par_chunks_pair, par_chunks_triple, par_for_each, par_for_each_pair,
 };
 
 /// How internal forces are assembled.
@@ -491,9 +491,13 @@ impl InternalForces {
     ) {
         let zeta = material.stretch;
         let faces = &self.faces[range.clone()];
-        par_for_each_min(&mut self.face_forces[range], min_len, |f, out| {
-            *out = membrane_face(zeta, &faces[f], positions);
-        });
+        // Chunks of FACE_CHUNK faces, each one loop compiled for AVX where the CPU has it.
+        let min_chunks = min_len.div_ceil(FACE_CHUNK);
+        par_chunks(
+            &mut self.face_forces[range],
+            (FACE_CHUNK, min_chunks),
+            |first, out| membrane_chunk(zeta, &faces[first..first + out.len()], positions, out),
+        );
     }
 
     /// The geometry update ([`crate::geometry::Estimator::update`]) and [`Self::compute`] of the
@@ -533,7 +537,7 @@ impl InternalForces {
         let parallel =
             threads > 1 && n >= PARALLEL_MIN_VERTICES && self.thread_choice.parallel_next(threads);
         let (block, min_chunks, min_faces, min_gather) = if parallel {
-            (BLOCK * threads, 4, MIN_FACES_PER_TASK, 256)
+            (BLOCK * threads, 4, MIN_FACES_PER_TASK, 4)
         } else {
             (BLOCK, usize::MAX, usize::MAX, usize::MAX)
         };
@@ -555,10 +559,14 @@ impl InternalForces {
                 (CHUNK, min_chunks),
                 |first, gs, ss, hs| {
                     let first = lo + first;
-                    for (k, ((g, s), h)) in gs.iter_mut().zip(ss.iter_mut()).zip(hs).enumerate() {
-                        let i = first + k;
-                        vertex_pass(jet, padded, material, &rest[i], areas[i], i, g, s, h);
-                    }
+                    let pass = VertexPass {
+                        jet,
+                        padded,
+                        material,
+                        rest,
+                        areas,
+                    };
+                    pass.chunk(first, gs, ss, hs);
                     ChunkSummary::scan(first, gs, ss, rest, areas)
                 },
             );
@@ -611,11 +619,11 @@ impl InternalForces {
                 };
                 ctx.check();
                 let base = ready;
-                par_for_each_pair_min(
+                par_chunks_pair(
                     &mut forces[ready..next],
                     &mut self.stresses[ready..next],
-                    min_gather,
-                    |k, f, s| ctx.at(base + k, f, s),
+                    (CHUNK, min_gather),
+                    |k, fs, ss| ctx.chunk(base + k, fs, ss),
                 );
                 ready = next;
                 timings.divergence += g.elapsed();
@@ -946,26 +954,45 @@ fn variational_vertex(
     *h = row;
 }
 
-/// Nodal forces of the P1 membrane on one face at corners 1 and 2 (N; the force at corner 0 is
-/// −(F_1 + F_2), formed by the gather) and the face's stretching energy A_f ½ζ C(ε, ε) (J).
+/// Faces per chunk of the membrane loop.
+const FACE_CHUNK: usize = 128;
+
+/// The P1 membrane on every face of `faces` into `out` (equal lengths): per face, the nodal
+/// forces at corners 1 and 2 (N; the force at corner 0 is −(F_1 + F_2), formed by the gather)
+/// and the face's stretching energy A_f ½ζ C(ε, ε) (J).
 ///
 /// F = [x_1 − x_0, x_2 − x_0] D⁻¹ (3×2, columns = deformed images of the rest triangle's
 /// orthonormal axes), ε = ½(FᵀF − I) (symmetric 2×2, dimensionless), S = ζ(tr ε I + 2ε) (second
 /// Piola stress, N/m), nodal forces −A_f F S D⁻ᵀ (column c = corner c + 1). Written out per
-/// component (about 90 flops) with the rest data D⁻¹ and A_f precomputed per face; compiled
-/// for AVX where the CPU has it (bitwise the same either way). A degenerate rest face has
-/// D⁻¹ = 0 and gives zero force and energy.
-#[inline]
-fn membrane_face(zeta: Real, face: &MembraneFace, positions: &[Point3]) -> FaceForce {
+/// component (about 90 flops) with the rest data D⁻¹ and A_f precomputed per face
+/// ([`membrane_face_portable`]); the loop is compiled for AVX where the CPU has it, with the
+/// face in AVX intrinsics (bitwise the same either way). A degenerate rest face has D⁻¹ = 0 and
+/// gives zero force and energy.
+fn membrane_chunk(zeta: Real, faces: &[MembraneFace], positions: &[Point3], out: &mut [FaceForce]) {
     #[cfg(target_arch = "x86_64")]
     if crate::parallel::has_avx() {
         // SAFETY: AVX was detected at run time.
-        return unsafe { membrane_face_avx(zeta, face, positions) };
+        return unsafe { membrane_chunk_avx(zeta, faces, positions, out) };
     }
-    membrane_face_portable(zeta, face, positions)
+    for (o, face) in out.iter_mut().zip(faces) {
+        *o = membrane_face_portable(zeta, face, positions);
+    }
 }
 
-/// The strain-to-energy part of [`membrane_face`] shared by both paths: from the metric
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn membrane_chunk_avx(
+    zeta: Real,
+    faces: &[MembraneFace],
+    positions: &[Point3],
+    out: &mut [FaceForce],
+) {
+    for (o, face) in out.iter_mut().zip(faces) {
+        *o = membrane_face_avx(zeta, face, positions);
+    }
+}
+
+/// The strain-to-energy part of the membrane face (see [`membrane_chunk`]) shared by both paths: from the metric
 /// entries c_αβ = f_α · f_β of FᵀF, the stress S = ζ(tr ε I + 2ε) as (S_00, S_01, S_11) and the
 /// energy density ½ζ(tr² ε + 2|ε|²) (J/m²).
 #[inline(always)]
@@ -1028,6 +1055,7 @@ fn membrane_face_portable(zeta: Real, face: &MembraneFace, positions: &[Point3])
 /// The CPU must support AVX.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
+#[inline]
 unsafe fn membrane_face_avx(zeta: Real, face: &MembraneFace, positions: &[Point3]) -> FaceForce {
     use std::arch::x86_64::{
         _mm256_add_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_set_pd, _mm256_storeu_pd,
@@ -1084,35 +1112,62 @@ unsafe fn membrane_face_avx(zeta: Real, face: &MembraneFace, positions: &[Point3
 /// [`membrane_face`].
 type FaceForce = ([Vec3; 2], Real);
 
-/// The fused per-vertex pass of the blocked sweep at vertex `i`: the jet geometry into `g`
-/// ([`crate::geometry::estimator::jet_vertex`]), then strains, stresses and densities into `s`
-/// and the generalized stresses into `h` ([`variational_vertex`]) from it and the rest geometry
-/// `r` and rest area `area` (m²). Compiled for AVX where the CPU has it (bitwise the same either
-/// way: the same IEEE operations in the same order, no fused multiply-add).
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn vertex_pass(
-    jet: &JetOperator,
-    padded: &[Lanes],
-    material: &CosseratMaterial,
-    r: &RestVertex,
-    area: Real,
-    i: usize,
-    g: &mut VertexGeometry,
-    s: &mut VertexStress,
-    h: &mut Generalized,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::parallel::has_avx() {
-        // SAFETY: AVX was detected at run time.
-        return unsafe { vertex_pass_avx(jet, padded, material, r, area, i, g, s, h) };
+/// The read-only inputs of the fused per-vertex pass of the blocked sweep.
+struct VertexPass<'a> {
+    jet: &'a JetOperator,
+    padded: &'a [Lanes],
+    material: &'a CosseratMaterial,
+    rest: &'a [RestVertex],
+    areas: &'a [Real],
+}
+
+impl VertexPass<'_> {
+    /// The fused pass for the vertices `first..first + gs.len()`: for each vertex i, the jet
+    /// geometry into `gs` ([`crate::geometry::estimator::jet_vertex`]), then strains, stresses
+    /// and densities into `ss` and the generalized stresses into `hs` ([`variational_vertex`])
+    /// from it, the rest geometry and the rest area (m²). The loop is compiled for AVX where the
+    /// CPU has it (bitwise the same either way: the same IEEE operations in the same order, no
+    /// fused multiply-add).
+    fn chunk(
+        &self,
+        first: usize,
+        gs: &mut [VertexGeometry],
+        ss: &mut [VertexStress],
+        hs: &mut [Generalized],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::parallel::has_avx() {
+            // SAFETY: AVX was detected at run time.
+            return unsafe { self.chunk_avx(first, gs, ss, hs) };
+        }
+        for (k, ((g, s), h)) in gs.iter_mut().zip(ss.iter_mut()).zip(hs).enumerate() {
+            let i = first + k;
+            let (r, a) = (&self.rest[i], self.areas[i]);
+            vertex_pass_portable(self.jet, self.padded, self.material, r, a, i, g, s, h);
+        }
     }
-    vertex_pass_portable(jet, padded, material, r, area, i, g, s, h);
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn chunk_avx(
+        &self,
+        first: usize,
+        gs: &mut [VertexGeometry],
+        ss: &mut [VertexStress],
+        hs: &mut [Generalized],
+    ) {
+        for (k, ((g, s), h)) in gs.iter_mut().zip(ss.iter_mut()).zip(hs).enumerate() {
+            let i = first + k;
+            let (r, a) = (&self.rest[i], self.areas[i]);
+            vertex_pass_avx(self.jet, self.padded, self.material, r, a, i, g, s, h);
+        }
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 #[allow(clippy::too_many_arguments)]
+#[inline]
 unsafe fn vertex_pass_avx(
     jet: &JetOperator,
     padded: &[Lanes],
@@ -1174,6 +1229,27 @@ impl GatherContext<'_> {
     /// F_j = Σ_{f∋j} F_f,j − Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk into `f`, and
     /// the faces' stretching energy shared out to vertex j (it replaces the vertex estimate of
     /// the stretching density in `s`).
+    /// [`Self::at`] for the vertices `first..first + fs.len()`, in one loop compiled for AVX
+    /// where the CPU has it (bitwise the same either way).
+    fn chunk(&self, first: usize, fs: &mut [Vec3], ss: &mut [VertexStress]) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::parallel::has_avx() {
+            // SAFETY: AVX was detected at run time.
+            return unsafe { self.chunk_avx(first, fs, ss) };
+        }
+        for (k, (f, s)) in fs.iter_mut().zip(ss).enumerate() {
+            self.at_portable(first + k, f, s);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn chunk_avx(&self, first: usize, fs: &mut [Vec3], ss: &mut [VertexStress]) {
+        for (k, (f, s)) in fs.iter_mut().zip(ss).enumerate() {
+            self.at_avx(first + k, f, s);
+        }
+    }
+
     /// Compiled for AVX where the CPU has it (bitwise the same either way).
     #[inline]
     fn at(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
@@ -1187,6 +1263,7 @@ impl GatherContext<'_> {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
+    #[inline]
     unsafe fn at_avx(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
         let (acc, w) = self.faces_at(j);
         s.density.stretch = w / self.areas[j];

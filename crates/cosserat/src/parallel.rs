@@ -107,6 +107,60 @@ pub(crate) fn par_chunks_triple<A: Send, B: Send, C: Send, S: Send>(
     }
 }
 
+/// `f(c · chunk, &mut items[chunk c])` for every chunk c of `chunk` consecutive items (the last
+/// one may be shorter), in tasks of `min_chunks` chunks at least (`usize::MAX`: all on the
+/// calling thread).
+pub(crate) fn par_chunks<T: Send>(
+    items: &mut [T],
+    (chunk, min_chunks): (usize, usize),
+    f: impl Fn(usize, &mut [T]) + Sync + Send,
+) {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        items
+            .par_chunks_mut(chunk)
+            .with_min_len(min_chunks)
+            .enumerate()
+            .for_each(|(k, x)| f(k * chunk, x));
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        let _ = min_chunks;
+        items
+            .chunks_mut(chunk)
+            .enumerate()
+            .for_each(|(k, x)| f(k * chunk, x));
+    }
+}
+
+/// [`par_chunks`] over two slices of equal lengths, chunked alike.
+pub(crate) fn par_chunks_pair<A: Send, B: Send>(
+    a: &mut [A],
+    b: &mut [B],
+    (chunk, min_chunks): (usize, usize),
+    f: impl Fn(usize, &mut [A], &mut [B]) + Sync + Send,
+) {
+    debug_assert_eq!(a.len(), b.len());
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        a.par_chunks_mut(chunk)
+            .zip(b.par_chunks_mut(chunk))
+            .with_min_len(min_chunks)
+            .enumerate()
+            .for_each(|(k, (x, y))| f(k * chunk, x, y));
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        let _ = min_chunks;
+        a.chunks_mut(chunk)
+            .zip(b.chunks_mut(chunk))
+            .enumerate()
+            .for_each(|(k, (x, y))| f(k * chunk, x, y));
+    }
+}
+
 /// True when the CPU runs AVX instructions, detected once at run time. The hot stencil loops are
 /// compiled twice, for the baseline target and with AVX enabled, from the same source: both do
 /// the same IEEE operations per lane in the same order (no fused multiply-add, which Rust never
