@@ -566,8 +566,7 @@ impl InternalForces {
                         rest,
                         areas,
                     };
-                    pass.chunk(first, gs, ss, hs);
-                    ChunkSummary::scan(first, gs, ss, rest, areas)
+                    pass.chunk(first, gs, ss, hs)
                 },
             );
             let b = Instant::now();
@@ -812,29 +811,20 @@ struct ChunkSummary {
 }
 
 impl ChunkSummary {
-    /// The summary of the chunk of vertices `first..first + gs.len()`.
-    fn scan(
-        first: usize,
-        gs: &[VertexGeometry],
-        ss: &[VertexStress],
-        rest: &[RestVertex],
-        areas: &[Real],
-    ) -> Self {
-        let mut out = Self::default();
-        for (k, (g, s)) in gs.iter().zip(ss).enumerate() {
-            let i = first + k;
-            out.degenerate |= is_degenerate(g);
-            // The simulation's collapse check, while the chunk is in cache.
-            if out.collapse.is_none() {
-                let ratio = g.metric.det / rest[i].metric.det;
-                if !(ratio > 1e-8) {
-                    out.collapse = Some((i, ratio));
-                }
+    /// Adds vertex i (geometry `g`, stress `s`, rest geometry `r`, rest area `a`) to the
+    /// summary; the vertices of a chunk are added in index order.
+    #[inline(always)]
+    fn add(&mut self, i: usize, g: &VertexGeometry, s: &VertexStress, r: &RestVertex, a: Real) {
+        self.degenerate |= is_degenerate(g);
+        // The simulation's collapse check, while the vertex is in registers.
+        if self.collapse.is_none() {
+            let ratio = g.metric.det / r.metric.det;
+            if !(ratio > 1e-8) {
+                self.collapse = Some((i, ratio));
             }
-            out.bend += areas[i] * s.density.bend;
-            out.coupling += areas[i] * s.density.coupling;
         }
-        out
+        self.bend += a * s.density.bend;
+        self.coupling += a * s.density.coupling;
     }
 }
 
@@ -1128,23 +1118,28 @@ impl VertexPass<'_> {
     /// from it, the rest geometry and the rest area (m²). The loop is compiled for AVX where the
     /// CPU has it (bitwise the same either way: the same IEEE operations in the same order, no
     /// fused multiply-add).
+    ///
+    /// Returns the chunk's [`ChunkSummary`], accumulated vertex by vertex in index order.
     fn chunk(
         &self,
         first: usize,
         gs: &mut [VertexGeometry],
         ss: &mut [VertexStress],
         hs: &mut [Generalized],
-    ) {
+    ) -> ChunkSummary {
         #[cfg(target_arch = "x86_64")]
         if crate::parallel::has_avx() {
             // SAFETY: AVX was detected at run time.
             return unsafe { self.chunk_avx(first, gs, ss, hs) };
         }
+        let mut sum = ChunkSummary::default();
         for (k, ((g, s), h)) in gs.iter_mut().zip(ss.iter_mut()).zip(hs).enumerate() {
             let i = first + k;
             let (r, a) = (&self.rest[i], self.areas[i]);
             vertex_pass_portable(self.jet, self.padded, self.material, r, a, i, g, s, h);
+            sum.add(i, g, s, r, a);
         }
+        sum
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -1155,12 +1150,15 @@ impl VertexPass<'_> {
         gs: &mut [VertexGeometry],
         ss: &mut [VertexStress],
         hs: &mut [Generalized],
-    ) {
+    ) -> ChunkSummary {
+        let mut sum = ChunkSummary::default();
         for (k, ((g, s), h)) in gs.iter_mut().zip(ss.iter_mut()).zip(hs).enumerate() {
             let i = first + k;
             let (r, a) = (&self.rest[i], self.areas[i]);
             vertex_pass_avx(self.jet, self.padded, self.material, r, a, i, g, s, h);
+            sum.add(i, g, s, r, a);
         }
+        sum
     }
 }
 
