@@ -502,10 +502,13 @@ impl InternalForces {
 
     /// The geometry update ([`crate::geometry::Estimator::update`]) and [`Self::compute`] of the
     /// variational scheme in one sweep over blocks of consecutive vertices, so that each block's
-    /// stencil weights are read from memory once and reused from cache by the gather: per block,
-    /// the jet geometry, the stresses and H_k; then the forces of every vertex whose sources
-    /// are all done. Every value is computed by the same function of the same inputs as in the
-    /// two-call path, so the results are bitwise identical to it (and to any thread count).
+    /// per-vertex data is written once and reused from cache by the gather: per block, one fused
+    /// pass over chunks of [`CHUNK`] vertices (jet geometry, stresses and H_k, and the chunk's
+    /// [`ChunkSummary`]), the membrane faces the next gather reads, then the forces of every
+    /// vertex whose sources are all done. Every value is computed by the same function of the
+    /// same inputs as in the two-call path, so the results are bitwise identical to it, and to
+    /// any thread count: the sweep runs on the pool or on the calling thread (below
+    /// [`PARALLEL_MIN_VERTICES`], else by [`ThreadChoice`]) with the same results.
     /// Returns `None` (and does nothing) for the paper's scheme or estimator set.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn evaluate_blocked(
