@@ -39,14 +39,17 @@ use crate::constitutive::{
     c_apply, curvature_mixed, membrane_resultant, ConstitutiveStress, EnergyDensity, Strain,
 };
 use crate::diagnostics::{vec_bytes, StageTimings};
-use crate::geometry::estimator::{is_degenerate, jet_vertex};
+use crate::geometry::estimator::{is_degenerate, jet_vertex_portable};
+use crate::geometry::stencil::JetOperator;
 use crate::geometry::stencil::Lanes;
-use crate::geometry::{ReferenceGeometry, StepGeometry, VertexGeometry};
+use crate::geometry::{ReferenceGeometry, RestVertex, StepGeometry, VertexGeometry};
 use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
-use crate::math::{Contravariant2, Mat3, Point3, Real, Vec2, Vec3};
+use crate::math::{Contravariant2, Covariant2, Mat2, Mat3, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
-use crate::parallel::{par_for_each, par_for_each_pair};
+use crate::parallel::{
+    par_chunks, par_chunks_pair, par_chunks_triple, par_for_each, par_for_each_pair,
+};
 
 /// How internal forces are assembled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -111,8 +114,11 @@ pub struct VertexStress {
 struct Transpose {
     offsets: Vec<u32>,
     sources: Vec<(u32, u32)>,
-    /// Σ_l w_jl per vertex j (= −c_jj).
+    /// Σ_l w_jl per weight table of the jet operator (= −c_jj for every vertex j using it).
     centre: Vec<[Real; 5]>,
+    /// One past the largest source vertex and weight row in `sources` (checked against the
+    /// buffers once per gather, see [`GatherContext::check`]).
+    source_end: (usize, usize),
 }
 
 /// P1 membrane data of one face: its corners, D⁻¹ of the rest edge matrix in an orthonormal
@@ -133,10 +139,12 @@ pub struct InternalForces {
     /// CSR of (face, corner) per vertex, for a fixed-order gather of face forces.
     vertex_face_offsets: Vec<u32>,
     vertex_faces: Vec<(u32, u8)>,
-    /// Per-face membrane nodal forces (3 corners) and energy, reused every step.
-    face_forces: Vec<([Vec3; 3], Real)>,
-    /// Per-vertex H_k = A_i G_k (variational), padded to four lanes, reused every step.
-    generalized: Vec<[Lanes; 5]>,
+    /// Per-face membrane nodal forces (corners 1 and 2; corner 0 is minus their sum) and
+    /// energy, reused every step.
+    face_forces: Vec<FaceForce>,
+    /// Per-vertex generalized stresses H_k = A_i G_k (variational) in three four-lane rows,
+    /// reused every step: see [`Generalized`].
+    generalized: Vec<Generalized>,
     moments: Vec<Mat3>,
     fluxes: Vec<Mat3>,
     /// Per-vertex strain, stress and energy density of the last evaluation.
@@ -148,6 +156,10 @@ pub struct InternalForces {
     /// Variational: for every j, one past the largest face index that the forces of vertices
     /// 0..=j read (a prefix maximum).
     face_reach: Vec<u32>,
+    /// Per-chunk results of the blocked sweep's fused pass (variational), reused every step.
+    summaries: Vec<ChunkSummary>,
+    /// Whether the blocked sweep runs on the pool or on the calling thread (timed choice).
+    thread_choice: ThreadChoice,
     /// The first vertex (index order) whose area ratio a/A is not above 1e-8, with the ratio, as
     /// found by the last blocked sweep; `None` when the last evaluation was not blocked.
     collapse: Option<Option<(usize, Real)>>,
@@ -193,23 +205,35 @@ impl InternalForces {
                 }
                 let mut fill = counts.clone();
                 let mut sources = vec![(0u32, 0u32); counts[n] as usize];
-                let mut centre = vec![[0.0; 5]; n];
                 for i in 0..n {
-                    let (nb, w) = jet.stencil(i);
-                    let first = jet.entry_range(i).start;
-                    for (e, (j, c)) in nb.iter().zip(w).enumerate() {
+                    let (nb, _) = jet.stencil(i);
+                    let first = jet.weight_range(i).start;
+                    for (e, j) in nb.iter().enumerate() {
                         let slot = &mut fill[j.idx()];
                         sources[*slot as usize] = (i as u32, (first + e) as u32);
                         *slot += 1;
-                        for k in 0..5 {
-                            centre[i][k] += c[k];
-                        }
                     }
                 }
+                // Σ_l w_jlk per weight table (shared by the vertices sharing the table).
+                let centre = (0..jet.n_tables())
+                    .map(|t| {
+                        let mut c = [0.0; 5];
+                        for w in jet.table_rows(t) {
+                            for k in 0..5 {
+                                c[k] += w[k];
+                            }
+                        }
+                        c
+                    })
+                    .collect();
+                let source_end = sources.iter().fold((0, 0), |(a, b), &(i, e)| {
+                    (a.max(i as usize + 1), b.max(e as usize + 1))
+                });
                 Transpose {
                     offsets: counts,
                     sources,
                     centre,
+                    source_end,
                 }
             }
             ForceScheme::PaperDivergence => {
@@ -281,7 +305,12 @@ impl InternalForces {
             reach,
             face_reach,
             collapse: None,
-            face_forces: vec![([Vec3::zeros(); 3], 0.0); faces.len()],
+            thread_choice: ThreadChoice::default(),
+            summaries: match scheme {
+                ForceScheme::Variational => vec![ChunkSummary::default(); n.div_ceil(CHUNK)],
+                ForceScheme::PaperDivergence => Vec::new(),
+            },
+            face_forces: vec![([Vec3::zeros(); 2], 0.0); faces.len()],
             faces,
             vertex_face_offsets,
             vertex_faces,
@@ -289,7 +318,7 @@ impl InternalForces {
             transpose,
             // Each scheme allocates only the buffers it uses.
             generalized: match scheme {
-                ForceScheme::Variational => vec![[[0.0; 4]; 5]; n],
+                ForceScheme::Variational => vec![[[0.0; 4]; 3]; n],
                 ForceScheme::PaperDivergence => Vec::new(),
             },
             moments: match scheme {
@@ -332,6 +361,7 @@ impl InternalForces {
             + vec_bytes(&self.stresses)
             + vec_bytes(&self.reach)
             + vec_bytes(&self.face_reach)
+            + vec_bytes(&self.summaries)
     }
 
     /// Evaluates strains, stresses, energies and the internal nodal forces at `positions`, whose
@@ -392,10 +422,18 @@ impl InternalForces {
         }
         let start = Instant::now();
         let mut e = InternalEnergy::default();
-        for (s, a) in self.stresses.iter().zip(areas) {
-            e.stretch += a * s.density.stretch;
-            e.bend += a * s.density.bend;
-            e.coupling += a * s.density.coupling;
+        // Partial sums per chunk of CHUNK vertices, then over the chunks in order (the blocked
+        // sweep's order, see `ChunkSummary`).
+        for (s, a) in self.stresses.chunks(CHUNK).zip(areas.chunks(CHUNK)) {
+            let mut part = InternalEnergy::default();
+            for (s, a) in s.iter().zip(a) {
+                part.stretch += a * s.density.stretch;
+                part.bend += a * s.density.bend;
+                part.coupling += a * s.density.coupling;
+            }
+            e.stretch += part.stretch;
+            e.bend += part.bend;
+            e.coupling += part.coupling;
         }
         if self.scheme == ForceScheme::Variational {
             // The stretching energy is the faces' (the per-vertex densities above were replaced by
@@ -419,12 +457,11 @@ impl InternalForces {
         let mid = Instant::now();
         timings.membrane += mid - start;
         let ctx = GatherContext {
-            weights: reference
+            jet: reference
                 .estimator
                 .jet
                 .as_ref()
-                .expect("checked in InternalForces::new")
-                .flat_weights(),
+                .expect("checked in InternalForces::new"),
             areas: &reference.rest_areas,
             h: &self.generalized,
             transpose: &self.transpose,
@@ -432,6 +469,7 @@ impl InternalForces {
             vertex_face_offsets: &self.vertex_face_offsets,
             vertex_faces: &self.vertex_faces,
         };
+        ctx.check();
         par_for_each_pair(forces, &mut self.stresses, |j, f, s| ctx.at(j, f, s));
         timings.divergence += mid.elapsed();
     }
@@ -439,39 +477,38 @@ impl InternalForces {
     /// Pass 2: P1 membrane per face: F = [x1−x0, x2−x0] D⁻¹, ε = ½(FᵀF − I),
     /// S = ζ(tr ε I + 2ε) (= N′, second Piola), nodal forces −A_f F S D⁻ᵀ.
     fn membrane(&mut self, material: &CosseratMaterial, positions: &[Point3]) {
-        self.membrane_range(material, positions, 0..self.faces.len());
+        self.membrane_range(material, positions, 0..self.faces.len(), MIN_FACES_PER_TASK);
     }
 
-    /// [`Self::membrane`] for the faces in `range`.
+    /// [`Self::membrane`] for the faces in `range`, in parallel tasks of `min_len` faces at
+    /// least.
     fn membrane_range(
         &mut self,
         material: &CosseratMaterial,
         positions: &[Point3],
         range: std::ops::Range<usize>,
+        min_len: usize,
     ) {
         let zeta = material.stretch;
         let faces = &self.faces[range.clone()];
-        par_for_each(&mut self.face_forces[range], |f, out| {
-            let face = &faces[f];
-            let [i0, i1, i2] = face.corners.map(|c| positions[c as usize]);
-            let ds = crate::math::Mat3x2::from_columns(&[i1 - i0, i2 - i0]);
-            let def = ds * face.rest_inverse;
-            let eps = 0.5 * (def.transpose() * def - crate::math::Mat2::identity());
-            let stress = zeta * (eps.trace() * crate::math::Mat2::identity() + 2.0 * eps);
-            let h = -(def * stress * face.rest_inverse.transpose()) * face.rest_area;
-            let (f1, f2) = (h.column(0).into_owned(), h.column(1).into_owned());
-            let energy =
-                face.rest_area * 0.5 * zeta * (eps.trace().powi(2) + 2.0 * eps.norm_squared());
-            *out = ([-(f1 + f2), f1, f2], energy);
-        });
+        // Chunks of FACE_CHUNK faces, each one loop compiled for AVX where the CPU has it.
+        let min_chunks = min_len.div_ceil(FACE_CHUNK);
+        par_chunks(
+            &mut self.face_forces[range],
+            (FACE_CHUNK, min_chunks),
+            |first, out| membrane_chunk(zeta, &faces[first..first + out.len()], positions, out),
+        );
     }
 
     /// The geometry update ([`crate::geometry::Estimator::update`]) and [`Self::compute`] of the
     /// variational scheme in one sweep over blocks of consecutive vertices, so that each block's
-    /// stencil weights are read from memory once and reused from cache by the gather: per block,
-    /// the jet geometry, the stresses and H_k; then the forces of every vertex whose sources
-    /// are all done. Every value is computed by the same function of the same inputs as in the
-    /// two-call path, so the results are bitwise identical to it (and to any thread count).
+    /// per-vertex data is written once and reused from cache by the gather: per block, one fused
+    /// pass over chunks of [`CHUNK`] vertices (jet geometry, stresses and H_k, and the chunk's
+    /// [`ChunkSummary`]), the membrane faces the next gather reads, then the forces of every
+    /// vertex whose sources are all done. Every value is computed by the same function of the
+    /// same inputs as in the two-call path, so the results are bitwise identical to it, and to
+    /// any thread count: the sweep runs on the pool or on the calling thread (below
+    /// [`PARALLEL_MIN_VERTICES`], else by [`ThreadChoice`]) with the same results.
     /// Returns `None` (and does nothing) for the paper's scheme or estimator set.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn evaluate_blocked(
@@ -496,41 +533,65 @@ impl InternalForces {
         let n = verts.len();
         let rest = &reference.rest.vertices;
         let areas = &reference.rest_areas;
-        let block = BLOCK * crate::parallel::current_threads();
+        // Small meshes run the sweep on one thread (see PARALLEL_MIN_VERTICES); the results do
+        // not depend on it (nor on the block size: every value is a per-vertex function, and
+        // the energy sums are chunked at fixed CHUNK boundaries).
+        let threads = crate::parallel::current_threads();
+        let parallel =
+            threads > 1 && n >= PARALLEL_MIN_VERTICES && self.thread_choice.parallel_next(threads);
+        let (block, min_chunks, min_faces, min_gather) = if parallel {
+            (BLOCK * threads, 4, MIN_FACES_PER_TASK, 4)
+        } else {
+            (BLOCK, usize::MAX, usize::MAX, usize::MAX)
+        };
         let mut e = InternalEnergy::default();
         let (mut lo, mut ready, mut faces_done) = (0, 0, 0);
         while lo < n {
             let hi = (lo + block).min(n);
             let a = Instant::now();
-            par_for_each(&mut verts[lo..hi], |k, g| {
-                jet_vertex(jet, padded, lo + k, g)
-            });
-            for (k, g) in verts[lo..hi].iter().enumerate() {
-                if is_degenerate(g) {
-                    degenerate.push(VertexId((lo + k) as u32));
-                }
-                // The simulation's collapse check, while the block is in cache.
-                let ratio = g.metric.det / rest[lo + k].metric.det;
-                if !(ratio > 1e-8) && collapse.is_none() {
-                    collapse = Some((lo + k, ratio));
-                }
-            }
+            // Fused per-vertex pass: jet geometry, strains, stresses, densities and H_k, while
+            // the vertex's values are still in registers (the same functions of the same inputs
+            // as the two-call path, so bitwise equal to it), then per chunk of CHUNK vertices
+            // the degeneracy and collapse scans and the energy partial sums, by the thread
+            // that computed the chunk (see `ChunkSummary`).
+            par_chunks_triple(
+                &mut verts[lo..hi],
+                &mut self.stresses[lo..hi],
+                &mut self.generalized[lo..hi],
+                &mut self.summaries[lo / CHUNK..hi.div_ceil(CHUNK)],
+                (CHUNK, min_chunks),
+                |first, gs, ss, hs| {
+                    let first = lo + first;
+                    let pass = VertexPass {
+                        jet,
+                        padded,
+                        material,
+                        rest,
+                        areas,
+                    };
+                    pass.chunk(first, gs, ss, hs)
+                },
+            );
             let b = Instant::now();
             timings.geometry += b - a;
+            for (c, sum) in self.summaries[lo / CHUNK..hi.div_ceil(CHUNK)]
+                .iter()
+                .enumerate()
             {
-                let verts = &*verts;
-                par_for_each_pair(
-                    &mut self.stresses[lo..hi],
-                    &mut self.generalized[lo..hi],
-                    |k, s, h| {
-                        let i = lo + k;
-                        variational_vertex(material, &verts[i], &rest[i], areas[i], s, h);
-                    },
-                );
-            }
-            for (s, a) in self.stresses[lo..hi].iter().zip(&areas[lo..hi]) {
-                e.bend += a * s.density.bend;
-                e.coupling += a * s.density.coupling;
+                e.bend += sum.bend;
+                e.coupling += sum.coupling;
+                if sum.degenerate {
+                    let first = lo + c * CHUNK;
+                    let last = (first + CHUNK).min(hi);
+                    for (k, g) in verts[first..last].iter().enumerate() {
+                        if is_degenerate(g) {
+                            degenerate.push(VertexId((first + k) as u32));
+                        }
+                    }
+                }
+                if collapse.is_none() {
+                    collapse = sum.collapse;
+                }
             }
             let c = Instant::now();
             timings.stress += c - b;
@@ -544,13 +605,13 @@ impl InternalForces {
                 let faces_needed = self.face_reach[next - 1] as usize;
                 if faces_needed > faces_done {
                     let m = Instant::now();
-                    self.membrane_range(material, positions, faces_done..faces_needed);
+                    self.membrane_range(material, positions, faces_done..faces_needed, min_faces);
                     timings.membrane += m.elapsed();
                     faces_done = faces_needed;
                 }
                 let g = Instant::now();
                 let ctx = GatherContext {
-                    weights: jet.flat_weights(),
+                    jet,
                     areas,
                     h: &self.generalized,
                     transpose: &self.transpose,
@@ -558,11 +619,13 @@ impl InternalForces {
                     vertex_face_offsets: &self.vertex_face_offsets,
                     vertex_faces: &self.vertex_faces,
                 };
+                ctx.check();
                 let base = ready;
-                par_for_each_pair(
+                par_chunks_pair(
                     &mut forces[ready..next],
                     &mut self.stresses[ready..next],
-                    |k, f, s| ctx.at(base + k, f, s),
+                    (CHUNK, min_gather),
+                    |k, fs, ss| ctx.chunk(base + k, fs, ss),
                 );
                 ready = next;
                 timings.divergence += g.elapsed();
@@ -572,13 +635,16 @@ impl InternalForces {
         if faces_done < self.faces.len() {
             // Faces no vertex reads (none in a valid mesh); computed for their energy.
             let m = Instant::now();
-            self.membrane_range(material, positions, faces_done..self.faces.len());
+            self.membrane_range(material, positions, faces_done..self.faces.len(), min_faces);
             timings.membrane += m.elapsed();
         }
         let start = Instant::now();
         e.stretch = self.face_forces.iter().map(|(_, w)| w).sum();
         timings.stress += start.elapsed();
         self.collapse = Some(collapse);
+        if threads > 1 && n >= PARALLEL_MIN_VERTICES {
+            self.thread_choice.record(parallel, t0.elapsed());
+        }
         Some(e)
     }
 
@@ -654,79 +720,595 @@ impl InternalForces {
 }
 
 /// Vertices per block of [`InternalForces::evaluate_blocked`] and thread: small enough that a
-/// block's jet weights (about 0.9 kB per vertex with two-ring stencils) and the rows the gather
-/// reaches stay in a core's cache.
+/// block's per-vertex geometry, stresses and H (about 0.7 kB per vertex) and the rows the
+/// gather reaches stay in a core's L2 cache. A multiple of [`CHUNK`].
 const BLOCK: usize = 512;
 
-/// Strains, stresses and densities of vertex i ([`vertex_stress`]) and its generalized stresses
-/// H_k(i) = A_i G_k(i) (variational scheme), with ∂W_i/∂r_j = Σ_k G_k w_ijk:
+/// Meshes with fewer vertices run the blocked sweep on the calling thread alone, whatever the
+/// pool size. Measured with `cosserat bench` on a 2-core machine: at 80×80 (6561 vertices) two
+/// threads were no faster than one (and at 40×40 slower: each parallel region is then a few
+/// tens of µs, comparable to waking the second thread and moving the block's data between the
+/// cores' caches), while at 160×160 (25921) they were 1.3–1.5× faster.
+pub const PARALLEL_MIN_VERTICES: usize = 10_000;
+
+/// The timed choice between running the blocked sweep on the thread pool and on the calling
+/// thread alone, for meshes of at least [`PARALLEL_MIN_VERTICES`] vertices in a pool of several
+/// threads. The results are bitwise the same either way (see
+/// [`InternalForces::evaluate_blocked`]), so the choice only affects speed: on a machine whose
+/// cores are shared with other work, or whose memory bandwidth one core already saturates, the
+/// pool can be slower than one thread, and this keeps "more threads" from ever costing much.
+///
+/// Protocol: the first [`Self::TRIALS`] sweeps after the pool size changes alternate between
+/// the two modes; then the mode with the smaller recorded time runs, each mode's time being the
+/// most recent one measured in it; every [`Self::RETRY`] sweeps the other mode runs once, so
+/// that a change of conditions is noticed.
+#[derive(Debug, Clone, Copy, Default)]
+struct ThreadChoice {
+    /// The pool size the times belong to (0: none yet).
+    threads: usize,
+    /// Sweeps since the pool size was last seen to change.
+    sweeps: u32,
+    /// Latest sweep time on the pool and on one thread (`None`: not measured yet).
+    parallel: Option<std::time::Duration>,
+    serial: Option<std::time::Duration>,
+}
+
+impl ThreadChoice {
+    /// Alternating trial sweeps after a change of pool size.
+    const TRIALS: u32 = 4;
+    /// One sweep in the other mode every this many.
+    const RETRY: u32 = 32;
+
+    /// Whether the next sweep in a pool of `threads` threads runs in parallel.
+    fn parallel_next(&mut self, threads: usize) -> bool {
+        if threads != self.threads {
+            *self = Self {
+                threads,
+                ..Self::default()
+            };
+        }
+        let k = self.sweeps;
+        self.sweeps = self.sweeps.wrapping_add(1);
+        if k < Self::TRIALS {
+            return k % 2 == 0;
+        }
+        let faster = match (self.parallel, self.serial) {
+            (Some(p), Some(s)) => p <= s,
+            _ => true,
+        };
+        if k % Self::RETRY == 0 {
+            !faster
+        } else {
+            faster
+        }
+    }
+
+    /// Records the time of a sweep run in parallel or not.
+    fn record(&mut self, parallel: bool, t: std::time::Duration) {
+        if parallel {
+            self.parallel = Some(t);
+        } else {
+            self.serial = Some(t);
+        }
+    }
+}
+
+/// Membrane faces per parallel task at least: about 13 ns per face, so ≈ 13 µs per task.
+const MIN_FACES_PER_TASK: usize = 1024;
+
+/// Vertices per chunk of the fused pass: the unit of parallel work (four chunks at least per
+/// task) and of the energy partial sums. Fixed, so that the sums' order, and with it every bit
+/// of the energies, is the same for any thread count.
+const CHUNK: usize = 64;
+
+/// What one chunk of the fused pass reports, computed by the thread that computed the chunk (so
+/// the scans read cache-hot data): the partial energy sums Σ A_i W_i over its vertices in index
+/// order (J), whether any of its vertices is degenerate, and its first vertex whose area ratio
+/// a/A is not above 1e-8, with the ratio.
+#[derive(Debug, Clone, Copy, Default)]
+struct ChunkSummary {
+    bend: Real,
+    coupling: Real,
+    degenerate: bool,
+    collapse: Option<(usize, Real)>,
+}
+
+impl ChunkSummary {
+    /// Adds vertex i (geometry `g`, stress `s`, rest geometry `r`, rest area `a`) to the
+    /// summary; the vertices of a chunk are added in index order.
+    #[inline(always)]
+    fn add(&mut self, i: usize, g: &VertexGeometry, s: &VertexStress, r: &RestVertex, a: Real) {
+        self.degenerate |= is_degenerate(g);
+        // The simulation's collapse check, while the vertex is in registers.
+        if self.collapse.is_none() {
+            let ratio = g.metric.det / r.metric.det;
+            if !(ratio > 1e-8) {
+                self.collapse = Some((i, ratio));
+            }
+        }
+        self.bend += a * s.density.bend;
+        self.coupling += a * s.density.coupling;
+    }
+}
+
+/// The generalized stresses H_k(i) = A_i G_k(i) of one vertex (variational scheme), with
+/// ∂W_i/∂r_j = Σ_k G_k w_ijk, packed into three four-lane rows (96 bytes instead of five padded
+/// 3-vectors): H_2, H_3, H_4 are all multiples of the normal a_3, so only their scalar factors
+/// are stored, in the otherwise unused fourth lanes.
+///
+/// `[[H_0, s_2], [H_1, s_3], [a_3, s_4]]` with H_k = s_k a_3 for k = 2, 3, 4; units N·m (H_0,
+/// H_1: N′ and M times area, per unit of the first-derivative weights, 1/m) and N·m² (s_k).
+type Generalized = [Lanes; 3];
+
+/// Strains, stresses and densities of vertex i (as [`vertex_stress`]) and its generalized
+/// stresses H_k(i) = A_i G_k(i) (variational scheme, layout [`Generalized`]), with
+/// ∂W_i/∂r_j = Σ_k G_k w_ijk:
 /// `H = A_i [P_0 + a_3 m_0, P_1 + a_3 m_1, −M^00 a_3, −(M^01 + M^10) a_3, −M^11 a_3]`,
-/// P_β = N′^αβ a_α with N′ = φ C[κ] (the vertex energy's part), m_γ = M^αβ Γ^γ_αβ.
-#[inline]
+/// P_β = N′^αβ a_α with N′ = φ C[κ] (the vertex energy's part), m_γ = M^αβ Γ^γ_αβ; `a` is the
+/// rest area A_i (m²).
+///
+/// Written out per component for the jet estimates, whose a_αβ, b_αβ, A_αβ, B_αβ, A^αβ and
+/// Γ^γ_αβ are symmetric by construction (every off-diagonal entry is computed once and stored
+/// twice), so each symmetric 2×2 tensor is handled as its three independent entries: the same
+/// formulas as [`vertex_stress`] (C[X] = tr(Ai X) Ai + 2 Ai X Ai for symmetric X, eq 19), about
+/// half the arithmetic. Outputs in `s` are stored in full (both off-diagonals).
+#[inline(always)]
 fn variational_vertex(
     material: &CosseratMaterial,
     g: &VertexGeometry,
-    r: &VertexGeometry,
+    r: &RestVertex,
     a: Real,
     s: &mut VertexStress,
-    h: &mut [Lanes; 5],
+    h: &mut Generalized,
 ) {
-    let ck = vertex_stress(material, g, r, s);
-    // ∂W_i/∂ε_i of the vertex energy ½ξC(κ,κ) + φC(ε,κ): φ C[κ].
-    let n_eff = material.coupling * ck.0;
-    let m = s.constitutive.bending.0;
-    let a3 = g.frame.normal;
-    // P_β = N′^αβ a_α (column β of a · N′).
-    let p = g.frame.tangents * n_eff;
-    // m_γ = M^αβ Γ^γ_αβ.
-    let mg = [
-        m.component_mul(&g.christoffel.second_kind[0]).sum(),
-        m.component_mul(&g.christoffel.second_kind[1]).sum(),
+    let (zeta, xi, phi) = (material.stretch, material.bend, material.coupling);
+    let (m, b) = (&g.metric.lower.0, &g.curvature.0);
+    let (rm, rb) = (&r.metric.lower.0, &r.curvature.0);
+    // ε = ½(a − A), κ = −(b − B) (eq 17): entries 00, 01, 11.
+    let e = [
+        0.5 * (m[(0, 0)] - rm[(0, 0)]),
+        0.5 * (m[(0, 1)] - rm[(0, 1)]),
+        0.5 * (m[(1, 1)] - rm[(1, 1)]),
     ];
-    *h = [
-        (p.column(0) + a3 * mg[0]) * a,
-        (p.column(1) + a3 * mg[1]) * a,
-        a3 * (-m[(0, 0)] * a),
-        a3 * (-(m[(0, 1)] + m[(1, 0)]) * a),
-        a3 * (-m[(1, 1)] * a),
-    ]
-    .map(|v| [v.x, v.y, v.z, 0.0]);
+    let k = [
+        -(b[(0, 0)] - rb[(0, 0)]),
+        -(b[(0, 1)] - rb[(0, 1)]),
+        -(b[(1, 1)] - rb[(1, 1)]),
+    ];
+    let ai = &r.metric.upper.0;
+    let (i00, i01, i11) = (ai[(0, 0)], ai[(0, 1)], ai[(1, 1)]);
+    // C[X] = tr(Ai X) Ai + 2 Ai X Ai, X symmetric, entries 00, 01, 11.
+    let c = |x: &[Real; 3]| {
+        let m00 = i00 * x[0] + i01 * x[1];
+        let m01 = i00 * x[1] + i01 * x[2];
+        let m10 = i01 * x[0] + i11 * x[1];
+        let m11 = i01 * x[1] + i11 * x[2];
+        let tau = m00 + m11;
+        [
+            tau * i00 + 2.0 * (m00 * i00 + m01 * i01),
+            tau * i01 + 2.0 * (m00 * i01 + m01 * i11),
+            tau * i11 + 2.0 * (m10 * i01 + m11 * i11),
+        ]
+    };
+    let (ce, ck) = (c(&e), c(&k));
+    // N′ = ζC[ε] + φC[κ], M = ξC[κ] + φC[ε] (eq 27).
+    let nn: [Real; 3] = std::array::from_fn(|q| zeta * ce[q] + phi * ck[q]);
+    let mm: [Real; 3] = std::array::from_fn(|q| xi * ck[q] + phi * ce[q]);
+    // X : Y for symmetric X, Y.
+    let dot = |x: &[Real; 3], y: &[Real; 3]| x[0] * y[0] + 2.0 * (x[1] * y[1]) + x[2] * y[2];
+    // b^α_γ = a^αδ b_δγ (current inverse metric), then N = N′ − b^α_γ M^γβ (eq 28).
+    let au = &g.metric.upper.0;
+    let bx = [
+        au[(0, 0)] * b[(0, 0)] + au[(0, 1)] * b[(0, 1)],
+        au[(0, 0)] * b[(0, 1)] + au[(0, 1)] * b[(1, 1)],
+        au[(0, 1)] * b[(0, 0)] + au[(1, 1)] * b[(0, 1)],
+        au[(0, 1)] * b[(0, 1)] + au[(1, 1)] * b[(1, 1)],
+    ];
+    let sym = |x: &[Real; 3]| Mat2::new(x[0], x[1], x[1], x[2]);
+    s.strain = Strain {
+        stretch: Covariant2(sym(&e)),
+        bend: Covariant2(sym(&k)),
+    };
+    s.constitutive = ConstitutiveStress {
+        effective_membrane: Contravariant2(sym(&nn)),
+        bending: Contravariant2(sym(&mm)),
+    };
+    s.membrane = Contravariant2(Mat2::new(
+        nn[0] - (bx[0] * mm[0] + bx[1] * mm[1]),
+        nn[1] - (bx[0] * mm[1] + bx[1] * mm[2]),
+        nn[1] - (bx[2] * mm[0] + bx[3] * mm[1]),
+        nn[2] - (bx[2] * mm[1] + bx[3] * mm[2]),
+    ));
+    s.transverse = Vec2::zeros();
+    s.density = EnergyDensity {
+        stretch: 0.5 * zeta * dot(&e, &ce),
+        bend: 0.5 * xi * dot(&k, &ck),
+        coupling: phi * dot(&e, &ck),
+    };
+    // ∂W_i/∂ε_i of the vertex energy ½ξC(κ,κ) + φC(ε,κ): N′ = φ C[κ]; P_β = N′^αβ a_α.
+    let ne = [phi * ck[0], phi * ck[1], phi * ck[2]];
+    let (t0, t1) = (g.frame.tangents.column(0), g.frame.tangents.column(1));
+    let a3 = g.frame.normal;
+    // m_γ = M^αβ Γ^γ_αβ (Γ^γ symmetric in αβ).
+    let gam = &g.christoffel.second_kind;
+    let mg = [0, 1].map(|q| {
+        let t = &gam[q];
+        mm[0] * t[(0, 0)] + 2.0 * (mm[1] * t[(0, 1)]) + mm[2] * t[(1, 1)]
+    });
+    let mut row = [[0.0; 4]; 3];
+    for l in 0..3 {
+        row[0][l] = ((t0[l] * ne[0] + t1[l] * ne[1]) + a3[l] * mg[0]) * a;
+        row[1][l] = ((t0[l] * ne[1] + t1[l] * ne[2]) + a3[l] * mg[1]) * a;
+        row[2][l] = a3[l];
+    }
+    row[0][3] = -mm[0] * a;
+    row[1][3] = -(2.0 * mm[1]) * a;
+    row[2][3] = -mm[2] * a;
+    *h = row;
+}
+
+/// Faces per chunk of the membrane loop.
+const FACE_CHUNK: usize = 128;
+
+/// The P1 membrane on every face of `faces` into `out` (equal lengths): per face, the nodal
+/// forces at corners 1 and 2 (N; the force at corner 0 is −(F_1 + F_2), formed by the gather)
+/// and the face's stretching energy A_f ½ζ C(ε, ε) (J).
+///
+/// F = [x_1 − x_0, x_2 − x_0] D⁻¹ (3×2, columns = deformed images of the rest triangle's
+/// orthonormal axes), ε = ½(FᵀF − I) (symmetric 2×2, dimensionless), S = ζ(tr ε I + 2ε) (second
+/// Piola stress, N/m), nodal forces −A_f F S D⁻ᵀ (column c = corner c + 1). Written out per
+/// component (about 90 flops) with the rest data D⁻¹ and A_f precomputed per face
+/// ([`membrane_face_portable`]); the loop is compiled for AVX where the CPU has it, with the
+/// face in AVX intrinsics (bitwise the same either way). A degenerate rest face has D⁻¹ = 0 and
+/// gives zero force and energy.
+fn membrane_chunk(zeta: Real, faces: &[MembraneFace], positions: &[Point3], out: &mut [FaceForce]) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::parallel::has_avx() {
+        // SAFETY: AVX was detected at run time.
+        return unsafe { membrane_chunk_avx(zeta, faces, positions, out) };
+    }
+    for (o, face) in out.iter_mut().zip(faces) {
+        *o = membrane_face_portable(zeta, face, positions);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn membrane_chunk_avx(
+    zeta: Real,
+    faces: &[MembraneFace],
+    positions: &[Point3],
+    out: &mut [FaceForce],
+) {
+    for (o, face) in out.iter_mut().zip(faces) {
+        *o = membrane_face_avx(zeta, face, positions);
+    }
+}
+
+/// The strain-to-energy part of the membrane face (see [`membrane_chunk`]) shared by both paths: from the metric
+/// entries c_αβ = f_α · f_β of FᵀF, the stress S = ζ(tr ε I + 2ε) as (S_00, S_01, S_11) and the
+/// energy density ½ζ(tr² ε + 2|ε|²) (J/m²).
+#[inline(always)]
+fn membrane_stress(zeta: Real, c00: Real, c01: Real, c11: Real) -> ([Real; 3], Real) {
+    let e00 = 0.5 * (c00 - 1.0);
+    let e01 = 0.5 * c01;
+    let e11 = 0.5 * (c11 - 1.0);
+    let tr = e00 + e11;
+    let stress = [
+        zeta * (tr + 2.0 * e00),
+        zeta * (2.0 * e01),
+        zeta * (tr + 2.0 * e11),
+    ];
+    let density = 0.5 * zeta * (tr * tr + 2.0 * (e00 * e00 + 2.0 * (e01 * e01) + e11 * e11));
+    (stress, density)
+}
+
+/// (a_x b_x + a_y b_y) + a_z b_z, the summation order both membrane paths use.
+#[inline(always)]
+fn dot3(a: &[Real; 4], b: &[Real; 4]) -> Real {
+    (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]
+}
+
+#[inline(always)]
+fn membrane_face_portable(zeta: Real, face: &MembraneFace, positions: &[Point3]) -> FaceForce {
+    let [p0, p1, p2] = face.corners.map(|c| positions[c as usize]);
+    let d = &face.rest_inverse;
+    let (d00, d01, d10, d11) = (d[(0, 0)], d[(0, 1)], d[(1, 0)], d[(1, 1)]);
+    let mut e1 = [0.0; 4];
+    let mut e2 = [0.0; 4];
+    for l in 0..3 {
+        e1[l] = p1[l] - p0[l];
+        e2[l] = p2[l] - p0[l];
+    }
+    // Columns of the deformation gradient F = [e1, e2] D⁻¹.
+    let (mut f0, mut f1) = ([0.0; 4], [0.0; 4]);
+    for l in 0..4 {
+        f0[l] = e1[l] * d00 + e2[l] * d10;
+        f1[l] = e1[l] * d01 + e2[l] * d11;
+    }
+    let ([s00, s01, s11], w) =
+        membrane_stress(zeta, dot3(&f0, &f0), dot3(&f0, &f1), dot3(&f1, &f1));
+    // P = F S (column c = f0 S_0c + f1 S_1c), then −A_f P D⁻ᵀ (column c = −A_f (q0 D⁻¹_c0 +
+    // q1 D⁻¹_c1)).
+    let na = -face.rest_area;
+    let (mut h1, mut h2) = (Vec3::zeros(), Vec3::zeros());
+    for l in 0..3 {
+        let q0 = f0[l] * s00 + f1[l] * s01;
+        let q1 = f0[l] * s01 + f1[l] * s11;
+        h1[l] = (q0 * d00 + q1 * d01) * na;
+        h2[l] = (q0 * d10 + q1 * d11) * na;
+    }
+    ([h1, h2], face.rest_area * w)
+}
+
+/// [`membrane_face_portable`] in 256-bit AVX intrinsics (lanes x, y, z, 0): the same operations
+/// per lane in the same order, so bitwise equal.
+///
+/// # Safety
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+unsafe fn membrane_face_avx(zeta: Real, face: &MembraneFace, positions: &[Point3]) -> FaceForce {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_set_pd, _mm256_storeu_pd,
+        _mm256_sub_pd,
+    };
+    let [p0, p1, p2] = face
+        .corners
+        .map(|c| positions[c as usize])
+        .map(|p| _mm256_set_pd(0.0, p.z, p.y, p.x));
+    let d = &face.rest_inverse;
+    let (d00, d01, d10, d11) = (
+        _mm256_set1_pd(d[(0, 0)]),
+        _mm256_set1_pd(d[(0, 1)]),
+        _mm256_set1_pd(d[(1, 0)]),
+        _mm256_set1_pd(d[(1, 1)]),
+    );
+    let (e1, e2) = (_mm256_sub_pd(p1, p0), _mm256_sub_pd(p2, p0));
+    let f0 = _mm256_add_pd(_mm256_mul_pd(e1, d00), _mm256_mul_pd(e2, d10));
+    let f1 = _mm256_add_pd(_mm256_mul_pd(e1, d01), _mm256_mul_pd(e2, d11));
+    let (mut a0, mut a1) = ([0.0; 4], [0.0; 4]);
+    _mm256_storeu_pd(a0.as_mut_ptr(), f0);
+    _mm256_storeu_pd(a1.as_mut_ptr(), f1);
+    let ([s00, s01, s11], w) =
+        membrane_stress(zeta, dot3(&a0, &a0), dot3(&a0, &a1), dot3(&a1, &a1));
+    let (s00, s01, s11) = (
+        _mm256_set1_pd(s00),
+        _mm256_set1_pd(s01),
+        _mm256_set1_pd(s11),
+    );
+    let q0 = _mm256_add_pd(_mm256_mul_pd(f0, s00), _mm256_mul_pd(f1, s01));
+    let q1 = _mm256_add_pd(_mm256_mul_pd(f0, s01), _mm256_mul_pd(f1, s11));
+    let na = _mm256_set1_pd(-face.rest_area);
+    let h1 = _mm256_mul_pd(
+        _mm256_add_pd(_mm256_mul_pd(q0, d00), _mm256_mul_pd(q1, d01)),
+        na,
+    );
+    let h2 = _mm256_mul_pd(
+        _mm256_add_pd(_mm256_mul_pd(q0, d10), _mm256_mul_pd(q1, d11)),
+        na,
+    );
+    let (mut o1, mut o2) = ([0.0; 4], [0.0; 4]);
+    _mm256_storeu_pd(o1.as_mut_ptr(), h1);
+    _mm256_storeu_pd(o2.as_mut_ptr(), h2);
+    (
+        [
+            Vec3::new(o1[0], o1[1], o1[2]),
+            Vec3::new(o2[0], o2[1], o2[2]),
+        ],
+        face.rest_area * w,
+    )
+}
+
+/// Membrane result of one face: nodal forces at corners 1 and 2 (N) and the energy (J), see
+/// [`membrane_face`].
+type FaceForce = ([Vec3; 2], Real);
+
+/// The read-only inputs of the fused per-vertex pass of the blocked sweep.
+struct VertexPass<'a> {
+    jet: &'a JetOperator,
+    padded: &'a [Lanes],
+    material: &'a CosseratMaterial,
+    rest: &'a [RestVertex],
+    areas: &'a [Real],
+}
+
+impl VertexPass<'_> {
+    /// The fused pass for the vertices `first..first + gs.len()`: for each vertex i, the jet
+    /// geometry into `gs` ([`crate::geometry::estimator::jet_vertex`]), then strains, stresses
+    /// and densities into `ss` and the generalized stresses into `hs` ([`variational_vertex`])
+    /// from it, the rest geometry and the rest area (m²). The loop is compiled for AVX where the
+    /// CPU has it (bitwise the same either way: the same IEEE operations in the same order, no
+    /// fused multiply-add).
+    ///
+    /// Returns the chunk's [`ChunkSummary`], accumulated vertex by vertex in index order.
+    fn chunk(
+        &self,
+        first: usize,
+        gs: &mut [VertexGeometry],
+        ss: &mut [VertexStress],
+        hs: &mut [Generalized],
+    ) -> ChunkSummary {
+        #[cfg(target_arch = "x86_64")]
+        if crate::parallel::has_avx() {
+            // SAFETY: AVX was detected at run time.
+            return unsafe { self.chunk_avx(first, gs, ss, hs) };
+        }
+        let mut sum = ChunkSummary::default();
+        for (k, ((g, s), h)) in gs.iter_mut().zip(ss.iter_mut()).zip(hs).enumerate() {
+            let i = first + k;
+            let (r, a) = (&self.rest[i], self.areas[i]);
+            vertex_pass_portable(self.jet, self.padded, self.material, r, a, i, g, s, h);
+            sum.add(i, g, s, r, a);
+        }
+        sum
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn chunk_avx(
+        &self,
+        first: usize,
+        gs: &mut [VertexGeometry],
+        ss: &mut [VertexStress],
+        hs: &mut [Generalized],
+    ) -> ChunkSummary {
+        let mut sum = ChunkSummary::default();
+        for (k, ((g, s), h)) in gs.iter_mut().zip(ss.iter_mut()).zip(hs).enumerate() {
+            let i = first + k;
+            let (r, a) = (&self.rest[i], self.areas[i]);
+            vertex_pass_avx(self.jet, self.padded, self.material, r, a, i, g, s, h);
+            sum.add(i, g, s, r, a);
+        }
+        sum
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[allow(clippy::too_many_arguments)]
+#[inline]
+unsafe fn vertex_pass_avx(
+    jet: &JetOperator,
+    padded: &[Lanes],
+    material: &CosseratMaterial,
+    r: &RestVertex,
+    area: Real,
+    i: usize,
+    g: &mut VertexGeometry,
+    s: &mut VertexStress,
+    h: &mut Generalized,
+) {
+    crate::geometry::estimator::jet_vertex_avx(jet, padded, i, g);
+    variational_vertex(material, g, r, area, s, h);
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn vertex_pass_portable(
+    jet: &JetOperator,
+    padded: &[Lanes],
+    material: &CosseratMaterial,
+    r: &RestVertex,
+    area: Real,
+    i: usize,
+    g: &mut VertexGeometry,
+    s: &mut VertexStress,
+    h: &mut Generalized,
+) {
+    jet_vertex_portable(jet, padded, i, g);
+    variational_vertex(material, g, r, area, s, h);
 }
 
 /// The read-only inputs of the gather (pass 3 of the variational scheme).
 struct GatherContext<'a> {
-    weights: &'a [[Real; 5]],
+    jet: &'a crate::geometry::stencil::JetOperator,
     areas: &'a [Real],
-    h: &'a [[Lanes; 5]],
+    h: &'a [Generalized],
     transpose: &'a Transpose,
-    face_forces: &'a [([Vec3; 3], Real)],
+    face_forces: &'a [FaceForce],
     vertex_face_offsets: &'a [u32],
     vertex_faces: &'a [(u32, u8)],
 }
 
 impl GatherContext<'_> {
+    /// Checks that every source vertex and weight row of the transposed stencils lies inside
+    /// `h` and the jet's weights (true when the evaluator was built for this reference; the AVX
+    /// gather relies on it to skip per-entry bounds checks).
+    ///
+    /// # Panics
+    /// When the reference geometry is not the one the evaluator was built for.
+    fn check(&self) {
+        let (i, e) = self.transpose.source_end;
+        assert!(
+            i <= self.h.len() && e <= self.jet.flat_weights().len(),
+            "InternalForces used with another reference geometry than the one it was built for"
+        );
+    }
+
     /// F_j = Σ_{f∋j} F_f,j − Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk into `f`, and
     /// the faces' stretching energy shared out to vertex j (it replaces the vertex estimate of
     /// the stretching density in `s`).
+    /// [`Self::at`] for the vertices `first..first + fs.len()`, in one loop compiled for AVX
+    /// where the CPU has it (bitwise the same either way).
+    fn chunk(&self, first: usize, fs: &mut [Vec3], ss: &mut [VertexStress]) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::parallel::has_avx() {
+            // SAFETY: AVX was detected at run time.
+            return unsafe { self.chunk_avx(first, fs, ss) };
+        }
+        for (k, (f, s)) in fs.iter_mut().zip(ss).enumerate() {
+            self.at_portable(first + k, f, s);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn chunk_avx(&self, first: usize, fs: &mut [Vec3], ss: &mut [VertexStress]) {
+        for (k, (f, s)) in fs.iter_mut().zip(ss).enumerate() {
+            self.at_avx(first + k, f, s);
+        }
+    }
+
+    /// Compiled for AVX where the CPU has it (bitwise the same either way).
     #[inline]
     fn at(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::parallel::has_avx() {
+            // SAFETY: AVX was detected at run time.
+            return unsafe { self.at_avx(j, f, s) };
+        }
+        self.at_portable(j, f, s);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline]
+    unsafe fn at_avx(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
+        let (acc, w) = self.faces_at(j);
+        s.density.stretch = w / self.areas[j];
+        let t = self.transpose;
+        let sources = &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize];
+        let acc = gather_avx(
+            [acc.x, acc.y, acc.z, 0.0],
+            sources,
+            self.h,
+            self.jet.flat_weights(),
+            &t.centre[self.jet.table(j)],
+            j,
+        );
+        *f = Vec3::new(acc[0], acc[1], acc[2]);
+    }
+
+    /// Σ_{f∋j} F_f,j (N) and the faces' energy shared out to j (J), in the fixed order of the
+    /// vertex's face list.
+    #[inline(always)]
+    fn faces_at(&self, j: usize) -> (Vec3, Real) {
         let (off, vf) = (self.vertex_face_offsets, self.vertex_faces);
         let mut acc = Vec3::zeros();
         let mut w = 0.0;
         for (face, corner) in &vf[off[j] as usize..off[j + 1] as usize] {
-            let (nodal, energy) = &self.face_forces[*face as usize];
-            acc += nodal[*corner as usize];
-            w += energy / 3.0;
+            let ([f1, f2], energy) = &self.face_forces[*face as usize];
+            // Indexed, not branched on: the corner pattern defeats the branch predictor.
+            acc += [-(f1 + f2), *f1, *f2][*corner as usize];
+            w += energy;
         }
+        (acc, w / 3.0)
+    }
+
+    #[inline(always)]
+    fn at_portable(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
+        let (acc, w) = self.faces_at(j);
         s.density.stretch = w / self.areas[j];
         let t = self.transpose;
         let sources = &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize];
-        let acc = gather(
+        let acc = gather_portable(
             [acc.x, acc.y, acc.z, 0.0],
             sources,
             self.h,
-            self.weights,
-            &t.centre[j],
+            self.jet.flat_weights(),
+            &t.centre[self.jet.table(j)],
             j,
         );
         *f = Vec3::new(acc[0], acc[1], acc[2]);
@@ -735,78 +1317,136 @@ impl GatherContext<'_> {
 
 /// The jet part of the gather at vertex j, starting from `acc`:
 /// `acc − Σ_k [Σ_{(i, e) ∈ sources} H_k(i) w_ek − H_k(j) centre_k]`, per lane, in a fixed order
-/// (compiled for AVX where the CPU has it; bitwise the same either way).
-#[inline]
-fn gather(
-    acc: Lanes,
-    sources: &[(u32, u32)],
-    h: &[[Lanes; 5]],
-    weights: &[[Real; 5]],
-    centre: &[Real; 5],
-    j: usize,
-) -> Lanes {
-    #[cfg(target_arch = "x86_64")]
-    if crate::parallel::has_avx() {
-        // SAFETY: AVX was detected at run time.
-        return unsafe { gather_avx(acc, sources, h, weights, centre, j) };
-    }
-    gather_portable(acc, sources, h, weights, centre, j)
-}
-
+/// (inlined into [`GatherContext::at`], which is compiled for AVX where the CPU has it).
+/// [`gather_portable`] in 256-bit AVX intrinsics: the same operations per lane in the same
+/// order (separate multiply and add, exact negation), so bitwise equal to it.
+///
+/// # Safety
+/// The CPU must support AVX.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
+#[inline]
 unsafe fn gather_avx(
     acc: Lanes,
     sources: &[(u32, u32)],
-    h: &[[Lanes; 5]],
+    h: &[Generalized],
     weights: &[[Real; 5]],
     centre: &[Real; 5],
     j: usize,
 ) -> Lanes {
-    gather_portable(acc, sources, h, weights, centre, j)
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
+        _mm256_storeu_pd, _mm256_sub_pd, _mm256_xor_pd,
+    };
+    let neg = _mm256_set1_pd(-0.0);
+    let hj = &h[j];
+    let tj = hj[0][3] * centre[2] + hj[1][3] * centre[3] + hj[2][3] * centre[4];
+    let row = |r: &Lanes| _mm256_loadu_pd(r.as_ptr());
+    // Odd sources (and the centre) in `a`, even ones in `b`; unrolled by two so that the six
+    // accumulators stay in registers.
+    let mut a0 = _mm256_xor_pd(_mm256_mul_pd(row(&hj[0]), _mm256_set1_pd(centre[0])), neg);
+    let mut a1 = _mm256_xor_pd(_mm256_mul_pd(row(&hj[1]), _mm256_set1_pd(centre[1])), neg);
+    let mut a2 = _mm256_xor_pd(_mm256_mul_pd(row(&hj[2]), _mm256_set1_pd(tj)), neg);
+    let (mut b0, mut b1, mut b2) = (
+        _mm256_setzero_pd(),
+        _mm256_setzero_pd(),
+        _mm256_setzero_pd(),
+    );
+    let term = |(i, e): &(u32, u32)| {
+        // SAFETY: every source lies inside `h` and `weights` (`GatherContext::check`, called
+        // before every gather).
+        let (hi, w) = unsafe {
+            (
+                h.get_unchecked(*i as usize),
+                weights.get_unchecked(*e as usize),
+            )
+        };
+        let t = hi[0][3] * w[2] + hi[1][3] * w[3] + hi[2][3] * w[4];
+        [
+            _mm256_mul_pd(row(&hi[0]), _mm256_set1_pd(w[0])),
+            _mm256_mul_pd(row(&hi[1]), _mm256_set1_pd(w[1])),
+            _mm256_mul_pd(row(&hi[2]), _mm256_set1_pd(t)),
+        ]
+    };
+    let mut pairs = sources.chunks_exact(2);
+    for pair in &mut pairs {
+        let [x0, x1, x2] = term(&pair[0]);
+        b0 = _mm256_add_pd(b0, x0);
+        b1 = _mm256_add_pd(b1, x1);
+        b2 = _mm256_add_pd(b2, x2);
+        let [y0, y1, y2] = term(&pair[1]);
+        a0 = _mm256_add_pd(a0, y0);
+        a1 = _mm256_add_pd(a1, y1);
+        a2 = _mm256_add_pd(a2, y2);
+    }
+    if let [last] = pairs.remainder() {
+        let [x0, x1, x2] = term(last);
+        b0 = _mm256_add_pd(b0, x0);
+        b1 = _mm256_add_pd(b1, x1);
+        b2 = _mm256_add_pd(b2, x2);
+    }
+    let (p0, p1, p2) = (
+        _mm256_add_pd(a0, b0),
+        _mm256_add_pd(a1, b1),
+        _mm256_add_pd(a2, b2),
+    );
+    let sum = _mm256_add_pd(_mm256_add_pd(p0, p1), p2);
+    let out = _mm256_sub_pd(_mm256_loadu_pd(acc.as_ptr()), sum);
+    let mut o = [0.0; 4];
+    _mm256_storeu_pd(o.as_mut_ptr(), out);
+    [o[0], o[1], o[2], acc[3]]
 }
 
 #[inline(always)]
 fn gather_portable(
     acc: Lanes,
     sources: &[(u32, u32)],
-    h: &[[Lanes; 5]],
+    h: &[Generalized],
     weights: &[[Real; 5]],
     centre: &[Real; 5],
     j: usize,
 ) -> Lanes {
-    // One partial sum per k (five independent dependency chains instead of one long one):
-    // part_k = Σ_i H_k(i) w_ijk − H_k(j) Σ_l w_jlk.
+    // Three partial sums (independent dependency chains): the two tangential rows
+    // part_β = Σ_i H_β(i) w_ijβ − H_β(j) Σ_l w_jlβ, and the normal one
+    // part_n = Σ_i a_3(i) t_i − a_3(j) t_j with t_i = Σ_{k≥2} s_k(i) w_ijk (t_j with the centre
+    // sums), which is Σ_{k≥2} of the same terms since H_k = s_k a_3. Lane 3 of the sums carries
+    // the scalars along and is discarded.
+    // Each row is summed as two partial sums (the centre term and the odd sources; the even
+    // sources), added at the end: shorter add dependency chains.
     let hj = &h[j];
-    let mut part = [[0.0; 4]; 5];
-    for k in 0..5 {
-        for l in 0..4 {
-            part[k][l] = -(hj[k][l] * centre[k]);
-        }
+    let tj = hj[0][3] * centre[2] + hj[1][3] * centre[3] + hj[2][3] * centre[4];
+    let mut part = [[[0.0; 4]; 3]; 2];
+    for l in 0..4 {
+        part[0][0][l] = -(hj[0][l] * centre[0]);
+        part[0][1][l] = -(hj[1][l] * centre[1]);
+        part[0][2][l] = -(hj[2][l] * tj);
     }
-    for (i, e) in sources {
+    for (n, (i, e)) in sources.iter().enumerate() {
         let hi = &h[*i as usize];
         let w = &weights[*e as usize];
-        for k in 0..5 {
-            for l in 0..4 {
-                part[k][l] += hi[k][l] * w[k];
-            }
+        let t = hi[0][3] * w[2] + hi[1][3] * w[3] + hi[2][3] * w[4];
+        let part = &mut part[(n & 1) ^ 1];
+        for l in 0..4 {
+            part[0][l] += hi[0][l] * w[0];
+            part[1][l] += hi[1][l] * w[1];
+            part[2][l] += hi[2][l] * t;
         }
     }
     let mut out = acc;
-    for l in 0..4 {
-        out[l] -= ((part[0][l] + part[1][l]) + (part[2][l] + part[3][l])) + part[4][l];
+    for l in 0..3 {
+        let r = [0, 1, 2].map(|r| part[0][r][l] + part[1][r][l]);
+        out[l] -= (r[0] + r[1]) + r[2];
     }
     out
 }
 
 /// Strains, constitutive and membrane resultants and energy densities at one vertex into `s`
 /// (its `transverse` set to zero); returns C[κ], which the variational scheme reuses.
-#[inline]
+#[inline(always)]
 fn vertex_stress(
     material: &CosseratMaterial,
     g: &VertexGeometry,
-    r: &VertexGeometry,
+    r: &RestVertex,
     s: &mut VertexStress,
 ) -> Contravariant2 {
     let strain =

@@ -369,6 +369,37 @@ pub(crate) fn jet_vertex(jet: &JetOperator, padded: &[Lanes], i: usize, g: &mut 
     jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
 }
 
+/// [`jet_vertex`] with the stencil sums compiled for the caller's target features, for inlining
+/// into a caller that is itself compiled for AVX (bitwise equal to [`jet_vertex`]).
+#[inline(always)]
+pub(crate) fn jet_vertex_portable(
+    jet: &JetOperator,
+    padded: &[Lanes],
+    i: usize,
+    g: &mut VertexGeometry,
+) {
+    let d = jet.apply_padded_portable(padded, i);
+    jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
+}
+
+/// [`jet_vertex`] with the stencil sums in AVX intrinsics, for inlining into a caller compiled
+/// for AVX (bitwise equal to [`jet_vertex`]).
+///
+/// # Safety
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+pub(crate) unsafe fn jet_vertex_avx(
+    jet: &JetOperator,
+    padded: &[Lanes],
+    i: usize,
+    g: &mut VertexGeometry,
+) {
+    let d = jet.apply_padded_intrinsics(padded, i);
+    jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
+}
+
 /// The jet estimate at vertex `i` (the immediate counterpart of [`Estimator::update`]).
 ///
 /// a_α and r_,αβ from the weights, a_3 = a_0 × a_1/|·| (NaN when the tangents are parallel),
@@ -377,14 +408,15 @@ pub(crate) fn jet_vertex(jet: &JetOperator, padded: &[Lanes], i: usize, g: &mut 
 pub fn jet_at(jet: &JetOperator, positions: &[Point3], i: usize) -> VertexGeometry {
     let (nb, w) = jet.stencil(i);
     let ri = positions[i];
-    let mut d = [Vec3::zeros(); 5];
-    for (j, c) in nb.iter().zip(w) {
+    // Partial sums over the even and the odd entries (the bulk path's order).
+    let mut d = [[Vec3::zeros(); 5]; 2];
+    for (n, (j, c)) in nb.iter().zip(w).enumerate() {
         let e = positions[j.idx()] - ri;
         for k in 0..5 {
-            d[k] += e * c[k];
+            d[n & 1][k] += e * c[k];
         }
     }
-    jet_from_sums(d)
+    jet_from_sums(std::array::from_fn(|k| d[0][k] + d[1][k]))
 }
 
 /// The jet geometry from the sums d = `[r_,0, r_,1, r_,00, r_,01, r_,11]` (see [`jet_at`]).
