@@ -929,12 +929,14 @@ fn variational_vertex(
     let ne = [phi * ck[0], phi * ck[1], phi * ck[2]];
     let (t0, t1) = (g.frame.tangents.column(0), g.frame.tangents.column(1));
     let a3 = g.frame.normal;
-    // m_γ = M^αβ Γ^γ_αβ (Γ^γ symmetric in αβ).
-    let gam = &g.christoffel.second_kind;
-    let mg = [0, 1].map(|q| {
-        let t = &gam[q];
-        mm[0] * t[(0, 0)] + 2.0 * (mm[1] * t[(0, 1)]) + mm[2] * t[(1, 1)]
-    });
+    // m_γ = M^αβ Γ^γ_αβ = a^γδ a_δ · (M^αβ r_,αβ), with Γ^γ_αβ = a^γδ a_δ · r_,αβ (jet).
+    let hv = g.hessian;
+    let q = hv[0] * mm[0] + hv[1] * (2.0 * mm[1]) + hv[2] * mm[2];
+    let (q0, q1) = (t0.dot(&q), t1.dot(&q));
+    let mg = [
+        au[(0, 0)] * q0 + au[(0, 1)] * q1,
+        au[(0, 1)] * q0 + au[(1, 1)] * q1,
+    ];
     let mut row = [[0.0; 4]; 3];
     for l in 0..3 {
         row[0][l] = ((t0[l] * ne[0] + t1[l] * ne[1]) + a3[l] * mg[0]) * a;

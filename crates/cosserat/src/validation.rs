@@ -181,8 +181,8 @@ pub fn run_case(
         let x = uv[i];
         me[i] = g.metric.lower.max_abs_diff(&surface.metric(x));
         ce[i] = g.curvature.max_abs_diff(&surface.curvature(x));
-        ge[i] = g
-            .christoffel
+        ge[i] = rest
+            .christoffel(i)
             .max_abs_diff_second(&surface.christoffel_second(x));
         // The band is widened to 3h (the reach of a two-ring stencil on an irregular mesh) so
         // that no included vertex's stencil straddles the kink.
@@ -354,7 +354,7 @@ pub fn covariant_case(
             }
             _ => {}
         }
-        let est = covariant_of_moment(&dm, &moments[i], &geom.vertices[i].christoffel.second_kind);
+        let est = covariant_of_moment(&dm, &moments[i], &geom.christoffel(i).second_kind);
         let x = uv[i];
         let step = 1e-4;
         let dmx = [

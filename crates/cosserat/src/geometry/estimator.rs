@@ -75,9 +75,8 @@ pub struct VertexGeometry {
     pub metric: Metric,
     /// b_αβ, covariant, in the a_α basis (b = a_3 · r_,αβ; sphere with outward normal: −a/R).
     pub curvature: Covariant2,
-    /// Γ_αβγ and Γ^γ_αβ.
-    pub christoffel: Christoffel,
-    /// Jet second derivatives `[r_,00, r_,01, r_,11]` (zero for the paper's set).
+    /// Jet second derivatives `[r_,00, r_,01, r_,11]` (zero for the paper's set). The jet set's
+    /// Christoffel symbols are Γ_αβγ = a_γ · r_,αβ from these ([`StepGeometry::christoffel`]).
     pub hessian: [Vec3; 3],
 }
 
@@ -96,6 +95,9 @@ pub struct StepGeometry {
     padded: Vec<Lanes>,
     /// Snapshot of the metrics (paper set; sized on first use).
     metrics: Vec<Metric>,
+    /// Christoffel symbols by LSQ-1 differences of the metric (paper set only; sized on first
+    /// use). Empty for the jet set, whose symbols follow from the stored derivatives.
+    christoffel: Vec<Christoffel>,
 }
 
 impl StepGeometry {
@@ -108,6 +110,22 @@ impl StepGeometry {
             normals: Vec::new(),
             padded: Vec::new(),
             metrics: Vec::new(),
+            christoffel: Vec::new(),
+        }
+    }
+
+    /// Γ_αβγ and Γ^γ_αβ (spec §3.5) at vertex `i`: the paper set's LSQ-1 estimate of the last
+    /// update, or for the jet set Γ_αβγ = a_γ · r_,αβ, Γ^γ_αβ = a^γδ Γ_αβδ from the tangents,
+    /// metric and second derivatives the last update stored (a pure function of them, computed
+    /// on each call).
+    #[must_use]
+    pub fn christoffel(&self, i: usize) -> Christoffel {
+        match self.christoffel.get(i) {
+            Some(c) => *c,
+            None => {
+                let g = &self.vertices[i];
+                Christoffel::from_second_derivatives(&g.frame.tangents, &g.metric, &g.hessian)
+            }
         }
     }
 
@@ -119,6 +137,7 @@ impl StepGeometry {
             + vec_bytes(&self.normals)
             + vec_bytes(&self.padded)
             + vec_bytes(&self.metrics)
+            + vec_bytes(&self.christoffel)
     }
 }
 
@@ -316,7 +335,9 @@ impl Estimator {
             *m = g.metric;
         }
         let snapshot = &out.metrics;
-        par_for_each(&mut out.vertices, |i, g| {
+        out.christoffel
+            .resize(out.vertices.len(), Christoffel::default());
+        par_for_each(&mut out.christoffel, |i, gam| {
             let (nb, w) = grad.stencil(i);
             let mut dm = [Mat2::zeros(); 2];
             for (j, c) in nb.iter().zip(w) {
@@ -324,7 +345,9 @@ impl Estimator {
                 dm[0] += d * c[0];
                 dm[1] += d * c[1];
             }
-            g.christoffel = Christoffel::from_metric_derivatives(&dm, &g.metric);
+            *gam = Christoffel::from_metric_derivatives(&dm, &snapshot[i]);
+        });
+        par_for_each(&mut out.vertices, |i, g| {
             let v = VertexId(i as u32);
             let n = normals[i];
             let f = edges.frame_edge[i];
@@ -440,7 +463,6 @@ fn jet_into(d: &[Vec3; 5], g: &mut VertexGeometry) {
         normal.dot(&hessian[1]),
         normal.dot(&hessian[2]),
     ));
-    g.christoffel = Christoffel::from_second_derivatives(&tangents, &metric, &hessian);
     g.frame.tangents = tangents;
     g.frame.normal = normal;
     g.metric = metric;
