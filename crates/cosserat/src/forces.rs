@@ -975,7 +975,7 @@ fn membrane_chunk(zeta: Real, faces: &[MembraneFace], positions: &[Point3], out:
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
+#[target_feature(enable = "avx,fma")]
 unsafe fn membrane_chunk_avx(
     zeta: Real,
     faces: &[MembraneFace],
@@ -1049,7 +1049,7 @@ fn membrane_face_portable(zeta: Real, face: &MembraneFace, positions: &[Point3])
 /// # Safety
 /// The CPU must support AVX.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
+#[target_feature(enable = "avx,fma")]
 #[inline]
 unsafe fn membrane_face_avx(zeta: Real, face: &MembraneFace, positions: &[Point3]) -> FaceForce {
     use std::arch::x86_64::{
@@ -1121,8 +1121,8 @@ impl VertexPass<'_> {
     /// geometry into `gs` ([`crate::geometry::estimator::jet_vertex`]), then strains, stresses
     /// and densities into `ss` and the generalized stresses into `hs` ([`variational_vertex`])
     /// from it, the rest geometry and the rest area (m²). The loop is compiled for AVX where the
-    /// CPU has it (bitwise the same either way: the same IEEE operations in the same order, no
-    /// fused multiply-add).
+    /// CPU has it (the jet sums then use fused multiply-adds: round-off differs from the portable
+    /// path, see `parallel::has_avx`).
     ///
     /// Returns the chunk's [`ChunkSummary`], accumulated vertex by vertex in index order.
     fn chunk(
@@ -1148,7 +1148,7 @@ impl VertexPass<'_> {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
+    #[target_feature(enable = "avx,fma")]
     unsafe fn chunk_avx(
         &self,
         first: usize,
@@ -1168,7 +1168,7 @@ impl VertexPass<'_> {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
+#[target_feature(enable = "avx,fma")]
 #[allow(clippy::too_many_arguments)]
 #[inline]
 unsafe fn vertex_pass_avx(
@@ -1233,7 +1233,7 @@ impl GatherContext<'_> {
     /// the faces' stretching energy shared out to vertex j (it replaces the vertex estimate of
     /// the stretching density in `s`).
     /// [`Self::at`] for the vertices `first..first + fs.len()`, in one loop compiled for AVX
-    /// where the CPU has it (bitwise the same either way).
+    /// where the CPU has it (with fused multiply-adds there, see `parallel::has_avx`).
     fn chunk(&self, first: usize, fs: &mut [Vec3], ss: &mut [VertexStress]) {
         #[cfg(target_arch = "x86_64")]
         if crate::parallel::has_avx() {
@@ -1246,14 +1246,14 @@ impl GatherContext<'_> {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
+    #[target_feature(enable = "avx,fma")]
     unsafe fn chunk_avx(&self, first: usize, fs: &mut [Vec3], ss: &mut [VertexStress]) {
         for (k, (f, s)) in fs.iter_mut().zip(ss).enumerate() {
             self.at_avx(first + k, f, s);
         }
     }
 
-    /// Compiled for AVX where the CPU has it (bitwise the same either way).
+    /// Compiled for AVX + FMA where the CPU has it (see `parallel::has_avx`).
     #[inline]
     fn at(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
         #[cfg(target_arch = "x86_64")]
@@ -1265,7 +1265,7 @@ impl GatherContext<'_> {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
+    #[target_feature(enable = "avx,fma")]
     #[inline]
     unsafe fn at_avx(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
         let (acc, w) = self.faces_at(j);
@@ -1326,7 +1326,7 @@ impl GatherContext<'_> {
 /// # Safety
 /// The CPU must support AVX.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
+#[target_feature(enable = "avx,fma")]
 #[inline]
 unsafe fn gather_avx(
     acc: Lanes,
@@ -1337,8 +1337,8 @@ unsafe fn gather_avx(
     j: usize,
 ) -> Lanes {
     use std::arch::x86_64::{
-        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
-        _mm256_storeu_pd, _mm256_sub_pd, _mm256_xor_pd,
+        __m256d, _mm256_add_pd, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd,
+        _mm256_setzero_pd, _mm256_storeu_pd, _mm256_sub_pd, _mm256_xor_pd,
     };
     let neg = _mm256_set1_pd(-0.0);
     let hj = &h[j];
@@ -1354,7 +1354,8 @@ unsafe fn gather_avx(
         _mm256_setzero_pd(),
         _mm256_setzero_pd(),
     );
-    let term = |(i, e): &(u32, u32)| {
+    // acc_r += H_r(i) w_r (fused multiply-add), r = 0, 1, 2 (row 2 with its scalar t).
+    let term = |(i, e): &(u32, u32), acc: [__m256d; 3]| {
         // SAFETY: every source lies inside `h` and `weights` (`GatherContext::check`, called
         // before every gather).
         let (hi, w) = unsafe {
@@ -1365,27 +1366,18 @@ unsafe fn gather_avx(
         };
         let t = hi[0][3] * w[2] + hi[1][3] * w[3] + hi[2][3] * w[4];
         [
-            _mm256_mul_pd(row(&hi[0]), _mm256_set1_pd(w[0])),
-            _mm256_mul_pd(row(&hi[1]), _mm256_set1_pd(w[1])),
-            _mm256_mul_pd(row(&hi[2]), _mm256_set1_pd(t)),
+            _mm256_fmadd_pd(row(&hi[0]), _mm256_set1_pd(w[0]), acc[0]),
+            _mm256_fmadd_pd(row(&hi[1]), _mm256_set1_pd(w[1]), acc[1]),
+            _mm256_fmadd_pd(row(&hi[2]), _mm256_set1_pd(t), acc[2]),
         ]
     };
     let mut pairs = sources.chunks_exact(2);
     for pair in &mut pairs {
-        let [x0, x1, x2] = term(&pair[0]);
-        b0 = _mm256_add_pd(b0, x0);
-        b1 = _mm256_add_pd(b1, x1);
-        b2 = _mm256_add_pd(b2, x2);
-        let [y0, y1, y2] = term(&pair[1]);
-        a0 = _mm256_add_pd(a0, y0);
-        a1 = _mm256_add_pd(a1, y1);
-        a2 = _mm256_add_pd(a2, y2);
+        [b0, b1, b2] = term(&pair[0], [b0, b1, b2]);
+        [a0, a1, a2] = term(&pair[1], [a0, a1, a2]);
     }
     if let [last] = pairs.remainder() {
-        let [x0, x1, x2] = term(last);
-        b0 = _mm256_add_pd(b0, x0);
-        b1 = _mm256_add_pd(b1, x1);
-        b2 = _mm256_add_pd(b2, x2);
+        [b0, b1, b2] = term(last, [b0, b1, b2]);
     }
     let (p0, p1, p2) = (
         _mm256_add_pd(a0, b0),

@@ -161,15 +161,16 @@ pub(crate) fn par_chunks_pair<A: Send, B: Send>(
     }
 }
 
-/// True when the CPU runs AVX instructions, detected once at run time. The hot stencil loops are
-/// compiled twice, for the baseline target and with AVX enabled, from the same source: both do
-/// the same IEEE operations per lane in the same order (no fused multiply-add, which Rust never
-/// introduces on its own), so their results are bitwise identical and only the speed differs.
+/// True when the CPU runs AVX and FMA instructions, detected once at run time. The hot stencil
+/// loops are compiled twice, for the baseline target and with AVX + FMA enabled. The AVX path
+/// accumulates the jet sums and the force gather with fused multiply-adds, so its results differ
+/// from the portable path's in round-off (one rounding instead of two per term); on a given
+/// machine the path is fixed, and every result is bitwise the same for any thread count.
 #[inline]
 pub(crate) fn has_avx() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx")
+        std::arch::is_x86_feature_detected!("avx") && std::arch::is_x86_feature_detected!("fma")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {

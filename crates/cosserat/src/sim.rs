@@ -225,6 +225,18 @@ impl Default for SimOptions {
     }
 }
 
+/// What [`Simulation::measure`] finds in one pass at the start of a sub-step: kinetic energy
+/// and gravity potential of all vertices and of the free ones (J), and the first vertex whose
+/// internal force is not finite.
+#[derive(Debug, Clone, Copy, Default)]
+struct Measured {
+    kinetic: Real,
+    gravity: Real,
+    free_kinetic: Real,
+    free_gravity: Real,
+    bad_force: Option<usize>,
+}
+
 /// Steps between two renewals of the stable-step estimate when sub-stepping is on.
 pub const RECHECK_INTERVAL: u64 = 100;
 
@@ -313,7 +325,6 @@ pub struct Simulation {
     /// Lumped masses m_i = μ A_i (kg).
     pub masses: Vec<Real>,
     pinned: Vec<Option<u32>>,
-    anchors: Vec<Point3>,
     external: Vec<Vec3>,
     backup: (Vec<Point3>, Vec<Vec3>),
     /// Energy budget of the blow-up check: the free part's mechanical energy at the first step plus
@@ -392,7 +403,6 @@ impl Simulation {
             internal_forces: vec![Vec3::zeros(); n],
             external: vec![Vec3::zeros(); n],
             backup: (positions.clone(), vec![Vec3::zeros(); n]),
-            anchors: positions.clone(),
             state: State {
                 velocities: vec![Vec3::zeros(); n],
                 positions,
@@ -500,6 +510,27 @@ impl Simulation {
         )
     }
 
+    /// One pass over the vertices for the step's checks and energies (see [`Measured`]), with
+    /// gravity acceleration `g`.
+    fn measure(&self, g: Vec3) -> Measured {
+        let mut out = Measured::default();
+        for i in 0..self.masses.len() {
+            let m = self.masses[i];
+            let k = 0.5 * m * self.state.velocities[i].norm_squared();
+            let p = -(m * g.dot(&self.state.positions[i].coords));
+            out.kinetic += k;
+            out.gravity += p;
+            if self.pinned[i].is_none() {
+                out.free_kinetic += k;
+                out.free_gravity += p;
+            }
+            if out.bad_force.is_none() && !self.internal_forces[i].iter().all(|c| c.is_finite()) {
+                out.bad_force = Some(i);
+            }
+        }
+        out
+    }
+
     fn kinetic_energy(&self) -> Real {
         self.state
             .velocities
@@ -531,17 +562,18 @@ impl Simulation {
             .sum::<Real>()
     }
 
-    /// External nodal forces at time t and the current state into `self.external`.
+    /// The non-gravity external nodal forces at time t and the current state into
+    /// `self.external` (N); gravity, m_i g, is added in the update itself. Nothing to do (the
+    /// buffer stays zero) when every load is gravity.
     fn assemble_external(&mut self, t: Real) {
+        if self.loads.iter().all(|l| matches!(l, Load::Gravity { .. })) {
+            return;
+        }
         let ext = &mut self.external;
         ext.iter_mut().for_each(|f| *f = Vec3::zeros());
         for load in &self.loads {
             match load {
-                Load::Gravity { acceleration } => {
-                    for (f, m) in ext.iter_mut().zip(&self.masses) {
-                        *f += acceleration * *m;
-                    }
-                }
+                Load::Gravity { .. } => {}
                 Load::Region {
                     vertices,
                     force,
@@ -598,30 +630,38 @@ impl Simulation {
         let h = self.dt / Real::from(self.substeps);
         let mut energies = Energies::default();
         let mut degenerate = 0;
+        let mut max_speed = 0.0;
         let mut timings = StageTimings::default();
         let step_start = Instant::now();
+        let gravity = self.gravity_acceleration();
         for s in 0..self.substeps {
             let t = t0 + h * Real::from(s);
             let internal = self.evaluate_internal_timed(&mut timings);
             degenerate = self.geometry.degenerate.len();
+            let measured = self.measure(gravity);
             energies = Energies {
-                kinetic: self.kinetic_energy(),
+                kinetic: measured.kinetic,
                 internal,
-                gravity: self.gravity_potential(),
+                gravity: measured.gravity,
             };
-            if let Err(e) = self.check(step0, t, &energies) {
+            if let Err(e) = self.check(step0, t, &energies, &measured) {
                 return Err(self.fail(e));
             }
             self.assemble_external(t);
             let t1 = t + h;
             let mut work = 0.0;
             let mut pin_dot = 0.0;
+            let mut speed2: Real = 0.0;
+            let mut bad = None;
+            let damping = self.material.damping;
             for i in 0..self.state.positions.len() {
                 let r = &mut self.state.positions[i];
                 let v = &mut self.state.velocities[i];
                 match self.pinned[i] {
                     Some(g) => {
-                        let target = self.pins[g as usize].motion.position(&self.anchors[i], t1);
+                        let target = self.pins[g as usize]
+                            .motion
+                            .position(&self.reference.rest_positions[i], t1);
                         // Work the pin does on the free part through the internal forces.
                         let d = self.internal_forces[i].dot(&(target - *r));
                         work -= d;
@@ -631,14 +671,36 @@ impl Simulation {
                     }
                     None => {
                         let m = self.masses[i];
-                        let c = self.material.damping * self.reference.rest_areas[i];
-                        *v = (*v * m + (self.internal_forces[i] + self.external[i]) * h)
+                        let c = damping * self.reference.rest_areas[i];
+                        let ext = self.external[i];
+                        *v = (*v * m + (self.internal_forces[i] + (gravity * m + ext)) * h)
                             / (m + h * c);
                         let dr = *v * h;
                         *r += dr;
-                        work += self.external_work(i, &dr);
+                        // Work of the non-conservative loads (gravity has its potential).
+                        work += ext.dot(&dr);
                     }
                 }
+                let v2 = v.norm_squared();
+                speed2 = speed2.max(v2);
+                if bad.is_none() {
+                    if !r.iter().all(|c| c.is_finite()) {
+                        bad = Some((VertexId(i as u32), "position"));
+                    } else if !v2.is_finite() {
+                        bad = Some((VertexId(i as u32), "velocity"));
+                    }
+                }
+            }
+            max_speed = speed2.sqrt();
+            if let Some((vertex, quantity)) = bad {
+                let term = self.term_at(vertex);
+                return Err(self.fail(SimError::NonFinite {
+                    step: step0,
+                    time: t0,
+                    vertex,
+                    quantity,
+                    term,
+                }));
             }
             if let Some(b) = self.budget.as_mut() {
                 *b += work;
@@ -651,22 +713,6 @@ impl Simulation {
             self.state.time = t1;
         }
         self.state.step += 1;
-        if let Some((vertex, quantity)) = self.state.first_non_finite() {
-            let term = self.term_at(vertex);
-            return Err(self.fail(SimError::NonFinite {
-                step: step0,
-                time: t0,
-                vertex,
-                quantity,
-                term,
-            }));
-        }
-        let max_speed = self
-            .state
-            .velocities
-            .iter()
-            .map(|v| v.norm())
-            .fold(0.0, Real::max);
         let inner = timings.geometry + timings.stress + timings.membrane + timings.divergence;
         timings.integration = step_start.elapsed().saturating_sub(inner);
         Ok(StepReport {
@@ -678,18 +724,6 @@ impl Simulation {
             degenerate_vertices: degenerate,
             timings,
         })
-    }
-
-    /// Work of the non-conservative external loads on a displacement (gravity is accounted for
-    /// by its potential instead).
-    fn external_work(&self, i: usize, dr: &Vec3) -> Real {
-        let mut f = self.external[i];
-        for load in &self.loads {
-            if let Load::Gravity { acceleration } = load {
-                f -= acceleration * self.masses[i];
-            }
-        }
-        f.dot(dr)
     }
 
     fn term_at(&self, vertex: VertexId) -> &'static str {
@@ -710,18 +744,22 @@ impl Simulation {
 
     /// Checks the state at the start of a sub-step: finite forces, no collapse, no energy
     /// blow-up.
-    fn check(&mut self, step: u64, time: Real, e: &Energies) -> Result<(), SimError> {
-        for (i, f) in self.internal_forces.iter().enumerate() {
-            if !f.iter().all(|c| c.is_finite()) {
-                let vertex = VertexId(i as u32);
-                return Err(SimError::NonFinite {
-                    step,
-                    time,
-                    vertex,
-                    quantity: "force",
-                    term: self.term_at(vertex),
-                });
-            }
+    fn check(
+        &mut self,
+        step: u64,
+        time: Real,
+        e: &Energies,
+        measured: &Measured,
+    ) -> Result<(), SimError> {
+        if let Some(i) = measured.bad_force {
+            let vertex = VertexId(i as u32);
+            return Err(SimError::NonFinite {
+                step,
+                time,
+                vertex,
+                quantity: "force",
+                term: self.term_at(vertex),
+            });
         }
         // The blocked sweep already scanned for collapse; otherwise scan here (same rule).
         let collapsed = self.internal.collapse().unwrap_or_else(|| {
@@ -743,15 +781,7 @@ impl Simulation {
         }
         // The free part's mechanical energy: the pins' own kinetic and potential energy are the
         // driver's business, their work on the free part enters the budget.
-        let (mut kinetic, mut gravity) = (0.0, 0.0);
-        let g = self.gravity_acceleration();
-        for i in 0..self.masses.len() {
-            if self.pinned[i].is_none() {
-                let m = self.masses[i];
-                kinetic += 0.5 * m * self.state.velocities[i].norm_squared();
-                gravity -= m * g.dot(&self.state.positions[i].coords);
-            }
-        }
+        let (kinetic, gravity) = (measured.free_kinetic, measured.free_gravity);
         if let (Some((ta, tb, old)), Some(b)) = (self.pending_pin_work.take(), self.budget.as_mut())
         {
             // Trapezoid rule for the pins' work over [t_a, t_b]: −½ Σ (F(t_a) + F(t_b))·Δr.
@@ -759,7 +789,8 @@ impl Simulation {
             for (i, g) in self.pinned.iter().enumerate() {
                 if let Some(g) = g {
                     let m = &self.pins[*g as usize].motion;
-                    let d = m.position(&self.anchors[i], tb) - m.position(&self.anchors[i], ta);
+                    let p0 = &self.reference.rest_positions[i];
+                    let d = m.position(p0, tb) - m.position(p0, ta);
                     new += self.internal_forces[i].dot(&d);
                 }
             }
@@ -941,7 +972,6 @@ impl Simulation {
             + vec_bytes(&self.internal_forces)
             + vec_bytes(&self.masses)
             + vec_bytes(&self.pinned)
-            + vec_bytes(&self.anchors)
             + vec_bytes(&self.external)
             + vec_bytes(&self.backup.0)
             + vec_bytes(&self.backup.1)

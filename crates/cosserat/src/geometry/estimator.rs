@@ -411,7 +411,7 @@ pub(crate) fn jet_vertex_portable(
 /// # Safety
 /// The CPU must support AVX.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
+#[target_feature(enable = "avx,fma")]
 #[inline]
 pub(crate) unsafe fn jet_vertex_avx(
     jet: &JetOperator,

@@ -256,23 +256,24 @@ impl Operator<5> {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
+    #[target_feature(enable = "avx,fma")]
     unsafe fn apply_padded_avx(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
         self.apply_padded_intrinsics(padded, i)
     }
 
     /// [`Self::apply_padded_portable`] written with 256-bit AVX intrinsics: one register per
-    /// sum d_k, a separate multiply and add per lane (no fused multiply-add), so bitwise equal.
+    /// sum d_k, with fused multiply-adds (round-off differs from the portable path; see
+    /// `parallel::has_avx`).
     /// LLVM's auto-vectorizer only used 128-bit halves for the portable loop.
     ///
     /// # Safety
     /// The CPU must support AVX.
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
+    #[target_feature(enable = "avx,fma")]
     #[inline]
     pub(crate) unsafe fn apply_padded_intrinsics(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
         use std::arch::x86_64::{
-            _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
+            _mm256_add_pd, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_set1_pd, _mm256_setzero_pd,
             _mm256_storeu_pd, _mm256_sub_pd,
         };
         let (nb, w) = self.stencil(i);
@@ -288,8 +289,8 @@ impl Operator<5> {
             let f = _mm256_sub_pd(_mm256_loadu_pd(padded[nb[m + 1].idx()].as_ptr()), ri);
             let (c, g) = (&w[m], &w[m + 1]);
             for k in 0..5 {
-                a[k] = _mm256_add_pd(a[k], _mm256_mul_pd(e, _mm256_set1_pd(c[k])));
-                b[k] = _mm256_add_pd(b[k], _mm256_mul_pd(f, _mm256_set1_pd(g[k])));
+                a[k] = _mm256_fmadd_pd(e, _mm256_set1_pd(c[k]), a[k]);
+                b[k] = _mm256_fmadd_pd(f, _mm256_set1_pd(g[k]), b[k]);
             }
             m += 2;
         }
@@ -297,7 +298,7 @@ impl Operator<5> {
             let e = _mm256_sub_pd(_mm256_loadu_pd(padded[nb[m].idx()].as_ptr()), ri);
             let c = &w[m];
             for k in 0..5 {
-                a[k] = _mm256_add_pd(a[k], _mm256_mul_pd(e, _mm256_set1_pd(c[k])));
+                a[k] = _mm256_fmadd_pd(e, _mm256_set1_pd(c[k]), a[k]);
             }
         }
         let mut out = [[0.0; 4]; 5];
