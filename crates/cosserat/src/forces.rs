@@ -138,6 +138,8 @@ pub struct InternalForces {
     faces: Vec<MembraneFace>,
     /// CSR of (face, corner) per vertex, for a fixed-order gather of face forces.
     vertex_face_offsets: Vec<u32>,
+    /// Σ_{f∋i} A_f/3 per vertex (m²), the divisor of the displayed stretching density.
+    share_areas: Vec<Real>,
     vertex_faces: Vec<(u32, u8)>,
     /// Per-face membrane nodal forces (corners 1 and 2; corner 0 is minus their sum) and
     /// energy, reused every step.
@@ -261,6 +263,14 @@ impl InternalForces {
                 }
             })
             .collect();
+        // Barycentric rest area Σ_{f∋i} A_f/3 per vertex: the faces' stretching energy, shared
+        // A_f/3 to each corner, divided by it gives the A_f-weighted mean of the face densities.
+        let mut share_areas = vec![0.0; n];
+        for f in &faces {
+            for c in f.corners {
+                share_areas[c as usize] += f.rest_area / 3.0;
+            }
+        }
         let mut vertex_face_offsets = vec![0u32; n + 1];
         for f in &faces {
             for c in f.corners {
@@ -330,6 +340,7 @@ impl InternalForces {
                 ForceScheme::PaperDivergence => vec![Mat3::zeros(); n],
             },
             stresses: vec![VertexStress::default(); n],
+            share_areas,
         })
     }
 
@@ -353,6 +364,7 @@ impl InternalForces {
             + vec_bytes(&t.centre)
             + vec_bytes(&self.faces)
             + vec_bytes(&self.vertex_face_offsets)
+            + vec_bytes(&self.share_areas)
             + vec_bytes(&self.vertex_faces)
             + vec_bytes(&self.face_forces)
             + vec_bytes(&self.generalized)
@@ -462,7 +474,7 @@ impl InternalForces {
                 .jet
                 .as_ref()
                 .expect("checked in InternalForces::new"),
-            areas: &reference.rest_areas,
+            areas: &self.share_areas,
             h: &self.generalized,
             transpose: &self.transpose,
             face_forces: &self.face_forces,
@@ -612,7 +624,7 @@ impl InternalForces {
                 let g = Instant::now();
                 let ctx = GatherContext {
                     jet,
-                    areas,
+                    areas: &self.share_areas,
                     h: &self.generalized,
                     transpose: &self.transpose,
                     face_forces: &self.face_forces,
@@ -1206,6 +1218,10 @@ fn vertex_pass_portable(
 /// The read-only inputs of the gather (pass 3 of the variational scheme).
 struct GatherContext<'a> {
     jet: &'a crate::geometry::stencil::JetOperator,
+    /// Barycentric rest areas Σ_{f∋j} A_f/3 (m²): the displayed stretching density of vertex j
+    /// is (Σ_{f∋j} E_f/3) / Σ_{f∋j} A_f/3, the A_f-weighted mean of its faces' densities (a
+    /// division by the Voronoi area instead would alternate between valence-4 and valence-8
+    /// vertices of the paper's grid, where the two areas differ).
     areas: &'a [Real],
     h: &'a [Generalized],
     transpose: &'a Transpose,
@@ -1230,8 +1246,9 @@ impl GatherContext<'_> {
     }
 
     /// F_j = Σ_{f∋j} F_f,j − Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk into `f`, and
-    /// the faces' stretching energy shared out to vertex j (it replaces the vertex estimate of
-    /// the stretching density in `s`).
+    /// the faces' stretching energy shared out to vertex j, per barycentric area (it replaces
+    /// the vertex estimate of the stretching density in `s`, for display; the stretching energy
+    /// total is the faces' sum).
     /// [`Self::at`] for the vertices `first..first + fs.len()`, in one loop compiled for AVX
     /// where the CPU has it (with fused multiply-adds there, see `parallel::has_avx`).
     fn chunk(&self, first: usize, fs: &mut [Vec3], ss: &mut [VertexStress]) {

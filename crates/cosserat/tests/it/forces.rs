@@ -636,3 +636,50 @@ fn force_densities_of_smooth_fields_on_the_paper_grid() {
         }
     }
 }
+
+/// The displayed per-vertex stretching density is the faces' energy shared to their corners per
+/// barycentric area: under a uniform stretch every face has the same density W, so every vertex
+/// shows exactly W, on the paper's grid (valences 4 and 8, where Voronoi and barycentric areas
+/// differ) and on the irregular mesh, boundary included; the total is the faces' sum.
+#[test]
+fn displayed_stretch_density_is_uniform_under_uniform_stretch() {
+    use cosserat::mesh::Mesh;
+    use cosserat::sim::{SimOptions, Simulation};
+    for grid in [true, false] {
+        let g = if grid {
+            paper_grid(8, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0))
+        } else {
+            irregular_square(8, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0), 3)
+        };
+        let chart = MaterialChart::Global(g.material.clone().unwrap());
+        let mesh = Mesh::try_new(g.positions, &g.faces).unwrap();
+        let zeta = 2.0;
+        let material = CosseratMaterial::try_new(zeta, 1e-3, 0.0).unwrap();
+        let o = SimOptions {
+            chart,
+            dt: 1e-9,
+            ..SimOptions::default()
+        };
+        let mut sim = Simulation::try_new(mesh, material, vec![], vec![], &o).unwrap();
+        let s = 1.1;
+        for p in &mut sim.state.positions {
+            p.x *= s;
+        }
+        let e = sim.energies();
+        // ε = diag(½(s² − 1), 0); W = ½ζ(tr ε² + 2 ε:ε) = (3/2) ζ ε₀₀².
+        let e00 = 0.5 * (s * s - 1.0);
+        let w = 1.5 * zeta * e00 * e00;
+        for (i, st) in sim.internal.stresses.iter().enumerate() {
+            let d = st.density.stretch;
+            assert!(
+                (d / w - 1.0).abs() < 1e-12,
+                "grid={grid} vertex {i}: {d} vs {w}"
+            );
+        }
+        let area: Real = sim.reference.rest_areas.iter().sum();
+        assert!(
+            (e.internal.stretch / (w * area) - 1.0).abs() < 1e-12,
+            "grid={grid}"
+        );
+    }
+}
