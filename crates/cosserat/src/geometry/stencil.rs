@@ -42,7 +42,7 @@ pub enum JetStencil {
 /// starting at `table_starts[tables[i]]`, in the same order as the neighbours. Two vertices share
 /// a table when their material increments dx_ij agree entry by entry (same order, same count) to
 /// within 2⁻⁴⁰ h ≈ 1e-12 h (h: the RMS increment length; candidates are found through a hash of
-/// the increments rounded to 2⁻²⁰ of a power of two near h, see [`StencilKey`]), so the interior of a regular grid needs one table per distinct pattern
+/// the increments rounded to 2⁻²⁰ of a power of two near h, see `StencilKey`), so the interior of a regular grid needs one table per distinct pattern
 /// instead of one per vertex. The shared weights are those of the first such vertex in index
 /// order (deterministic); for the others they are exact for increments within 1e-12 h of theirs,
 /// i.e. the fit is that of a rest state moved by at most 1e-12 h, far below the round-off of the
