@@ -15,6 +15,9 @@ pub struct Series<'a> {
     pub color: [u8; 3],
 }
 
+/// Decades shown below the largest value on a logarithmic axis.
+const LOG_DECADES: f64 = 12.0;
+
 /// Options of [`line_plot`].
 pub struct PlotOptions<'a> {
     /// Title line at the top.
@@ -23,7 +26,8 @@ pub struct PlotOptions<'a> {
     pub x_label: &'a str,
     /// y-axis label.
     pub y_label: &'a str,
-    /// Logarithmic y axis (non-positive values are skipped).
+    /// Logarithmic y axis (non-positive values are skipped; at most 12 decades are shown, smaller
+    /// values are drawn on the bottom edge).
     pub log_y: bool,
     /// Image size in pixels.
     pub size: (u32, u32),
@@ -77,6 +81,11 @@ pub fn line_plot(series: &[Series<'_>], o: &PlotOptions<'_>) -> RgbImage {
         if x1 <= x0 {
             x1 = x0 + 1.0;
         }
+        if o.log_y {
+            // At most LOG_DECADES decades below the top: round-off-sized values (a sheet at
+            // rest) are drawn on the bottom edge instead of squeezing the curves.
+            y0 = y0.max(y1 - LOG_DECADES);
+        }
         if y1 <= y0 {
             y1 = y0 + 1.0;
         }
@@ -126,7 +135,7 @@ pub fn line_plot(series: &[Series<'_>], o: &PlotOptions<'_>) -> RgbImage {
                 last = None;
                 continue;
             }
-            let p = (px(x), py(ty(y)));
+            let p = (px(x), py(ty(y).max(y0)));
             if let Some(q) = last {
                 line(&mut img, q, p, s.color);
             }
