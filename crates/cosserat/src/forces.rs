@@ -1338,7 +1338,8 @@ impl GatherContext<'_> {
 /// `acc − Σ_k [Σ_{(i, e) ∈ sources} H_k(i) w_ek − H_k(j) centre_k]`, per lane, in a fixed order
 /// (inlined into [`GatherContext::at`], which is compiled for AVX where the CPU has it).
 /// [`gather_portable`] in 256-bit AVX intrinsics: the same operations per lane in the same
-/// order (separate multiply and add, exact negation), so bitwise equal to it.
+/// order, except that each multiply-add of the source terms is fused (one rounding instead of
+/// two), so equal to it up to round-off (see `parallel::has_avx`).
 ///
 /// # Safety
 /// The CPU must support AVX.

@@ -245,7 +245,8 @@ impl Estimator {
                     .jet
                     .as_ref()
                     .expect("jet operator built for the jet set");
-                // The bulk path: the same sums as `jet_at` (bitwise), from positions padded to
+                // The bulk path: the same sums as `jet_at` (bitwise without AVX + FMA, see
+                // `parallel::has_avx`), from positions padded to
                 // four lanes.
                 out.padded.resize(n, [0.0; 4]);
                 for (q, p) in out.padded.iter_mut().zip(positions) {
@@ -385,7 +386,8 @@ pub(crate) fn is_degenerate(g: &VertexGeometry) -> bool {
 }
 
 /// The jet geometry of vertex `i` into `g`, from positions padded to four lanes (bitwise equal to
-/// [`jet_at`]).
+/// [`jet_at`] on a CPU without AVX + FMA; with them the sums use fused multiply-adds, see
+/// `parallel::has_avx`).
 #[inline]
 pub(crate) fn jet_vertex(jet: &JetOperator, padded: &[Lanes], i: usize, g: &mut VertexGeometry) {
     let d = jet.apply_padded(padded, i);
@@ -393,7 +395,8 @@ pub(crate) fn jet_vertex(jet: &JetOperator, padded: &[Lanes], i: usize, g: &mut 
 }
 
 /// [`jet_vertex`] with the stencil sums compiled for the caller's target features, for inlining
-/// into a caller that is itself compiled for AVX (bitwise equal to [`jet_vertex`]).
+/// into a caller that is itself compiled for AVX (bitwise equal to [`jet_vertex`] on a CPU without
+/// AVX + FMA, where [`jet_vertex`] takes this path too).
 #[inline(always)]
 pub(crate) fn jet_vertex_portable(
     jet: &JetOperator,

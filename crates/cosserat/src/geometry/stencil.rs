@@ -244,7 +244,8 @@ impl Operator<5> {
     /// The jet sums d_k = Σ_j c_ijk (r_j − r_i), k = 0..5 (`[r_,0, r_,1, r_,00, r_,01, r_,11]`),
     /// from positions padded to four lanes; lane 3 is 0. Each sum is accumulated as two partial
     /// sums, over the even and the odd stencil entries, added at the end: the same operations
-    /// in the same order as [`crate::geometry::jet_at`] on 3-vectors, so bitwise equal to it.
+    /// in the same order as [`crate::geometry::jet_at`] on 3-vectors, so bitwise equal to it on
+    /// the portable path (the AVX + FMA path fuses each multiply-add, see `parallel::has_avx`).
     #[inline]
     pub(crate) fn apply_padded(&self, padded: &[Lanes], i: usize) -> [Lanes; 5] {
         #[cfg(target_arch = "x86_64")]
