@@ -256,6 +256,32 @@ struct Renewal {
     image: Vec<Vec3>,
 }
 
+impl Renewal {
+    /// Buffers for the vertices of `pinned`, the mode set to a deterministic pseudo-random start
+    /// vector over the free degrees of freedom (zero at pinned vertices).
+    fn new(pinned: &[Option<u32>]) -> Self {
+        let n = pinned.len();
+        let mode = pinned
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                if p.is_some() {
+                    Vec3::zeros()
+                } else {
+                    let s = (i as Real + 1.0) * 0.618_033_988_75;
+                    Vec3::new((s * 12.9898).sin(), (s * 78.233).sin(), (s * 37.719).sin())
+                }
+            })
+            .collect();
+        Self {
+            mode,
+            base: vec![Point3::origin(); n],
+            plus: vec![Vec3::zeros(); n],
+            image: vec![Vec3::zeros(); n],
+        }
+    }
+}
+
 /// Energies of the current state (J).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Energies {
@@ -428,12 +454,7 @@ impl Simulation {
             failed: false,
         };
         if !options.skip_stability_check {
-            let mut buffers = Renewal {
-                mode: start_vector(&sim.pinned),
-                base: vec![Point3::origin(); n],
-                plus: vec![Vec3::zeros(); n],
-                image: vec![Vec3::zeros(); n],
-            };
+            let mut buffers = Renewal::new(&sim.pinned);
             let critical = sim.power_iteration(&mut buffers, 40);
             sim.critical_dt = Some(critical);
             let safe = SAFETY * critical;
@@ -469,10 +490,11 @@ impl Simulation {
     /// energies.
     pub fn energies(&mut self) -> Energies {
         let internal = self.evaluate_internal();
+        let measured = self.measure(self.gravity_acceleration());
         Energies {
-            kinetic: self.kinetic_energy(),
+            kinetic: measured.kinetic,
             internal,
-            gravity: self.gravity_potential(),
+            gravity: measured.gravity,
         }
     }
 
@@ -531,15 +553,6 @@ impl Simulation {
         out
     }
 
-    fn kinetic_energy(&self) -> Real {
-        self.state
-            .velocities
-            .iter()
-            .zip(&self.masses)
-            .map(|(v, m)| 0.5 * m * v.norm_squared())
-            .sum()
-    }
-
     /// The sum of the gravity loads' accelerations.
     fn gravity_acceleration(&self) -> Vec3 {
         self.loads
@@ -549,17 +562,6 @@ impl Simulation {
                 _ => None,
             })
             .sum()
-    }
-
-    fn gravity_potential(&self) -> Real {
-        let g = self.gravity_acceleration();
-        -self
-            .state
-            .positions
-            .iter()
-            .zip(&self.masses)
-            .map(|(p, m)| m * g.dot(&p.coords))
-            .sum::<Real>()
     }
 
     /// The non-gravity external nodal forces at time t and the current state into
@@ -848,13 +850,7 @@ impl Simulation {
     /// central directional differences of the internal forces. Deterministic (fixed start
     /// vector). The current state is restored afterwards.
     pub fn estimate_critical_dt(&mut self, iterations: usize) -> Real {
-        let n = self.n_vertices();
-        let mut buffers = Renewal {
-            mode: start_vector(&self.pinned),
-            base: vec![Point3::origin(); n],
-            plus: vec![Vec3::zeros(); n],
-            image: vec![Vec3::zeros(); n],
-        };
+        let mut buffers = Renewal::new(&self.pinned);
         self.power_iteration(&mut buffers, iterations)
     }
 
@@ -984,22 +980,6 @@ impl Simulation {
     pub fn estimator(&self) -> EstimatorKind {
         self.reference.estimator.options.kind
     }
-}
-
-/// Deterministic pseudo-random start vector of the power iteration over the free DOFs.
-fn start_vector(pinned: &[Option<u32>]) -> Vec<Vec3> {
-    pinned
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            if p.is_some() {
-                Vec3::zeros()
-            } else {
-                let s = (i as Real + 1.0) * 0.618_033_988_75;
-                Vec3::new((s * 12.9898).sin(), (s * 78.233).sin(), (s * 37.719).sin())
-            }
-        })
-        .collect()
 }
 
 /// Sub-steps needed for `dt` against a critical step: ⌈dt / (SAFETY × critical)⌉, at least 1.

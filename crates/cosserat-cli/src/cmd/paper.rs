@@ -13,13 +13,13 @@ use cosserat::validation::{covariant_case, run_case, MeshKind};
 use clap::Parser as _;
 
 use super::bench;
-use super::run::{execute, RunReport};
+use super::run::{run_scene, RunReport};
 use crate::output::plot::{line_plot, PlotOptions, Series};
 use crate::output::render::{
     render_mesh, save_png, side_by_side, ColorMap, FieldStyle, RenderOptions,
 };
 use crate::output::run_folder::{MetricsRow, RunFolder};
-use crate::scenes::{find_scene, parse_scene, Overrides};
+use crate::scenes::Overrides;
 
 /// Arguments of `cosserat paper`.
 #[derive(clap::Args, Debug)]
@@ -191,26 +191,23 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
 
 /// Runs a built-in scene into `DIR/runs/NAME` (as `cosserat run NAME --out DIR/runs/NAME
 /// --force` would), failing if the run failed.
-fn run_builtin(dir: &Path, name: &str) -> anyhow::Result<(RunReport, PathBuf)> {
-    let src = find_scene(name)?;
-    let scene = parse_scene(&src.text).map_err(|e| anyhow::anyhow!("{}: {e}", src.origin))?;
-    let resolved = scene
-        .resolve(&src.base_dir, &src.default_name, &Overrides::default())
-        .map_err(|e| anyhow::anyhow!("{}: {e}", src.origin))?;
-    let root = dir.join("runs").join(name);
-    let folder = RunFolder::prepare(&root, true)?;
-    let body = toml::to_string(&resolved.scene).context("serializing the resolved scene")?;
-    folder.write_text("scene.toml", &body)?;
+fn run_builtin(dir: &Path, name: &str) -> anyhow::Result<(RunReport, RunFolder)> {
     eprintln!("paper: running scene {name} …");
-    let report = execute(resolved, &folder, &src.origin, false)?;
+    let out = dir.join("runs").join(name);
+    let (report, folder, _) = run_scene(name, Some(out), true, &Overrides::default(), false)?;
     if let Some(e) = &report.error {
         anyhow::bail!("scene {name} failed: {e}");
     }
-    Ok((report, root))
+    Ok((report, folder))
 }
 
 /// The PNG frames of a run nearest to the given times, side by side with their times.
-fn frame_strip(root: &Path, rows: &[MetricsRow], times: &[f64], out: &Path) -> anyhow::Result<()> {
+fn frame_strip(
+    folder: &RunFolder,
+    rows: &[MetricsRow],
+    times: &[f64],
+    out: &Path,
+) -> anyhow::Result<()> {
     let mut imgs = Vec::new();
     let mut labels = Vec::new();
     for &t in times {
@@ -218,7 +215,7 @@ fn frame_strip(root: &Path, rows: &[MetricsRow], times: &[f64], out: &Path) -> a
             .iter()
             .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
             .context("a run without frames")?;
-        let path = root.join("png").join(format!("frame_{:05}.png", row.frame));
+        let path = folder.png_path(row.frame);
         let img = image::open(&path)
             .with_context(|| format!("reading {}", path.display()))?
             .to_rgb8();
@@ -236,7 +233,7 @@ fn num(v: &serde_json::Value, key: &str) -> f64 {
 /// Figs 6–8 (the dynamic scenes) and Table 1 (timings).
 fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
     // Fig. 6: stretch and release.
-    let (fig6, root6) = run_builtin(dir, "stretch-release")?;
+    let (fig6, run6) = run_builtin(dir, "stretch-release")?;
     let s6 = &fig6.summary;
     let peak = num(s6, "peak_displacement");
     let release = 1.5;
@@ -256,7 +253,7 @@ fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
     writeln!(md, "Scene `stretch-release` (`cosserat run stretch-release`): a 24×24 paper grid, boundary fixed, material set a; a force of 0.03 N pulls a central disc of radius 0.1 out of plane until t = {release} s, then lets go. The paper shows frames only; its claim is that the mesh returns to its initial state once the external forces vanish.\n")?;
     let strip = dir.join("fig6_frames.png");
     frame_strip(
-        &root6,
+        &run6,
         &fig6.rows,
         &[0.5, release, release + 0.5, num(s6, "time")],
         &strip,
@@ -341,11 +338,7 @@ fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
     writeln!(md, "![Fig. 6 frames]({})\n", rel(&strip, dir))?;
     writeln!(md, "![Fig. 6 displacement]({})\n", rel(&plot, dir))?;
     writeln!(md, "![Fig. 6 displacement, log]({})\n", rel(&plot_log, dir))?;
-    writeln!(
-        md,
-        "Animation: [{0}]({0}).\n",
-        rel(&root6.join("animation.gif"), dir)
-    )?;
+    writeln!(md, "Animation: [{0}]({0}).\n", rel(&run6.gif_path(), dir))?;
 
     // Fig. 7: the two sag states.
     writeln!(
@@ -353,11 +346,11 @@ fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
         "## Fig. 7 — stable states under gravity, two material sets\n"
     )?;
     writeln!(md, "Scenes `gravity-sag-a` (ζ, ξ, φ) = (1e-1, 1e-4, 1e-6) and `gravity-sag-b` (1e-2, 1e-5, 1e-7): boundary fixed, gravity on every free vertex, damped to rest. The paper shows the two stable states, the softer set b sagging more.\n")?;
-    let (a, root_a) = run_builtin(dir, "gravity-sag-a")?;
-    let (b, root_b) = run_builtin(dir, "gravity-sag-b")?;
-    let last_png = |root: &Path, rows: &[MetricsRow]| -> anyhow::Result<image::RgbImage> {
+    let (a, run_a) = run_builtin(dir, "gravity-sag-a")?;
+    let (b, run_b) = run_builtin(dir, "gravity-sag-b")?;
+    let last_png = |run: &RunFolder, rows: &[MetricsRow]| -> anyhow::Result<image::RgbImage> {
         let f = rows.last().context("no frames")?.frame;
-        let p = root.join("png").join(format!("frame_{f:05}.png"));
+        let p = run.png_path(f);
         Ok(image::open(&p)
             .with_context(|| format!("reading {}", p.display()))?
             .to_rgb8())
@@ -365,7 +358,7 @@ fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
     let fig7 = dir.join("fig7_sag.png");
     save_png(
         &side_by_side(
-            &[last_png(&root_a, &a.rows)?, last_png(&root_b, &b.rows)?],
+            &[last_png(&run_a, &a.rows)?, last_png(&run_b, &b.rows)?],
             &[
                 "(a) zeta=1e-1, xi=1e-4, phi=1e-6",
                 "(b) zeta=1e-2, xi=1e-5, phi=1e-7",
@@ -430,7 +423,7 @@ fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
 
     // Fig. 8: the motion of a mesh.
     writeln!(md, "## Fig. 8 — the physical motion of a mesh\n")?;
-    let (f8, root8) = run_builtin(dir, "fig8")?;
+    let (f8, run8) = run_builtin(dir, "fig8")?;
     let s8 = &f8.summary;
     writeln!(
         md,
@@ -440,18 +433,14 @@ fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
     let end = num(s8, "time");
     let strip8 = dir.join("fig8_frames.png");
     frame_strip(
-        &root8,
+        &run8,
         &f8.rows,
         &[0.0, 0.2 * end, 0.4 * end, 0.6 * end, end],
         &strip8,
     )?;
     writeln!(md, "{} steps in {:.2} s of wall time; peak displacement {:.3} m; final / peak kinetic energy {:.2e}.\n", s8["steps"], num(s8, "wall_seconds"), num(s8, "peak_displacement"), num(s8, "final_kinetic_energy") / num(s8, "peak_kinetic_energy"))?;
     writeln!(md, "![Fig. 8]({})\n", rel(&strip8, dir))?;
-    writeln!(
-        md,
-        "Animation: [{0}]({0}).\n",
-        rel(&root8.join("animation.gif"), dir)
-    )?;
+    writeln!(md, "Animation: [{0}]({0}).\n", rel(&run8.gif_path(), dir))?;
 
     // Table 1.
     writeln!(md, "## Table 1 — performance\n")?;

@@ -16,6 +16,7 @@ use std::time::Instant;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use cosserat::geometry::principal_at;
+use cosserat::mesh::quality::quality;
 use cosserat::sim::{Energies, Simulation};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -59,21 +60,48 @@ pub struct RunArgs {
 /// A scene that does not parse or resolve (with its key path), a run folder that cannot be
 /// used, a failed step (after the run folder has been completed), or an I/O error.
 pub fn run(args: &RunArgs) -> Result<()> {
-    let src = find_scene(&args.scene)?;
-    let scene = parse_scene(&src.text).map_err(|e| anyhow!("{}: {e}", src.origin))?;
     let overrides = Overrides {
         steps: args.steps,
         duration: args.duration,
         dt: args.dt,
     };
-    let resolved = scene
-        .resolve(&src.base_dir, &src.default_name, &overrides)
+    let show = !args.quiet && std::io::stdout().is_terminal();
+    let (report, folder, origin) =
+        run_scene(&args.scene, args.out.clone(), args.force, &overrides, show)?;
+    if !args.quiet {
+        println!("{}", report.text);
+    }
+    match report.error {
+        None => Ok(()),
+        Some(e) => Err(anyhow!(
+            "{origin}: the run stopped: {e}\n(results up to the last good step are in {})",
+            folder.root.display()
+        )),
+    }
+}
+
+/// Finds `scene` (a built-in name or number, or a TOML file), resolves it with `overrides`,
+/// prepares its run folder (`out`, default `runs/NAME`; `force` as [`RunFolder::prepare`]),
+/// writes the resolved `scene.toml` and runs it ([`execute`], with a progress bar when
+/// `progress`). Returns the report, the folder and the scene's origin (for messages).
+///
+/// # Errors
+/// A scene that does not parse or resolve (with its key path), a run folder that cannot be
+/// used, or an I/O error; a failed step is in [`RunReport::error`] instead.
+pub fn run_scene(
+    scene: &str,
+    out: Option<PathBuf>,
+    force: bool,
+    overrides: &Overrides,
+    progress: bool,
+) -> Result<(RunReport, RunFolder, String)> {
+    let src = find_scene(scene)?;
+    let parsed = parse_scene(&src.text).map_err(|e| anyhow!("{}: {e}", src.origin))?;
+    let resolved = parsed
+        .resolve(&src.base_dir, &src.default_name, overrides)
         .map_err(|e| anyhow!("{}: {e}", src.origin))?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("runs").join(&resolved.name));
-    let folder = RunFolder::prepare(&out, args.force)?;
+    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&resolved.name));
+    let folder = RunFolder::prepare(&out, force)?;
     let header = format!(
         "# Resolved scene `{}` (from {}): every default filled in.\n# Re-run it with `cosserat run {}`.\n",
         resolved.name,
@@ -82,19 +110,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
     );
     let body = toml::to_string(&resolved.scene).context("serializing the resolved scene")?;
     folder.write_text("scene.toml", &(header + &body))?;
-    let show = !args.quiet && std::io::stdout().is_terminal();
-    let report = execute(resolved, &folder, &src.origin, show)?;
-    if !args.quiet {
-        println!("{}", report.text);
-    }
-    match report.error {
-        None => Ok(()),
-        Some(e) => Err(anyhow!(
-            "{}: the run stopped: {e}\n(results up to the last good step are in {})",
-            src.origin,
-            folder.root.display()
-        )),
-    }
+    let report = execute(resolved, &folder, &src.origin, progress)?;
+    Ok((report, folder, src.origin))
 }
 
 /// What [`execute`] did.
@@ -552,7 +569,7 @@ pub fn execute(
         sanitized: 0,
         peak_kinetic: 0.0,
         curvature: CurvatureStats::default(),
-        edge: mean_edge_length(&sim),
+        edge: quality(&sim.topology, &sim.reference.rest_positions).mean_edge,
         worst_crease: (0.0, 0, 0.0),
     };
     let pb = if progress {
@@ -723,19 +740,6 @@ pub fn execute(
         rows: rec.rows,
         summary,
     })
-}
-
-/// The mean rest edge length h (m).
-fn mean_edge_length(sim: &Simulation) -> f64 {
-    let (mut sum, mut count) = (0.0, 0usize);
-    for f in sim.topology.faces() {
-        for k in 0..3 {
-            let (a, b) = (f[k].idx(), f[(k + 1) % 3].idx());
-            sum += (sim.reference.rest_positions[a] - sim.reference.rest_positions[b]).norm();
-            count += 1;
-        }
-    }
-    sum / count.max(1) as f64
 }
 
 /// `energy.png` (kinetic, stretching, bending and |coupling| energy against time, log scale) and
