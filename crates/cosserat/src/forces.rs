@@ -39,17 +39,16 @@ use crate::constitutive::{
     c_apply, curvature_mixed, membrane_resultant, ConstitutiveStress, EnergyDensity, Strain,
 };
 use crate::diagnostics::{vec_bytes, StageTimings};
-use crate::geometry::estimator::{is_degenerate, jet_vertex_portable};
 use crate::geometry::stencil::JetOperator;
 use crate::geometry::stencil::Lanes;
 use crate::geometry::{ReferenceGeometry, RestVertex, StepGeometry, VertexGeometry};
 use crate::ids::VertexId;
+use crate::kernel::{jet_geometry, variational_stress, JetGeom, Moduli, RestV};
 use crate::material::CosseratMaterial;
-use crate::math::{Contravariant2, Covariant2, Mat2, Mat3, Point3, Real, Vec2, Vec3};
+use crate::math::{Contravariant2, Mat3, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
-use crate::parallel::{
-    par_chunks, par_chunks_pair, par_chunks_triple, par_for_each, par_for_each_pair,
-};
+use crate::parallel::{par_chunks, par_chunks_out, par_for_each, par_for_each_pair};
+use crate::simd::{Batch4, P4};
 
 /// How internal forces are assembled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -149,8 +148,10 @@ pub struct InternalForces {
     generalized: Vec<Generalized>,
     moments: Vec<Mat3>,
     fluxes: Vec<Mat3>,
-    /// Per-vertex strain, stress and energy density of the last evaluation.
-    pub stresses: Vec<VertexStress>,
+    /// Paper scheme: per-vertex strain, stress and energy density of the last evaluation (its
+    /// divergence reads them). Empty for the variational scheme, whose per-vertex values are
+    /// computed on request ([`Self::vertex_stress`]) instead of stored every step.
+    stresses: Vec<VertexStress>,
     /// Variational: for every j, the largest vertex index whose H_k the forces of vertices
     /// 0..=j read (a prefix maximum, so non-decreasing): the forces of j can be gathered once
     /// H is known for all vertices up to `reach[j]`.
@@ -339,7 +340,10 @@ impl InternalForces {
                 ForceScheme::Variational => Vec::new(),
                 ForceScheme::PaperDivergence => vec![Mat3::zeros(); n],
             },
-            stresses: vec![VertexStress::default(); n],
+            stresses: match scheme {
+                ForceScheme::Variational => Vec::new(),
+                ForceScheme::PaperDivergence => vec![VertexStress::default(); n],
+            },
             share_areas,
         })
     }
@@ -348,6 +352,46 @@ impl InternalForces {
     #[must_use]
     pub fn scheme(&self) -> ForceScheme {
         self.scheme
+    }
+
+    /// Strain, stress and energy density of vertex `i` at the last evaluation, whose geometry is
+    /// `geometry` (the simulation's [`crate::sim::Simulation::vertex_stress`] passes its own).
+    /// The paper scheme stores them; the variational scheme computes them here from the vertex's
+    /// geometry with the step's kernel (bitwise the step's values), its displayed stretching
+    /// density being the faces' energy shared out to the vertex per barycentric area,
+    /// (Σ_{f∋i} E_f/3) / Σ_{f∋i} A_f/3: the A_f-weighted mean of its faces' densities (a
+    /// division by the Voronoi area instead would alternate between valence-4 and valence-8
+    /// vertices of the paper's grid, where the two areas differ).
+    ///
+    /// # Panics
+    /// When `i` is out of range or no evaluation ran yet.
+    #[must_use]
+    pub fn vertex_stress(
+        &self,
+        reference: &ReferenceGeometry,
+        material: &CosseratMaterial,
+        geometry: &StepGeometry,
+        i: usize,
+    ) -> VertexStress {
+        match self.scheme {
+            ForceScheme::PaperDivergence => self.stresses[i],
+            ForceScheme::Variational => {
+                let g = geometry.vertex(&reference.estimator, i);
+                let s = variational_stress(
+                    Moduli::of(material),
+                    &JetGeom::from_vertex_geometry(&g),
+                    &RestV::from_rest(&reference.rest.vertices[i]),
+                    reference.rest_areas[i],
+                );
+                let w = faces_energy(
+                    &self.vertex_face_offsets,
+                    &self.vertex_faces,
+                    &self.face_forces,
+                    i,
+                );
+                s.to_vertex_stress(w / self.share_areas[i])
+            }
+        }
     }
 
     /// The collapse scan of the last blocked sweep (see the `collapse` field).
@@ -413,13 +457,39 @@ impl InternalForces {
         let areas = &reference.rest_areas;
         match self.scheme {
             ForceScheme::Variational => {
-                // Pass 1 (fused): strains, stresses, densities and the generalized stresses
-                // H_k(i) = A_i G_k(i), with ∂W_i/∂r_j = Σ_k G_k w_ijk (independent per vertex).
-                par_for_each_pair(&mut self.stresses, &mut self.generalized, |i, s, h| {
-                    variational_vertex(material, &geometry.vertices[i], &rest[i], areas[i], s, h);
-                });
+                // Pass 1: the generalized stresses H_k(i) = A_i G_k(i), with ∂W_i/∂r_j =
+                // Σ_k G_k w_ijk (independent per vertex), and per chunk of CHUNK vertices the
+                // bending and coupling energy partial sums (the blocked sweep's order).
+                let m = Moduli::of(material);
+                par_chunks_out(
+                    &mut self.generalized,
+                    &mut self.summaries,
+                    (CHUNK, 1),
+                    |first, hs| {
+                        let mut sum = ChunkSummary::default();
+                        for (k, h) in hs.iter_mut().enumerate() {
+                            let i = first + k;
+                            let g = JetGeom::from_vertex_geometry(&geometry.vertices[i]);
+                            let r = RestV::from_rest(&rest[i]);
+                            let s = variational_stress(m, &g, &r, areas[i]);
+                            *h = s.h;
+                            sum.bend += areas[i] * s.density[1];
+                            sum.coupling += areas[i] * s.density[2];
+                        }
+                        sum
+                    },
+                );
                 timings.stress += start.elapsed();
                 self.variational(reference, material, positions, forces, timings);
+                let start = Instant::now();
+                let mut e = InternalEnergy::default();
+                for sum in &self.summaries {
+                    e.bend += sum.bend;
+                    e.coupling += sum.coupling;
+                }
+                e.stretch = self.face_forces.iter().map(|(_, w)| w).sum();
+                timings.stress += start.elapsed();
+                return e;
             }
             ForceScheme::PaperDivergence => {
                 // Pass 1: strains, stresses, densities (independent per vertex).
@@ -434,8 +504,7 @@ impl InternalForces {
         }
         let start = Instant::now();
         let mut e = InternalEnergy::default();
-        // Partial sums per chunk of CHUNK vertices, then over the chunks in order (the blocked
-        // sweep's order, see `ChunkSummary`).
+        // Partial sums per chunk of CHUNK vertices, then over the chunks in order.
         for (s, a) in self.stresses.chunks(CHUNK).zip(areas.chunks(CHUNK)) {
             let mut part = InternalEnergy::default();
             for (s, a) in s.iter().zip(a) {
@@ -446,11 +515,6 @@ impl InternalForces {
             e.stretch += part.stretch;
             e.bend += part.bend;
             e.coupling += part.coupling;
-        }
-        if self.scheme == ForceScheme::Variational {
-            // The stretching energy is the faces' (the per-vertex densities above were replaced by
-            // the faces' energies shared out to their corners, so the sums agree).
-            e.stretch = self.face_forces.iter().map(|(_, w)| w).sum();
         }
         timings.stress += start.elapsed();
         e
@@ -474,7 +538,6 @@ impl InternalForces {
                 .jet
                 .as_ref()
                 .expect("checked in InternalForces::new"),
-            areas: &self.share_areas,
             h: &self.generalized,
             transpose: &self.transpose,
             face_forces: &self.face_forces,
@@ -482,7 +545,7 @@ impl InternalForces {
             vertex_faces: &self.vertex_faces,
         };
         ctx.check();
-        par_for_each_pair(forces, &mut self.stresses, |j, f, s| ctx.at(j, f, s));
+        par_for_each(forces, |j, f| *f = ctx.at(j));
         timings.divergence += mid.elapsed();
     }
 
@@ -540,9 +603,9 @@ impl InternalForces {
         let t0 = Instant::now();
         let mut collapse = None;
         let jet = estimator.jet_prepare(positions, geometry)?;
-        let (padded, verts, degenerate) = geometry.jet_parts();
+        let (padded, degenerate) = geometry.jet_parts();
         timings.geometry += t0.elapsed();
-        let n = verts.len();
+        let n = padded.len();
         let rest = &reference.rest.vertices;
         let areas = &reference.rest_areas;
         // Small meshes run the sweep on one thread (see PARALLEL_MIN_VERTICES); the results do
@@ -561,28 +624,23 @@ impl InternalForces {
         while lo < n {
             let hi = (lo + block).min(n);
             let a = Instant::now();
-            // Fused per-vertex pass: jet geometry, strains, stresses, densities and H_k, while
-            // the vertex's values are still in registers (the same functions of the same inputs
-            // as the two-call path, so bitwise equal to it), then per chunk of CHUNK vertices
-            // the degeneracy and collapse scans and the energy partial sums, by the thread
-            // that computed the chunk (see `ChunkSummary`).
-            par_chunks_triple(
-                &mut verts[lo..hi],
-                &mut self.stresses[lo..hi],
+            // Fused per-vertex pass, four vertices per SIMD register: jet geometry, strains,
+            // stresses, densities and H_k, kept in registers (the same kernels as the two-call
+            // path, so bitwise equal to it), then per chunk of CHUNK vertices the degeneracy
+            // and collapse scans and the energy partial sums, by the thread that computed the
+            // chunk (see `ChunkSummary`). Only H_k is stored.
+            let pass = VertexPass {
+                jet,
+                padded,
+                moduli: Moduli::of(material),
+                rest,
+                areas,
+            };
+            par_chunks_out(
                 &mut self.generalized[lo..hi],
                 &mut self.summaries[lo / CHUNK..hi.div_ceil(CHUNK)],
                 (CHUNK, min_chunks),
-                |first, gs, ss, hs| {
-                    let first = lo + first;
-                    let pass = VertexPass {
-                        jet,
-                        padded,
-                        material,
-                        rest,
-                        areas,
-                    };
-                    pass.chunk(first, gs, ss, hs)
-                },
+                |first, hs| pass.chunk(lo + first, hs),
             );
             let b = Instant::now();
             timings.geometry += b - a;
@@ -593,11 +651,13 @@ impl InternalForces {
                 e.bend += sum.bend;
                 e.coupling += sum.coupling;
                 if sum.degenerate {
+                    // Rare: list the chunk's degenerate vertices (the scalar kernel, bitwise
+                    // the batch's values).
                     let first = lo + c * CHUNK;
                     let last = (first + CHUNK).min(hi);
-                    for (k, g) in verts[first..last].iter().enumerate() {
-                        if is_degenerate(g) {
-                            degenerate.push(VertexId((first + k) as u32));
+                    for i in first..last {
+                        if jet_geometry_at(jet, padded, i).is_degenerate() {
+                            degenerate.push(VertexId(i as u32));
                         }
                     }
                 }
@@ -624,7 +684,6 @@ impl InternalForces {
                 let g = Instant::now();
                 let ctx = GatherContext {
                     jet,
-                    areas: &self.share_areas,
                     h: &self.generalized,
                     transpose: &self.transpose,
                     face_forces: &self.face_forces,
@@ -633,12 +692,9 @@ impl InternalForces {
                 };
                 ctx.check();
                 let base = ready;
-                par_chunks_pair(
-                    &mut forces[ready..next],
-                    &mut self.stresses[ready..next],
-                    (CHUNK, min_gather),
-                    |k, fs, ss| ctx.chunk(base + k, fs, ss),
-                );
+                par_chunks(&mut forces[ready..next], (CHUNK, min_gather), |k, fs| {
+                    ctx.chunk(base + k, fs);
+                });
                 ready = next;
                 timings.divergence += g.elapsed();
             }
@@ -826,20 +882,18 @@ struct ChunkSummary {
 }
 
 impl ChunkSummary {
-    /// Adds vertex i (geometry `g`, stress `s`, rest geometry `r`, rest area `a`) to the
-    /// summary; the vertices of a chunk are added in index order.
+    /// Adds vertex i to the summary: whether it is degenerate, its area ratio a/A, and its
+    /// rest-area-weighted bending and coupling energies A_i W_i (J). The vertices of a chunk
+    /// are added in index order.
     #[inline(always)]
-    fn add(&mut self, i: usize, g: &VertexGeometry, s: &VertexStress, r: &RestVertex, a: Real) {
-        self.degenerate |= is_degenerate(g);
+    fn add(&mut self, i: usize, degenerate: bool, ratio: Real, bend: Real, coupling: Real) {
+        self.degenerate |= degenerate;
         // The simulation's collapse check, while the vertex is in registers.
-        if self.collapse.is_none() {
-            let ratio = g.metric.det / r.metric.det;
-            if !(ratio > 1e-8) {
-                self.collapse = Some((i, ratio));
-            }
+        if self.collapse.is_none() && !(ratio > 1e-8) {
+            self.collapse = Some((i, ratio));
         }
-        self.bend += a * s.density.bend;
-        self.coupling += a * s.density.coupling;
+        self.bend += bend;
+        self.coupling += coupling;
     }
 }
 
@@ -850,115 +904,28 @@ impl ChunkSummary {
 ///
 /// `[[H_0, s_2], [H_1, s_3], [a_3, s_4]]` with H_k = s_k a_3 for k = 2, 3, 4; units N·m (H_0,
 /// H_1: N′ and M times area, per unit of the first-derivative weights, 1/m) and N·m² (s_k).
+/// Computed by [`crate::kernel::variational_stress`].
 type Generalized = [Lanes; 3];
 
-/// Strains, stresses and densities of vertex i (as [`vertex_stress`]) and its generalized
-/// stresses H_k(i) = A_i G_k(i) (variational scheme, layout [`Generalized`]), with
-/// ∂W_i/∂r_j = Σ_k G_k w_ijk:
-/// `H = A_i [P_0 + a_3 m_0, P_1 + a_3 m_1, −M^00 a_3, −(M^01 + M^10) a_3, −M^11 a_3]`,
-/// P_β = N′^αβ a_α with N′ = φ C[κ] (the vertex energy's part), m_γ = M^αβ Γ^γ_αβ; `a` is the
-/// rest area A_i (m²).
-///
-/// Written out per component for the jet estimates, whose a_αβ, b_αβ, A_αβ, B_αβ, A^αβ and
-/// Γ^γ_αβ are symmetric by construction (every off-diagonal entry is computed once and stored
-/// twice), so each symmetric 2×2 tensor is handled as its three independent entries: the same
-/// formulas as [`vertex_stress`] (C[X] = tr(Ai X) Ai + 2 Ai X Ai for symmetric X, eq 19), about
-/// half the arithmetic. Outputs in `s` are stored in full (both off-diagonals).
-#[inline(always)]
-fn variational_vertex(
-    material: &CosseratMaterial,
-    g: &VertexGeometry,
-    r: &RestVertex,
-    a: Real,
-    s: &mut VertexStress,
-    h: &mut Generalized,
-) {
-    let (zeta, xi, phi) = (material.stretch, material.bend, material.coupling);
-    let (m, b) = (&g.metric.lower.0, &g.curvature.0);
-    let (rm, rb) = (&r.metric.lower.0, &r.curvature.0);
-    // ε = ½(a − A), κ = −(b − B) (eq 17): entries 00, 01, 11.
-    let e = [
-        0.5 * (m[(0, 0)] - rm[(0, 0)]),
-        0.5 * (m[(0, 1)] - rm[(0, 1)]),
-        0.5 * (m[(1, 1)] - rm[(1, 1)]),
-    ];
-    let k = [
-        -(b[(0, 0)] - rb[(0, 0)]),
-        -(b[(0, 1)] - rb[(0, 1)]),
-        -(b[(1, 1)] - rb[(1, 1)]),
-    ];
-    let ai = &r.metric.upper.0;
-    let (i00, i01, i11) = (ai[(0, 0)], ai[(0, 1)], ai[(1, 1)]);
-    // C[X] = tr(Ai X) Ai + 2 Ai X Ai, X symmetric, entries 00, 01, 11.
-    let c = |x: &[Real; 3]| {
-        let m00 = i00 * x[0] + i01 * x[1];
-        let m01 = i00 * x[1] + i01 * x[2];
-        let m10 = i01 * x[0] + i11 * x[1];
-        let m11 = i01 * x[1] + i11 * x[2];
-        let tau = m00 + m11;
-        [
-            tau * i00 + 2.0 * (m00 * i00 + m01 * i01),
-            tau * i01 + 2.0 * (m00 * i01 + m01 * i11),
-            tau * i11 + 2.0 * (m10 * i01 + m11 * i11),
-        ]
-    };
-    let (ce, ck) = (c(&e), c(&k));
-    // N′ = ζC[ε] + φC[κ], M = ξC[κ] + φC[ε] (eq 27).
-    let nn: [Real; 3] = std::array::from_fn(|q| zeta * ce[q] + phi * ck[q]);
-    let mm: [Real; 3] = std::array::from_fn(|q| xi * ck[q] + phi * ce[q]);
-    // X : Y for symmetric X, Y.
-    let dot = |x: &[Real; 3], y: &[Real; 3]| x[0] * y[0] + 2.0 * (x[1] * y[1]) + x[2] * y[2];
-    // b^α_γ = a^αδ b_δγ (current inverse metric), then N = N′ − b^α_γ M^γβ (eq 28).
-    let au = &g.metric.upper.0;
-    let bx = [
-        au[(0, 0)] * b[(0, 0)] + au[(0, 1)] * b[(0, 1)],
-        au[(0, 0)] * b[(0, 1)] + au[(0, 1)] * b[(1, 1)],
-        au[(0, 1)] * b[(0, 0)] + au[(1, 1)] * b[(0, 1)],
-        au[(0, 1)] * b[(0, 1)] + au[(1, 1)] * b[(1, 1)],
-    ];
-    let sym = |x: &[Real; 3]| Mat2::new(x[0], x[1], x[1], x[2]);
-    s.strain = Strain {
-        stretch: Covariant2(sym(&e)),
-        bend: Covariant2(sym(&k)),
-    };
-    s.constitutive = ConstitutiveStress {
-        effective_membrane: Contravariant2(sym(&nn)),
-        bending: Contravariant2(sym(&mm)),
-    };
-    s.membrane = Contravariant2(Mat2::new(
-        nn[0] - (bx[0] * mm[0] + bx[1] * mm[1]),
-        nn[1] - (bx[0] * mm[1] + bx[1] * mm[2]),
-        nn[1] - (bx[2] * mm[0] + bx[3] * mm[1]),
-        nn[2] - (bx[2] * mm[1] + bx[3] * mm[2]),
-    ));
-    s.transverse = Vec2::zeros();
-    s.density = EnergyDensity {
-        stretch: 0.5 * zeta * dot(&e, &ce),
-        bend: 0.5 * xi * dot(&k, &ck),
-        coupling: phi * dot(&e, &ck),
-    };
-    // ∂W_i/∂ε_i of the vertex energy ½ξC(κ,κ) + φC(ε,κ): N′ = φ C[κ]; P_β = N′^αβ a_α.
-    let ne = [phi * ck[0], phi * ck[1], phi * ck[2]];
-    let (t0, t1) = (g.frame.tangents.column(0), g.frame.tangents.column(1));
-    let a3 = g.frame.normal;
-    // m_γ = M^αβ Γ^γ_αβ = a^γδ a_δ · (M^αβ r_,αβ), with Γ^γ_αβ = a^γδ a_δ · r_,αβ (jet).
-    let hv = g.hessian;
-    let q = hv[0] * mm[0] + hv[1] * (2.0 * mm[1]) + hv[2] * mm[2];
-    let (q0, q1) = (t0.dot(&q), t1.dot(&q));
-    let mg = [
-        au[(0, 0)] * q0 + au[(0, 1)] * q1,
-        au[(0, 1)] * q0 + au[(1, 1)] * q1,
-    ];
-    let mut row = [[0.0; 4]; 3];
-    for l in 0..3 {
-        row[0][l] = ((t0[l] * ne[0] + t1[l] * ne[1]) + a3[l] * mg[0]) * a;
-        row[1][l] = ((t0[l] * ne[1] + t1[l] * ne[2]) + a3[l] * mg[1]) * a;
-        row[2][l] = a3[l];
+impl Moduli {
+    /// ζ, ξ, φ of `material`.
+    #[inline]
+    pub(crate) fn of(material: &CosseratMaterial) -> Self {
+        Self {
+            zeta: material.stretch,
+            xi: material.bend,
+            phi: material.coupling,
+        }
     }
-    row[0][3] = -mm[0] * a;
-    row[1][3] = -(2.0 * mm[1]) * a;
-    row[2][3] = -mm[2] * a;
-    *h = row;
+}
+
+/// The jet geometry of vertex `i` from positions padded to four lanes: the stencil sums of the
+/// step (AVX + FMA where the CPU has them) and the scalar [`jet_geometry`], bitwise equal to
+/// the lane of a four-vertex batch that computed vertex `i`.
+#[inline]
+pub(crate) fn jet_geometry_at(jet: &JetOperator, padded: &[Lanes], i: usize) -> JetGeom<Real> {
+    let d = jet.apply_padded(padded, i);
+    jet_geometry::<Real>(&d.map(|v| [v[0], v[1], v[2]]))
 }
 
 /// Faces per chunk of the membrane loop.
@@ -1123,106 +1090,126 @@ type FaceForce = ([Vec3; 2], Real);
 struct VertexPass<'a> {
     jet: &'a JetOperator,
     padded: &'a [Lanes],
-    material: &'a CosseratMaterial,
+    moduli: Moduli,
     rest: &'a [RestVertex],
     areas: &'a [Real],
 }
 
 impl VertexPass<'_> {
-    /// The fused pass for the vertices `first..first + gs.len()`: for each vertex i, the jet
-    /// geometry into `gs` ([`crate::geometry::estimator::jet_vertex`]), then strains, stresses
-    /// and densities into `ss` and the generalized stresses into `hs` ([`variational_vertex`])
-    /// from it, the rest geometry and the rest area (m²). The loop is compiled for AVX where the
-    /// CPU has it (the jet sums then use fused multiply-adds: round-off differs from the portable
-    /// path, see `parallel::has_avx`).
+    /// The fused pass for the vertices `first..first + hs.len()`, four at a time in SIMD lanes:
+    /// for each vertex i, the jet stencil sums, then [`jet_geometry`] and
+    /// [`variational_stress`] on the batch (lane-wise, bitwise equal to the scalar kernels), the
+    /// generalized stresses into `hs`. The loop is compiled for AVX + FMA where the CPU has
+    /// them (the stencil sums then fuse their multiply-adds: round-off differs from the
+    /// portable path, see `parallel::has_avx`).
     ///
     /// Returns the chunk's [`ChunkSummary`], accumulated vertex by vertex in index order.
-    fn chunk(
-        &self,
-        first: usize,
-        gs: &mut [VertexGeometry],
-        ss: &mut [VertexStress],
-        hs: &mut [Generalized],
-    ) -> ChunkSummary {
+    fn chunk(&self, first: usize, hs: &mut [Generalized]) -> ChunkSummary {
         #[cfg(target_arch = "x86_64")]
         if crate::parallel::has_avx() {
-            // SAFETY: AVX was detected at run time.
-            return unsafe { self.chunk_avx(first, gs, ss, hs) };
+            // SAFETY: AVX and FMA were detected at run time.
+            return unsafe { self.chunk_avx(first, hs) };
         }
-        let mut sum = ChunkSummary::default();
-        for (k, ((g, s), h)) in gs.iter_mut().zip(ss.iter_mut()).zip(hs).enumerate() {
-            let i = first + k;
-            let (r, a) = (&self.rest[i], self.areas[i]);
-            vertex_pass_portable(self.jet, self.padded, self.material, r, a, i, g, s, h);
-            sum.add(i, g, s, r, a);
-        }
-        sum
+        self.chunk_lanes::<P4>(first, hs, |i| {
+            self.jet.apply_padded_portable(self.padded, i)
+        })
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx,fma")]
-    unsafe fn chunk_avx(
+    unsafe fn chunk_avx(&self, first: usize, hs: &mut [Generalized]) -> ChunkSummary {
+        self.chunk_lanes::<crate::simd::A4>(first, hs, |i| {
+            // SAFETY: this function runs only where AVX and FMA were detected.
+            unsafe { self.jet.apply_padded_intrinsics(self.padded, i) }
+        })
+    }
+
+    /// [`Self::chunk`] with lane type `V` and stencil sums `sums(i)` (lanes x, y, z, 0);
+    /// inlined into the AVX-compiled caller. A last batch of fewer than four vertices repeats
+    /// its last vertex in the spare lanes, whose results are discarded.
+    #[inline(always)]
+    fn chunk_lanes<V: Batch4>(
         &self,
         first: usize,
-        gs: &mut [VertexGeometry],
-        ss: &mut [VertexStress],
         hs: &mut [Generalized],
+        sums: impl Fn(usize) -> [Lanes; 5],
     ) -> ChunkSummary {
+        let n = hs.len();
         let mut sum = ChunkSummary::default();
-        for (k, ((g, s), h)) in gs.iter_mut().zip(ss.iter_mut()).zip(hs).enumerate() {
-            let i = first + k;
-            let (r, a) = (&self.rest[i], self.areas[i]);
-            vertex_pass_avx(self.jet, self.padded, self.material, r, a, i, g, s, h);
-            sum.add(i, g, s, r, a);
+        let mut k = 0;
+        while k < n {
+            let mut idx = [0; 4];
+            for (l, i) in idx.iter_mut().enumerate() {
+                *i = first + (k + l).min(n - 1);
+            }
+            let d4 = [sums(idx[0]), sums(idx[1]), sums(idx[2]), sums(idx[3])];
+            let mut d = [[V::splat(0.0); 3]; 5];
+            for (q, dq) in d.iter_mut().enumerate() {
+                for (c, x) in dq.iter_mut().enumerate() {
+                    *x = V::from_lanes([d4[0][q][c], d4[1][q][c], d4[2][q][c], d4[3][q][c]]);
+                }
+            }
+            let g = jet_geometry(&d);
+            let rest = [
+                &self.rest[idx[0]],
+                &self.rest[idx[1]],
+                &self.rest[idx[2]],
+                &self.rest[idx[3]],
+            ];
+            let mut r = RestV {
+                a: [V::splat(0.0); 3],
+                ai: [V::splat(0.0); 3],
+                b: [V::splat(0.0); 3],
+            };
+            for (c, (row, col)) in [(0, 0), (0, 1), (1, 1)].into_iter().enumerate() {
+                let lanes = |m: &dyn Fn(&RestVertex) -> Real| {
+                    V::from_lanes([m(rest[0]), m(rest[1]), m(rest[2]), m(rest[3])])
+                };
+                r.a[c] = lanes(&|v| v.metric.lower.0[(row, col)]);
+                r.ai[c] = lanes(&|v| v.metric.upper.0[(row, col)]);
+                r.b[c] = lanes(&|v| v.curvature.0[(row, col)]);
+            }
+            let area = V::from_lanes([
+                self.areas[idx[0]],
+                self.areas[idx[1]],
+                self.areas[idx[2]],
+                self.areas[idx[3]],
+            ]);
+            let s = variational_stress(self.moduli, &g, &r, area);
+            let mut h = [[[0.0; 4]; 4]; 3];
+            for q in 0..3 {
+                for c in 0..4 {
+                    h[q][c] = s.h[q][c].to_lanes();
+                }
+            }
+            let det = g.det.to_lanes();
+            let (b, nrm) = (
+                [g.b[0].to_lanes(), g.b[1].to_lanes(), g.b[2].to_lanes()],
+                [g.n[0].to_lanes(), g.n[1].to_lanes(), g.n[2].to_lanes()],
+            );
+            let bend = (area * s.density[1]).to_lanes();
+            let coupling = (area * s.density[2]).to_lanes();
+            for l in 0..(n - k).min(4) {
+                let out = &mut hs[k + l];
+                for q in 0..3 {
+                    for c in 0..4 {
+                        out[q][c] = h[q][c][l];
+                    }
+                }
+                let finite = |x: &[[Real; 4]; 3]| x.iter().all(|c| c[l].is_finite());
+                let degenerate = !(det[l] > 0.0 && finite(&b) && finite(&nrm));
+                let ratio = det[l] / rest[l].metric.det;
+                sum.add(first + k + l, degenerate, ratio, bend[l], coupling[l]);
+            }
+            k += 4;
         }
         sum
     }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx,fma")]
-#[allow(clippy::too_many_arguments)]
-#[inline]
-unsafe fn vertex_pass_avx(
-    jet: &JetOperator,
-    padded: &[Lanes],
-    material: &CosseratMaterial,
-    r: &RestVertex,
-    area: Real,
-    i: usize,
-    g: &mut VertexGeometry,
-    s: &mut VertexStress,
-    h: &mut Generalized,
-) {
-    crate::geometry::estimator::jet_vertex_avx(jet, padded, i, g);
-    variational_vertex(material, g, r, area, s, h);
-}
-
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn vertex_pass_portable(
-    jet: &JetOperator,
-    padded: &[Lanes],
-    material: &CosseratMaterial,
-    r: &RestVertex,
-    area: Real,
-    i: usize,
-    g: &mut VertexGeometry,
-    s: &mut VertexStress,
-    h: &mut Generalized,
-) {
-    jet_vertex_portable(jet, padded, i, g);
-    variational_vertex(material, g, r, area, s, h);
 }
 
 /// The read-only inputs of the gather (pass 3 of the variational scheme).
 struct GatherContext<'a> {
     jet: &'a crate::geometry::stencil::JetOperator,
-    /// Barycentric rest areas Σ_{f∋j} A_f/3 (m²): the displayed stretching density of vertex j
-    /// is (Σ_{f∋j} E_f/3) / Σ_{f∋j} A_f/3, the A_f-weighted mean of its faces' densities (a
-    /// division by the Voronoi area instead would alternate between valence-4 and valence-8
-    /// vertices of the paper's grid, where the two areas differ).
-    areas: &'a [Real],
     h: &'a [Generalized],
     transpose: &'a Transpose,
     face_forces: &'a [FaceForce],
@@ -1245,48 +1232,49 @@ impl GatherContext<'_> {
         );
     }
 
-    /// F_j = Σ_{f∋j} F_f,j − Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk into `f`, and
-    /// the faces' stretching energy shared out to vertex j, per barycentric area (it replaces
-    /// the vertex estimate of the stretching density in `s`, for display; the stretching energy
-    /// total is the faces' sum).
-    /// [`Self::at`] for the vertices `first..first + fs.len()`, in one loop compiled for AVX
-    /// where the CPU has it (with fused multiply-adds there, see `parallel::has_avx`).
-    fn chunk(&self, first: usize, fs: &mut [Vec3], ss: &mut [VertexStress]) {
+    /// F_j = Σ_{f∋j} F_f,j − Σ_{i: j∈S_i} Σ_k H_k(i) w_ijk + Σ_k H_k(j) Σ_l w_jlk (N) for the
+    /// vertices `first..first + fs.len()` into `fs`, in one loop compiled for AVX + FMA where
+    /// the CPU has them (with fused multiply-adds there, see `parallel::has_avx`).
+    fn chunk(&self, first: usize, fs: &mut [Vec3]) {
         #[cfg(target_arch = "x86_64")]
         if crate::parallel::has_avx() {
             // SAFETY: AVX was detected at run time.
-            return unsafe { self.chunk_avx(first, fs, ss) };
+            return unsafe { self.chunk_avx(first, fs) };
         }
-        for (k, (f, s)) in fs.iter_mut().zip(ss).enumerate() {
-            self.at_portable(first + k, f, s);
+        for (k, f) in fs.iter_mut().enumerate() {
+            *f = self.at_portable(first + k);
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx,fma")]
-    unsafe fn chunk_avx(&self, first: usize, fs: &mut [Vec3], ss: &mut [VertexStress]) {
-        for (k, (f, s)) in fs.iter_mut().zip(ss).enumerate() {
-            self.at_avx(first + k, f, s);
+    unsafe fn chunk_avx(&self, first: usize, fs: &mut [Vec3]) {
+        for (k, f) in fs.iter_mut().enumerate() {
+            *f = self.at_avx(first + k);
         }
     }
 
-    /// Compiled for AVX + FMA where the CPU has it (see `parallel::has_avx`).
+    /// The force of vertex j ([`Self::chunk`] for one vertex).
     #[inline]
-    fn at(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
+    fn at(&self, j: usize) -> Vec3 {
         #[cfg(target_arch = "x86_64")]
         if crate::parallel::has_avx() {
             // SAFETY: AVX was detected at run time.
-            return unsafe { self.at_avx(j, f, s) };
+            return unsafe { self.at_avx(j) };
         }
-        self.at_portable(j, f, s);
+        self.at_portable(j)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx,fma")]
     #[inline]
-    unsafe fn at_avx(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
-        let (acc, w) = self.faces_at(j);
-        s.density.stretch = w / self.areas[j];
+    unsafe fn at_avx(&self, j: usize) -> Vec3 {
+        let acc = faces_force(
+            self.vertex_face_offsets,
+            self.vertex_faces,
+            self.face_forces,
+            j,
+        );
         let t = self.transpose;
         let sources = &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize];
         let acc = gather_avx(
@@ -1297,29 +1285,17 @@ impl GatherContext<'_> {
             &t.centre[self.jet.table(j)],
             j,
         );
-        *f = Vec3::new(acc[0], acc[1], acc[2]);
-    }
-
-    /// Σ_{f∋j} F_f,j (N) and the faces' energy shared out to j (J), in the fixed order of the
-    /// vertex's face list.
-    #[inline(always)]
-    fn faces_at(&self, j: usize) -> (Vec3, Real) {
-        let (off, vf) = (self.vertex_face_offsets, self.vertex_faces);
-        let mut acc = Vec3::zeros();
-        let mut w = 0.0;
-        for (face, corner) in &vf[off[j] as usize..off[j + 1] as usize] {
-            let ([f1, f2], energy) = &self.face_forces[*face as usize];
-            // Indexed, not branched on: the corner pattern defeats the branch predictor.
-            acc += [-(f1 + f2), *f1, *f2][*corner as usize];
-            w += energy;
-        }
-        (acc, w / 3.0)
+        Vec3::new(acc[0], acc[1], acc[2])
     }
 
     #[inline(always)]
-    fn at_portable(&self, j: usize, f: &mut Vec3, s: &mut VertexStress) {
-        let (acc, w) = self.faces_at(j);
-        s.density.stretch = w / self.areas[j];
+    fn at_portable(&self, j: usize) -> Vec3 {
+        let acc = faces_force(
+            self.vertex_face_offsets,
+            self.vertex_faces,
+            self.face_forces,
+            j,
+        );
         let t = self.transpose;
         let sources = &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize];
         let acc = gather_portable(
@@ -1330,8 +1306,40 @@ impl GatherContext<'_> {
             &t.centre[self.jet.table(j)],
             j,
         );
-        *f = Vec3::new(acc[0], acc[1], acc[2]);
+        Vec3::new(acc[0], acc[1], acc[2])
     }
+}
+
+/// Σ_{f∋j} F_f,j (N), the membrane force of vertex j, in the fixed order of its face list.
+#[inline(always)]
+fn faces_force(
+    offsets: &[u32],
+    vertex_faces: &[(u32, u8)],
+    face_forces: &[FaceForce],
+    j: usize,
+) -> Vec3 {
+    let mut acc = Vec3::zeros();
+    for (face, corner) in &vertex_faces[offsets[j] as usize..offsets[j + 1] as usize] {
+        let ([f1, f2], _) = &face_forces[*face as usize];
+        // Indexed, not branched on: the corner pattern defeats the branch predictor.
+        acc += [-(f1 + f2), *f1, *f2][*corner as usize];
+    }
+    acc
+}
+
+/// The faces' stretching energy shared out to vertex j (J): Σ_{f∋j} E_f / 3, in the order of
+/// its face list.
+fn faces_energy(
+    offsets: &[u32],
+    vertex_faces: &[(u32, u8)],
+    face_forces: &[FaceForce],
+    j: usize,
+) -> Real {
+    let mut w = 0.0;
+    for (face, _) in &vertex_faces[offsets[j] as usize..offsets[j + 1] as usize] {
+        w += face_forces[*face as usize].1;
+    }
+    w / 3.0
 }
 
 /// The jet part of the gather at vertex j, starting from `acc`:
@@ -1489,18 +1497,19 @@ fn vertex_stress(
 /// The vertex whose energy density is largest, with the dominant term's name (for blow-up
 /// reports): `(vertex, "stretch" | "bend" | "coupling")`.
 #[must_use]
-pub fn dominant_term(stresses: &[VertexStress]) -> Option<(VertexId, &'static str)> {
-    let mut best: Option<(usize, Real)> = None;
-    for (i, s) in stresses.iter().enumerate() {
-        let d = &s.density;
+pub fn dominant_term(
+    stresses: impl IntoIterator<Item = VertexStress>,
+) -> Option<(VertexId, &'static str)> {
+    let mut best: Option<(usize, Real, EnergyDensity)> = None;
+    for (i, s) in stresses.into_iter().enumerate() {
+        let d = s.density;
         let mag = d.stretch.abs() + d.bend.abs() + d.coupling.abs();
         let mag = if mag.is_nan() { Real::INFINITY } else { mag };
-        if best.is_none_or(|(_, m)| mag > m) {
-            best = Some((i, mag));
+        if best.is_none_or(|(_, m, _)| mag > m) {
+            best = Some((i, mag, d));
         }
     }
-    best.map(|(i, _)| {
-        let d = &stresses[i].density;
+    best.map(|(i, _, d)| {
         let term = if !d.stretch.is_finite()
             || (d.stretch.abs() >= d.bend.abs() && d.stretch.abs() >= d.coupling.abs())
         {

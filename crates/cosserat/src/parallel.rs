@@ -70,40 +70,32 @@ pub(crate) fn par_for_each_pair_min<A: Send, B: Send>(
     }
 }
 
-/// `out[c] = f(c · chunk, &mut a[chunk c], &mut b[chunk c], &mut c[chunk c])` for every chunk c
-/// of `chunk` consecutive elements (the last one may be shorter); `a`, `b`, `c` have equal
-/// lengths and `out` one entry per chunk. Tasks hold `min_chunks` chunks at least
-/// (`usize::MAX`: all on the calling thread).
-pub(crate) fn par_chunks_triple<A: Send, B: Send, C: Send, S: Send>(
+/// `out[c] = f(c · chunk, &mut a[chunk c])` for every chunk c of `chunk` consecutive elements
+/// (the last one may be shorter); `out` has one entry per chunk. Tasks hold `min_chunks` chunks
+/// at least (`usize::MAX`: all on the calling thread).
+pub(crate) fn par_chunks_out<A: Send, S: Send>(
     a: &mut [A],
-    b: &mut [B],
-    c: &mut [C],
     out: &mut [S],
     (chunk, min_chunks): (usize, usize),
-    f: impl Fn(usize, &mut [A], &mut [B], &mut [C]) -> S + Sync + Send,
+    f: impl Fn(usize, &mut [A]) -> S + Sync + Send,
 ) {
-    debug_assert!(a.len() == b.len() && b.len() == c.len());
     debug_assert_eq!(out.len(), a.len().div_ceil(chunk));
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
         a.par_chunks_mut(chunk)
-            .zip(b.par_chunks_mut(chunk))
-            .zip(c.par_chunks_mut(chunk))
             .zip(out.par_iter_mut())
             .with_min_len(min_chunks)
             .enumerate()
-            .for_each(|(k, (((x, y), z), o))| *o = f(k * chunk, x, y, z));
+            .for_each(|(k, (x, o))| *o = f(k * chunk, x));
     }
     #[cfg(not(feature = "parallel"))]
     {
         let _ = min_chunks;
         a.chunks_mut(chunk)
-            .zip(b.chunks_mut(chunk))
-            .zip(c.chunks_mut(chunk))
             .zip(out.iter_mut())
             .enumerate()
-            .for_each(|(k, (((x, y), z), o))| *o = f(k * chunk, x, y, z));
+            .for_each(|(k, (x, o))| *o = f(k * chunk, x));
     }
 }
 
@@ -131,33 +123,6 @@ pub(crate) fn par_chunks<T: Send>(
             .chunks_mut(chunk)
             .enumerate()
             .for_each(|(k, x)| f(k * chunk, x));
-    }
-}
-
-/// [`par_chunks`] over two slices of equal lengths, chunked alike.
-pub(crate) fn par_chunks_pair<A: Send, B: Send>(
-    a: &mut [A],
-    b: &mut [B],
-    (chunk, min_chunks): (usize, usize),
-    f: impl Fn(usize, &mut [A], &mut [B]) + Sync + Send,
-) {
-    debug_assert_eq!(a.len(), b.len());
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        a.par_chunks_mut(chunk)
-            .zip(b.par_chunks_mut(chunk))
-            .with_min_len(min_chunks)
-            .enumerate()
-            .for_each(|(k, (x, y))| f(k * chunk, x, y));
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        let _ = min_chunks;
-        a.chunks_mut(chunk)
-            .zip(b.chunks_mut(chunk))
-            .enumerate()
-            .for_each(|(k, (x, y))| f(k * chunk, x, y));
     }
 }
 

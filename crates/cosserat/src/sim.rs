@@ -20,9 +20,9 @@ use std::time::Instant;
 
 use crate::diagnostics::{vec_bytes, StageTimings};
 use crate::error::SimError;
-use crate::forces::{dominant_term, ForceScheme, InternalEnergy, InternalForces};
+use crate::forces::{dominant_term, ForceScheme, InternalEnergy, InternalForces, VertexStress};
 use crate::geometry::{
-    EstimatorKind, EstimatorOptions, MaterialChart, ReferenceGeometry, StepGeometry,
+    EstimatorKind, EstimatorOptions, MaterialChart, ReferenceGeometry, StepGeometry, VertexGeometry,
 };
 use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
@@ -479,6 +479,29 @@ impl Simulation {
         self.topology.n_vertices()
     }
 
+    /// The geometry of vertex `i` at the last evaluation (the start of the last step's last
+    /// sub-step, or the last [`Self::energies`] call): frame, metric, curvature and jet second
+    /// derivatives. The default scheme stores none of these per step; this computes the
+    /// vertex's jet estimate from the positions of that evaluation, bitwise what the step
+    /// computed (see [`StepGeometry::vertex`]).
+    #[must_use]
+    pub fn vertex_geometry(&self, i: usize) -> VertexGeometry {
+        self.geometry.vertex(&self.reference.estimator, i)
+    }
+
+    /// Strains, stresses and energy densities of vertex `i` at the last evaluation (see
+    /// [`Self::vertex_geometry`] and [`InternalForces::vertex_stress`]).
+    #[must_use]
+    pub fn vertex_stress(&self, i: usize) -> VertexStress {
+        self.internal
+            .vertex_stress(&self.reference, &self.material, &self.geometry, i)
+    }
+
+    /// [`Self::vertex_stress`] of every vertex, in index order.
+    pub fn vertex_stresses(&self) -> impl Iterator<Item = VertexStress> + '_ {
+        (0..self.n_vertices()).map(|i| self.vertex_stress(i))
+    }
+
     /// True when vertex `v` is pinned.
     #[must_use]
     pub fn is_pinned(&self, v: usize) -> bool {
@@ -595,7 +618,11 @@ impl Simulation {
                 }
                 Load::Wind { velocity, drag } => {
                     for (i, f) in ext.iter_mut().enumerate() {
-                        let n = self.geometry.vertices[i].frame.normal;
+                        let n = self
+                            .geometry
+                            .vertex(&self.reference.estimator, i)
+                            .frame
+                            .normal;
                         let rel = (velocity - self.state.velocities[i]).dot(&n);
                         if rel.is_finite() {
                             *f += n * (drag * self.reference.rest_areas[i] * rel);
@@ -729,7 +756,8 @@ impl Simulation {
     }
 
     fn term_at(&self, vertex: VertexId) -> &'static str {
-        let d = &self.internal.stresses[vertex.idx()].density;
+        let stress = self.vertex_stress(vertex.idx());
+        let d = &stress.density;
         if !self.external[vertex.idx()].iter().all(|c| c.is_finite()) {
             "external"
         } else if !d.stretch.is_finite() {
@@ -739,8 +767,7 @@ impl Simulation {
         } else if !d.coupling.is_finite() {
             "coupling"
         } else {
-            dominant_term(std::slice::from_ref(&self.internal.stresses[vertex.idx()]))
-                .map_or("stretch", |(_, t)| t)
+            dominant_term([stress]).map_or("stretch", |(_, t)| t)
         }
     }
 
@@ -805,7 +832,7 @@ impl Simulation {
             // An energy that overflowed (finite positions, forces of huge magnitude): report
             // it as non-finite, naming the vertex with the largest energy density.
             let (vertex, term) =
-                dominant_term(&self.internal.stresses).unwrap_or((VertexId(0), "stretch"));
+                dominant_term(self.vertex_stresses()).unwrap_or((VertexId(0), "stretch"));
             return Err(SimError::NonFinite {
                 step,
                 time,
@@ -825,7 +852,7 @@ impl Simulation {
         self.peak_energy_scale = self.peak_energy_scale.max(scale);
         if total > budget + slack {
             let (vertex, term) =
-                dominant_term(&self.internal.stresses).unwrap_or((VertexId(0), "stretch"));
+                dominant_term(self.vertex_stresses()).unwrap_or((VertexId(0), "stretch"));
             return Err(SimError::EnergyBlowUp {
                 step,
                 time,

@@ -457,12 +457,11 @@ pub fn energy_case(
     reference.estimator.update(&topo, &positions, &mut geom);
     let mut f = vec![crate::math::Vec3::zeros(); positions.len()];
     let totals = forces.compute(&reference, material, &geom, &positions, &mut f);
+    let stresses: Vec<_> = (0..positions.len())
+        .map(|i| forces.vertex_stress(&reference, material, &geom, i))
+        .collect();
     let d = |g: fn(&crate::constitutive::EnergyDensity) -> Real| {
-        forces
-            .stresses
-            .iter()
-            .map(|s| g(&s.density))
-            .collect::<Vec<_>>()
+        stresses.iter().map(|s| g(&s.density)).collect::<Vec<_>>()
     };
     Ok(EnergyCase {
         surface: surface.name(),

@@ -222,8 +222,8 @@ fn tensor_fields(sim: &Simulation, sanitized: &mut usize) -> TensorFields {
     let mut components = vec![Vec::with_capacity(n); TENSOR_NAMES.len()];
     let mut normals = Vec::with_capacity(n);
     for i in 0..n {
-        let g = &sim.geometry.vertices[i];
-        let st = &sim.internal.stresses[i];
+        let g = &sim.vertex_geometry(i);
+        let st = &sim.vertex_stress(i);
         let tensors = [
             g.metric.lower.0,
             g.curvature.0,
@@ -277,12 +277,13 @@ impl Recorder<'_> {
         };
         let s = &mut self.sanitized;
         for i in 0..n {
-            let d = sim.internal.stresses[i].density;
+            let st = sim.vertex_stress(i);
+            let d = st.density;
             f.energy.push(clean(d.total(), s));
             f.stretch.push(clean(d.stretch, s));
             f.bend.push(clean(d.bend, s));
             f.coupling.push(clean(d.coupling, s));
-            let g = &sim.geometry.vertices[i];
+            let g = &sim.vertex_geometry(i);
             let k = principal_at(&g.frame.tangents, &g.metric, &g.curvature);
             f.k1.push(clean(k.k1, s));
             f.k2.push(clean(k.k2, s));

@@ -81,10 +81,16 @@ pub struct VertexGeometry {
 }
 
 /// Per-step geometry of every vertex, refilled by [`Estimator::update`] into the same buffers
-/// (allocated once; no lazy caches).
+/// (sized by the first update, then reused).
+///
+/// The simulation's default scheme (jet estimators, variational forces) does not store the
+/// per-vertex records: its fused sweep keeps only the padded positions, and
+/// [`Self::vertex`] computes a vertex's record from them on request, bitwise equal to what the
+/// sweep computed.
 #[derive(Debug, Clone, Default)]
 pub struct StepGeometry {
-    /// One entry per vertex, indexed by [`VertexId`].
+    /// One entry per vertex, indexed by [`VertexId`], after [`Estimator::update`]; empty after
+    /// the simulation's fused sweep (use [`Self::vertex`]).
     pub vertices: Vec<VertexGeometry>,
     /// Vertices whose estimate was degenerate in the last update (singular normal or
     /// Batagelo–Wu system, folded frame); their values are NaN or the fallback documented on the
@@ -101,16 +107,27 @@ pub struct StepGeometry {
 }
 
 impl StepGeometry {
-    /// Buffers for `n` vertices.
+    /// Empty buffers, sized for `n` vertices by the first update.
     #[must_use]
     pub fn new(n: usize) -> Self {
-        Self {
-            vertices: vec![VertexGeometry::default(); n],
-            degenerate: Vec::new(),
-            normals: Vec::new(),
-            padded: Vec::new(),
-            metrics: Vec::new(),
-            christoffel: Vec::new(),
+        let _ = n;
+        Self::default()
+    }
+
+    /// The geometry of vertex `i` at the last update: the stored record after
+    /// [`Estimator::update`], or, after the simulation's fused sweep (which stores none), the
+    /// jet estimate from the positions of that sweep (bitwise what the sweep computed).
+    ///
+    /// # Panics
+    /// When `i` is out of range or no update ran yet.
+    #[must_use]
+    pub fn vertex(&self, estimator: &Estimator, i: usize) -> VertexGeometry {
+        match (self.vertices.get(i), &estimator.jet) {
+            (Some(g), _) => *g,
+            (None, Some(jet)) if !self.padded.is_empty() => {
+                crate::forces::jet_geometry_at(jet, &self.padded, i).to_vertex_geometry()
+            }
+            _ => panic!("StepGeometry::vertex({i}): no geometry computed for this vertex"),
         }
     }
 
@@ -235,9 +252,7 @@ impl Estimator {
     ) {
         let start = Instant::now();
         let n = topo.n_vertices();
-        if out.vertices.len() != n {
-            *out = StepGeometry::new(n);
-        }
+        out.vertices.resize(n, VertexGeometry::default());
         out.degenerate.clear();
         match self.options.kind {
             EstimatorKind::Jet => {
@@ -278,8 +293,9 @@ impl Estimator {
             .as_ref()
             .filter(|_| self.options.kind == EstimatorKind::Jet)?;
         let n = positions.len();
-        if out.vertices.len() != n {
-            *out = StepGeometry::new(n);
+        // The sweep stores no per-vertex records (see `StepGeometry::vertex`).
+        if !out.vertices.is_empty() {
+            out.vertices = Vec::new();
         }
         out.degenerate.clear();
         out.padded.resize(n, [0.0; 4]);
@@ -371,8 +387,8 @@ impl Estimator {
 impl StepGeometry {
     /// The padded positions, the per-vertex geometry and the degenerate list, borrowed apart (for
     /// the blocked sweep after [`Estimator::jet_prepare`]).
-    pub(crate) fn jet_parts(&mut self) -> (&[Lanes], &mut [VertexGeometry], &mut Vec<VertexId>) {
-        (&self.padded, &mut self.vertices, &mut self.degenerate)
+    pub(crate) fn jet_parts(&mut self) -> (&[Lanes], &mut Vec<VertexId>) {
+        (&self.padded, &mut self.degenerate)
     }
 }
 
@@ -391,38 +407,6 @@ pub(crate) fn is_degenerate(g: &VertexGeometry) -> bool {
 #[inline]
 pub(crate) fn jet_vertex(jet: &JetOperator, padded: &[Lanes], i: usize, g: &mut VertexGeometry) {
     let d = jet.apply_padded(padded, i);
-    jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
-}
-
-/// [`jet_vertex`] with the stencil sums compiled for the caller's target features, for inlining
-/// into a caller that is itself compiled for AVX (bitwise equal to [`jet_vertex`] on a CPU without
-/// AVX + FMA, where [`jet_vertex`] takes this path too).
-#[inline(always)]
-pub(crate) fn jet_vertex_portable(
-    jet: &JetOperator,
-    padded: &[Lanes],
-    i: usize,
-    g: &mut VertexGeometry,
-) {
-    let d = jet.apply_padded_portable(padded, i);
-    jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
-}
-
-/// [`jet_vertex`] with the stencil sums in AVX intrinsics, for inlining into a caller compiled
-/// for AVX (bitwise equal to [`jet_vertex`]).
-///
-/// # Safety
-/// The CPU must support AVX.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx,fma")]
-#[inline]
-pub(crate) unsafe fn jet_vertex_avx(
-    jet: &JetOperator,
-    padded: &[Lanes],
-    i: usize,
-    g: &mut VertexGeometry,
-) {
-    let d = jet.apply_padded_intrinsics(padded, i);
     jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
 }
 
@@ -453,23 +437,11 @@ fn jet_from_sums(d: [Vec3; 5]) -> VertexGeometry {
     g
 }
 
-/// [`jet_from_sums`] written field by field into `g` (no 376-byte temporary to copy).
+/// [`jet_from_sums`] into `g`: the scalar instance of [`crate::kernel::jet_geometry`] (the
+/// step's four-vertex batches compute the same operations per lane, so bitwise equal).
 #[inline(always)]
 fn jet_into(d: &[Vec3; 5], g: &mut VertexGeometry) {
-    let tangents = Mat3x2::from_columns(&[d[0], d[1]]);
-    let normal = d[0].cross(&d[1]).normalize();
-    let hessian = [d[2], d[3], d[4]];
-    let metric = Metric::from_lower_or_nan(Covariant2(tangents.transpose() * tangents));
-    g.curvature = Covariant2(Mat2::new(
-        normal.dot(&hessian[0]),
-        normal.dot(&hessian[1]),
-        normal.dot(&hessian[1]),
-        normal.dot(&hessian[2]),
-    ));
-    g.frame.tangents = tangents;
-    g.frame.normal = normal;
-    g.metric = metric;
-    g.hessian = hessian;
+    *g = crate::kernel::jet_geometry::<Real>(&d.map(|v| [v.x, v.y, v.z])).to_vertex_geometry();
 }
 
 fn reference_edges(

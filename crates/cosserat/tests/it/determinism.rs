@@ -86,13 +86,13 @@ fn fingerprint(sim: &Simulation, energies: &[Real]) -> Vec<u64> {
         bits.extend(sim.state.positions[i].iter().map(|c| c.to_bits()));
         bits.extend(sim.state.velocities[i].iter().map(|c| c.to_bits()));
         bits.extend(sim.internal_forces[i].iter().map(|c| c.to_bits()));
-        let s = &sim.internal.stresses[i];
+        let s = &sim.vertex_stress(i);
         bits.extend(s.strain.stretch.0.iter().map(|c| c.to_bits()));
         bits.extend(s.strain.bend.0.iter().map(|c| c.to_bits()));
         bits.extend(s.membrane.0.iter().map(|c| c.to_bits()));
         bits.extend(s.transverse.iter().map(|c| c.to_bits()));
         bits.push(s.density.total().to_bits());
-        let g = &sim.geometry.vertices[i];
+        let g = &sim.vertex_geometry(i);
         bits.extend(g.frame.normal.iter().map(|c| c.to_bits()));
         bits.push(g.metric.det.to_bits());
     }
@@ -197,11 +197,13 @@ fn blocked_sweep_equals_update_then_compute() {
         for (i, f) in forces.iter().enumerate() {
             assert_eq!(&sim.internal_forces[i], f, "force at {i}");
             assert_eq!(
-                sim.geometry.vertices[i], geometry.vertices[i],
+                sim.vertex_geometry(i),
+                geometry.vertices[i],
                 "geometry at {i}"
             );
             assert_eq!(
-                sim.internal.stresses[i], internal.stresses[i],
+                sim.vertex_stress(i),
+                internal.vertex_stress(&sim.reference, &sim.material, &geometry, i),
                 "stress at {i}"
             );
         }
@@ -221,10 +223,8 @@ fn blocked_sweep_reports_the_first_collapsed_vertex() {
         }
     }
     let err = sim.step().unwrap_err();
-    let expected = sim
-        .geometry
-        .vertices
-        .iter()
+    let expected = (0..sim.n_vertices())
+        .map(|i| sim.vertex_geometry(i))
         .zip(&sim.reference.rest.vertices)
         .position(|(g, r)| {
             let ratio = g.metric.det / r.metric.det;

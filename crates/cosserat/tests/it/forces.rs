@@ -669,7 +669,7 @@ fn displayed_stretch_density_is_uniform_under_uniform_stretch() {
         // ε = diag(½(s² − 1), 0); W = ½ζ(tr ε² + 2 ε:ε) = (3/2) ζ ε₀₀².
         let e00 = 0.5 * (s * s - 1.0);
         let w = 1.5 * zeta * e00 * e00;
-        for (i, st) in sim.internal.stresses.iter().enumerate() {
+        for (i, st) in sim.vertex_stresses().enumerate() {
             let d = st.density.stretch;
             assert!(
                 (d / w - 1.0).abs() < 1e-12,
