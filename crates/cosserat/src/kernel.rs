@@ -269,7 +269,7 @@ mod convert {
 
     impl JetGeom<f64> {
         /// As the public per-vertex record (symmetric tensors stored in full).
-        pub(crate) fn to_vertex_geometry(&self) -> VertexGeometry {
+        pub(crate) fn to_vertex_geometry(self) -> VertexGeometry {
             VertexGeometry {
                 frame: Frame {
                     tangents: Mat3x2::from_columns(&[vec3(&self.t[0]), vec3(&self.t[1])]),
@@ -339,7 +339,7 @@ mod convert {
     impl StressV<f64> {
         /// As the public per-vertex record; `stretch_density` replaces the vertex estimate of
         /// the stretching density (the variational scheme displays the faces' energy).
-        pub(crate) fn to_vertex_stress(&self, stretch_density: f64) -> VertexStress {
+        pub(crate) fn to_vertex_stress(self, stretch_density: f64) -> VertexStress {
             VertexStress {
                 strain: Strain {
                     stretch: Covariant2(sym(&self.e)),
