@@ -112,10 +112,16 @@ pub struct VertexStress {
 #[derive(Debug, Clone, Default)]
 struct Transpose {
     offsets: Vec<u32>,
-    sources: Vec<(u32, u32)>,
+    /// The source vertex i of each entry (j ∈ S_i), in increasing i for each j.
+    sources: Vec<u32>,
+    /// The position of j in S_i for each entry: its weights are the jet's flat row
+    /// `weight_first[i] + slot`.
+    slots: Vec<u16>,
+    /// The first row of each vertex's weight table in the jet's flat weights.
+    weight_first: Vec<u32>,
     /// Σ_l w_jl per weight table of the jet operator (= −c_jj for every vertex j using it).
     centre: Vec<[Real; 5]>,
-    /// One past the largest source vertex and weight row in `sources` (checked against the
+    /// One past the largest source vertex and weight row of the entries (checked against the
     /// buffers once per gather, see [`GatherContext::check`]).
     source_end: (usize, usize),
 }
@@ -137,9 +143,10 @@ pub struct InternalForces {
     faces: Vec<MembraneFace>,
     /// CSR of (face, corner) per vertex, for a fixed-order gather of face forces.
     vertex_face_offsets: Vec<u32>,
-    /// Σ_{f∋i} A_f/3 per vertex (m²), the divisor of the displayed stretching density.
-    share_areas: Vec<Real>,
-    vertex_faces: Vec<(u32, u8)>,
+    /// The faces of each vertex (CSR by `vertex_face_offsets`, increasing face index) and
+    /// the vertex's corner in each.
+    vertex_faces: Vec<u32>,
+    vertex_corners: Vec<u8>,
     /// Per-face membrane nodal forces (corners 1 and 2; corner 0 is minus their sum) and
     /// energy, reused every step.
     face_forces: Vec<FaceForce>,
@@ -177,6 +184,14 @@ pub enum ForceSetupError {
     /// The paper's divergence needs the LSQ-1 gradient operator.
     #[error("the paper's divergence scheme needs the linear gradient operator")]
     MissingGradient,
+    /// A jet stencil has more entries than the transposed stencils index (65 536).
+    #[error("the jet stencil of vertex {vertex} has {entries} entries, more than 65536; the mesh has a vertex of extreme valence — refine or remesh around it")]
+    StencilTooLarge {
+        /// The vertex.
+        vertex: VertexId,
+        /// Its stencil size.
+        entries: usize,
+    },
 }
 
 impl InternalForces {
@@ -207,16 +222,23 @@ impl InternalForces {
                     counts[k + 1] += counts[k];
                 }
                 let mut fill = counts.clone();
-                let mut sources = vec![(0u32, 0u32); counts[n] as usize];
+                let mut sources = vec![0u32; counts[n] as usize];
+                let mut slots = vec![0u16; counts[n] as usize];
                 for i in 0..n {
                     let (nb, _) = jet.stencil(i);
-                    let first = jet.weight_range(i).start;
                     for (e, j) in nb.iter().enumerate() {
                         let slot = &mut fill[j.idx()];
-                        sources[*slot as usize] = (i as u32, (first + e) as u32);
+                        sources[*slot as usize] = i as u32;
+                        slots[*slot as usize] =
+                            u16::try_from(e).map_err(|_| ForceSetupError::StencilTooLarge {
+                                vertex: VertexId(i as u32),
+                                entries: nb.len(),
+                            })?;
                         *slot += 1;
                     }
                 }
+                let weight_first: Vec<u32> =
+                    (0..n).map(|i| jet.weight_range(i).start as u32).collect();
                 // Σ_l w_jlk per weight table (shared by the vertices sharing the table).
                 let centre = (0..jet.n_tables())
                     .map(|t| {
@@ -229,12 +251,15 @@ impl InternalForces {
                         c
                     })
                     .collect();
-                let source_end = sources.iter().fold((0, 0), |(a, b), &(i, e)| {
-                    (a.max(i as usize + 1), b.max(e as usize + 1))
+                let source_end = sources.iter().zip(&slots).fold((0, 0), |(a, b), (&i, &e)| {
+                    let row = weight_first[i as usize] as usize + e as usize;
+                    (a.max(i as usize + 1), b.max(row + 1))
                 });
                 Transpose {
                     offsets: counts,
                     sources,
+                    slots,
+                    weight_first,
                     centre,
                     source_end,
                 }
@@ -264,14 +289,6 @@ impl InternalForces {
                 }
             })
             .collect();
-        // Barycentric rest area Σ_{f∋i} A_f/3 per vertex: the faces' stretching energy, shared
-        // A_f/3 to each corner, divided by it gives the A_f-weighted mean of the face densities.
-        let mut share_areas = vec![0.0; n];
-        for f in &faces {
-            for c in f.corners {
-                share_areas[c as usize] += f.rest_area / 3.0;
-            }
-        }
         let mut vertex_face_offsets = vec![0u32; n + 1];
         for f in &faces {
             for c in f.corners {
@@ -282,11 +299,13 @@ impl InternalForces {
             vertex_face_offsets[k + 1] += vertex_face_offsets[k];
         }
         let mut fill = vertex_face_offsets.clone();
-        let mut vertex_faces = vec![(0u32, 0u8); vertex_face_offsets[n] as usize];
+        let mut vertex_faces = vec![0u32; vertex_face_offsets[n] as usize];
+        let mut vertex_corners = vec![0u8; vertex_face_offsets[n] as usize];
         for (fi, f) in faces.iter().enumerate() {
             for (k, c) in f.corners.iter().enumerate() {
                 let slot = &mut fill[*c as usize];
-                vertex_faces[*slot as usize] = (fi as u32, k as u8);
+                vertex_faces[*slot as usize] = fi as u32;
+                vertex_corners[*slot as usize] = k as u8;
                 *slot += 1;
             }
         }
@@ -297,7 +316,7 @@ impl InternalForces {
             for j in 0..n {
                 let sources = &transpose.sources
                     [transpose.offsets[j] as usize..transpose.offsets[j + 1] as usize];
-                m = sources.iter().fold(m.max(j as u32), |m, (i, _)| m.max(*i));
+                m = sources.iter().fold(m.max(j as u32), |m, i| m.max(*i));
                 reach.push(m);
             }
         }
@@ -308,7 +327,7 @@ impl InternalForces {
             for j in 0..n {
                 let incident = &vertex_faces
                     [vertex_face_offsets[j] as usize..vertex_face_offsets[j + 1] as usize];
-                m = incident.iter().fold(m, |m, (f, _)| m.max(f + 1));
+                m = incident.iter().fold(m, |m, f| m.max(f + 1));
                 face_reach.push(m);
             }
         }
@@ -325,6 +344,7 @@ impl InternalForces {
             faces,
             vertex_face_offsets,
             vertex_faces,
+            vertex_corners,
             scheme,
             transpose,
             // Each scheme allocates only the buffers it uses.
@@ -344,7 +364,6 @@ impl InternalForces {
                 ForceScheme::Variational => Vec::new(),
                 ForceScheme::PaperDivergence => vec![VertexStress::default(); n],
             },
-            share_areas,
         })
     }
 
@@ -383,13 +402,15 @@ impl InternalForces {
                     &RestV::from_rest(&reference.rest.vertices[i]),
                     reference.rest_areas[i],
                 );
-                let w = faces_energy(
-                    &self.vertex_face_offsets,
-                    &self.vertex_faces,
-                    &self.face_forces,
-                    i,
-                );
-                s.to_vertex_stress(w / self.share_areas[i])
+                // Σ_{f∋i} E_f/3 and Σ_{f∋i} A_f/3, in the vertex's face order.
+                let incident = &self.vertex_faces[self.vertex_face_offsets[i] as usize
+                    ..self.vertex_face_offsets[i + 1] as usize];
+                let (mut w, mut area) = (0.0, 0.0);
+                for f in incident {
+                    w += self.face_forces[*f as usize].1;
+                    area += self.faces[*f as usize].rest_area / 3.0;
+                }
+                s.to_vertex_stress((w / 3.0) / area)
             }
         }
     }
@@ -405,11 +426,13 @@ impl InternalForces {
         let t = &self.transpose;
         vec_bytes(&t.offsets)
             + vec_bytes(&t.sources)
+            + vec_bytes(&t.slots)
+            + vec_bytes(&t.weight_first)
             + vec_bytes(&t.centre)
             + vec_bytes(&self.faces)
             + vec_bytes(&self.vertex_face_offsets)
-            + vec_bytes(&self.share_areas)
             + vec_bytes(&self.vertex_faces)
+            + vec_bytes(&self.vertex_corners)
             + vec_bytes(&self.face_forces)
             + vec_bytes(&self.generalized)
             + vec_bytes(&self.moments)
@@ -543,6 +566,7 @@ impl InternalForces {
             face_forces: &self.face_forces,
             vertex_face_offsets: &self.vertex_face_offsets,
             vertex_faces: &self.vertex_faces,
+            vertex_corners: &self.vertex_corners,
         };
         ctx.check();
         par_for_each(forces, |j, f| *f = ctx.at(j));
@@ -689,6 +713,7 @@ impl InternalForces {
                     face_forces: &self.face_forces,
                     vertex_face_offsets: &self.vertex_face_offsets,
                     vertex_faces: &self.vertex_faces,
+                    vertex_corners: &self.vertex_corners,
                 };
                 ctx.check();
                 let base = ready;
@@ -1214,7 +1239,8 @@ struct GatherContext<'a> {
     transpose: &'a Transpose,
     face_forces: &'a [FaceForce],
     vertex_face_offsets: &'a [u32],
-    vertex_faces: &'a [(u32, u8)],
+    vertex_faces: &'a [u32],
+    vertex_corners: &'a [u8],
 }
 
 impl GatherContext<'_> {
@@ -1227,7 +1253,9 @@ impl GatherContext<'_> {
     fn check(&self) {
         let (i, e) = self.transpose.source_end;
         assert!(
-            i <= self.h.len() && e <= self.jet.flat_weights().len(),
+            i <= self.h.len()
+                && i <= self.transpose.weight_first.len()
+                && e <= self.jet.flat_weights().len(),
             "InternalForces used with another reference geometry than the one it was built for"
         );
     }
@@ -1271,15 +1299,15 @@ impl GatherContext<'_> {
     unsafe fn at_avx(&self, j: usize) -> Vec3 {
         let acc = faces_force(
             self.vertex_face_offsets,
-            self.vertex_faces,
+            (self.vertex_faces, self.vertex_corners),
             self.face_forces,
             j,
         );
         let t = self.transpose;
-        let sources = &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize];
+        let range = t.offsets[j] as usize..t.offsets[j + 1] as usize;
         let acc = gather_avx(
             [acc.x, acc.y, acc.z, 0.0],
-            sources,
+            (&t.sources[range.clone()], &t.slots[range], &t.weight_first),
             self.h,
             self.jet.flat_weights(),
             &t.centre[self.jet.table(j)],
@@ -1292,15 +1320,15 @@ impl GatherContext<'_> {
     fn at_portable(&self, j: usize) -> Vec3 {
         let acc = faces_force(
             self.vertex_face_offsets,
-            self.vertex_faces,
+            (self.vertex_faces, self.vertex_corners),
             self.face_forces,
             j,
         );
         let t = self.transpose;
-        let sources = &t.sources[t.offsets[j] as usize..t.offsets[j + 1] as usize];
+        let range = t.offsets[j] as usize..t.offsets[j + 1] as usize;
         let acc = gather_portable(
             [acc.x, acc.y, acc.z, 0.0],
-            sources,
+            (&t.sources[range.clone()], &t.slots[range], &t.weight_first),
             self.h,
             self.jet.flat_weights(),
             &t.centre[self.jet.table(j)],
@@ -1314,32 +1342,18 @@ impl GatherContext<'_> {
 #[inline(always)]
 fn faces_force(
     offsets: &[u32],
-    vertex_faces: &[(u32, u8)],
+    (faces, corners): (&[u32], &[u8]),
     face_forces: &[FaceForce],
     j: usize,
 ) -> Vec3 {
     let mut acc = Vec3::zeros();
-    for (face, corner) in &vertex_faces[offsets[j] as usize..offsets[j + 1] as usize] {
+    let range = offsets[j] as usize..offsets[j + 1] as usize;
+    for (face, corner) in faces[range.clone()].iter().zip(&corners[range]) {
         let ([f1, f2], _) = &face_forces[*face as usize];
         // Indexed, not branched on: the corner pattern defeats the branch predictor.
         acc += [-(f1 + f2), *f1, *f2][*corner as usize];
     }
     acc
-}
-
-/// The faces' stretching energy shared out to vertex j (J): Σ_{f∋j} E_f / 3, in the order of
-/// its face list.
-fn faces_energy(
-    offsets: &[u32],
-    vertex_faces: &[(u32, u8)],
-    face_forces: &[FaceForce],
-    j: usize,
-) -> Real {
-    let mut w = 0.0;
-    for (face, _) in &vertex_faces[offsets[j] as usize..offsets[j + 1] as usize] {
-        w += face_forces[*face as usize].1;
-    }
-    w / 3.0
 }
 
 /// The jet part of the gather at vertex j, starting from `acc`:
@@ -1356,7 +1370,7 @@ fn faces_energy(
 #[inline]
 unsafe fn gather_avx(
     acc: Lanes,
-    sources: &[(u32, u32)],
+    (sources, slots, first): (&[u32], &[u16], &[u32]),
     h: &[Generalized],
     weights: &[[Real; 5]],
     centre: &[Real; 5],
@@ -1381,14 +1395,12 @@ unsafe fn gather_avx(
         _mm256_setzero_pd(),
     );
     // acc_r += H_r(i) w_r (fused multiply-add), r = 0, 1, 2 (row 2 with its scalar t).
-    let term = |(i, e): &(u32, u32), acc: [__m256d; 3]| {
-        // SAFETY: every source lies inside `h` and `weights` (`GatherContext::check`, called
-        // before every gather).
+    let term = |i: u32, e: u16, acc: [__m256d; 3]| {
+        // SAFETY: every source lies inside `h` and `first`, every row inside `weights`
+        // (`GatherContext::check`, called before every gather).
         let (hi, w) = unsafe {
-            (
-                h.get_unchecked(*i as usize),
-                weights.get_unchecked(*e as usize),
-            )
+            let row = *first.get_unchecked(i as usize) as usize + e as usize;
+            (h.get_unchecked(i as usize), weights.get_unchecked(row))
         };
         let t = hi[0][3] * w[2] + hi[1][3] * w[3] + hi[2][3] * w[4];
         [
@@ -1397,13 +1409,15 @@ unsafe fn gather_avx(
             _mm256_fmadd_pd(row(&hi[2]), _mm256_set1_pd(t), acc[2]),
         ]
     };
-    let mut pairs = sources.chunks_exact(2);
-    for pair in &mut pairs {
-        [b0, b1, b2] = term(&pair[0], [b0, b1, b2]);
-        [a0, a1, a2] = term(&pair[1], [a0, a1, a2]);
+    let n = sources.len().min(slots.len());
+    let mut m = 0;
+    while m + 1 < n {
+        [b0, b1, b2] = term(sources[m], slots[m], [b0, b1, b2]);
+        [a0, a1, a2] = term(sources[m + 1], slots[m + 1], [a0, a1, a2]);
+        m += 2;
     }
-    if let [last] = pairs.remainder() {
-        [b0, b1, b2] = term(last, [b0, b1, b2]);
+    if m < n {
+        [b0, b1, b2] = term(sources[m], slots[m], [b0, b1, b2]);
     }
     let (p0, p1, p2) = (
         _mm256_add_pd(a0, b0),
@@ -1420,7 +1434,7 @@ unsafe fn gather_avx(
 #[inline(always)]
 fn gather_portable(
     acc: Lanes,
-    sources: &[(u32, u32)],
+    (sources, slots, first): (&[u32], &[u16], &[u32]),
     h: &[Generalized],
     weights: &[[Real; 5]],
     centre: &[Real; 5],
@@ -1441,9 +1455,9 @@ fn gather_portable(
         part[0][1][l] = -(hj[1][l] * centre[1]);
         part[0][2][l] = -(hj[2][l] * tj);
     }
-    for (n, (i, e)) in sources.iter().enumerate() {
+    for (n, (i, e)) in sources.iter().zip(slots).enumerate() {
         let hi = &h[*i as usize];
-        let w = &weights[*e as usize];
+        let w = &weights[first[*i as usize] as usize + *e as usize];
         let t = hi[0][3] * w[2] + hi[1][3] * w[3] + hi[2][3] * w[4];
         let part = &mut part[(n & 1) ^ 1];
         for l in 0..4 {

@@ -351,6 +351,8 @@ pub struct Simulation {
     /// Lumped masses m_i = μ A_i (kg).
     pub masses: Vec<Real>,
     pinned: Vec<Option<u32>>,
+    /// Non-gravity external nodal forces (N): empty while every load is gravity (sized by the
+    /// first step that has another load).
     external: Vec<Vec3>,
     backup: (Vec<Point3>, Vec<Vec3>),
     /// Energy budget of the blow-up check: the free part's mechanical energy at the first step plus
@@ -390,8 +392,13 @@ impl Simulation {
             topology,
         } = mesh;
         let n = topology.n_vertices();
-        let reference =
+        let mut reference =
             ReferenceGeometry::new(&topology, &positions, &options.chart, options.estimator)?;
+        if options.scheme == ForceScheme::Variational && reference.estimator.jet.is_some() {
+            // Jets with variational forces never read the LSQ-1 operator (the paper's
+            // Christoffel symbols and divergence): drop it.
+            reference.estimator.gradient = None;
+        }
         let internal = InternalForces::new(&topology, &reference, options.scheme)?;
         let mut pinned = vec![None; n];
         for (g, group) in pins.iter().enumerate() {
@@ -427,7 +434,7 @@ impl Simulation {
         let mut sim = Self {
             geometry: StepGeometry::new(n),
             internal_forces: vec![Vec3::zeros(); n],
-            external: vec![Vec3::zeros(); n],
+            external: Vec::new(),
             backup: (positions.clone(), vec![Vec3::zeros(); n]),
             state: State {
                 velocities: vec![Vec3::zeros(); n],
@@ -589,11 +596,14 @@ impl Simulation {
 
     /// The non-gravity external nodal forces at time t and the current state into
     /// `self.external` (N); gravity, m_i g, is added in the update itself. Nothing to do (the
-    /// buffer stays zero) when every load is gravity.
+    /// buffer stays empty, or is emptied) when every load is gravity.
     fn assemble_external(&mut self, t: Real) {
         if self.loads.iter().all(|l| matches!(l, Load::Gravity { .. })) {
+            self.external.clear();
             return;
         }
+        // Sized once (the loads are public: one may be added after construction).
+        self.external.resize(self.masses.len(), Vec3::zeros());
         let ext = &mut self.external;
         ext.iter_mut().for_each(|f| *f = Vec3::zeros());
         for load in &self.loads {
@@ -645,8 +655,6 @@ impl Simulation {
                 step: self.state.step,
             });
         }
-        self.backup.0.copy_from_slice(&self.state.positions);
-        self.backup.1.copy_from_slice(&self.state.velocities);
         if self.state.step > 0 && self.state.step % RECHECK_INTERVAL == 0 {
             if let Some(mut buffers) = self.renewal.take() {
                 let critical = self.power_iteration(&mut buffers, RECHECK_ITERATIONS);
@@ -667,17 +675,15 @@ impl Simulation {
             let t = t0 + h * Real::from(s);
             let internal = self.evaluate_internal_timed(&mut timings);
             degenerate = self.geometry.degenerate.len();
-            let measured = self.measure(gravity);
-            energies = Energies {
-                kinetic: measured.kinetic,
-                internal,
-                gravity: measured.gravity,
-            };
-            if let Err(e) = self.check(step0, t, &energies, &measured) {
-                return Err(self.fail(e));
-            }
             self.assemble_external(t);
+            let has_external = !self.external.is_empty();
             let t1 = t + h;
+            // One pass: the measurements at (r_n, v_n) (as `measure`), the backup of the
+            // step's start state (first sub-step), and the update to (r_n+1, v_n+1). The checks
+            // of r_n run after it; if they fail, `fail` restores the backup, so the state is
+            // left at the last good step exactly as if they had run first.
+            let mut measured = Measured::default();
+            let backup = s == 0;
             let mut work = 0.0;
             let mut pin_dot = 0.0;
             let mut speed2: Real = 0.0;
@@ -686,24 +692,41 @@ impl Simulation {
             for i in 0..self.state.positions.len() {
                 let r = &mut self.state.positions[i];
                 let v = &mut self.state.velocities[i];
+                let f = self.internal_forces[i];
+                let m = self.masses[i];
+                let k = 0.5 * m * v.norm_squared();
+                let p = -(m * gravity.dot(&r.coords));
+                measured.kinetic += k;
+                measured.gravity += p;
+                if measured.bad_force.is_none() && !f.iter().all(|c| c.is_finite()) {
+                    measured.bad_force = Some(i);
+                }
+                if backup {
+                    self.backup.0[i] = *r;
+                    self.backup.1[i] = *v;
+                }
                 match self.pinned[i] {
                     Some(g) => {
                         let target = self.pins[g as usize]
                             .motion
                             .position(&self.reference.rest_positions[i], t1);
                         // Work the pin does on the free part through the internal forces.
-                        let d = self.internal_forces[i].dot(&(target - *r));
+                        let d = f.dot(&(target - *r));
                         work -= d;
                         pin_dot += d;
                         *v = (target - *r) / h;
                         *r = target;
                     }
                     None => {
-                        let m = self.masses[i];
+                        measured.free_kinetic += k;
+                        measured.free_gravity += p;
                         let c = damping * self.reference.rest_areas[i];
-                        let ext = self.external[i];
-                        *v = (*v * m + (self.internal_forces[i] + (gravity * m + ext)) * h)
-                            / (m + h * c);
+                        let ext = if has_external {
+                            self.external[i]
+                        } else {
+                            Vec3::zeros()
+                        };
+                        *v = (*v * m + (f + (gravity * m + ext)) * h) / (m + h * c);
                         let dr = *v * h;
                         *r += dr;
                         // Work of the non-conservative loads (gravity has its potential).
@@ -719,6 +742,14 @@ impl Simulation {
                         bad = Some((VertexId(i as u32), "velocity"));
                     }
                 }
+            }
+            energies = Energies {
+                kinetic: measured.kinetic,
+                internal,
+                gravity: measured.gravity,
+            };
+            if let Err(e) = self.check(step0, t, &energies, &measured) {
+                return Err(self.fail(e));
             }
             max_speed = speed2.sqrt();
             if let Some((vertex, quantity)) = bad {
@@ -758,7 +789,11 @@ impl Simulation {
     fn term_at(&self, vertex: VertexId) -> &'static str {
         let stress = self.vertex_stress(vertex.idx());
         let d = &stress.density;
-        if !self.external[vertex.idx()].iter().all(|c| c.is_finite()) {
+        if !self
+            .external
+            .get(vertex.idx())
+            .is_none_or(|f| f.iter().all(|c| c.is_finite()))
+        {
             "external"
         } else if !d.stretch.is_finite() {
             "stretch"

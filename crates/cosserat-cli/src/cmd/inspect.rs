@@ -72,7 +72,12 @@ fn write_geometry(loaded: &LoadedMesh, out: &Path) -> Result<()> {
         Vec::with_capacity(n),
         Vec::with_capacity(n),
     );
-    for (i, g) in reference.rest.vertices.iter().enumerate() {
+    // The full rest estimate (the reference keeps only A, B and the fits).
+    let mut full = cosserat::geometry::StepGeometry::new(n);
+    reference
+        .estimator
+        .update(&mesh.topology, &mesh.positions, &mut full);
+    for (i, g) in full.vertices.iter().enumerate() {
         let p = principal_at(&g.frame.tangents, &g.metric, &g.curvature);
         k1[i] = p.k1;
         k2[i] = p.k2;

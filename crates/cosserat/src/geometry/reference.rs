@@ -10,15 +10,13 @@ use crate::mesh::MeshTopology;
 
 use super::chart::{MaterialChart, ResolvedChart};
 use super::estimator::{Estimator, EstimatorOptions, StepGeometry, VertexGeometry};
-use super::frame::Frame;
 use super::metric::Metric;
 
-/// The rest value of one vertex's geometry: the part of [`VertexGeometry`] the rest state
-/// uses (176 bytes instead of 376: no Christoffel symbols, no second derivatives).
+/// The rest value of one vertex's geometry: the part of [`VertexGeometry`] the stresses read
+/// (104 bytes: no frame, no second derivatives; the full rest estimate is
+/// [`crate::geometry::Estimator::update`] at the rest positions).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RestVertex {
-    /// Rest convected basis A_α and normal A_3.
-    pub frame: Frame,
     /// A_αβ, A^αβ, A (covariant, contravariant, determinant; m² per unit chart area squared).
     pub metric: Metric,
     /// B_αβ, covariant, in the A_α basis (1/m; sphere with outward normal: −A/R).
@@ -28,7 +26,6 @@ pub struct RestVertex {
 impl From<&VertexGeometry> for RestVertex {
     fn from(g: &VertexGeometry) -> Self {
         Self {
-            frame: g.frame,
             metric: g.metric,
             curvature: g.curvature,
         }

@@ -222,8 +222,10 @@ fn invariants(
         reference_shift: shift,
     };
     let r = ReferenceGeometry::new(&topo, positions, &chart, options).unwrap();
-    r.rest
-        .vertices
+    // The full rest estimate (the reference keeps A, B only).
+    let mut full = cosserat::geometry::StepGeometry::new(positions.len());
+    r.estimator.update(&topo, positions, &mut full);
+    full.vertices
         .iter()
         .map(|g| {
             let p = principal_at(&g.frame.tangents, &g.metric, &g.curvature);
