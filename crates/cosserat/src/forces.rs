@@ -1402,11 +1402,17 @@ unsafe fn gather_avx(
             let row = *first.get_unchecked(i as usize) as usize + e as usize;
             (h.get_unchecked(i as usize), weights.get_unchecked(row))
         };
-        let t = hi[0][3] * w[2] + hi[1][3] * w[3] + hi[2][3] * w[4];
+        // t = s_2 w_2 + s_3 w_3 + s_4 w_4 in all lanes (broadcast loads, no shuffles).
+        let b = |x: &Real| _mm256_set1_pd(*x);
+        let t = _mm256_fmadd_pd(
+            b(&hi[2][3]),
+            b(&w[4]),
+            _mm256_fmadd_pd(b(&hi[1][3]), b(&w[3]), _mm256_mul_pd(b(&hi[0][3]), b(&w[2]))),
+        );
         [
-            _mm256_fmadd_pd(row(&hi[0]), _mm256_set1_pd(w[0]), acc[0]),
-            _mm256_fmadd_pd(row(&hi[1]), _mm256_set1_pd(w[1]), acc[1]),
-            _mm256_fmadd_pd(row(&hi[2]), _mm256_set1_pd(t), acc[2]),
+            _mm256_fmadd_pd(row(&hi[0]), b(&w[0]), acc[0]),
+            _mm256_fmadd_pd(row(&hi[1]), b(&w[1]), acc[1]),
+            _mm256_fmadd_pd(row(&hi[2]), t, acc[2]),
         ]
     };
     let n = sources.len().min(slots.len());
