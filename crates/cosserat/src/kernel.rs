@@ -267,6 +267,49 @@ mod convert {
         }
     }
 
+    impl<V: crate::simd::Batch4> JetGeom<V> {
+        /// Four scalar geometries in the lanes of one batch.
+        #[inline(always)]
+        pub(crate) fn from_scalar_lanes(g: &[JetGeom<f64>; 4]) -> Self {
+            let v = |f: fn(&JetGeom<f64>) -> f64| {
+                V::from_lanes([f(&g[0]), f(&g[1]), f(&g[2]), f(&g[3])])
+            };
+            JetGeom {
+                t: [
+                    [v(|g| g.t[0][0]), v(|g| g.t[0][1]), v(|g| g.t[0][2])],
+                    [v(|g| g.t[1][0]), v(|g| g.t[1][1]), v(|g| g.t[1][2])],
+                ],
+                n: [v(|g| g.n[0]), v(|g| g.n[1]), v(|g| g.n[2])],
+                a: [v(|g| g.a[0]), v(|g| g.a[1]), v(|g| g.a[2])],
+                au: [v(|g| g.au[0]), v(|g| g.au[1]), v(|g| g.au[2])],
+                det: v(|g| g.det),
+                b: [v(|g| g.b[0]), v(|g| g.b[1]), v(|g| g.b[2])],
+                h: [
+                    [v(|g| g.h[0][0]), v(|g| g.h[0][1]), v(|g| g.h[0][2])],
+                    [v(|g| g.h[1][0]), v(|g| g.h[1][1]), v(|g| g.h[1][2])],
+                    [v(|g| g.h[2][0]), v(|g| g.h[2][1]), v(|g| g.h[2][2])],
+                ],
+            }
+        }
+    }
+
+    impl<V: crate::simd::Batch4> RestV<V> {
+        /// Four scalar rest values in the lanes of one batch.
+        #[inline(always)]
+        pub(crate) fn from_scalar_lanes(r: &[RestV<f64>; 4]) -> Self {
+            macro_rules! l {
+                ($f:ident, $c:expr) => {
+                    V::from_lanes([r[0].$f[$c], r[1].$f[$c], r[2].$f[$c], r[3].$f[$c]])
+                };
+            }
+            RestV {
+                a: [l!(a, 0), l!(a, 1), l!(a, 2)],
+                ai: [l!(ai, 0), l!(ai, 1), l!(ai, 2)],
+                b: [l!(b, 0), l!(b, 1), l!(b, 2)],
+            }
+        }
+    }
+
     impl JetGeom<f64> {
         /// As the public per-vertex record (symmetric tensors stored in full).
         pub(crate) fn to_vertex_geometry(self) -> VertexGeometry {

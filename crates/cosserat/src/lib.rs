@@ -32,6 +32,7 @@ pub mod mesh;
 mod parallel;
 pub mod sim;
 mod simd;
+mod sweep;
 pub mod validation;
 
 pub use error::{MaterialError, MeshError, ReferenceError, SimError};

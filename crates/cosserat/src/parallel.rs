@@ -70,59 +70,16 @@ pub(crate) fn par_for_each_pair_min<A: Send, B: Send>(
     }
 }
 
-/// `out[c] = f(c · chunk, &mut a[chunk c])` for every chunk c of `chunk` consecutive elements
-/// (the last one may be shorter); `out` has one entry per chunk. Tasks hold `min_chunks` chunks
-/// at least (`usize::MAX`: all on the calling thread).
-pub(crate) fn par_chunks_out<A: Send, S: Send>(
-    a: &mut [A],
-    out: &mut [S],
-    (chunk, min_chunks): (usize, usize),
-    f: impl Fn(usize, &mut [A]) -> S + Sync + Send,
-) {
-    debug_assert_eq!(out.len(), a.len().div_ceil(chunk));
+/// `(a(), b())`, in parallel on the pool (rayon's `join`) with the `parallel` feature.
+pub(crate) fn join<A: FnOnce() + Send, B: FnOnce() + Send>(a: A, b: B) {
     #[cfg(feature = "parallel")]
     {
-        use rayon::prelude::*;
-        a.par_chunks_mut(chunk)
-            .zip(out.par_iter_mut())
-            .with_min_len(min_chunks)
-            .enumerate()
-            .for_each(|(k, (x, o))| *o = f(k * chunk, x));
+        rayon::join(a, b);
     }
     #[cfg(not(feature = "parallel"))]
     {
-        let _ = min_chunks;
-        a.chunks_mut(chunk)
-            .zip(out.iter_mut())
-            .enumerate()
-            .for_each(|(k, (x, o))| *o = f(k * chunk, x));
-    }
-}
-
-/// `f(c · chunk, &mut items[chunk c])` for every chunk c of `chunk` consecutive items (the last
-/// one may be shorter), in tasks of `min_chunks` chunks at least (`usize::MAX`: all on the
-/// calling thread).
-pub(crate) fn par_chunks<T: Send>(
-    items: &mut [T],
-    (chunk, min_chunks): (usize, usize),
-    f: impl Fn(usize, &mut [T]) + Sync + Send,
-) {
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        items
-            .par_chunks_mut(chunk)
-            .with_min_len(min_chunks)
-            .enumerate()
-            .for_each(|(k, x)| f(k * chunk, x));
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        let _ = min_chunks;
-        items
-            .chunks_mut(chunk)
-            .enumerate()
-            .for_each(|(k, x)| f(k * chunk, x));
+        a();
+        b();
     }
 }
 

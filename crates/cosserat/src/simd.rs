@@ -108,6 +108,10 @@ pub(crate) trait Batch4: Simd {
     fn from_lanes(x: [f64; 4]) -> Self;
     /// The four lanes.
     fn to_lanes(self) -> [f64; 4];
+    /// `self × b + c`, fused (one rounding) where the lane type has FMA (AVX), else a product
+    /// and a sum. Not used by the kernels of [`crate::kernel`] (which stay bitwise equal to the
+    /// scalar ones); used by the force scatter.
+    fn mul_add(self, b: Self, c: Self) -> Self;
 }
 
 impl Batch4 for P4 {
@@ -119,6 +123,10 @@ impl Batch4 for P4 {
     fn to_lanes(self) -> [f64; 4] {
         self.0
     }
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        self * b + c
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -129,8 +137,8 @@ mod avx {
     use super::Simd;
     use std::arch::x86_64::{
         __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_blendv_pd, _mm256_cmp_pd, _mm256_div_pd,
-        _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_sqrt_pd, _mm256_storeu_pd,
-        _mm256_sub_pd, _mm256_xor_pd, _CMP_GT_OQ, _CMP_LT_OQ,
+        _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_sqrt_pd,
+        _mm256_storeu_pd, _mm256_sub_pd, _mm256_xor_pd, _CMP_GT_OQ, _CMP_LT_OQ,
     };
     use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -191,6 +199,11 @@ mod avx {
         #[inline(always)]
         fn to_lanes(self) -> [f64; 4] {
             self.to_array()
+        }
+        #[inline(always)]
+        fn mul_add(self, b: Self, c: Self) -> Self {
+            // SAFETY: A4 values exist only where AVX and FMA were detected.
+            A4(unsafe { _mm256_fmadd_pd(self.0, b.0, c.0) })
         }
     }
 

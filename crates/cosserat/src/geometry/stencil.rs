@@ -176,15 +176,6 @@ impl<const K: usize> Operator<K> {
         (&self.neighbours[a..b], &self.weights[t..t + (b - a)])
     }
 
-    /// The rows of vertex `i`'s weights in [`Self::flat_weights`] (entry `e` of its stencil is
-    /// row `weight_range(i).start + e`; vertices sharing a table share the rows).
-    #[inline]
-    pub(crate) fn weight_range(&self, i: usize) -> std::ops::Range<usize> {
-        let len = (self.offsets[i + 1] - self.offsets[i]) as usize;
-        let t = self.table_starts[self.tables[i] as usize] as usize;
-        t..t + len
-    }
-
     /// The weight table of vertex `i` (an index below [`Self::n_tables`]).
     #[inline]
     pub(crate) fn table(&self, i: usize) -> usize {
@@ -205,12 +196,6 @@ impl<const K: usize> Operator<K> {
             .get(t + 1)
             .map_or(self.weights.len(), |&b| b as usize);
         &self.weights[a..b]
-    }
-
-    /// All distinct weight tables, concatenated (see [`Self::weight_range`]).
-    #[inline]
-    pub(crate) fn flat_weights(&self) -> &[[Real; K]] {
-        &self.weights
     }
 
     /// Number of vertices covered.
