@@ -737,3 +737,81 @@ pub fn dominant_term(
         (VertexId(i as u32), term)
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{EstimatorOptions, JetStencil, MaterialChart};
+    use crate::mesh::build::{irregular_square, paper_grid};
+
+    /// The owner-computes sweep gives the same bits for every number of parts (the parts'
+    /// boundaries, and with them the halo sources and faces, move with the count), on the
+    /// paper's grid and on an irregular mesh, deformed so that every term is non-zero.
+    #[test]
+    fn the_sweep_is_bitwise_the_same_for_any_number_of_parts() {
+        for grid in [true, false] {
+            let (lo, hi) = (crate::Vec2::new(0.0, 0.0), crate::Vec2::new(1.0, 1.0));
+            let g = if grid {
+                paper_grid(30, lo, hi)
+            } else {
+                irregular_square(30, lo, hi, 5)
+            };
+            let mesh = crate::Mesh::try_new(g.positions, &g.faces).unwrap();
+            let options = EstimatorOptions {
+                stencil: JetStencil::TwoRing,
+                ..EstimatorOptions::default()
+            };
+            let chart = MaterialChart::Global(g.material.unwrap());
+            let reference =
+                ReferenceGeometry::new(&mesh.topology, &mesh.positions, &chart, options).unwrap();
+            let mut internal =
+                InternalForces::new(&mesh.topology, &reference, ForceScheme::Variational).unwrap();
+            let material = CosseratMaterial {
+                coupling: 1e-3,
+                ..CosseratMaterial::paper_set_a()
+            };
+            let positions: Vec<Point3> = mesh
+                .positions
+                .iter()
+                .enumerate()
+                .map(|(k, p)| {
+                    let k = k as Real;
+                    Point3::new(
+                        1.05 * p.x + 1e-3 * (0.7 * k).sin(),
+                        0.98 * p.y,
+                        0.1 * (3.0 * p.x).sin() * p.y + 1e-3 * (1.3 * k).cos(),
+                    )
+                })
+                .collect();
+            let mut geometry = StepGeometry::new(positions.len());
+            let jet = reference.estimator.jet.as_ref().unwrap();
+            let run = |internal: &mut InternalForces, geometry: &mut StepGeometry, parts| {
+                let mut forces = vec![Vec3::zeros(); positions.len()];
+                reference.estimator.jet_prepare(&positions, geometry);
+                let (e, collapse) = internal.sweep_into(
+                    jet,
+                    &reference,
+                    &material,
+                    &positions,
+                    Source::Padded(geometry.jet_parts().0),
+                    parts,
+                    &mut forces,
+                    &mut StageTimings::default(),
+                );
+                let mut bits: Vec<u64> = forces.iter().flatten().map(|c| c.to_bits()).collect();
+                bits.extend(internal.acc.iter().map(|x| x[3].to_bits()));
+                bits.extend([e.stretch, e.bend, e.coupling].map(Real::to_bits));
+                assert!(collapse.is_none());
+                assert!(e.stretch > 0.0 && e.bend > 0.0 && e.coupling != 0.0);
+                bits
+            };
+            let one = run(&mut internal, &mut geometry, 1);
+            for parts in [2, 3, 5, 7, 16] {
+                assert!(
+                    one == run(&mut internal, &mut geometry, parts),
+                    "grid={grid}, {parts} parts"
+                );
+            }
+        }
+    }
+}

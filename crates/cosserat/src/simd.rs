@@ -112,6 +112,8 @@ pub(crate) trait Batch4: Simd {
     /// and a sum. Not used by the kernels of [`crate::kernel`] (which stay bitwise equal to the
     /// scalar ones); used by the force scatter.
     fn mul_add(self, b: Self, c: Self) -> Self;
+    /// `self` with lane 3 replaced by `x`.
+    fn with_lane3(self, x: f64) -> Self;
 }
 
 impl Batch4 for P4 {
@@ -127,6 +129,12 @@ impl Batch4 for P4 {
     fn mul_add(self, b: Self, c: Self) -> Self {
         self * b + c
     }
+    #[inline(always)]
+    fn with_lane3(self, x: f64) -> Self {
+        let mut v = self.0;
+        v[3] = x;
+        P4(v)
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -136,7 +144,7 @@ pub(crate) use avx::A4;
 mod avx {
     use super::Simd;
     use std::arch::x86_64::{
-        __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_blendv_pd, _mm256_cmp_pd, _mm256_div_pd,
+        __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_blend_pd, _mm256_blendv_pd, _mm256_cmp_pd, _mm256_div_pd,
         _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_sqrt_pd,
         _mm256_storeu_pd, _mm256_sub_pd, _mm256_xor_pd, _CMP_GT_OQ, _CMP_LT_OQ,
     };
@@ -204,6 +212,11 @@ mod avx {
         fn mul_add(self, b: Self, c: Self) -> Self {
             // SAFETY: A4 values exist only where AVX and FMA were detected.
             A4(unsafe { _mm256_fmadd_pd(self.0, b.0, c.0) })
+        }
+        #[inline(always)]
+        fn with_lane3(self, x: f64) -> Self {
+            // SAFETY: as above.
+            A4(unsafe { _mm256_blend_pd::<0b1000>(self.0, _mm256_set1_pd(x)) })
         }
     }
 

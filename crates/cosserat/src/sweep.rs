@@ -465,9 +465,7 @@ fn faces_into<V: Batch4>(
             let j = (*c as usize).wrapping_sub(a);
             if j < len {
                 let x = &mut acc[j];
-                let mut v = (V::from_lanes(*x) + g).to_lanes();
-                v[3] = x[3] + share;
-                *x = v;
+                *x = (V::from_lanes(*x) + g.with_lane3(share)).to_lanes();
             }
         }
     }
