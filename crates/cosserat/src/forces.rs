@@ -127,6 +127,8 @@ pub struct InternalForces {
     /// The first vertex (index order) whose area ratio a/A is not above 1e-8, with the ratio, as
     /// found by the last variational sweep; `None` when the last evaluation was not one.
     collapse: Option<Option<(usize, Real)>>,
+    /// Variational: run the sweep's kernel and scatter apart (see [`Self::set_split_timing`]).
+    split_timing: bool,
 }
 
 /// Why an internal-force evaluator cannot be built.
@@ -201,6 +203,7 @@ impl InternalForces {
             summaries: vec![ChunkSummary::default(); variational.div_ceil(CHUNK)],
             thread_choice: ThreadChoice::default(),
             collapse: None,
+            split_timing: false,
         })
     }
 
@@ -208,6 +211,17 @@ impl InternalForces {
     #[must_use]
     pub fn scheme(&self) -> ForceScheme {
         self.scheme
+    }
+
+    /// A diagnostic for the stage breakdown (`cosserat bench`): when on, the variational sweep
+    /// runs the four-vertex kernel (jet geometry, stresses, H) and the scatter of the jet terms
+    /// of each 64 sources one after the other and times them apart ([`StageTimings::geometry`]
+    /// and [`StageTimings::divergence`]); when off (the default), each source's scatter follows
+    /// its batch's kernel and the kernel's time includes it. The results are bitwise the same
+    /// either way; the split sweep is a few ns per vertex slower (the two phases no longer
+    /// overlap in the core).
+    pub fn set_split_timing(&mut self, on: bool) {
+        self.split_timing = on;
     }
 
     /// Strain, stress and energy density of vertex `i` at the last evaluation, whose geometry is
@@ -389,10 +403,11 @@ impl InternalForces {
             areas: &reference.rest_areas,
             positions,
             source,
+            split: self.split_timing,
         };
         let p = sweep.run(parts, &mut self.acc, forces, &mut self.summaries);
         let wall = start.elapsed();
-        let part0 = p.vertices + p.faces + p.finish;
+        let part0 = p.kernel + p.scatter + p.faces + p.finish;
         let share = |d: std::time::Duration| {
             if parts == 1 || part0.is_zero() {
                 d
@@ -400,9 +415,9 @@ impl InternalForces {
                 wall.mul_f64(d.as_secs_f64() / part0.as_secs_f64())
             }
         };
-        timings.geometry += share(p.vertices);
+        timings.geometry += share(p.kernel);
         timings.membrane += share(p.faces);
-        timings.divergence += share(p.finish);
+        timings.divergence += share(p.scatter + p.finish);
         let t = Instant::now();
         let mut e = InternalEnergy::default();
         let mut collapse = None;
@@ -745,8 +760,9 @@ mod tests {
     use crate::mesh::build::{irregular_square, paper_grid};
 
     /// The owner-computes sweep gives the same bits for every number of parts (the parts'
-    /// boundaries, and with them the halo sources and faces, move with the count), on the
-    /// paper's grid and on an irregular mesh, deformed so that every term is non-zero.
+    /// boundaries, and with them the halo sources and faces, move with the count), fused or
+    /// split, on the paper's grid and on an irregular mesh, deformed so that every term is
+    /// non-zero.
     #[test]
     fn the_sweep_is_bitwise_the_same_for_any_number_of_parts() {
         for grid in [true, false] {
@@ -785,7 +801,8 @@ mod tests {
                 .collect();
             let mut geometry = StepGeometry::new(positions.len());
             let jet = reference.estimator.jet.as_ref().unwrap();
-            let run = |internal: &mut InternalForces, geometry: &mut StepGeometry, parts| {
+            let run = |internal: &mut InternalForces, geometry: &mut StepGeometry, parts, split| {
+                internal.set_split_timing(split);
                 let mut forces = vec![Vec3::zeros(); positions.len()];
                 reference.estimator.jet_prepare(&positions, geometry);
                 let (e, collapse) = internal.sweep_into(
@@ -805,12 +822,14 @@ mod tests {
                 assert!(e.stretch > 0.0 && e.bend > 0.0 && e.coupling != 0.0);
                 bits
             };
-            let one = run(&mut internal, &mut geometry, 1);
-            for parts in [2, 3, 5, 7, 16] {
-                assert!(
-                    one == run(&mut internal, &mut geometry, parts),
-                    "grid={grid}, {parts} parts"
-                );
+            let one = run(&mut internal, &mut geometry, 1, false);
+            for parts in [1, 2, 3, 5, 7, 16] {
+                for split in [false, true] {
+                    assert!(
+                        one == run(&mut internal, &mut geometry, parts, split),
+                        "grid={grid}, {parts} parts, split={split}"
+                    );
+                }
             }
         }
     }

@@ -25,6 +25,7 @@ use crate::geometry::{RestVertex, VertexGeometry};
 use crate::kernel::{jet_geometry, variational_stress, JetGeom, Moduli, RestV};
 use crate::math::{Mat2, Point3, Real, Vec3};
 use crate::simd::{Batch4, P4};
+use std::time::{Duration, Instant};
 
 /// Vertices per energy partial sum and per unit of the parts' boundaries.
 pub(crate) const CHUNK: usize = 64;
@@ -146,17 +147,23 @@ pub(crate) struct Sweep<'a> {
     pub areas: &'a [Real],
     pub positions: &'a [Point3],
     pub source: Source<'a>,
+    /// Run the kernel and the scatter of each CHUNK of sources one after the other, timed
+    /// apart (a diagnostic for the stage breakdown: the same results, a little slower).
+    pub split: bool,
 }
 
 /// The wall time of a part's phases (the first part's, for the stage breakdown).
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct PhaseTimes {
-    /// Jet geometry, stresses and the scatter of the jet terms.
-    pub vertices: std::time::Duration,
+    /// Jet stencil sums, geometry, stresses, densities and H (the four-vertex kernel); with
+    /// the scatter of the jet terms too unless the sweep is split.
+    pub kernel: Duration,
+    /// The scatter of the jet terms (split sweep only; zero otherwise).
+    pub scatter: Duration,
     /// Membrane faces and their scatter.
-    pub faces: std::time::Duration,
+    pub faces: Duration,
     /// Copy-out of the forces and the energy partial sums.
-    pub finish: std::time::Duration,
+    pub finish: Duration,
 }
 
 impl Sweep<'_> {
@@ -273,10 +280,9 @@ impl Sweep<'_> {
         sums: &mut [ChunkSummary],
         stencil_sums: impl Fn(usize) -> [Lanes; 5],
     ) -> PhaseTimes {
-        let t0 = std::time::Instant::now();
+        let t0 = Instant::now();
         let d = self.data;
         let len = b - a;
-        let owned = |j: usize| j.wrapping_sub(a) < len;
         for x in acc.iter_mut() {
             *x = [0.0; 4];
         }
@@ -301,12 +307,12 @@ impl Sweep<'_> {
             }
         };
         let mut fdone = f0;
-        let mut face_time = std::time::Duration::ZERO;
+        let mut face_time = Duration::ZERO;
         macro_rules! faces_to {
             ($end:expr) => {
                 let end = ($end).min(f1);
                 if end > fdone {
-                    let t = std::time::Instant::now();
+                    let t = Instant::now();
                     faces_into::<V>(zeta, &d.faces[fdone..end], self.positions, a, acc);
                     fdone = end;
                     face_time += t.elapsed();
@@ -315,132 +321,181 @@ impl Sweep<'_> {
         }
         let mut k = s0;
         faces_to!(face_block(s0 / BLOCK));
+        // The block's generalized stresses in split mode (see `Sweep::split`).
+        let mut hbuf = [[[0.0; 4]; 3]; CHUNK];
+        let (mut kernel_time, mut scatter_time) = (Duration::ZERO, Duration::ZERO);
         while k < s1 {
             let blk = k / BLOCK;
-            let hi = ((blk + 1) * BLOCK).min(s1);
-            while k < hi {
-                let mut idx = [0; 4];
-                for (l, i) in idx.iter_mut().enumerate() {
-                    *i = (k + l).min(hi - 1);
+            let block_end = ((blk + 1) * BLOCK).min(s1);
+            if self.split {
+                // Sub-blocks of CHUNK sources: the kernel into `hbuf`, then their scatter.
+                while k < block_end {
+                    let hi = ((k / CHUNK + 1) * CHUNK).min(block_end);
+                    let tk = Instant::now();
+                    self.kernel_range::<V>(k, hi, (a, len), sums, &stencil_sums, |i, hr| {
+                        hbuf[i - k] = *hr;
+                    });
+                    let ts = Instant::now();
+                    kernel_time += ts - tk;
+                    for (i, hr) in (k..hi).zip(&hbuf) {
+                        self.scatter::<V>(i, hr, a, acc);
+                    }
+                    scatter_time += ts.elapsed();
+                    k = hi;
                 }
-                let g: JetGeom<V> = match self.source {
-                    Source::Padded(_) => {
-                        let d4 = [
-                            stencil_sums(idx[0]),
-                            stencil_sums(idx[1]),
-                            stencil_sums(idx[2]),
-                            stencil_sums(idx[3]),
-                        ];
-                        let mut dv = [[V::splat(0.0); 3]; 5];
-                        for (q, dq) in dv.iter_mut().enumerate() {
-                            for (c, x) in dq.iter_mut().enumerate() {
-                                *x = V::from_lanes([
-                                    d4[0][q][c],
-                                    d4[1][q][c],
-                                    d4[2][q][c],
-                                    d4[3][q][c],
-                                ]);
-                            }
-                        }
-                        jet_geometry(&dv)
-                    }
-                    Source::Stored(stored) => {
-                        let gs = [
-                            JetGeom::from_vertex_geometry(&stored[idx[0]]),
-                            JetGeom::from_vertex_geometry(&stored[idx[1]]),
-                            JetGeom::from_vertex_geometry(&stored[idx[2]]),
-                            JetGeom::from_vertex_geometry(&stored[idx[3]]),
-                        ];
-                        JetGeom::from_scalar_lanes(&gs)
-                    }
-                };
-                let rest = [
-                    &self.rest[idx[0]],
-                    &self.rest[idx[1]],
-                    &self.rest[idx[2]],
-                    &self.rest[idx[3]],
-                ];
-                let rv = RestV::<Real>::from_rest;
-                let r =
-                    RestV::from_scalar_lanes(&[rv(rest[0]), rv(rest[1]), rv(rest[2]), rv(rest[3])]);
-                let area = V::from_lanes([
-                    self.areas[idx[0]],
-                    self.areas[idx[1]],
-                    self.areas[idx[2]],
-                    self.areas[idx[3]],
-                ]);
-                let s = variational_stress(self.moduli, &g, &r, area);
-                let mut h = [[[0.0; 4]; 4]; 3];
-                for q in 0..3 {
-                    for c in 0..4 {
-                        h[q][c] = s.h[q][c].to_lanes();
-                    }
-                }
-                let det = g.det.to_lanes();
-                let (bb, nrm) = (
-                    [g.b[0].to_lanes(), g.b[1].to_lanes(), g.b[2].to_lanes()],
-                    [g.n[0].to_lanes(), g.n[1].to_lanes(), g.n[2].to_lanes()],
-                );
-                let bend = (area * s.density[1]).to_lanes();
-                let coupling = (area * s.density[2]).to_lanes();
-                for l in 0..(hi - k).min(4) {
-                    let i = idx[l];
-                    if owned(i) {
-                        let finite = |x: &[[Real; 4]; 3]| x.iter().all(|c| c[l].is_finite());
-                        let degenerate = !(det[l] > 0.0 && finite(&bb) && finite(&nrm));
-                        let ratio = det[l] / rest[l].metric.det;
-                        sums[i / CHUNK - first_chunk].add(
-                            i,
-                            degenerate,
-                            ratio,
-                            bend[l],
-                            coupling[l],
-                        );
-                    }
-                    // The jet terms of vertex i: acc_j −= Σ_k w_ijk H_k(i), lane 3 untouched.
-                    let h0 = V::from_lanes([h[0][0][l], h[0][1][l], h[0][2][l], 0.0]);
-                    let h1 = V::from_lanes([h[1][0][l], h[1][1][l], h[1][2][l], 0.0]);
-                    let a3 = V::from_lanes([h[2][0][l], h[2][1][l], h[2][2][l], 0.0]);
-                    let (s2, s3, s4) = (
-                        V::splat(h[0][3][l]),
-                        V::splat(h[1][3][l]),
-                        V::splat(h[2][3][l]),
-                    );
-                    let hv = [h0, h1, a3, s2, s3, s4];
-                    let (nb, w) = self.jet.stencil(i);
-                    for (j, w) in nb.iter().zip(w) {
-                        let j = j.idx();
-                        if owned(j) {
-                            let x = &mut acc[j - a];
-                            *x = (V::from_lanes(*x) - jet_term(&hv, w)).to_lanes();
-                        }
-                    }
-                    if owned(i) {
-                        let w = &d.neg_centre[self.jet.table(i)];
-                        let x = &mut acc[i - a];
-                        *x = (V::from_lanes(*x) - jet_term(&hv, w)).to_lanes();
-                    }
-                }
-                k += 4;
+            } else {
+                // Each source's scatter right after its batch's kernel (the two overlap in
+                // the core: measured faster than the split).
+                self.kernel_range::<V>(k, block_end, (a, len), sums, &stencil_sums, |i, hr| {
+                    self.scatter::<V>(i, hr, a, acc);
+                });
+                k = block_end;
             }
-            k = hi;
             faces_to!(face_block(blk + 1));
         }
         // The faces after the last block's (their sources, beyond s1, reach no vertex here).
         if f1 > fdone {
-            let t = std::time::Instant::now();
+            let t = Instant::now();
             faces_into::<V>(zeta, &d.faces[fdone..f1], self.positions, a, acc);
             face_time += t.elapsed();
         }
-        let t2 = std::time::Instant::now();
+        let t2 = Instant::now();
         for (m, (f, x)) in forces.iter_mut().zip(acc.iter()).enumerate() {
             *f = Vec3::new(x[0], x[1], x[2]);
             sums[(a + m) / CHUNK - first_chunk].stretch += x[3];
         }
         PhaseTimes {
-            vertices: (t2 - t0).saturating_sub(face_time),
+            kernel: (t2 - t0).saturating_sub(face_time + scatter_time),
+            scatter: scatter_time,
             faces: face_time,
             finish: t2.elapsed(),
+        }
+    }
+
+    /// The four-vertex kernel for the sources `k0..k1` (batches of four in index order): for
+    /// each source i in index order, its chunk summary if the part `own = (a, len)` owns it,
+    /// then `sink(i, H(i))` with H(i) in the layout `[[H_0, s_2], [H_1, s_3], [a_3, s_4]]`.
+    #[inline(always)]
+    fn kernel_range<V: Batch4>(
+        &self,
+        k0: usize,
+        k1: usize,
+        (a, len): (usize, usize),
+        sums: &mut [ChunkSummary],
+        stencil_sums: &impl Fn(usize) -> [Lanes; 5],
+        mut sink: impl FnMut(usize, &[Lanes; 3]),
+    ) {
+        let owned = |j: usize| j.wrapping_sub(a) < len;
+        let first_chunk = a / CHUNK;
+        let hi = k1;
+        let mut k = k0;
+        while k < hi {
+            let mut idx = [0; 4];
+            for (l, i) in idx.iter_mut().enumerate() {
+                *i = (k + l).min(hi - 1);
+            }
+            let g: JetGeom<V> = match self.source {
+                Source::Padded(_) => {
+                    let d4 = [
+                        stencil_sums(idx[0]),
+                        stencil_sums(idx[1]),
+                        stencil_sums(idx[2]),
+                        stencil_sums(idx[3]),
+                    ];
+                    let mut dv = [[V::splat(0.0); 3]; 5];
+                    for (q, dq) in dv.iter_mut().enumerate() {
+                        for (c, x) in dq.iter_mut().enumerate() {
+                            *x =
+                                V::from_lanes([d4[0][q][c], d4[1][q][c], d4[2][q][c], d4[3][q][c]]);
+                        }
+                    }
+                    jet_geometry(&dv)
+                }
+                Source::Stored(stored) => {
+                    let gs = [
+                        JetGeom::from_vertex_geometry(&stored[idx[0]]),
+                        JetGeom::from_vertex_geometry(&stored[idx[1]]),
+                        JetGeom::from_vertex_geometry(&stored[idx[2]]),
+                        JetGeom::from_vertex_geometry(&stored[idx[3]]),
+                    ];
+                    JetGeom::from_scalar_lanes(&gs)
+                }
+            };
+            let rest = [
+                &self.rest[idx[0]],
+                &self.rest[idx[1]],
+                &self.rest[idx[2]],
+                &self.rest[idx[3]],
+            ];
+            let rv = RestV::<Real>::from_rest;
+            let r = RestV::from_scalar_lanes(&[rv(rest[0]), rv(rest[1]), rv(rest[2]), rv(rest[3])]);
+            let area = V::from_lanes([
+                self.areas[idx[0]],
+                self.areas[idx[1]],
+                self.areas[idx[2]],
+                self.areas[idx[3]],
+            ]);
+            let s = variational_stress(self.moduli, &g, &r, area);
+            let mut h = [[[0.0; 4]; 4]; 3];
+            for q in 0..3 {
+                for c in 0..4 {
+                    h[q][c] = s.h[q][c].to_lanes();
+                }
+            }
+            let det = g.det.to_lanes();
+            let (bb, nrm) = (
+                [g.b[0].to_lanes(), g.b[1].to_lanes(), g.b[2].to_lanes()],
+                [g.n[0].to_lanes(), g.n[1].to_lanes(), g.n[2].to_lanes()],
+            );
+            let bend = (area * s.density[1]).to_lanes();
+            let coupling = (area * s.density[2]).to_lanes();
+            for l in 0..(hi - k).min(4) {
+                let i = idx[l];
+                if owned(i) {
+                    let finite = |x: &[[Real; 4]; 3]| x.iter().all(|c| c[l].is_finite());
+                    let degenerate = !(det[l] > 0.0 && finite(&bb) && finite(&nrm));
+                    let ratio = det[l] / rest[l].metric.det;
+                    sums[i / CHUNK - first_chunk].add(i, degenerate, ratio, bend[l], coupling[l]);
+                }
+                sink(
+                    i,
+                    &[
+                        [h[0][0][l], h[0][1][l], h[0][2][l], h[0][3][l]],
+                        [h[1][0][l], h[1][1][l], h[1][2][l], h[1][3][l]],
+                        [h[2][0][l], h[2][1][l], h[2][2][l], h[2][3][l]],
+                    ],
+                );
+            }
+            k += 4;
+        }
+    }
+
+    /// The jet terms of source i with generalized stresses `hr`: acc_j −= Σ_k w_ijk H_k(i) for
+    /// every j ∈ S_i ∪ {i} among the part's vertices `a..a + acc.len()` (lane 3 untouched).
+    #[inline(always)]
+    fn scatter<V: Batch4>(&self, i: usize, hr: &[Lanes; 3], a: usize, acc: &mut [Lanes]) {
+        let len = acc.len();
+        let hv = [
+            V::from_lanes(hr[0]).with_lane3(0.0),
+            V::from_lanes(hr[1]).with_lane3(0.0),
+            V::from_lanes(hr[2]).with_lane3(0.0),
+            V::splat(hr[0][3]),
+            V::splat(hr[1][3]),
+            V::splat(hr[2][3]),
+        ];
+        let (nb, w) = self.jet.stencil(i);
+        for (j, w) in nb.iter().zip(w) {
+            let j = j.idx().wrapping_sub(a);
+            if j < len {
+                let x = &mut acc[j];
+                *x = (V::from_lanes(*x) - jet_term(&hv, w)).to_lanes();
+            }
+        }
+        let j = i.wrapping_sub(a);
+        if j < len {
+            let w = &self.data.neg_centre[self.jet.table(i)];
+            let x = &mut acc[j];
+            *x = (V::from_lanes(*x) - jet_term(&hv, w)).to_lanes();
         }
     }
 }

@@ -76,17 +76,20 @@ pub enum StencilArg {
 /// Per-stage cost, ns per vertex per step (medians over the timed steps).
 #[derive(Serialize, Debug, Clone, Copy, Default)]
 pub struct StagesJson {
-    /// Whole geometry update (frames, metric, Christoffel, curvature).
+    /// Whole geometry update (frames, metric, Christoffel, curvature); variational scheme: the
+    /// four-vertex kernel (jet geometry, stresses, H), its share of the fused pass.
     pub geometry: f64,
     /// Paper set only: normals, tangents and metric.
     pub frames: f64,
     /// Paper set only: Christoffel symbols and curvature.
     pub christoffel: f64,
-    /// Strains, stresses, energy densities.
+    /// Strains, stresses, energy densities (variational scheme: the energy sums; the rest is in
+    /// the kernel).
     pub stress: f64,
     /// P1 membrane faces (variational scheme).
     pub membrane: f64,
-    /// Nodal forces: generalized stresses and gather, or the paper's divergence.
+    /// Nodal forces: the scatter of the jet terms (its share of the fused pass) and the final
+    /// assembly, or the paper's divergence.
     pub divergence: f64,
     /// Energies, checks, loads, symplectic Euler update.
     pub integration: f64,
@@ -265,10 +268,41 @@ fn run_case(
             }
             Ok::<_, cosserat::SimError>(samples)
         })??;
+        // The variational sweep fuses the jet kernel with the scatter of its forces: as many
+        // steps again with the two timed apart give the proportions to divide that time by.
+        let split: Vec<StageTimings> = if args.scheme == SchemeArg::Variational {
+            sim.internal.set_split_timing(true);
+            let split = with_threads(t, || {
+                (0..args.steps)
+                    .map(|_| sim.step().map(|r| r.timings))
+                    .collect::<Result<Vec<_>, _>>()
+            });
+            sim.internal.set_split_timing(false);
+            split??
+        } else {
+            Vec::new()
+        };
         let per_vertex = |f: &dyn Fn(&(Duration, StageTimings)) -> Duration| {
             median(samples.iter().map(|s| f(s).as_secs_f64()).collect()) * 1e9 / nv as f64
         };
         let ms = median(samples.iter().map(|s| s.0.as_secs_f64()).collect()) * 1e3;
+        let (mut geometry, mut divergence) = (
+            per_vertex(&|s| s.1.geometry),
+            per_vertex(&|s| s.1.divergence),
+        );
+        if !split.is_empty() {
+            // Fused: geometry = kernel + scatter, divergence = assembly. Split: geometry =
+            // kernel, divergence = scatter + assembly.
+            let med = |f: &dyn Fn(&StageTimings) -> Duration| {
+                median(split.iter().map(|s| f(s).as_secs_f64()).collect()) * 1e9 / nv as f64
+            };
+            let (kernel, scatter) = (med(&|s| s.geometry), med(&|s| s.divergence) - divergence);
+            if kernel > 0.0 && scatter > 0.0 {
+                let fused = geometry;
+                geometry = fused * kernel / (kernel + scatter);
+                divergence += fused - geometry;
+            }
+        }
         let min_ms = samples
             .iter()
             .map(|s| s.0.as_secs_f64())
@@ -288,12 +322,12 @@ fn run_case(
             ns_per_vertex_step: ms * 1e6 / nv as f64,
             min_ns_per_vertex_step: min_ms * 1e6 / nv as f64,
             stages: StagesJson {
-                geometry: per_vertex(&|s| s.1.geometry),
+                geometry,
                 frames: per_vertex(&|s| s.1.frames),
                 christoffel: per_vertex(&|s| s.1.christoffel),
                 stress: per_vertex(&|s| s.1.stress),
                 membrane: per_vertex(&|s| s.1.membrane),
-                divergence: per_vertex(&|s| s.1.divergence),
+                divergence,
                 integration: per_vertex(&|s| s.1.integration),
             },
             bytes_per_vertex: sim.heap_bytes() as f64 / nv as f64,
@@ -336,9 +370,10 @@ pub fn run_all(args: &BenchArgs) -> anyhow::Result<Vec<CaseJson>> {
 /// Prints the table.
 pub fn print_table(cases: &[CaseJson]) {
     println!("cosserat bench: median (and fastest) time per step; stage columns: medians in ns per vertex per step.");
-    println!("geom = frames + metric + Christoffel + curvature (one fused pass for the jet set; with the variational");
-    println!("scheme it also computes the strains, stresses and H, so stress = energy sums only); stress = strains,");
-    println!("resultants, densities; memb = P1 membrane faces; div = nodal forces; integ = loads, checks, update.");
+    println!("geom = frames + metric + Christoffel + curvature; stress = strains, resultants, densities; div = nodal");
+    println!("forces; memb = P1 membrane faces; integ = loads, checks, update. Variational scheme: jet geometry,");
+    println!("stresses and H run in one four-vertex kernel (geom; stress = energy sums only) fused with the scatter of");
+    println!("its forces (div); the fused time is divided in the proportions of as many steps run with the two apart.");
     println!("paper = Table 1 of the paper (1 thread, i5-2500K).\n");
     println!(
         "{:<9} {:>4} {:>7} {:>3} | {:>9} {:>8} {:>8} | {:>7} {:>7} {:>7} {:>7} {:>7} | {:>8} {:>8} | {:>8} {:>7}",
