@@ -114,6 +114,8 @@ pub(crate) trait Batch4: Simd {
     fn mul_add(self, b: Self, c: Self) -> Self;
     /// `self` with lane 3 replaced by `x`.
     fn with_lane3(self, x: f64) -> Self;
+    /// The 4×4 transpose: lane l of output c is lane c of row l.
+    fn transpose4(rows: [[f64; 4]; 4]) -> [Self; 4];
 }
 
 impl Batch4 for P4 {
@@ -135,6 +137,10 @@ impl Batch4 for P4 {
         v[3] = x;
         P4(v)
     }
+    #[inline(always)]
+    fn transpose4(r: [[f64; 4]; 4]) -> [Self; 4] {
+        [0, 1, 2, 3].map(|c| P4([r[0][c], r[1][c], r[2][c], r[3][c]]))
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -145,8 +151,8 @@ mod avx {
     use super::Simd;
     use std::arch::x86_64::{
         __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_blend_pd, _mm256_blendv_pd, _mm256_cmp_pd,
-        _mm256_div_pd, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd,
-        _mm256_sqrt_pd, _mm256_storeu_pd, _mm256_sub_pd, _mm256_xor_pd, _CMP_GT_OQ, _CMP_LT_OQ,
+        _mm256_div_pd, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_set1_pd,
+        _mm256_sqrt_pd, _mm256_storeu_pd, _mm256_sub_pd, _mm256_unpackhi_pd, _mm256_unpacklo_pd, _mm256_xor_pd, _CMP_GT_OQ, _CMP_LT_OQ,
     };
     use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -212,6 +218,27 @@ mod avx {
         fn mul_add(self, b: Self, c: Self) -> Self {
             // SAFETY: A4 values exist only where AVX and FMA were detected.
             A4(unsafe { _mm256_fmadd_pd(self.0, b.0, c.0) })
+        }
+        #[inline(always)]
+        fn transpose4(r: [[f64; 4]; 4]) -> [Self; 4] {
+            // SAFETY: as above.
+            unsafe {
+                let [a, b, c, d] = [
+                    _mm256_loadu_pd(r[0].as_ptr()),
+                    _mm256_loadu_pd(r[1].as_ptr()),
+                    _mm256_loadu_pd(r[2].as_ptr()),
+                    _mm256_loadu_pd(r[3].as_ptr()),
+                ];
+                // (a0 b0 a2 b2), (a1 b1 a3 b3), (c0 d0 c2 d2), (c1 d1 c3 d3)
+                let (ab0, ab1) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
+                let (cd0, cd1) = (_mm256_unpacklo_pd(c, d), _mm256_unpackhi_pd(c, d));
+                [
+                    A4(_mm256_permute2f128_pd::<0x20>(ab0, cd0)),
+                    A4(_mm256_permute2f128_pd::<0x20>(ab1, cd1)),
+                    A4(_mm256_permute2f128_pd::<0x31>(ab0, cd0)),
+                    A4(_mm256_permute2f128_pd::<0x31>(ab1, cd1)),
+                ]
+            }
         }
         #[inline(always)]
         fn with_lane3(self, x: f64) -> Self {
