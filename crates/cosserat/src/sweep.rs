@@ -474,13 +474,14 @@ impl Sweep<'_> {
     #[inline(always)]
     fn scatter<V: Batch4>(&self, i: usize, hr: &[Lanes; 3], a: usize, acc: &mut [Lanes]) {
         let len = acc.len();
+        // H_0, H_1 and H_k = s_k a_3 (k = 2, 3, 4), lanes x, y, z, 0.
+        let a3 = V::from_lanes(hr[2]).with_lane3(0.0);
         let hv = [
             V::from_lanes(hr[0]).with_lane3(0.0),
             V::from_lanes(hr[1]).with_lane3(0.0),
-            V::from_lanes(hr[2]).with_lane3(0.0),
-            V::splat(hr[0][3]),
-            V::splat(hr[1][3]),
-            V::splat(hr[2][3]),
+            a3 * V::splat(hr[0][3]),
+            a3 * V::splat(hr[1][3]),
+            a3 * V::splat(hr[2][3]),
         ];
         let (nb, w) = self.jet.stencil(i);
         for (j, w) in nb.iter().zip(w) {
@@ -605,17 +606,16 @@ fn dot3v<V: Batch4>(x: &[V; 3], y: &[V; 3]) -> V {
 }
 
 /// Σ_k w_k H_k of one source vertex for the weights `w` of one of its stencil entries:
-/// `w_0 H_0 + (w_1 H_1 + t a_3)` with t = s_4 w_4 + (s_3 w_3 + s_2 w_2), `hv` = [H_0, H_1, a_3
-/// (lanes x, y, z, 0), s_2, s_3, s_4 (in every lane)] (see `forces::Generalized`). Fused
-/// multiply-adds where the lane type has them (AVX + FMA).
+/// `w_0 H_0 + (w_1 H_1 + (w_2 H_2 + (w_3 H_3 + w_4 H_4)))` with `hv` = [H_0, …, H_4] (lanes
+/// x, y, z, 0). Fused multiply-adds where the lane type has them (AVX + FMA).
 #[inline(always)]
-fn jet_term<V: Batch4>(hv: &[V; 6], w: &[Real; 5]) -> V {
-    let [h0, h1, a3, s2, s3, s4] = *hv;
-    let t = s4.mul_add(
-        V::splat(w[4]),
-        s3.mul_add(V::splat(w[3]), s2 * V::splat(w[2])),
-    );
-    h0.mul_add(V::splat(w[0]), h1.mul_add(V::splat(w[1]), a3 * t))
+fn jet_term<V: Batch4>(hv: &[V; 5], w: &[Real; 5]) -> V {
+    let [h0, h1, h2, h3, h4] = *hv;
+    let t = h3.mul_add(V::splat(w[3]), h4 * V::splat(w[4]));
+    h0.mul_add(
+        V::splat(w[0]),
+        h1.mul_add(V::splat(w[1]), h2.mul_add(V::splat(w[2]), t)),
+    )
 }
 
 /// The P1 membrane on one face (spec §5.4(d)): the nodal forces at corners 1 and 2 (N, lanes
