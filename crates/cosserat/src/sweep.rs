@@ -404,8 +404,7 @@ impl Sweep<'_> {
                     ];
                     let mut dv = [[V::splat(0.0); 3]; 5];
                     for (q, dq) in dv.iter_mut().enumerate() {
-                        let [x, y, z, _] =
-                            V::transpose4([d4[0][q], d4[1][q], d4[2][q], d4[3][q]]);
+                        let [x, y, z, _] = V::transpose4([d4[0][q], d4[1][q], d4[2][q], d4[3][q]]);
                         *dq = [x, y, z];
                     }
                     jet_geometry(&dv)
