@@ -580,24 +580,29 @@ pub const PARALLEL_MIN_VERTICES: usize = 10_000;
 ///
 /// Protocol: the first [`Self::TRIALS`] sweeps after the pool size changes alternate between
 /// the two modes; then the mode with the smaller recorded time runs, each mode's time being the
-/// most recent one measured in it; every [`Self::RETRY`] sweeps the other mode runs once, so
-/// that a change of conditions is noticed.
+/// fastest of the last [`Self::KEPT`] sweeps measured in it (other work on the machine only
+/// ever makes a sweep slower, so the fastest recent one is the least disturbed); every
+/// [`Self::RETRY`] sweeps the other mode runs once, so that a change of conditions is noticed.
 #[derive(Debug, Clone, Copy, Default)]
 struct ThreadChoice {
     /// The pool size the times belong to (0: none yet).
     threads: usize,
     /// Sweeps since the pool size was last seen to change.
     sweeps: u32,
-    /// Latest sweep time on the pool and on one thread (`None`: not measured yet).
-    parallel: Option<std::time::Duration>,
-    serial: Option<std::time::Duration>,
+    /// The last [`Self::KEPT`] sweep times on the pool and on one thread (ring buffers, `None`:
+    /// not measured yet), and where each writes next.
+    parallel: [Option<std::time::Duration>; ThreadChoice::KEPT],
+    serial: [Option<std::time::Duration>; ThreadChoice::KEPT],
+    next: (usize, usize),
 }
 
 impl ThreadChoice {
     /// Alternating trial sweeps after a change of pool size.
-    const TRIALS: u32 = 4;
+    const TRIALS: u32 = 6;
     /// One sweep in the other mode every this many.
     const RETRY: u32 = 32;
+    /// Sweep times kept per mode.
+    const KEPT: usize = 3;
 
     /// Whether the next sweep in a pool of `threads` threads runs in parallel.
     fn parallel_next(&mut self, threads: usize) -> bool {
@@ -612,7 +617,8 @@ impl ThreadChoice {
         if k < Self::TRIALS {
             return k % 2 == 0;
         }
-        let faster = match (self.parallel, self.serial) {
+        let best = |t: &[Option<std::time::Duration>]| t.iter().flatten().min().copied();
+        let faster = match (best(&self.parallel), best(&self.serial)) {
             (Some(p), Some(s)) => p <= s,
             _ => true,
         };
@@ -625,11 +631,13 @@ impl ThreadChoice {
 
     /// Records the time of a sweep run in parallel or not.
     fn record(&mut self, parallel: bool, t: std::time::Duration) {
-        if parallel {
-            self.parallel = Some(t);
+        let (ring, next) = if parallel {
+            (&mut self.parallel, &mut self.next.0)
         } else {
-            self.serial = Some(t);
-        }
+            (&mut self.serial, &mut self.next.1)
+        };
+        ring[*next] = Some(t);
+        *next = (*next + 1) % Self::KEPT;
     }
 }
 
