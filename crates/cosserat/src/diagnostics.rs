@@ -29,14 +29,16 @@ pub struct StageTimings {
     /// Paper set only: Christoffel symbols and curvature (zero for the jet set, see above).
     pub christoffel: Duration,
     /// Strains ε, κ, constitutive resultants N′, M, N and energy densities per vertex. In the
-    /// variational scheme's blocked sweep (the simulation's default path) the per-vertex part
-    /// runs fused with the jet geometry and is counted in [`Self::geometry`]; this field then
-    /// holds only the energy sums.
+    /// variational scheme's sweep (the simulation's default path) the per-vertex part runs in
+    /// the four-vertex kernel with the jet geometry and is counted in [`Self::geometry`]; this
+    /// field then holds only the energy sums.
     pub stress: Duration,
     /// Variational scheme only: the P1 membrane per face and its energy shared out to vertices.
     pub membrane: Duration,
-    /// Nodal forces: generalized stresses and the fixed-order gather through the transposed jet
-    /// stencil (variational), or the paper's covariant divergence N^α|_α.
+    /// Nodal forces: the scatter of the jet terms into the forces and their final assembly
+    /// (variational; the scatter runs fused with the kernel and is counted in
+    /// [`Self::geometry`] unless the sweep is split for timing, see
+    /// `InternalForces::set_split_timing`), or the paper's covariant divergence N^α|_α.
     pub divergence: Duration,
     /// Everything else in the step: energy sums, checks, external loads, the symplectic Euler
     /// update with pins, and the end-of-step finiteness scan.

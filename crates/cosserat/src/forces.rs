@@ -259,7 +259,7 @@ impl InternalForces {
         }
     }
 
-    /// The collapse scan of the last blocked sweep (see the `collapse` field).
+    /// The collapse scan of the last variational sweep (see the `collapse` field).
     pub(crate) fn collapse(&self) -> Option<Option<(usize, Real)>> {
         self.collapse
     }
@@ -564,14 +564,14 @@ impl InternalForces {
     }
 }
 
-/// Meshes with fewer vertices run the blocked sweep on the calling thread alone, whatever the
-/// pool size. Measured with `cosserat bench` on a 2-core machine: at 80×80 (6561 vertices) two
-/// threads were no faster than one (and at 40×40 slower: each parallel region is then a few
-/// tens of µs, comparable to waking the second thread and moving the block's data between the
-/// cores' caches), while at 160×160 (25921) they were 1.3–1.5× faster.
+/// Meshes with fewer vertices run the variational sweep in one part on the calling thread,
+/// whatever the pool size. Measured with `cosserat bench` on a 2-core machine: at 40×40 and
+/// 80×80 (6561 vertices) two parts on two threads were no faster than one (each part is then a
+/// few hundred µs or less, comparable to waking the second thread and to the parts' halos),
+/// while at 160×160 (25921) they were 1.6× faster.
 pub const PARALLEL_MIN_VERTICES: usize = 10_000;
 
-/// The timed choice between running the blocked sweep on the thread pool and on the calling
+/// The timed choice between running the variational sweep on the thread pool and on the calling
 /// thread alone, for meshes of at least [`PARALLEL_MIN_VERTICES`] vertices in a pool of several
 /// threads. The results are bitwise the same either way (see
 /// [`InternalForces::evaluate_blocked`]), so the choice only affects speed: on a machine whose

@@ -85,7 +85,7 @@ pub(crate) fn join<A: FnOnce() + Send, B: FnOnce() + Send>(a: A, b: B) {
 
 /// True when the CPU runs AVX and FMA instructions, detected once at run time. The hot stencil
 /// loops are compiled twice, for the baseline target and with AVX + FMA enabled. The AVX path
-/// accumulates the jet sums and the force gather with fused multiply-adds, so its results differ
+/// accumulates the jet sums and the force scatter with fused multiply-adds, so its results differ
 /// from the portable path's in round-off (one rounding instead of two per term); on a given
 /// machine the path is fixed, and every result is bitwise the same for any thread count.
 #[inline]

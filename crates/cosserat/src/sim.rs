@@ -533,7 +533,7 @@ impl Simulation {
     }
 
     fn evaluate_internal_timed(&mut self, timings: &mut StageTimings) -> InternalEnergy {
-        // The variational scheme runs geometry and forces in one blocked sweep (bitwise the
+        // The variational scheme runs geometry and forces in one sweep (bitwise the
         // same results as the two calls below).
         if let Some(e) = self.internal.evaluate_blocked(
             &self.reference.estimator,
@@ -825,7 +825,7 @@ impl Simulation {
                 term: self.term_at(vertex),
             });
         }
-        // The blocked sweep already scanned for collapse; otherwise scan here (same rule).
+        // The variational sweep already scanned for collapse; otherwise scan here (same rule).
         let collapsed = self.internal.collapse().unwrap_or_else(|| {
             self.geometry
                 .vertices

@@ -280,7 +280,7 @@ impl Estimator {
         timings.geometry += start.elapsed();
     }
 
-    /// Jet set, for a blocked sweep: sizes `out` for `positions`, clears its degenerate list and
+    /// Jet set, for the variational sweep: sizes `out` for `positions`, clears its degenerate list and
     /// fills the padded positions; then [`jet_vertex`] gives each vertex's geometry exactly as
     /// [`Self::update`] does. Returns the jet operator, `None` for the paper's set.
     pub(crate) fn jet_prepare(
@@ -386,7 +386,7 @@ impl Estimator {
 
 impl StepGeometry {
     /// The padded positions, the per-vertex geometry and the degenerate list, borrowed apart (for
-    /// the blocked sweep after [`Estimator::jet_prepare`]).
+    /// the variational sweep after [`Estimator::jet_prepare`]).
     pub(crate) fn jet_parts(&mut self) -> (&[Lanes], &mut Vec<VertexId>) {
         (&self.padded, &mut self.degenerate)
     }

@@ -139,17 +139,17 @@ fn check(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme) {
 
 #[test]
 fn variational_step_is_bitwise_identical_for_any_thread_count() {
-    // 33² = 1089 vertices: below PARALLEL_MIN_VERTICES, so the blocked sweep runs on one thread
-    // (the other loops of the step still run in parallel chunks).
+    // 33² = 1089 vertices: below PARALLEL_MIN_VERTICES, so the sweep runs in one part (the
+    // other loops of the step still run in parallel chunks).
     check(true, 32, EstimatorKind::Jet, ForceScheme::Variational);
     check(false, 32, EstimatorKind::Jet, ForceScheme::Variational);
 }
 
 #[test]
 fn variational_parallel_sweep_is_bitwise_identical_for_any_thread_count() {
-    // 105² = 11025 vertices: above PARALLEL_MIN_VERTICES, so the blocked sweep itself runs in
-    // parallel (blocks of 512 vertices per thread, several chunk tasks per block) on its first
-    // and third sweeps at least (the timed choice's trials alternate parallel and serial).
+    // 105² = 11025 vertices: above PARALLEL_MIN_VERTICES, so the sweep itself runs in one part
+    // per thread on its first, third and fifth sweeps at least (the timed choice's trials
+    // alternate parallel and serial).
     for grid in [true, false] {
         let n = scene(grid, 104, EstimatorKind::Jet, ForceScheme::Variational).n_vertices();
         assert!(
@@ -165,7 +165,7 @@ fn paper_step_is_bitwise_identical_for_any_thread_count() {
     check(true, 32, EstimatorKind::Paper, ForceScheme::PaperDivergence);
 }
 
-/// The simulation evaluates the variational scheme in one blocked sweep; it must give the same
+/// The simulation evaluates the variational scheme in one sweep; it must give the same
 /// bits as the public two-call path `Estimator::update` + `InternalForces::compute`.
 #[test]
 fn blocked_sweep_equals_update_then_compute() {
