@@ -135,12 +135,21 @@ impl StepGeometry {
     /// update, or for the jet set Γ_αβγ = a_γ · r_,αβ, Γ^γ_αβ = a^γδ Γ_αβδ from the tangents,
     /// metric and second derivatives the last update stored (a pure function of them, computed
     /// on each call).
+    ///
+    /// # Panics
+    /// When the records were not stored (after the simulation's sweep; see [`Self::vertex`]).
     #[must_use]
     pub fn christoffel(&self, i: usize) -> Christoffel {
         match self.christoffel.get(i) {
             Some(c) => *c,
             None => {
-                let g = &self.vertices[i];
+                let g = self.vertices.get(i).unwrap_or_else(|| {
+                    panic!(
+                        "StepGeometry::christoffel({i}): no stored record (the simulation's sweep \
+                         stores none); use Christoffel::from_second_derivatives on \
+                         Simulation::vertex_geometry({i})"
+                    )
+                });
                 Christoffel::from_second_derivatives(&g.frame.tangents, &g.metric, &g.hessian)
             }
         }
