@@ -628,11 +628,7 @@ impl Simulation {
                 }
                 Load::Wind { velocity, drag } => {
                     for (i, f) in ext.iter_mut().enumerate() {
-                        let n = self
-                            .geometry
-                            .vertex(&self.reference.estimator, i)
-                            .frame
-                            .normal;
+                        let n = self.geometry.normal(&self.reference.estimator, i);
                         let rel = (velocity - self.state.velocities[i]).dot(&n);
                         if rel.is_finite() {
                             *f += n * (drag * self.reference.rest_areas[i] * rel);

@@ -131,6 +131,23 @@ impl StepGeometry {
         }
     }
 
+    /// The unit normal a_3 of vertex `i` at the last update ([`Self::vertex`]'s, without the
+    /// rest of the record).
+    ///
+    /// # Panics
+    /// As [`Self::vertex`].
+    #[must_use]
+    pub fn normal(&self, estimator: &Estimator, i: usize) -> Vec3 {
+        match (self.vertices.get(i), &estimator.jet) {
+            (Some(g), _) => g.frame.normal,
+            (None, Some(jet)) if !self.padded.is_empty() => {
+                let n = crate::forces::jet_geometry_at(jet, &self.padded, i).n;
+                Vec3::new(n[0], n[1], n[2])
+            }
+            _ => panic!("StepGeometry::normal({i}): no geometry computed for this vertex"),
+        }
+    }
+
     /// Γ_αβγ and Γ^γ_αβ (spec §3.5) at vertex `i`: the paper set's LSQ-1 estimate of the last
     /// update, or for the jet set Γ_αβγ = a_γ · r_,αβ, Γ^γ_αβ = a^γδ Γ_αβδ from the tangents,
     /// metric and second derivatives the last update stored (a pure function of them, computed
