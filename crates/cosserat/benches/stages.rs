@@ -129,7 +129,7 @@ fn stages(c: &mut Criterion) {
                 }
             });
         });
-        let mut geometry = StepGeometry::new(nv);
+        let mut geometry = StepGeometry::default();
         group.bench_function(BenchmarkId::new("geometry_update", nv), |b| {
             b.iter(|| {
                 k.reference

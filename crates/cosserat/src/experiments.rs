@@ -58,7 +58,7 @@ fn solve_bending(
         .expect("estimators on a generated mesh");
     let mut internal =
         InternalForces::new(&topo, &reference, ForceScheme::Variational).expect("jet estimators");
-    let mut geom = StepGeometry::new(n);
+    let mut geom = StepGeometry::default();
     let mut forces = vec![Vec3::zeros(); n];
     let mut x = mesh.positions.clone();
     let scale = reference.rest_areas.iter().map(|a| a.sqrt()).sum::<Real>() / n as Real;
@@ -137,14 +137,7 @@ pub fn simply_supported_plate(n: usize, irregular: bool) -> StaticResult {
     let free: Vec<bool> = topo.boundary_distance().iter().map(|&d| d > 0).collect();
     let (w, iterations, residual) =
         solve_bending(&mesh, &material, &free, 1.0, EstimatorOptions::default());
-    let centre = Point3::new(0.5, 0.5, 0.0);
-    let c = (0..w.len())
-        .min_by(|&a, &b| {
-            (mesh.positions[a] - centre)
-                .norm()
-                .total_cmp(&(mesh.positions[b] - centre).norm())
-        })
-        .unwrap_or(0);
+    let c = nearest_vertex(&mesh.positions, Point3::new(0.5, 0.5, 0.0));
     let d = material.bending_stiffness();
     let p = mesh.positions[c];
     let reference = navier_ss_deflection(p.x, p.y) / d;
@@ -156,6 +149,17 @@ pub fn simply_supported_plate(n: usize, irregular: bool) -> StaticResult {
         iterations,
         residual,
     }
+}
+
+/// The index of the vertex nearest `target` (the first of equals; 0 for no vertices).
+fn nearest_vertex(positions: &[Point3], target: Point3) -> usize {
+    (0..positions.len())
+        .min_by(|&a, &b| {
+            (positions[a] - target)
+                .norm()
+                .total_cmp(&(positions[b] - target).norm())
+        })
+        .unwrap_or(0)
 }
 
 /// Navier double-sine series of the unit simply supported square under unit load, at (x, y),
@@ -200,14 +204,7 @@ pub fn cantilever_strip(n: usize, width: Real, irregular: bool) -> StaticResult 
             ..EstimatorOptions::default()
         },
     );
-    let tip = Point3::new(1.0, 0.5 * hi.y, 0.0);
-    let c = (0..w.len())
-        .min_by(|&a, &b| {
-            (mesh.positions[a] - tip)
-                .norm()
-                .total_cmp(&(mesh.positions[b] - tip).norm())
-        })
-        .unwrap_or(0);
+    let c = nearest_vertex(&mesh.positions, Point3::new(1.0, 0.5 * hi.y, 0.0));
     let reference = 1.0 / (8.0 * material.bending_stiffness());
     StaticResult {
         vertices: w.len(),

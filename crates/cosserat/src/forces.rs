@@ -43,7 +43,7 @@ use crate::geometry::stencil::JetOperator;
 use crate::geometry::stencil::Lanes;
 use crate::geometry::{ReferenceGeometry, RestVertex, StepGeometry, VertexGeometry};
 use crate::ids::VertexId;
-use crate::kernel::{jet_geometry, variational_stress, JetGeom, Moduli, RestV};
+use crate::kernel::{variational_stress, JetGeom, Moduli, RestV};
 use crate::material::CosseratMaterial;
 use crate::math::{Contravariant2, Mat3, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
@@ -342,9 +342,7 @@ impl InternalForces {
                     forces,
                     timings,
                 );
-                timings.stress += start
-                    .elapsed()
-                    .saturating_sub(timings.geometry + timings.membrane + timings.divergence);
+                // (`sweep_into` adds the time of every phase to `timings`.)
                 return e;
             }
             ForceScheme::PaperDivergence => {
@@ -480,7 +478,7 @@ impl InternalForces {
                 // Rare: list the chunk's degenerate vertices (the scalar kernel, bitwise the
                 // batch's values).
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                    if jet_geometry_at(jet, padded, i).is_degenerate() {
+                    if crate::geometry::estimator::jet_geometry_at(jet, padded, i).is_degenerate() {
                         degenerate.push(VertexId(i as u32));
                     }
                 }
@@ -689,15 +687,6 @@ impl Moduli {
     }
 }
 
-/// The jet geometry of vertex `i` from positions padded to four lanes: the stencil sums of the
-/// step (AVX + FMA where the CPU has them) and the scalar [`jet_geometry`], bitwise equal to
-/// the lane of a four-vertex batch that computed vertex `i`.
-#[inline]
-pub(crate) fn jet_geometry_at(jet: &JetOperator, padded: &[Lanes], i: usize) -> JetGeom<Real> {
-    let d = jet.apply_padded(padded, i);
-    jet_geometry::<Real>(&d.map(|v| [v[0], v[1], v[2]]))
-}
-
 /// Strains, constitutive and membrane resultants and energy densities at one vertex into `s`
 /// (its `transverse` set to zero); returns C[κ], which the variational scheme reuses.
 #[inline(always)]
@@ -807,7 +796,7 @@ mod tests {
                     )
                 })
                 .collect();
-            let mut geometry = StepGeometry::new(positions.len());
+            let mut geometry = StepGeometry::default();
             let jet = reference.estimator.jet.as_ref().unwrap();
             let run = |internal: &mut InternalForces, geometry: &mut StepGeometry, parts, split| {
                 internal.set_split_timing(split);

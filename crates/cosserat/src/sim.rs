@@ -237,6 +237,25 @@ struct Measured {
     bad_force: Option<usize>,
 }
 
+impl Measured {
+    /// Adds vertex i (mass m, position and velocity `(r, v)`, internal force `f`, free unless
+    /// pinned) under gravity acceleration `g`, in index order.
+    #[inline(always)]
+    fn add(&mut self, i: usize, m: Real, (r, v): (&Point3, &Vec3), f: &Vec3, g: Vec3, free: bool) {
+        let k = 0.5 * m * v.norm_squared();
+        let p = -(m * g.dot(&r.coords));
+        self.kinetic += k;
+        self.gravity += p;
+        if free {
+            self.free_kinetic += k;
+            self.free_gravity += p;
+        }
+        if self.bad_force.is_none() && !f.iter().all(|c| c.is_finite()) {
+            self.bad_force = Some(i);
+        }
+    }
+}
+
 /// Steps between two renewals of the stable-step estimate when sub-stepping is on.
 pub const RECHECK_INTERVAL: u64 = 100;
 
@@ -432,7 +451,7 @@ impl Simulation {
             .map(|a| material.density * a)
             .collect();
         let mut sim = Self {
-            geometry: StepGeometry::new(n),
+            geometry: StepGeometry::default(),
             internal_forces: vec![Vec3::zeros(); n],
             external: Vec::new(),
             backup: (positions.clone(), vec![Vec3::zeros(); n]),
@@ -567,18 +586,14 @@ impl Simulation {
     fn measure(&self, g: Vec3) -> Measured {
         let mut out = Measured::default();
         for i in 0..self.masses.len() {
-            let m = self.masses[i];
-            let k = 0.5 * m * self.state.velocities[i].norm_squared();
-            let p = -(m * g.dot(&self.state.positions[i].coords));
-            out.kinetic += k;
-            out.gravity += p;
-            if self.pinned[i].is_none() {
-                out.free_kinetic += k;
-                out.free_gravity += p;
-            }
-            if out.bad_force.is_none() && !self.internal_forces[i].iter().all(|c| c.is_finite()) {
-                out.bad_force = Some(i);
-            }
+            out.add(
+                i,
+                self.masses[i],
+                (&self.state.positions[i], &self.state.velocities[i]),
+                &self.internal_forces[i],
+                g,
+                self.pinned[i].is_none(),
+            );
         }
         out
     }
@@ -690,13 +705,8 @@ impl Simulation {
                 let v = &mut self.state.velocities[i];
                 let f = self.internal_forces[i];
                 let m = self.masses[i];
-                let k = 0.5 * m * v.norm_squared();
-                let p = -(m * gravity.dot(&r.coords));
-                measured.kinetic += k;
-                measured.gravity += p;
-                if measured.bad_force.is_none() && !f.iter().all(|c| c.is_finite()) {
-                    measured.bad_force = Some(i);
-                }
+                let free = self.pinned[i].is_none();
+                measured.add(i, m, (r, v), &f, gravity, free);
                 if backup {
                     self.backup.0[i] = *r;
                     self.backup.1[i] = *v;
@@ -714,8 +724,6 @@ impl Simulation {
                         *r = target;
                     }
                     None => {
-                        measured.free_kinetic += k;
-                        measured.free_gravity += p;
                         let c = damping * self.reference.rest_areas[i];
                         let ext = if has_external {
                             self.external[i]

@@ -245,9 +245,8 @@ impl Sweep<'_> {
             // SAFETY: AVX and FMA were detected at run time.
             return unsafe { self.part_avx(a, b, acc, forces, sums) };
         }
-        self.part_lanes::<P4>(a, b, acc, forces, sums, |i| match self.source {
-            Source::Padded(p) => self.jet.apply_padded_portable(p, i),
-            Source::Stored(_) => [[0.0; 4]; 5],
+        self.part_lanes::<P4>(a, b, acc, forces, sums, |p, i| {
+            self.jet.apply_padded_portable(p, i)
         })
     }
 
@@ -261,15 +260,15 @@ impl Sweep<'_> {
         forces: &mut [Vec3],
         sums: &mut [ChunkSummary],
     ) -> PhaseTimes {
-        self.part_lanes::<crate::simd::A4>(a, b, acc, forces, sums, |i| match self.source {
+        self.part_lanes::<crate::simd::A4>(a, b, acc, forces, sums, |p, i| {
             // SAFETY: this function runs only where AVX and FMA were detected.
-            Source::Padded(p) => unsafe { self.jet.apply_padded_intrinsics(p, i) },
-            Source::Stored(_) => [[0.0; 4]; 5],
+            unsafe { self.jet.apply_padded_intrinsics(p, i) }
         })
     }
 
     /// [`Self::part`] with lane type `V` (four vertices per batch in the vertex pass; one
-    /// 3-vector plus a scalar per register in the scatter) and stencil sums `sums(i)`.
+    /// 3-vector plus a scalar per register in the scatter) and the stencil sums
+    /// `stencil_sums(padded, i)` (lanes x, y, z, 0) for a [`Source::Padded`] sweep.
     #[inline(always)]
     fn part_lanes<V: Batch4>(
         &self,
@@ -278,7 +277,7 @@ impl Sweep<'_> {
         acc: &mut [Lanes],
         forces: &mut [Vec3],
         sums: &mut [ChunkSummary],
-        stencil_sums: impl Fn(usize) -> [Lanes; 5],
+        stencil_sums: impl Fn(&[Lanes], usize) -> [Lanes; 5],
     ) -> PhaseTimes {
         let t0 = Instant::now();
         let d = self.data;
@@ -382,7 +381,7 @@ impl Sweep<'_> {
         k1: usize,
         (a, len): (usize, usize),
         sums: &mut [ChunkSummary],
-        stencil_sums: &impl Fn(usize) -> [Lanes; 5],
+        stencil_sums: &impl Fn(&[Lanes], usize) -> [Lanes; 5],
         mut sink: impl FnMut(usize, &[Lanes; 3]),
     ) {
         let owned = |j: usize| j.wrapping_sub(a) < len;
@@ -395,12 +394,12 @@ impl Sweep<'_> {
                 *i = (k + l).min(hi - 1);
             }
             let g: JetGeom<V> = match self.source {
-                Source::Padded(_) => {
+                Source::Padded(p) => {
                     let d4 = [
-                        stencil_sums(idx[0]),
-                        stencil_sums(idx[1]),
-                        stencil_sums(idx[2]),
-                        stencil_sums(idx[3]),
+                        stencil_sums(p, idx[0]),
+                        stencil_sums(p, idx[1]),
+                        stencil_sums(p, idx[2]),
+                        stencil_sums(p, idx[3]),
                     ];
                     let mut dv = [[V::splat(0.0); 3]; 5];
                     for (q, dq) in dv.iter_mut().enumerate() {

@@ -174,7 +174,7 @@ pub fn run_case(
     let (mut me, mut ce, mut ge) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut excluded = vec![false; n];
     // The full estimate at the rest positions (the rest state keeps only A, B and the frame).
-    let mut rest = StepGeometry::new(n);
+    let mut rest = StepGeometry::default();
     reference.estimator.update(&topo, &positions, &mut rest);
     for i in 0..n {
         let g = &rest.vertices[i];
@@ -313,7 +313,7 @@ pub fn covariant_case(
     let flat: Vec<Point3> = uv.iter().map(|x| Point3::new(x.x, x.y, 0.0)).collect();
     let reference =
         ReferenceGeometry::new(&topo, &flat, &MaterialChart::Global(uv.clone()), options)?;
-    let mut geom = crate::geometry::StepGeometry::new(positions.len());
+    let mut geom = crate::geometry::StepGeometry::default();
     reference.estimator.update(&topo, &positions, &mut geom);
     let n = positions.len();
     let moments: Vec<Mat2> = geom
@@ -453,7 +453,7 @@ pub fn energy_case(
         crate::forces::ForceScheme::Variational,
     )
     .expect("the default estimators are jets");
-    let mut geom = crate::geometry::StepGeometry::new(positions.len());
+    let mut geom = crate::geometry::StepGeometry::default();
     reference.estimator.update(&topo, &positions, &mut geom);
     let mut f = vec![crate::math::Vec3::zeros(); positions.len()];
     let totals = forces.compute(&reference, material, &geom, &positions, &mut f);

@@ -73,7 +73,7 @@ fn write_geometry(loaded: &LoadedMesh, out: &Path) -> Result<()> {
         Vec::with_capacity(n),
     );
     // The full rest estimate (the reference keeps only A, B and the fits).
-    let mut full = cosserat::geometry::StepGeometry::new(n);
+    let mut full = cosserat::geometry::StepGeometry::default();
     reference
         .estimator
         .update(&mesh.topology, &mesh.positions, &mut full);

@@ -15,6 +15,7 @@
 use std::time::Instant;
 
 use crate::ids::VertexId;
+use crate::kernel::JetGeom;
 use crate::math::{Covariant2, Mat2, Mat3x2, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
 
@@ -81,7 +82,7 @@ pub struct VertexGeometry {
 }
 
 /// Per-step geometry of every vertex, refilled by [`Estimator::update`] into the same buffers
-/// (sized by the first update, then reused).
+/// (`StepGeometry::default()` is empty; the first update sizes them, later ones reuse them).
 ///
 /// The simulation's default scheme (jet estimators, variational forces) does not store the
 /// per-vertex records: its fused sweep keeps only the padded positions, and
@@ -107,13 +108,6 @@ pub struct StepGeometry {
 }
 
 impl StepGeometry {
-    /// Empty buffers, sized for `n` vertices by the first update.
-    #[must_use]
-    pub fn new(n: usize) -> Self {
-        let _ = n;
-        Self::default()
-    }
-
     /// The geometry of vertex `i` at the last update: the stored record after
     /// [`Estimator::update`], or, after the simulation's fused sweep (which stores none), the
     /// jet estimate from the positions of that sweep (bitwise what the sweep computed).
@@ -125,7 +119,7 @@ impl StepGeometry {
         match (self.vertices.get(i), &estimator.jet) {
             (Some(g), _) => *g,
             (None, Some(jet)) if !self.padded.is_empty() => {
-                crate::forces::jet_geometry_at(jet, &self.padded, i).to_vertex_geometry()
+                jet_geometry_at(jet, &self.padded, i).to_vertex_geometry()
             }
             _ => panic!("StepGeometry::vertex({i}): no geometry computed for this vertex"),
         }
@@ -141,7 +135,7 @@ impl StepGeometry {
         match (self.vertices.get(i), &estimator.jet) {
             (Some(g), _) => g.frame.normal,
             (None, Some(jet)) if !self.padded.is_empty() => {
-                let n = crate::forces::jet_geometry_at(jet, &self.padded, i).n;
+                let n = jet_geometry_at(jet, &self.padded, i).n;
                 Vec3::new(n[0], n[1], n[2])
             }
             _ => panic!("StepGeometry::normal({i}): no geometry computed for this vertex"),
@@ -294,7 +288,9 @@ impl Estimator {
                     *q = [p.x, p.y, p.z, 0.0];
                 }
                 let padded = &out.padded;
-                par_for_each(&mut out.vertices, |i, g| jet_vertex(jet, padded, i, g));
+                par_for_each(&mut out.vertices, |i, g| {
+                    *g = jet_geometry_at(jet, padded, i).to_vertex_geometry();
+                });
             }
             EstimatorKind::Paper => self.update_paper(topo, positions, out, timings),
         }
@@ -306,9 +302,9 @@ impl Estimator {
         timings.geometry += start.elapsed();
     }
 
-    /// Jet set, for the variational sweep: sizes `out` for `positions`, clears its degenerate list and
-    /// fills the padded positions; then [`jet_vertex`] gives each vertex's geometry exactly as
-    /// [`Self::update`] does. Returns the jet operator, `None` for the paper's set.
+    /// Jet set, for the variational sweep: empties `out`'s stored records (the sweep stores
+    /// none), clears its degenerate list and fills its padded positions; then
+    /// [`jet_geometry_at`] gives each vertex's geometry exactly as [`Self::update`] does. Returns the jet operator, `None` for the paper's set.
     pub(crate) fn jet_prepare(
         &self,
         positions: &[Point3],
@@ -427,13 +423,14 @@ pub(crate) fn is_degenerate(g: &VertexGeometry) -> bool {
         && g.frame.normal.iter().all(|c| c.is_finite()))
 }
 
-/// The jet geometry of vertex `i` into `g`, from positions padded to four lanes (bitwise equal to
-/// [`jet_at`] on a CPU without AVX + FMA; with them the sums use fused multiply-adds, see
-/// `parallel::has_avx`).
+/// The jet geometry of vertex `i` from positions padded to four lanes: the stencil sums of the
+/// step (AVX + FMA where the CPU has them, see `parallel::has_avx`; bitwise [`jet_at`]'s sums
+/// without them) and the scalar [`crate::kernel::jet_geometry`], bitwise equal to the lane of a
+/// four-vertex batch of the simulation's sweep that computed vertex `i`.
 #[inline]
-pub(crate) fn jet_vertex(jet: &JetOperator, padded: &[Lanes], i: usize, g: &mut VertexGeometry) {
+pub(crate) fn jet_geometry_at(jet: &JetOperator, padded: &[Lanes], i: usize) -> JetGeom<Real> {
     let d = jet.apply_padded(padded, i);
-    jet_into(&d.map(|v| Vec3::new(v[0], v[1], v[2])), g);
+    crate::kernel::jet_geometry::<Real>(&d.map(|v| [v[0], v[1], v[2]]))
 }
 
 /// The jet estimate at vertex `i` (the immediate counterpart of [`Estimator::update`]).
@@ -452,22 +449,8 @@ pub fn jet_at(jet: &JetOperator, positions: &[Point3], i: usize) -> VertexGeomet
             d[n & 1][k] += e * c[k];
         }
     }
-    jet_from_sums(std::array::from_fn(|k| d[0][k] + d[1][k]))
-}
-
-/// The jet geometry from the sums d = `[r_,0, r_,1, r_,00, r_,01, r_,11]` (see [`jet_at`]).
-#[inline]
-fn jet_from_sums(d: [Vec3; 5]) -> VertexGeometry {
-    let mut g = VertexGeometry::default();
-    jet_into(&d, &mut g);
-    g
-}
-
-/// [`jet_from_sums`] into `g`: the scalar instance of [`crate::kernel::jet_geometry`] (the
-/// step's four-vertex batches compute the same operations per lane, so bitwise equal).
-#[inline(always)]
-fn jet_into(d: &[Vec3; 5], g: &mut VertexGeometry) {
-    *g = crate::kernel::jet_geometry::<Real>(&d.map(|v| [v.x, v.y, v.z])).to_vertex_geometry();
+    let d: [Vec3; 5] = std::array::from_fn(|k| d[0][k] + d[1][k]);
+    crate::kernel::jet_geometry::<Real>(&d.map(|v| [v.x, v.y, v.z])).to_vertex_geometry()
 }
 
 fn reference_edges(

@@ -103,7 +103,7 @@ impl ReferenceGeometry {
             }
         })?;
         let estimator = Estimator::new(topo, &resolved, options)?;
-        let mut full = StepGeometry::new(topo.n_vertices());
+        let mut full = StepGeometry::default();
         estimator.update(topo, rest_positions, &mut full);
         let rest = RestGeometry {
             vertices: full.vertices.iter().map(RestVertex::from).collect(),

@@ -388,6 +388,23 @@ impl FlipMesh {
             .fold(Real::INFINITY, Real::min)
     }
 
+    /// Three sweeps over the faces: the corners of every face with an angle below `min_angle`
+    /// (radians) are moved by [`Self::optimize_vertex`] with initial step `step`. Each move can
+    /// only raise the smallest angle of the vertex's faces.
+    fn repair_small_angles(&mut self, min_angle: Real, step: Real) {
+        for _ in 0..3 {
+            for f in 0..self.faces.len() {
+                let t = self.faces[f];
+                let p = t.map(|u| self.pos[u as usize]);
+                if min_angle_2d(p[0], p[1], p[2]) < min_angle {
+                    for u in t {
+                        self.optimize_vertex(u, step);
+                    }
+                }
+            }
+        }
+    }
+
     /// Moves interior vertex `v` to locally maximize the smallest angle of its faces, by a
     /// compass (pattern) search with step starting at `step0` and halving down to `step0/64`.
     fn optimize_vertex(&mut self, v: u32, step0: Real) {
@@ -620,17 +637,7 @@ pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMes
     // 5. Repair: the vertices of any face left with an angle below 20° (from the jittered
     //    Delaunay step or from neighbouring edits) are moved to raise the smallest angle of
     //    their faces. Each move can only raise that minimum, so the global minimum never drops.
-    for _ in 0..3 {
-        for f in 0..mesh.faces.len() {
-            let t = mesh.faces[f];
-            let p = t.map(|u| mesh.pos[u as usize]);
-            if min_angle_2d(p[0], p[1], p[2]) < site_min {
-                for u in t {
-                    mesh.optimize_vertex(u, 0.25 * hmin);
-                }
-            }
-        }
-    }
+    mesh.repair_small_angles(site_min, 0.25 * hmin);
     debug_assert!(
         mesh.min_angle() > 0.0,
         "all triangles stay counter-clockwise"
@@ -1037,17 +1044,7 @@ pub fn square_with_hole(n: usize, hole_radius: Real, seed: u64) -> GeneratedMesh
     mesh.make_delaunay();
     let step = 0.25 * 2.0 * PI * r / m as Real;
     let site_min = irregular::SITE_MIN_ANGLE_DEG.to_radians();
-    for _ in 0..3 {
-        for f in 0..mesh.faces.len() {
-            let t = mesh.faces[f];
-            let p = t.map(|u| mesh.pos[u as usize]);
-            if min_angle_2d(p[0], p[1], p[2]) < site_min {
-                for u in t {
-                    mesh.optimize_vertex(u, step);
-                }
-            }
-        }
-    }
+    mesh.repair_small_angles(site_min, step);
     debug_assert!(
         mesh.min_angle() > 0.0,
         "all triangles stay counter-clockwise"

@@ -103,21 +103,25 @@ fn kick(sim: &mut Simulation, amplitude: Real) {
     }
 }
 
+/// The boundary-pinned 12×12 sheet with damping `damping` and step `dt`, kicked (amplitude
+/// 0.05 m/s); `skip_stability_check` as given.
+fn kicked_sheet(damping: Real, dt: Real, skip_stability_check: bool) -> Simulation {
+    let (mesh, chart) = sheet(12);
+    let pins = boundary_pins(&mesh.topology);
+    let o = SimOptions {
+        skip_stability_check,
+        ..options(chart, dt)
+    };
+    let mut sim = Simulation::try_new(mesh, material(damping), pins, vec![], &o).unwrap();
+    kick(&mut sim, 0.05);
+    sim
+}
+
 #[test]
 fn the_estimate_is_sharp_and_instability_is_a_typed_error() {
     let crit = critical_dt(12);
     // Stable at 0.9 × critical for 3000 steps, undamped.
-    let (mesh, chart) = sheet(12);
-    let pins = boundary_pins(&mesh.topology);
-    let mut sim = Simulation::try_new(
-        mesh.clone(),
-        material(0.0),
-        pins.clone(),
-        vec![],
-        &options(chart.clone(), 0.9 * crit),
-    )
-    .unwrap();
-    kick(&mut sim, 0.05);
+    let mut sim = kicked_sheet(0.0, 0.9 * crit, false);
     let e0 = sim.energies().total();
     for _ in 0..3000 {
         sim.step().unwrap();
@@ -125,10 +129,7 @@ fn the_estimate_is_sharp_and_instability_is_a_typed_error() {
     let e1 = sim.energies().total();
     assert!((e1 / e0 - 1.0).abs() < 0.05, "energy {e0} → {e1}");
     // Unstable at 3 × critical with the guard skipped: a typed error, state kept, then Stopped.
-    let mut o = options(chart, 3.0 * crit);
-    o.skip_stability_check = true;
-    let mut sim = Simulation::try_new(mesh, material(0.0), pins, vec![], &o).unwrap();
-    kick(&mut sim, 0.05);
+    let mut sim = kicked_sheet(0.0, 3.0 * crit, true);
     let mut failure = None;
     for _ in 0..5000 {
         if let Err(e) = sim.step() {
@@ -157,17 +158,7 @@ fn the_estimate_is_sharp_and_instability_is_a_typed_error() {
 #[test]
 fn undamped_energy_is_bounded_and_damped_energy_decays() {
     let crit = critical_dt(12);
-    let (mesh, chart) = sheet(12);
-    let pins = boundary_pins(&mesh.topology);
-    let mut sim = Simulation::try_new(
-        mesh.clone(),
-        material(0.0),
-        pins.clone(),
-        vec![],
-        &options(chart.clone(), 0.5 * crit),
-    )
-    .unwrap();
-    kick(&mut sim, 0.05);
+    let mut sim = kicked_sheet(0.0, 0.5 * crit, false);
     let e0 = sim.energies().total();
     let (mut first, mut second): (Real, Real) = (0.0, 0.0);
     for k in 0..10_000 {
@@ -187,15 +178,7 @@ fn undamped_energy_is_bounded_and_damped_energy_decays() {
         first < 2e-2 && second < 1.2 * first,
         "undamped energy deviation {first} then {second}"
     );
-    let mut sim = Simulation::try_new(
-        mesh,
-        material(0.5),
-        pins,
-        vec![],
-        &options(chart, 0.5 * crit),
-    )
-    .unwrap();
-    kick(&mut sim, 0.05);
+    let mut sim = kicked_sheet(0.5, 0.5 * crit, false);
     let mut last = sim.energies().total();
     let first = last;
     for _ in 0..40 {

@@ -223,7 +223,7 @@ fn invariants(
     };
     let r = ReferenceGeometry::new(&topo, positions, &chart, options).unwrap();
     // The full rest estimate (the reference keeps A, B only).
-    let mut full = cosserat::geometry::StepGeometry::new(positions.len());
+    let mut full = cosserat::geometry::StepGeometry::default();
     r.estimator.update(&topo, positions, &mut full);
     full.vertices
         .iter()

@@ -37,7 +37,7 @@ impl Setup {
         };
         let reference = ReferenceGeometry::new(&topo, positions, &chart, options).unwrap();
         let forces = InternalForces::new(&topo, &reference, scheme).unwrap();
-        let geometry = StepGeometry::new(positions.len());
+        let geometry = StepGeometry::default();
         Self {
             topo,
             reference,
