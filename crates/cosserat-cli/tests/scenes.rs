@@ -158,12 +158,12 @@ fn selections_pick_the_expected_vertices_of_a_4x4_grid() {
         .unwrap()
         .resolve(Path::new("."), "t", &Overrides::default())
         .unwrap();
-    let ids = |k: usize| -> Vec<u32> { r.sim.pins[k].vertices.iter().map(|v| v.0).collect() };
+    let ids = |k: usize| -> Vec<u32> { r.sim.pins()[k].vertices.iter().map(|v| v.0).collect() };
     assert_eq!(ids(0), vec![4, 20]);
     assert_eq!(ids(1), vec![13, 14, 18, 19]);
     assert_eq!(ids(2), vec![0, 1, 5, 6]);
     assert_eq!(ids(3), vec![7, 12]);
-    match &r.sim.loads[0] {
+    match &r.sim.loads()[0] {
         cosserat::sim::Load::Region { vertices, end, .. } => {
             let v: Vec<u32> = vertices.iter().map(|v| v.0).collect();
             assert_eq!(v, vec![12, 16, 17, 18, 22]);
@@ -172,7 +172,7 @@ fn selections_pick_the_expected_vertices_of_a_4x4_grid() {
         other => panic!("{other:?}"),
     }
     assert_eq!(
-        r.sim.pins[0].name,
+        r.sim.pins()[0].name,
         "pins[0] (corners top-left, bottom-right)"
     );
     let r = parse_scene(&format!(
@@ -181,9 +181,9 @@ fn selections_pick_the_expected_vertices_of_a_4x4_grid() {
     .unwrap()
     .resolve(Path::new("."), "t", &Overrides::default())
     .unwrap();
-    let v: Vec<u32> = r.sim.pins[0].vertices.iter().map(|v| v.0).collect();
+    let v: Vec<u32> = r.sim.pins()[0].vertices.iter().map(|v| v.0).collect();
     assert_eq!(v, vec![4, 9, 14, 19, 24]);
-    assert_eq!(r.sim.pins[0].name, "pins[0] (edge right)");
+    assert_eq!(r.sim.pins()[0].name, "pins[0] (edge right)");
 }
 
 #[test]
@@ -217,14 +217,14 @@ fn defaults_are_filled_in_and_steps_follow_duration_over_dt() {
         .unwrap()
         .resolve(Path::new("."), "t", &Overrides::default())
         .unwrap();
-    let (dt, crit) = (r3.sim.dt, r3.sim.critical_dt.unwrap());
+    let (dt, crit) = (r3.sim.dt(), r3.sim.critical_dt().unwrap());
     assert!(
         dt <= 0.5 * crit && dt > 0.5 / 1.5 * crit,
         "dt {dt}, critical {crit}"
     );
     let mantissa = dt / 10f64.powf(dt.log10().floor());
     assert!(
-        scenes::NICE_MANTISSAS
+        cosserat::sim::NICE_MANTISSAS
             .iter()
             .any(|m| (mantissa - m).abs() < 1e-9),
         "{dt}"
@@ -238,7 +238,7 @@ fn defaults_are_filled_in_and_steps_follow_duration_over_dt() {
         .unwrap()
         .resolve(Path::new("."), "t", &Overrides::default())
         .unwrap();
-    assert!(r4.sim.substeps > 1);
+    assert!(r4.sim.substeps() > 1);
 }
 
 #[test]
@@ -267,7 +267,11 @@ fn every_builtin_parses_resolves_and_round_trips() {
             .resolve(Path::new("."), b.name, &Overrides::default())
             .unwrap_or_else(|e| panic!("{}: {e}", b.name));
         assert!(r.steps >= 100, "{}: {} steps", b.name, r.steps);
-        assert!(r.sim.dt <= 0.9 * r.sim.critical_dt.unwrap(), "{}", b.name);
+        assert!(
+            r.sim.dt() <= 0.9 * r.sim.critical_dt().unwrap(),
+            "{}",
+            b.name
+        );
         // The resolved scene (scene.toml of a run) parses back to itself and the same run.
         let text = toml::to_string(&r.scene).unwrap();
         let again = parse_scene(&text).unwrap_or_else(|e| panic!("{}: {e}\n{text}", b.name));
@@ -276,8 +280,8 @@ fn every_builtin_parses_resolves_and_round_trips() {
             .resolve(Path::new("."), "other", &Overrides::default())
             .unwrap();
         assert_eq!(
-            (r2.steps, r2.sim.dt, &r2.name),
-            (r.steps, r.sim.dt, &r.name)
+            (r2.steps, r2.sim.dt(), &r2.name),
+            (r.steps, r.sim.dt(), &r.name)
         );
         assert_eq!(r2.sim.n_vertices(), r.sim.n_vertices());
     }

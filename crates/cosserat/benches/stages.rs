@@ -18,7 +18,7 @@ use cosserat::material::CosseratMaterial;
 use cosserat::math::{Covariant2, Mat2, Mat3x2, Point3, Vec2, Vec3};
 use cosserat::mesh::build::paper_grid;
 use cosserat::mesh::{Mesh, MeshTopology};
-use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation};
+use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation, TimeStep};
 use cosserat::VertexId;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 
@@ -186,7 +186,7 @@ fn simulation(n: usize) -> Simulation {
     let options = SimOptions {
         chart,
         estimator: options(),
-        dt: 1e-5,
+        dt: TimeStep::Fixed(1e-5),
         skip_stability_check: true,
         ..SimOptions::default()
     };

@@ -7,7 +7,7 @@ use cosserat::material::CosseratMaterial;
 use cosserat::math::{Vec2, Vec3};
 use cosserat::mesh::build::paper_grid;
 use cosserat::mesh::Mesh;
-use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation};
+use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation, TimeStep};
 use cosserat::VertexId;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -33,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let options = SimOptions {
         chart,
-        dt: 1e-3,
+        dt: TimeStep::Fixed(1e-3),
         ..SimOptions::default()
     };
     // Refused with the stable estimate in the message if dt is too large.
@@ -41,11 +41,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!(
         "{} vertices, dt = {:.1e} s (critical ≈ {:.2e} s)",
         sim.n_vertices(),
-        sim.dt,
-        sim.critical_dt.unwrap_or(f64::NAN)
+        sim.dt(),
+        sim.critical_dt().unwrap_or(f64::NAN)
     );
     let mut peak_kinetic: f64 = 0.0;
-    while sim.state.time < 4.0 {
+    while sim.state().time < 4.0 {
         // A typed error (non-finite state, energy blow-up, collapse) names step, vertex, term.
         let report = sim.step()?;
         peak_kinetic = peak_kinetic.max(report.energies.kinetic);
@@ -53,7 +53,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let e = sim.energies();
     println!(
         "t = {:.2} s: sag {:.4} m; energies: stretch {:.3e} J, bend {:.3e} J, kinetic {:.1e} J ({:.1e} of its peak)",
-        sim.state.time,
+        sim.state().time,
         sim.max_displacement(),
         e.internal.stretch,
         e.internal.bend,

@@ -1,10 +1,71 @@
 //! Cost accounting of a simulation step: wall-clock time per stage and the bytes held by the
 //! simulation's buffers.
 //!
-//! The timers are always on: one [`std::time::Instant`] read per stage per sub-step (about a dozen
-//! reads per step, independent of the mesh size), never per vertex.
+//! Timing is one hook, off by default: [`crate::sim::Simulation::set_timing`] turns it on, and
+//! the step then records each stage with [`clock`] / [`record`] into a per-thread accumulator
+//! ([`begin`] … [`end`]), about a dozen clock reads per step, never per vertex. The numerics
+//! take no timing arguments: `Estimator::update` and `InternalForces::compute` are the same
+//! functions timed or not, and with timing off no clock is read.
 
-use std::time::Duration;
+use std::cell::Cell;
+use std::time::{Duration, Instant};
+
+/// A stage of the step (the fields of [`StageTimings`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Stage {
+    /// [`StageTimings::geometry`].
+    Geometry,
+    /// [`StageTimings::frames`].
+    Frames,
+    /// [`StageTimings::christoffel`].
+    Christoffel,
+    /// [`StageTimings::stress`].
+    Stress,
+    /// [`StageTimings::membrane`].
+    Membrane,
+    /// [`StageTimings::divergence`].
+    Divergence,
+}
+
+thread_local! {
+    /// The stage times being recorded on this thread (`None`: timing off).
+    static RECORDING: Cell<Option<StageTimings>> = const { Cell::new(None) };
+}
+
+/// Starts recording stage times on the calling thread (the thread that calls the step; the
+/// parallel sweep reports its parts' times back to it).
+pub(crate) fn begin() {
+    RECORDING.set(Some(StageTimings::default()));
+}
+
+/// Stops recording and returns what was recorded since [`begin`] (zero if it was not called).
+pub(crate) fn end() -> StageTimings {
+    RECORDING.take().unwrap_or_default()
+}
+
+/// The start of a stage: the current instant while recording, `None` (no clock read) otherwise.
+#[inline]
+pub(crate) fn clock() -> Option<Instant> {
+    let on = RECORDING.get().is_some();
+    on.then(Instant::now)
+}
+
+/// Adds the time since `start` (from [`clock`]) to `stage`; nothing when `start` is `None`.
+#[inline]
+pub(crate) fn record(stage: Stage, start: Option<Instant>) {
+    if let Some(t) = start {
+        record_duration(stage, t.elapsed());
+    }
+}
+
+/// Adds `d` to `stage` while recording (for times measured elsewhere, e.g. by the sweep's
+/// parts on other threads).
+pub(crate) fn record_duration(stage: Stage, d: Duration) {
+    if let Some(mut t) = RECORDING.get() {
+        *t.slot(stage) += d;
+        RECORDING.set(Some(t));
+    }
+}
 
 /// Wall-clock time of each stage of [`crate::sim::Simulation::step`], summed over its sub-steps.
 ///
@@ -46,6 +107,17 @@ pub struct StageTimings {
 }
 
 impl StageTimings {
+    fn slot(&mut self, stage: Stage) -> &mut Duration {
+        match stage {
+            Stage::Geometry => &mut self.geometry,
+            Stage::Frames => &mut self.frames,
+            Stage::Christoffel => &mut self.christoffel,
+            Stage::Stress => &mut self.stress,
+            Stage::Membrane => &mut self.membrane,
+            Stage::Divergence => &mut self.divergence,
+        }
+    }
+
     /// The whole step: geometry + stress + membrane + divergence + integration (the parts of
     /// the geometry are inside [`Self::geometry`] and not added again).
     #[must_use]

@@ -25,14 +25,12 @@ pub mod experiments;
 pub mod forces;
 pub mod geometry;
 pub mod ids;
-mod kernel;
 pub mod material;
 pub mod math;
 pub mod mesh;
 mod parallel;
 pub mod sim;
 mod simd;
-mod sweep;
 pub mod validation;
 
 pub use error::{MaterialError, MeshError, ReferenceError, SimError};

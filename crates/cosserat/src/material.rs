@@ -35,7 +35,6 @@
 //! κ, and φ must be 0). The coupling must satisfy `|φ| < √(ζ ξ)`, or be exactly 0. The density
 //! must be `> 0` and the damping `≥ 0`. All values must be finite.
 
-use crate::error::MaterialError;
 use crate::math::Real;
 
 /// Constants of an isotropic elastic Cosserat surface (paper eq 19, 27; spec §2).
@@ -79,7 +78,7 @@ pub const POISSON: Real = 1.0 / 3.0;
 /// exceed it.
 pub const POISSON_TOLERANCE: Real = 1e-12;
 
-fn check_finite(parameter: &'static str, value: Real) -> Result<(), MaterialError> {
+fn check_finite(parameter: Parameter, value: Real) -> Result<(), MaterialError> {
     if value.is_finite() {
         Ok(())
     } else {
@@ -87,7 +86,7 @@ fn check_finite(parameter: &'static str, value: Real) -> Result<(), MaterialErro
     }
 }
 
-fn check_positive(parameter: &'static str, value: Real) -> Result<(), MaterialError> {
+fn check_positive(parameter: Parameter, value: Real) -> Result<(), MaterialError> {
     check_finite(parameter, value)?;
     if value > 0.0 {
         Ok(())
@@ -96,7 +95,7 @@ fn check_positive(parameter: &'static str, value: Real) -> Result<(), MaterialEr
     }
 }
 
-fn check_non_negative(parameter: &'static str, value: Real) -> Result<(), MaterialError> {
+fn check_non_negative(parameter: Parameter, value: Real) -> Result<(), MaterialError> {
     check_finite(parameter, value)?;
     if value >= 0.0 {
         Ok(())
@@ -128,18 +127,18 @@ impl CosseratMaterial {
     /// The same material with density μ (kg/m², mass per reference area).
     ///
     /// # Errors
-    /// [`MaterialError::NonFinite`] or [`MaterialError::NotPositive`] (parameter `"density μ"`).
+    /// [`MaterialError::NonFinite`] or [`MaterialError::NotPositive`] (parameter [`Parameter::Density`]).
     pub fn with_density(self, density: Real) -> Result<Self, MaterialError> {
-        check_positive("density μ", density)?;
+        check_positive(Parameter::Density, density)?;
         Ok(Self { density, ..self })
     }
 
     /// The same material with damping ϱ (kg/(m²·s), per reference area; 0 = undamped).
     ///
     /// # Errors
-    /// [`MaterialError::NonFinite`] or [`MaterialError::Negative`] (parameter `"damping ϱ"`).
+    /// [`MaterialError::NonFinite`] or [`MaterialError::Negative`] (parameter [`Parameter::Damping`]).
     pub fn with_damping(self, damping: Real) -> Result<Self, MaterialError> {
-        check_non_negative("damping ϱ", damping)?;
+        check_non_negative(Parameter::Damping, damping)?;
         Ok(Self { damping, ..self })
     }
 
@@ -149,9 +148,9 @@ impl CosseratMaterial {
     /// # Errors
     /// The first violated rule, as the matching [`MaterialError`] variant.
     pub fn validate(&self) -> Result<(), MaterialError> {
-        check_positive("stretch ζ", self.stretch)?;
-        check_non_negative("bend ξ", self.bend)?;
-        check_finite("coupling φ", self.coupling)?;
+        check_positive(Parameter::Stretch, self.stretch)?;
+        check_non_negative(Parameter::Bend, self.bend)?;
+        check_finite(Parameter::Coupling, self.coupling)?;
         let bound = self.critical_coupling();
         if self.coupling != 0.0 && self.coupling.abs() >= bound {
             return Err(MaterialError::IndefiniteCoupling {
@@ -161,8 +160,8 @@ impl CosseratMaterial {
                 bound,
             });
         }
-        check_positive("density μ", self.density)?;
-        check_non_negative("damping ϱ", self.damping)?;
+        check_positive(Parameter::Density, self.density)?;
+        check_non_negative(Parameter::Damping, self.damping)?;
         Ok(())
     }
 
@@ -171,11 +170,11 @@ impl CosseratMaterial {
     /// Density 1, damping 0.
     ///
     /// # Errors
-    /// [`MaterialError::NonFinite`], [`MaterialError::NotPositive`] (`"tensile stiffness Eh"`)
-    /// or [`MaterialError::Negative`] (`"bending stiffness D"`).
+    /// [`MaterialError::NonFinite`], [`MaterialError::NotPositive`] ([`Parameter::TensileStiffness`])
+    /// or [`MaterialError::Negative`] ([`Parameter::BendingStiffness`]).
     pub fn from_engineering(eh: Real, d: Real) -> Result<Self, MaterialError> {
-        check_positive("tensile stiffness Eh", eh)?;
-        check_non_negative("bending stiffness D", d)?;
+        check_positive(Parameter::TensileStiffness, eh)?;
+        check_non_negative(Parameter::BendingStiffness, d)?;
         Self::try_new(3.0 * eh / 8.0, d / 3.0, 0.0)
     }
 
@@ -191,7 +190,7 @@ impl CosseratMaterial {
         poisson: Real,
         d: Real,
     ) -> Result<Self, MaterialError> {
-        check_finite("Poisson ratio ν", poisson)?;
+        check_finite(Parameter::Poisson, poisson)?;
         if (poisson - POISSON).abs() > POISSON_TOLERANCE {
             return Err(MaterialError::UnsupportedPoisson { poisson });
         }
@@ -288,6 +287,117 @@ impl CosseratMaterial {
         self.bending_stiffness()
             * (1.0 - self.coupling * self.coupling / (self.stretch * self.bend))
     }
+}
+
+/// A material constant, as named in a [`MaterialError`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Parameter {
+    /// The stretch modulus ζ ([`CosseratMaterial::stretch`]).
+    Stretch,
+    /// The bending modulus ξ ([`CosseratMaterial::bend`]).
+    Bend,
+    /// The coupling φ ([`CosseratMaterial::coupling`]).
+    Coupling,
+    /// The density μ ([`CosseratMaterial::density`]).
+    Density,
+    /// The damping ϱ ([`CosseratMaterial::damping`]).
+    Damping,
+    /// The tensile stiffness Eh of [`CosseratMaterial::from_engineering`].
+    TensileStiffness,
+    /// The bending stiffness D of [`CosseratMaterial::from_engineering`].
+    BendingStiffness,
+    /// The Poisson ratio ν of [`CosseratMaterial::from_engineering_with_poisson`].
+    Poisson,
+}
+
+impl std::fmt::Display for Parameter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Stretch => "stretch ζ",
+            Self::Bend => "bend ξ",
+            Self::Coupling => "coupling φ",
+            Self::Density => "density μ",
+            Self::Damping => "damping ϱ",
+            Self::TensileStiffness => "tensile stiffness Eh",
+            Self::BendingStiffness => "bending stiffness D",
+            Self::Poisson => "Poisson ratio ν",
+        })
+    }
+}
+
+/// A material rejected by [`crate::material::CosseratMaterial::try_new`], its `with_*` builders,
+/// [`crate::material::CosseratMaterial::validate`] or the engineering-constant constructors.
+///
+/// `parameter` names the offending constant ([`Parameter`]; its `Display` gives the name with
+/// the symbol, e.g. `stretch ζ`, `density μ`, `tensile stiffness Eh`).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MaterialError {
+    /// A constant is NaN or infinite.
+    ///
+    /// # How to fix
+    /// Give a finite value; note that text such as `"inf"`, `"nan"` or `"1e400"` parses to a
+    /// non-finite `f64` without error.
+    #[error("material {parameter} = {value} is not finite; give a finite value")]
+    NonFinite {
+        /// The constant.
+        parameter: Parameter,
+        /// The value given.
+        value: Real,
+    },
+    /// A constant that must be strictly positive is zero or negative: the stretch modulus ζ
+    /// (no membrane stiffness leaves the effective thickness and the stable time step undefined),
+    /// the density μ (the acceleration is force / μ), or the tensile stiffness Eh.
+    ///
+    /// # How to fix
+    /// Give a value `> 0`; typical cloth has ζ ~ 10–1000 N/m and μ ~ 0.05–0.5 kg/m².
+    #[error("material {parameter} = {value:e} must be > 0; give a positive value")]
+    NotPositive {
+        /// The constant.
+        parameter: Parameter,
+        /// The value given.
+        value: Real,
+    },
+    /// A constant that must be non-negative is negative: the bending modulus ξ, the damping ϱ,
+    /// or the bending stiffness D.
+    ///
+    /// # How to fix
+    /// Give a value `>= 0` (0 switches the term off).
+    #[error("material {parameter} = {value:e} must be >= 0; give a non-negative value (0 switches it off)")]
+    Negative {
+        /// The constant.
+        parameter: Parameter,
+        /// The value given.
+        value: Real,
+    },
+    /// The coupling φ is too large: with `φ² ≥ ζ ξ` the stored energy
+    /// W = ½ζ C(ε,ε) + ½ξ C(κ,κ) + φ C(ε,κ) is not positive definite (a strain pair with
+    /// `κ = −(φ/ξ) ε` has W ≤ 0), so the sheet can gain energy by deforming.
+    ///
+    /// # How to fix
+    /// Keep `|φ| < √(ζ ξ)` (`bound`), e.g. reduce |φ| or raise ζ or ξ. With ξ = 0 only φ = 0 is
+    /// allowed. Use φ = 0 for every classical plate comparison.
+    #[error("material coupling φ = {coupling:e} makes the energy indefinite: need |φ| < √(ζ ξ) = {bound:e} (ζ = {stretch:e}, ξ = {bend:e}), or φ = 0; reduce |φ| or raise ζ or ξ")]
+    IndefiniteCoupling {
+        /// The coupling φ given.
+        coupling: Real,
+        /// The stretch modulus ζ.
+        stretch: Real,
+        /// The bending modulus ξ.
+        bend: Real,
+        /// The bound √(ζ ξ) that |φ| must stay below.
+        bound: Real,
+    },
+    /// A Poisson ratio other than 1/3 was asked for. The paper's isotropic tensor (eq 19) has
+    /// equal Lamé-like constants, which fixes ν = 1/3 for both stretching and bending.
+    ///
+    /// # How to fix
+    /// Use ν = 1/3 (or [`crate::material::CosseratMaterial::from_engineering`], which assumes
+    /// it); a free ν needs the two-constant tensors of spec §2.4, not implemented here.
+    #[error("Poisson ratio ν = {poisson} is not supported: this model fixes ν = 1/3 (paper eq 19, λ = μ); use ν = 1/3")]
+    UnsupportedPoisson {
+        /// The Poisson ratio given.
+        poisson: Real,
+    },
 }
 
 #[cfg(test)]
@@ -412,7 +522,7 @@ mod tests {
         for (r, name) in cases {
             let e = r.unwrap_err();
             assert!(
-                matches!(e, MaterialError::NonFinite { parameter, .. } if parameter == name),
+                matches!(e, MaterialError::NonFinite { parameter, .. } if parameter.to_string() == name),
                 "{e:?}"
             );
             let msg = e.to_string();
@@ -427,7 +537,7 @@ mod tests {
             assert_eq!(
                 e,
                 MaterialError::NotPositive {
-                    parameter: "stretch ζ",
+                    parameter: Parameter::Stretch,
                     value: z
                 }
             );
@@ -437,14 +547,14 @@ mod tests {
             .with_density(0.0)
             .unwrap_err();
         assert!(
-            matches!(e, MaterialError::NotPositive { parameter: "density μ", value } if value == 0.0)
+            matches!(e, MaterialError::NotPositive { parameter: Parameter::Density, value } if value == 0.0)
         );
         assert!(e.to_string().contains("density μ = 0e0 must be > 0"), "{e}");
         let e = CosseratMaterial::from_engineering(-2.0, 1.0).unwrap_err();
         assert!(matches!(
             e,
             MaterialError::NotPositive {
-                parameter: "tensile stiffness Eh",
+                parameter: Parameter::TensileStiffness,
                 ..
             }
         ));
@@ -456,7 +566,7 @@ mod tests {
         assert!(matches!(
             lit.validate(),
             Err(MaterialError::NotPositive {
-                parameter: "density μ",
+                parameter: Parameter::Density,
                 ..
             })
         ));
@@ -468,7 +578,7 @@ mod tests {
         assert_eq!(
             e,
             MaterialError::Negative {
-                parameter: "bend ξ",
+                parameter: Parameter::Bend,
                 value: -1e-3
             }
         );
@@ -479,7 +589,7 @@ mod tests {
         assert!(matches!(
             e,
             MaterialError::Negative {
-                parameter: "damping ϱ",
+                parameter: Parameter::Damping,
                 ..
             }
         ));
@@ -488,7 +598,7 @@ mod tests {
         assert!(matches!(
             e,
             MaterialError::Negative {
-                parameter: "bending stiffness D",
+                parameter: Parameter::BendingStiffness,
                 ..
             }
         ));

@@ -13,12 +13,13 @@
 //! counted.
 
 use crate::analytic::ParametricSurface;
-use crate::error::{MeshError, ReferenceError};
+use crate::geometry::ReferenceError;
 use crate::geometry::{
     EstimatorKind, EstimatorOptions, MaterialChart, ReferenceGeometry, StepGeometry,
 };
 use crate::math::{Covariant2, Mat2, Point3, Real, Vec2};
 use crate::mesh::build::{irregular_square, paper_grid, GeneratedMesh};
+use crate::mesh::MeshError;
 use crate::mesh::MeshTopology;
 
 /// Which flat mesh of the parameter rectangle a case uses.

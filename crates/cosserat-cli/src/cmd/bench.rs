@@ -17,7 +17,7 @@ use cosserat::geometry::{EstimatorKind, EstimatorOptions, JetStencil, MaterialCh
 use cosserat::material::CosseratMaterial;
 use cosserat::mesh::build::{irregular_square, paper_grid, GeneratedMesh};
 use cosserat::mesh::Mesh;
-use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation};
+use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation, TimeStep};
 use cosserat::{Real, Vec2, Vec3, VertexId};
 use serde::Serialize;
 
@@ -212,7 +212,7 @@ pub fn build_scene(
             reference_shift: 0,
         },
         scheme,
-        dt,
+        dt: TimeStep::Fixed(dt),
         substep: false,
         skip_stability_check: true,
     };
@@ -254,6 +254,8 @@ fn run_case(
     let mut sim = build_scene(generate(mesh, n), args.scheme, args.stencil, dt)
         .with_context(|| format!("{mesh} {n}"))?;
     let nv = sim.n_vertices();
+    // The stage breakdown needs the step's timings (the library's timing hook, off by default).
+    sim.set_timing(true);
     let mut out = Vec::new();
     for &t in threads {
         let samples: Vec<(Duration, StageTimings)> = with_threads(t, || {
@@ -271,13 +273,13 @@ fn run_case(
         // The variational sweep fuses the jet kernel with the scatter of its forces: as many
         // steps again with the two timed apart give the proportions to divide that time by.
         let split: Vec<StageTimings> = if args.scheme == SchemeArg::Variational {
-            sim.internal.set_split_timing(true);
+            sim.internal_mut().set_split_timing(true);
             let split = with_threads(t, || {
                 (0..args.steps)
                     .map(|_| sim.step().map(|r| r.timings))
                     .collect::<Result<Vec<_>, _>>()
             });
-            sim.internal.set_split_timing(false);
+            sim.internal_mut().set_split_timing(false);
             split??
         } else {
             Vec::new()

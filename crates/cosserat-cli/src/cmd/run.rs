@@ -260,8 +260,8 @@ impl Recorder<'_> {
         if let Some(term) = non_finite_term(&e) {
             bail!(
                 "step {} (t = {:.6e}): non-finite {term} energy; the run blew up — lower dt or the loads",
-                sim.state.step,
-                sim.state.time
+                sim.state().step,
+                sim.state().time
             );
         }
         let n = sim.n_vertices();
@@ -287,9 +287,9 @@ impl Recorder<'_> {
             let k = principal_at(&g.frame.tangents, &g.metric, &g.curvature);
             f.k1.push(clean(k.k1, s));
             f.k2.push(clean(k.k2, s));
-            f.speed.push(clean(sim.state.velocities[i].norm(), s));
+            f.speed.push(clean(sim.state().velocities[i].norm(), s));
             f.displacement.push(clean(
-                (sim.state.positions[i] - sim.reference.rest_positions[i]).norm(),
+                (sim.state().positions[i] - sim.reference().rest_positions[i]).norm(),
                 s,
             ));
         }
@@ -301,9 +301,12 @@ impl Recorder<'_> {
             }
             let k = f.k1[i].abs().max(f.k2[i].abs());
             if k * self.edge > self.worst_crease.0 {
-                self.worst_crease = (k * self.edge, i, sim.state.time);
+                self.worst_crease = (k * self.edge, i, sim.state().time);
             }
-            if sim.topology.is_boundary(cosserat::ids::VertexId(i as u32)) {
+            if sim
+                .topology()
+                .is_boundary(cosserat::ids::VertexId(i as u32))
+            {
                 bmax = bmax.max(k);
                 bsum += k;
                 bn += 1;
@@ -325,7 +328,7 @@ impl Recorder<'_> {
             FrameFormat::Obj => {
                 write_obj(
                     &self.folder.frame_path(index, "obj"),
-                    &sim.state.positions,
+                    &sim.state().positions,
                     self.faces,
                     None,
                 )?;
@@ -347,7 +350,7 @@ impl Recorder<'_> {
                 }
                 write_ply(
                     &self.folder.frame_path(index, "ply"),
-                    &sim.state.positions,
+                    &sim.state().positions,
                     self.faces,
                     &scalars,
                     &[("normal", &t.normals)],
@@ -358,8 +361,8 @@ impl Recorder<'_> {
         let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
         self.rows.push(MetricsRow {
             frame: index,
-            step: sim.state.step,
-            time: sim.state.time,
+            step: sim.state().step,
+            time: sim.state().time,
             kinetic: e.kinetic,
             stretch: e.internal.stretch,
             bend: e.internal.bend,
@@ -384,9 +387,9 @@ impl Recorder<'_> {
                 Field::None => Vec::new(),
             };
             self.snapshots.push(Snapshot {
-                time: sim.state.time,
+                time: sim.state().time,
                 positions: sim
-                    .state
+                    .state()
                     .positions
                     .iter()
                     .map(|p| [p.x, p.y, p.z])
@@ -570,7 +573,7 @@ pub fn execute(
         sanitized: 0,
         peak_kinetic: 0.0,
         curvature: CurvatureStats::default(),
-        edge: quality(&sim.topology, &sim.reference.rest_positions).mean_edge,
+        edge: quality(&sim.topology(), &sim.reference().rest_positions).mean_edge,
         worst_crease: (0.0, 0, 0.0),
     };
     let pb = if progress {
@@ -591,7 +594,10 @@ pub fn execute(
     let mut done = 0u64;
     while error.is_none() && done < steps {
         for g in &gusts {
-            sim.loads[g.load] = g.load_at(sim.state.time);
+            let load = g.load_at(sim.state().time);
+            if let Err(e) = sim.set_load(g.load, load) {
+                error = Some(format!("gust at t = {:.6e}: {e}", sim.state().time));
+            }
         }
         match sim.step() {
             Ok(rep) => {
@@ -599,7 +605,7 @@ pub fn execute(
                     error = Some(format!(
                         "step {} (t = {:.6e}): non-finite {term} energy; the run blew up — lower dt or the loads",
                         rep.step - 1,
-                        rep.time - sim.dt
+                        rep.time - sim.dt()
                     ));
                     break;
                 }
@@ -620,7 +626,7 @@ pub fn execute(
         }
         pb.inc(1);
         if done % 32 == 0 {
-            pb.set_message(format!("t = {:.3} s", sim.state.time));
+            pb.set_message(format!("t = {:.3} s", sim.state().time));
         }
     }
     pb.finish_and_clear();
@@ -629,14 +635,14 @@ pub fn execute(
     rec.peak_kinetic = rec.peak_kinetic.max(final_e.kinetic);
     let final_displacement = sim.max_displacement();
     let final_speed = sim
-        .state
+        .state()
         .velocities
         .iter()
         .map(|v| v.norm())
         .fold(0.0, f64::max);
     let mut pngs = 0;
     if plan.png || plan.gif {
-        match render_all(&name, &plan, sim.dt, &faces, &rec.snapshots, folder) {
+        match render_all(&name, &plan, sim.dt(), &faces, &rec.snapshots, folder) {
             Ok(n) => pngs = n,
             Err(e) => {
                 if error.is_none() {
@@ -679,13 +685,13 @@ pub fn execute(
         "source": origin,
         "steps": done,
         "requested_steps": steps,
-        "time": sim.state.time,
-        "dt": sim.dt,
-        "substeps": sim.substeps,
-        "critical_dt": sim.critical_dt,
+        "time": sim.state().time,
+        "dt": sim.dt(),
+        "substeps": sim.substeps(),
+        "critical_dt": sim.critical_dt(),
         "vertices": sim.n_vertices(),
         "faces": faces.len(),
-        "pinned_vertices": sim.pins.iter().map(|g| g.vertices.len()).sum::<usize>(),
+        "pinned_vertices": sim.pins().iter().map(|g| g.vertices.len()).sum::<usize>(),
         "frames": rec.rows.len(),
         "png_frames": pngs,
         "gif": plan.gif && folder.gif_path().is_file(),
@@ -722,9 +728,9 @@ pub fn execute(
     let status = error.as_deref().unwrap_or("ok");
     let text = format!(
         "{name}: {status}\n  {done} of {steps} steps (t = {:.4} s, dt = {:.3e}, critical dt ≈ {}) in {wall:.2} s ({:.0} steps/s), {} vertices\n  displacement: peak {peak_displacement:.4} m, final {final_displacement:.4} m; kinetic energy: peak {:.3e} J, final {:.3e} J\n  wrote {} ({} frames)",
-        sim.state.time,
-        sim.dt,
-        sim.critical_dt.map_or("unchecked".into(), |c| format!("{c:.3e}")),
+        sim.state().time,
+        sim.dt(),
+        sim.critical_dt().map_or("unchecked".into(), |c| format!("{c:.3e}")),
         done as f64 / wall.max(1e-9),
         sim.n_vertices(),
         rec.peak_kinetic,

@@ -28,7 +28,7 @@ use std::path::{Path, PathBuf};
 use cosserat::geometry::MaterialChart;
 use cosserat::material::CosseratMaterial;
 use cosserat::mesh::build;
-use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation};
+use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation, Subject, TimeStep};
 use cosserat::SimError;
 use cosserat::{Mesh, Point3, Vec2, Vec3, VertexId};
 use serde::{Deserialize, Serialize};
@@ -388,7 +388,7 @@ pub enum LoadSpec {
 #[serde(deny_unknown_fields)]
 pub struct TimeSpec {
     /// Step (s), > 0. Default: half the estimated critical step, rounded down to a round
-    /// number ([`NICE_MANTISSAS`] × 10^k).
+    /// number (`cosserat::sim::NICE_MANTISSAS` × 10^k).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dt: Option<f64>,
     /// Simulated time (s), > 0. Default 2.
@@ -644,27 +644,6 @@ fn finite3(path: &str, v: [f64; 3]) -> Result<Vec3, SceneError> {
     Ok(Vec3::new(v[0], v[1], v[2]))
 }
 
-/// Mantissas of automatic time steps.
-pub const NICE_MANTISSAS: [f64; 9] = [1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0];
-
-/// Largest of {1, 1.5, 2, 2.5, 3, 4, 5, 6, 8} × 10^k that is ≤ x (x > 0).
-fn nice_floor(x: f64) -> f64 {
-    let k = x.log10().floor() as i32;
-    // Parse the decimal text so the result is the double nearest to m × 10^k (m * 10^k in
-    // floating point can be one ulp off, 3e-4 → 3.0000000000000003e-4).
-    let value = |m: f64| {
-        format!("{m}e{k}")
-            .parse::<f64>()
-            .unwrap_or(m * 10f64.powi(k))
-    };
-    NICE_MANTISSAS
-        .into_iter()
-        .rev()
-        .map(value)
-        .find(|v| *v <= x * (1.0 + 1e-12))
-        .unwrap_or_else(|| value(1.0))
-}
-
 // ---------------------------------------------------------------------------------------------
 // Resolution
 // ---------------------------------------------------------------------------------------------
@@ -813,31 +792,18 @@ impl SceneFile {
             None => None,
         };
         let n = sheet.mesh.positions.len();
+        // Without a dt, the library picks half the stable estimate, rounded down.
         let options = SimOptions {
             chart: sheet.chart.clone(),
-            dt: dt.unwrap_or(1e-12),
+            dt: dt.map_or(TimeStep::Stable { fraction: 0.5 }, TimeStep::Fixed),
             substep,
             skip_stability_check: !stability_check,
             ..SimOptions::default()
         };
         let faces = sheet.faces.clone();
-        let mut sim = Simulation::try_new(sheet.mesh, material, pins, loads, &options)
+        let sim = Simulation::try_new(sheet.mesh, material, pins, loads, &options)
             .map_err(|e| setup_error(&e))?;
-        let dt = match dt {
-            Some(dt) => dt,
-            None => {
-                let critical = sim.critical_dt.unwrap_or(f64::INFINITY);
-                if !critical.is_finite() {
-                    return Err(invalid(
-                        "time.dt",
-                        "no stable-step estimate (the sheet has no stiffness to estimate); give dt",
-                    ));
-                }
-                let dt = nice_floor(0.5 * critical);
-                sim.dt = dt;
-                dt
-            }
-        };
+        let dt = sim.dt();
         t.dt = Some(dt);
         t.substep = Some(substep);
         t.stability_check = Some(stability_check);
@@ -884,10 +850,16 @@ fn setup_error(e: &SimError) -> SceneError {
     let path = match e {
         SimError::Mesh(_) | SimError::Reference(_) | SimError::ForceSetup(_) => "mesh",
         SimError::Material(_) => "material",
-        SimError::InvalidTimeStep { .. } | SimError::TimeStepTooLarge { .. } => "time.dt",
-        SimError::VertexOutOfRange { .. } | SimError::DoublyPinned { .. } => "pins",
-        SimError::InvalidParameter { what, .. } if what.starts_with("pin") => "pins",
-        SimError::InvalidParameter { .. } => "loads",
+        SimError::InvalidTimeStep { .. }
+        | SimError::TimeStepTooLarge { .. }
+        | SimError::NoStableEstimate { .. } => "time.dt",
+        SimError::DoublyPinned { .. } => "pins",
+        SimError::VertexOutOfRange { subject, .. } | SimError::InvalidParameter { subject, .. } => {
+            match subject {
+                Subject::PinGroup { .. } => "pins",
+                Subject::Load { .. } => "loads",
+            }
+        }
         _ => "",
     };
     let mut message = e.to_string();
@@ -1705,16 +1677,6 @@ pub fn find_scene(arg: &str) -> anyhow::Result<SceneSource> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn nice_floor_picks_a_round_step() {
-        assert_eq!(nice_floor(0.0123), 0.01);
-        assert_eq!(nice_floor(0.0234), 0.02);
-        assert_eq!(nice_floor(3.7e-4), 3.0e-4);
-        assert_eq!(nice_floor(7.0e-4), 6.0e-4);
-        assert_eq!(nice_floor(9.99e-4), 8.0e-4);
-        assert_eq!(nice_floor(5.0e-4), 5.0e-4);
-    }
 
     #[test]
     fn key_paths_reach_nested_values() {

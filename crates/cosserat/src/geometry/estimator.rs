@@ -12,25 +12,23 @@
 //!   converted to the a_α basis. Kept for reproduction and comparison; it does not converge at
 //!   boundaries or on irregular meshes (spec §5.1, §5.3).
 
-use std::time::Instant;
-
+use super::jet::{arr3, entries, sym, vec3, JetGeom};
 use crate::ids::VertexId;
-use crate::kernel::JetGeom;
-use crate::math::{Covariant2, Mat2, Mat3x2, Point3, Real, Vec2, Vec3};
+use crate::math::{Contravariant2, Covariant2, Mat2, Mat3x2, Point3, Real, Vec2, Vec3};
 use crate::mesh::MeshTopology;
 
 use super::christoffel::Christoffel;
 use super::curvature::{
     batagelo_wu, ring_samples, shape_operator_to_covariant, vertex_normals_max, LocalFrame,
 };
+use super::error::ReferenceError;
 use super::frame::{minimal_rotation, Frame};
 use super::metric::Metric;
 use super::stencil::{
     build_gradient_operator, build_jet_operator, ChartIncrements, GradientOperator, JetOperator,
     JetStencil, Lanes,
 };
-use crate::diagnostics::{vec_bytes, StageTimings};
-use crate::error::ReferenceError;
+use crate::diagnostics::{self, vec_bytes, Stage};
 use crate::parallel::par_for_each;
 
 /// Which estimator set computes the per-vertex geometry.
@@ -257,20 +255,10 @@ impl Estimator {
     }
 
     /// Recomputes the geometry of every vertex at `positions` into `out`, in a fixed order.
+    /// Timed stages (when the simulation's timing is on): `geometry`, and `frames`,
+    /// `christoffel` for the paper's set.
     pub fn update(&self, topo: &MeshTopology, positions: &[Point3], out: &mut StepGeometry) {
-        self.update_timed(topo, positions, out, &mut StageTimings::default());
-    }
-
-    /// [`Self::update`], adding the time of its stages to `timings` (`geometry`, and `frames`,
-    /// `christoffel` for the paper's set).
-    pub(crate) fn update_timed(
-        &self,
-        topo: &MeshTopology,
-        positions: &[Point3],
-        out: &mut StepGeometry,
-        timings: &mut StageTimings,
-    ) {
-        let start = Instant::now();
+        let start = diagnostics::clock();
         let n = topo.n_vertices();
         out.vertices.resize(n, VertexGeometry::default());
         out.degenerate.clear();
@@ -292,14 +280,14 @@ impl Estimator {
                     *g = jet_geometry_at(jet, padded, i).to_vertex_geometry();
                 });
             }
-            EstimatorKind::Paper => self.update_paper(topo, positions, out, timings),
+            EstimatorKind::Paper => self.update_paper(topo, positions, out),
         }
         for (i, g) in out.vertices.iter().enumerate() {
             if is_degenerate(g) {
                 out.degenerate.push(VertexId(i as u32));
             }
         }
-        timings.geometry += start.elapsed();
+        diagnostics::record(Stage::Geometry, start);
     }
 
     /// Jet set, for the variational sweep: empties `out`'s stored records (the sweep stores
@@ -327,14 +315,8 @@ impl Estimator {
         Some(jet)
     }
 
-    fn update_paper(
-        &self,
-        topo: &MeshTopology,
-        positions: &[Point3],
-        out: &mut StepGeometry,
-        timings: &mut StageTimings,
-    ) {
-        let start = Instant::now();
+    fn update_paper(&self, topo: &MeshTopology, positions: &[Point3], out: &mut StepGeometry) {
+        let start = diagnostics::clock();
         let edges = self.edges.as_ref().expect("edges built for the paper set");
         let grad = self
             .gradient
@@ -367,8 +349,8 @@ impl Estimator {
             g.metric = g.frame.metric_or_nan();
             g.hessian = [Vec3::zeros(); 3];
         });
-        let mid = Instant::now();
-        timings.frames += mid - start;
+        diagnostics::record(Stage::Frames, start);
+        let mid = diagnostics::clock();
         // Pass 3: Christoffel symbols from LSQ-1 differences of the metric; Batagelo–Wu b_αβ.
         for (m, g) in out.metrics.iter_mut().zip(&out.vertices) {
             *m = g.metric;
@@ -402,7 +384,7 @@ impl Estimator {
                 })
                 .unwrap_or(Covariant2(Mat2::from_element(Real::NAN)));
         });
-        timings.christoffel += mid.elapsed();
+        diagnostics::record(Stage::Christoffel, mid);
     }
 }
 
@@ -430,7 +412,7 @@ pub(crate) fn is_degenerate(g: &VertexGeometry) -> bool {
 #[inline]
 pub(crate) fn jet_geometry_at(jet: &JetOperator, padded: &[Lanes], i: usize) -> JetGeom<Real> {
     let d = jet.apply_padded(padded, i);
-    crate::kernel::jet_geometry::<Real>(&d.map(|v| [v[0], v[1], v[2]]))
+    super::jet::jet_geometry::<Real>(&d.map(|v| [v[0], v[1], v[2]]))
 }
 
 /// The jet estimate at vertex `i` (the immediate counterpart of [`Estimator::update`]).
@@ -450,7 +432,7 @@ pub fn jet_at(jet: &JetOperator, positions: &[Point3], i: usize) -> VertexGeomet
         }
     }
     let d: [Vec3; 5] = std::array::from_fn(|k| d[0][k] + d[1][k]);
-    crate::kernel::jet_geometry::<Real>(&d.map(|v| [v.x, v.y, v.z])).to_vertex_geometry()
+    super::jet::jet_geometry::<Real>(&d.map(|v| [v.x, v.y, v.z])).to_vertex_geometry()
 }
 
 fn reference_edges(
@@ -513,4 +495,38 @@ fn reference_edges(
         out.frame_edge.push(ring[shift % ring.len()]);
     }
     Ok(out)
+}
+
+/// Conversions between the lane kernel's layout and the public per-vertex record.
+impl JetGeom<f64> {
+    /// As the public per-vertex record (symmetric tensors stored in full).
+    pub(crate) fn to_vertex_geometry(self) -> VertexGeometry {
+        VertexGeometry {
+            frame: Frame {
+                tangents: Mat3x2::from_columns(&[vec3(&self.t[0]), vec3(&self.t[1])]),
+                normal: vec3(&self.n),
+            },
+            metric: Metric {
+                lower: Covariant2(sym(&self.a)),
+                upper: Contravariant2(sym(&self.au)),
+                det: self.det,
+            },
+            curvature: Covariant2(sym(&self.b)),
+            hessian: self.h.map(|x| vec3(&x)),
+        }
+    }
+
+    /// From the public per-vertex record of a jet estimate (whose tensors are symmetric).
+    pub(crate) fn from_vertex_geometry(g: &VertexGeometry) -> Self {
+        let t = &g.frame.tangents;
+        Self {
+            t: [0, 1].map(|c| [t[(0, c)], t[(1, c)], t[(2, c)]]),
+            n: arr3(&g.frame.normal),
+            a: entries(&g.metric.lower.0),
+            au: entries(&g.metric.upper.0),
+            det: g.metric.det,
+            b: entries(&g.curvature.0),
+            h: g.hessian.map(|x| arr3(&x)),
+        }
+    }
 }

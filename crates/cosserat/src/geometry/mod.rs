@@ -9,8 +9,10 @@
 pub mod chart;
 pub mod christoffel;
 pub mod curvature;
+mod error;
 pub mod estimator;
 pub mod frame;
+pub(crate) mod jet;
 pub mod metric;
 pub mod reference;
 pub mod stencil;
@@ -20,6 +22,7 @@ pub use christoffel::Christoffel;
 pub use curvature::{
     gaussian_curvature, mean_curvature, principal_at, LocalFrame, PrincipalCurvatures,
 };
+pub use error::ReferenceError;
 pub use estimator::{
     jet_at, Estimator, EstimatorKind, EstimatorOptions, StepGeometry, VertexGeometry,
 };

@@ -3,7 +3,7 @@
 //! Evaluating the estimators on the rest positions (instead of using analytic values) makes the
 //! rest state exactly stress-free: the discretization error cancels in a − A and b − B.
 
-use crate::error::ReferenceError;
+use super::error::ReferenceError;
 use crate::ids::VertexId;
 use crate::math::{Covariant2, Point3, Real};
 use crate::mesh::MeshTopology;

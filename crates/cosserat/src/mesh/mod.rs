@@ -5,12 +5,13 @@
 //! non-degenerate triangles). Per-vertex neighbourhoods are stored in compressed (CSR) arrays.
 
 pub mod build;
+mod error;
 pub mod quality;
 mod topology;
 
+pub use error::MeshError;
 pub use topology::MeshTopology;
 
-use crate::error::MeshError;
 use crate::math::Point3;
 
 /// Positions plus validated topology: what the geometry and simulation stages consume.

@@ -12,7 +12,7 @@
 
 use std::collections::{HashSet, VecDeque};
 
-use crate::error::MeshError;
+use super::MeshError;
 use crate::ids::{FaceId, VertexId};
 use crate::math::Point3;
 

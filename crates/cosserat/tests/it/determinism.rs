@@ -8,7 +8,7 @@ use cosserat::material::CosseratMaterial;
 use cosserat::math::{Real, Vec2, Vec3};
 use cosserat::mesh::build::{irregular_square, paper_grid};
 use cosserat::mesh::Mesh;
-use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation};
+use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation, TimeStep};
 use cosserat::VertexId;
 
 /// A sheet with a fixed bottom edge, a slowly rising top edge, gravity, wind and a pull at the centre:
@@ -71,7 +71,7 @@ fn scene(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme) -> Simu
             reference_shift: 0,
         },
         scheme,
-        dt: 2e-3,
+        dt: TimeStep::Fixed(2e-3),
         substep: true,
         skip_stability_check: false,
     };
@@ -83,9 +83,9 @@ fn scene(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme) -> Simu
 fn fingerprint(sim: &Simulation, energies: &[Real]) -> Vec<u64> {
     let mut bits = Vec::new();
     for i in 0..sim.n_vertices() {
-        bits.extend(sim.state.positions[i].iter().map(|c| c.to_bits()));
-        bits.extend(sim.state.velocities[i].iter().map(|c| c.to_bits()));
-        bits.extend(sim.internal_forces[i].iter().map(|c| c.to_bits()));
+        bits.extend(sim.state().positions[i].iter().map(|c| c.to_bits()));
+        bits.extend(sim.state().velocities[i].iter().map(|c| c.to_bits()));
+        bits.extend(sim.internal_forces()[i].iter().map(|c| c.to_bits()));
         let s = &sim.vertex_stress(i);
         bits.extend(s.strain.stretch.0.iter().map(|c| c.to_bits()));
         bits.extend(s.strain.bend.0.iter().map(|c| c.to_bits()));
@@ -175,27 +175,27 @@ fn blocked_sweep_equals_update_then_compute() {
             sim.step().unwrap();
         }
         // Move off the stepped state so that nothing is stale.
-        for (k, p) in sim.state.positions.iter_mut().enumerate() {
+        for (k, p) in sim.state_mut().positions.iter_mut().enumerate() {
             p.z += 1e-3 * ((k as Real) * 0.37).sin();
         }
         let swept = sim.energies().internal;
-        let mut geometry = sim.geometry.clone();
-        let mut internal = sim.internal.clone();
+        let mut geometry = sim.geometry().clone();
+        let mut internal = sim.internal().clone();
         let mut forces = vec![Vec3::zeros(); sim.n_vertices()];
-        sim.reference
+        sim.reference()
             .estimator
-            .update(&sim.topology, &sim.state.positions, &mut geometry);
+            .update(&sim.topology(), &sim.state().positions, &mut geometry);
         let two_call = internal.compute(
-            &sim.reference,
-            &sim.material,
+            &sim.reference(),
+            &sim.material(),
             &geometry,
-            &sim.state.positions,
+            &sim.state().positions,
             &mut forces,
         );
         assert_eq!(swept.total().to_bits(), two_call.total().to_bits());
         assert!(swept.total() > 0.0);
         for (i, f) in forces.iter().enumerate() {
-            assert_eq!(&sim.internal_forces[i], f, "force at {i}");
+            assert_eq!(&sim.internal_forces()[i], f, "force at {i}");
             assert_eq!(
                 sim.vertex_geometry(i),
                 geometry.vertices[i],
@@ -203,11 +203,11 @@ fn blocked_sweep_equals_update_then_compute() {
             );
             assert_eq!(
                 sim.vertex_stress(i),
-                internal.vertex_stress(&sim.reference, &sim.material, &geometry, i),
+                internal.vertex_stress(&sim.reference(), &sim.material(), &geometry, i),
                 "stress at {i}"
             );
         }
-        assert_eq!(sim.geometry.degenerate, geometry.degenerate);
+        assert_eq!(sim.geometry().degenerate, geometry.degenerate);
     }
 }
 
@@ -217,7 +217,7 @@ fn blocked_sweep_reports_the_first_collapsed_vertex() {
     let mut sim = scene(true, 32, EstimatorKind::Jet, ForceScheme::Variational);
     // Squash the right part of the sheet towards the line x = 0.7 by 1e-6: area ratio 1e-6,
     // then 1e-12 in the metric determinant, all still finite.
-    for p in sim.state.positions.iter_mut() {
+    for p in sim.state_mut().positions.iter_mut() {
         if p.x > 0.7 {
             p.x = 0.7 + (p.x - 0.7) * 1e-6;
         }
@@ -225,7 +225,7 @@ fn blocked_sweep_reports_the_first_collapsed_vertex() {
     let err = sim.step().unwrap_err();
     let expected = (0..sim.n_vertices())
         .map(|i| sim.vertex_geometry(i))
-        .zip(&sim.reference.rest.vertices)
+        .zip(&sim.reference().rest.vertices)
         .position(|(g, r)| {
             let ratio = g.metric.det / r.metric.det;
             ratio.is_nan() || ratio <= 1e-8

@@ -6,7 +6,7 @@ use cosserat::material::CosseratMaterial;
 use cosserat::math::{Point3, Real, Vec2, Vec3};
 use cosserat::mesh::build::paper_grid;
 use cosserat::mesh::{Mesh, MeshTopology};
-use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation};
+use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation, TimeStep};
 use cosserat::{SimError, VertexId};
 
 fn sheet(n: usize) -> (Mesh, MaterialChart) {
@@ -29,7 +29,7 @@ fn boundary_pins(topo: &MeshTopology) -> Vec<PinGroup> {
 fn options(chart: MaterialChart, dt: Real) -> SimOptions {
     SimOptions {
         chart,
-        dt,
+        dt: TimeStep::Fixed(dt),
         ..SimOptions::default()
     }
 }
@@ -47,7 +47,7 @@ fn critical_dt(n: usize) -> Real {
     let pins = boundary_pins(&mesh.topology);
     let sim =
         Simulation::try_new(mesh, material(0.0), pins, vec![], &options(chart, 1e-9)).unwrap();
-    sim.critical_dt.unwrap()
+    sim.critical_dt().unwrap()
 }
 
 #[test]
@@ -75,7 +75,8 @@ fn a_time_step_above_the_stable_estimate_is_refused_or_substepped() {
     o.substep = true;
     let sim = Simulation::try_new(mesh, material(0.0), pins, vec![], &o).unwrap();
     assert_eq!(
-        sim.substeps, 3,
+        sim.substeps(),
+        3,
         "2 × critical needs ceil(2/0.9) = 3 sub-steps"
     );
     assert!(matches!(
@@ -94,8 +95,8 @@ fn a_time_step_above_the_stable_estimate_is_refused_or_substepped() {
 fn kick(sim: &mut Simulation, amplitude: Real) {
     for i in 0..sim.n_vertices() {
         if !sim.is_pinned(i) {
-            let p = sim.state.positions[i];
-            sim.state.velocities[i] = Vec3::z()
+            let p = sim.state().positions[i];
+            sim.state_mut().velocities[i] = Vec3::z()
                 * amplitude
                 * (std::f64::consts::PI * p.x).sin()
                 * (std::f64::consts::PI * p.y).sin();
@@ -148,10 +149,10 @@ fn the_estimate_is_sharp_and_instability_is_a_typed_error() {
     let msg = e.to_string();
     assert!(msg.contains("step ") && msg.contains("vertex"), "{msg}");
     assert!(
-        sim.state.first_non_finite().is_none(),
+        sim.state().first_non_finite().is_none(),
         "the last good state is kept"
     );
-    assert!(sim.state.step > 0, "not reset to the initial state");
+    assert!(sim.state().step > 0, "not reset to the initial state");
     assert!(matches!(sim.step(), Err(SimError::Stopped { .. })));
 }
 
@@ -212,10 +213,10 @@ fn free_fall_translates_without_deforming() {
     // Symplectic Euler: z_n = −g dt² n(n+1)/2 exactly, for every vertex.
     let expect = 0.5 * 9.81 * dt * dt * (steps * (steps + 1)) as Real;
     for (p, r) in sim
-        .state
+        .state()
         .positions
         .iter()
-        .zip(&sim.reference.rest_positions)
+        .zip(&sim.reference().rest_positions)
     {
         assert!(
             (r.z - p.z - expect).abs() < 1e-9 * expect,
@@ -256,13 +257,13 @@ fn pins_follow_their_motion_and_a_released_pull_returns_to_rest() {
     .unwrap();
     let c = centre[0].idx();
     let mut peak: Real = 0.0;
-    while sim.state.time < 15.0 {
+    while sim.state().time < 15.0 {
         sim.step().unwrap();
-        peak = peak.max(sim.state.positions[c].z);
+        peak = peak.max(sim.state().positions[c].z);
     }
     assert!(peak > 1e-2, "the pull lifted the centre: {peak}");
     // Released and damped: back to the flat rest state.
-    let lift = sim.state.positions[c].z;
+    let lift = sim.state().positions[c].z;
     assert!(
         lift.abs() < 1e-3 * peak,
         "residual lift {lift} after peak {peak}"
@@ -281,12 +282,12 @@ fn pins_follow_their_motion_and_a_released_pull_returns_to_rest() {
     for _ in 0..500 {
         sim.step().unwrap();
     }
-    let t = sim.state.time;
+    let t = sim.state().time;
     let rot = nalgebra::Rotation3::from_axis_angle(&Vec3::z_axis(), 0.5 * t);
     let centre_pt = Point3::new(0.5, 0.5, 0.0);
-    for v in &sim.pins[0].vertices {
-        let want = centre_pt + rot * (sim.reference.rest_positions[v.idx()] - centre_pt);
-        assert!((sim.state.positions[v.idx()] - want).norm() < 1e-12);
+    for v in &sim.pins()[0].vertices {
+        let want = centre_pt + rot * (sim.reference().rest_positions[v.idx()] - centre_pt);
+        assert!((sim.state().positions[v.idx()] - want).norm() < 1e-12);
     }
     assert!(
         sim.max_displacement() > 0.1,
@@ -360,12 +361,12 @@ fn long_free_energy_drift() {
         &options(chart.clone(), 1e-9),
     )
     .unwrap();
-    let dt = 0.5 * probe.critical_dt.unwrap();
+    let dt = 0.5 * probe.critical_dt().unwrap();
     let mut sim =
         Simulation::try_new(mesh, material(0.0), vec![], vec![], &options(chart, dt)).unwrap();
     for i in 0..sim.n_vertices() {
-        let p = sim.state.positions[i];
-        sim.state.velocities[i] = Vec3::new(
+        let p = sim.state().positions[i];
+        sim.state_mut().velocities[i] = Vec3::new(
             0.01 * (3.0 * p.y).sin(),
             -0.01 * (2.0 * p.x).cos(),
             0.05 * (std::f64::consts::PI * p.x).sin() * (2.0 * std::f64::consts::PI * p.y).cos(),
@@ -373,10 +374,10 @@ fn long_free_energy_drift() {
     }
     let e0 = sim.energies().total();
     let p0: Vec3 = sim
-        .state
+        .state()
         .velocities
         .iter()
-        .zip(&sim.masses)
+        .zip(sim.masses())
         .map(|(v, m)| v * *m)
         .sum();
     let mut max_dev: Real = 0.0;
@@ -389,10 +390,10 @@ fn long_free_energy_drift() {
         }
     }
     let p1: Vec3 = sim
-        .state
+        .state()
         .velocities
         .iter()
-        .zip(&sim.masses)
+        .zip(sim.masses())
         .map(|(v, m)| v * *m)
         .sum();
     println!(
@@ -449,7 +450,7 @@ fn the_stable_step_is_renewed_as_the_sheet_stiffens() {
             &options(chart.clone(), 1e-9),
         )
         .unwrap();
-        sim.critical_dt.unwrap()
+        sim.critical_dt().unwrap()
     };
     let dt = 0.8 * rest_critical;
     let duration = 2.0; // stretched to 2× its length
@@ -463,7 +464,7 @@ fn the_stable_step_is_renewed_as_the_sheet_stiffens() {
     )
     .unwrap();
     let mut failure = None;
-    while sim.state.time < duration {
+    while sim.state().time < duration {
         if let Err(e) = sim.step() {
             failure = Some(e);
             break;
@@ -481,15 +482,15 @@ fn the_stable_step_is_renewed_as_the_sheet_stiffens() {
     let mut o = options(chart, dt);
     o.substep = true;
     let mut sim = Simulation::try_new(mesh, light(), pins, vec![], &o).unwrap();
-    assert_eq!(sim.substeps, 1);
+    assert_eq!(sim.substeps(), 1);
     let mut most = 1;
-    while sim.state.time < duration {
+    while sim.state().time < duration {
         let r = sim
             .step()
-            .unwrap_or_else(|e| panic!("t = {}: {e}", sim.state.time));
+            .unwrap_or_else(|e| panic!("t = {}: {e}", sim.state().time));
         most = most.max(r.substeps);
     }
-    let last = sim.critical_dt.unwrap();
+    let last = sim.critical_dt().unwrap();
     assert!(
         last < 0.7 * rest_critical,
         "stiffer when stretched: {last} vs {rest_critical}"

@@ -644,7 +644,7 @@ fn force_densities_of_smooth_fields_on_the_paper_grid() {
 #[test]
 fn displayed_stretch_density_is_uniform_under_uniform_stretch() {
     use cosserat::mesh::Mesh;
-    use cosserat::sim::{SimOptions, Simulation};
+    use cosserat::sim::{SimOptions, Simulation, TimeStep};
     for grid in [true, false] {
         let g = if grid {
             paper_grid(8, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0))
@@ -657,12 +657,12 @@ fn displayed_stretch_density_is_uniform_under_uniform_stretch() {
         let material = CosseratMaterial::try_new(zeta, 1e-3, 0.0).unwrap();
         let o = SimOptions {
             chart,
-            dt: 1e-9,
+            dt: TimeStep::Fixed(1e-9),
             ..SimOptions::default()
         };
         let mut sim = Simulation::try_new(mesh, material, vec![], vec![], &o).unwrap();
         let s = 1.1;
-        for p in &mut sim.state.positions {
+        for p in &mut sim.state_mut().positions {
             p.x *= s;
         }
         let e = sim.energies();
@@ -676,7 +676,7 @@ fn displayed_stretch_density_is_uniform_under_uniform_stretch() {
                 "grid={grid} vertex {i}: {d} vs {w}"
             );
         }
-        let area: Real = sim.reference.rest_areas.iter().sum();
+        let area: Real = sim.reference().rest_areas.iter().sum();
         assert!(
             (e.internal.stretch / (w * area) - 1.0).abs() < 1e-12,
             "grid={grid}"

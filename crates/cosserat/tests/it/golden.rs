@@ -10,7 +10,7 @@ use cosserat::material::CosseratMaterial;
 use cosserat::math::{Real, Vec2, Vec3};
 use cosserat::mesh::build::paper_grid;
 use cosserat::mesh::Mesh;
-use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation};
+use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation, TimeStep};
 use cosserat::VertexId;
 
 const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/sag8.txt");
@@ -38,7 +38,7 @@ fn run() -> Vec<(String, Real)> {
     }];
     let options = SimOptions {
         chart,
-        dt: 2e-3,
+        dt: TimeStep::Fixed(2e-3),
         ..SimOptions::default()
     };
     let mut sim = Simulation::try_new(mesh, material, pins, loads, &options).unwrap();
@@ -53,7 +53,7 @@ fn run() -> Vec<(String, Real)> {
             out.push((format!("step{k}.gravity"), e.gravity));
         }
     }
-    for (i, p) in sim.state.positions.iter().enumerate() {
+    for (i, p) in sim.state().positions.iter().enumerate() {
         out.push((format!("z{i}"), p.z));
     }
     out

@@ -6,5 +6,6 @@ mod dynamics;
 mod estimators;
 mod forces;
 mod golden;
+mod layers;
 mod mesh;
 mod plates;

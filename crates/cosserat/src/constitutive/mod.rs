@@ -31,21 +31,36 @@
 //! simulation's end-of-step finiteness check. Validating `rest_inv` (finite, positive definite)
 //! is the job of whoever builds the reference geometry.
 
+pub(crate) mod law;
+
+use crate::geometry::jet::{entries, sym};
 use crate::material::CosseratMaterial;
-use crate::math::{Contravariant2, Covariant2, Mixed2, Real};
+use crate::math::{Contravariant2, Covariant2, Mat2, Mixed2, Real, Vec2};
+use crate::simd::Simd;
+
+use law::{Law, Moduli};
+
+/// The entries `[x_00, ½(x_01 + x_10), x_11]` of sym(X): the law's layout of a 2×2 tensor
+/// (exactly the upper triangle when X is symmetric).
+pub(crate) fn sym_entries(x: &Mat2) -> [Real; 3] {
+    [x[(0, 0)], 0.5 * (x[(0, 1)] + x[(1, 0)]), x[(1, 1)]]
+}
 
 /// `C[X]`: the isotropic tensor of paper eq 19 applied to a covariant tensor,
 /// `(C[X])^αβ = C^αβγδ X_γδ = tr(Ai X) A^αβ + (Ai X Ai)^αβ + (Ai Xᵀ Ai)^αβ`, with `Ai = [A^αβ]`
 /// the rest inverse metric `rest_inv`.
 ///
 /// For symmetric X (every strain of the model) this is `tr(Ai X) Ai + 2 Ai X Ai`; for general X
-/// it is the exact eq-19 contraction, which depends only on sym(X). Output: contravariant,
+/// it is the exact eq-19 contraction, which depends only on sym(X). `rest_inv` is symmetric (its
+/// upper triangle is read). The one implementation of C is the lane-generic
+/// [`law::c_apply`]; this is its nalgebra-typed face. Output: contravariant,
 /// symmetric, element (α, β) = `(C[X])^αβ`; units of X. Linear in X.
 #[must_use]
 pub fn c_apply(rest_inv: &Contravariant2, x: &Covariant2) -> Contravariant2 {
-    let ai = rest_inv.0;
-    let tau = (ai * x.0).trace();
-    Contravariant2(tau * ai + ai * (x.0 + x.0.transpose()) * ai)
+    Contravariant2(sym(&law::c_apply(
+        &entries(&rest_inv.0),
+        &sym_entries(&x.0),
+    )))
 }
 
 /// C(X, Y) = X_αβ C^αβγδ Y_γδ: the bilinear form of paper eq 19 with the rest inverse metric
@@ -137,11 +152,15 @@ pub fn energy_density(
     rest_inv: &Contravariant2,
     strain: &Strain,
 ) -> EnergyDensity {
-    let (e, k) = (&strain.stretch, &strain.bend);
+    let m = Moduli::of(material);
+    let ai = entries(&rest_inv.0);
+    let (e, k) = (sym_entries(&strain.stretch.0), sym_entries(&strain.bend.0));
+    let (ce, ck) = (law::c_apply(&ai, &e), law::c_apply(&ai, &k));
+    let [stretch, bend, coupling] = law::densities(m, &e, &k, &ce, &ck);
     EnergyDensity {
-        stretch: 0.5 * material.stretch * c_pair(rest_inv, e, e),
-        bend: 0.5 * material.bend * c_pair(rest_inv, k, k),
-        coupling: material.coupling * c_pair(rest_inv, e, k),
+        stretch,
+        bend,
+        coupling,
     }
 }
 
@@ -180,11 +199,14 @@ pub fn constitutive(
     rest_inv: &Contravariant2,
     strain: &Strain,
 ) -> ConstitutiveStress {
-    let ce = c_apply(rest_inv, &strain.stretch);
-    let ck = c_apply(rest_inv, &strain.bend);
+    let m = Moduli::of(material);
+    let ai = entries(&rest_inv.0);
+    let (e, k) = (sym_entries(&strain.stretch.0), sym_entries(&strain.bend.0));
+    let (ce, ck) = (law::c_apply(&ai, &e), law::c_apply(&ai, &k));
+    let (nn, mm) = law::resultants(m, &ce, &ck);
     ConstitutiveStress {
-        effective_membrane: material.stretch * ce + material.coupling * ck,
-        bending: material.bend * ck + material.coupling * ce,
+        effective_membrane: Contravariant2(sym(&nn)),
+        bending: Contravariant2(sym(&mm)),
     }
 }
 
@@ -206,6 +228,65 @@ pub fn membrane_resultant(
     m: &Contravariant2,
 ) -> Contravariant2 {
     Contravariant2(n_eff.0 - curvature_mixed.0 * m.0)
+}
+
+/// Per-vertex strain and stress of the last evaluation (the paper's scheme stores them; the
+/// variational scheme computes them on request).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VertexStress {
+    /// ε_αβ, κ_αβ (eq 17).
+    pub strain: Strain,
+    /// N′^αβ, M^αβ (eq 27).
+    pub constitutive: ConstitutiveStress,
+    /// N^αβ = N′^αβ − b^α_γ M^γβ (eq 28), not symmetric, first index = component.
+    pub membrane: Contravariant2,
+    /// N^3β = M^βα|_α (eq 28); computed by the paper's scheme only (zero otherwise).
+    pub transverse: Vec2,
+    /// W per unit rest area, by term (J/m²).
+    pub density: EnergyDensity,
+}
+
+impl<V: Simd> Law<V> {
+    /// Lane `l` as a scalar result.
+    #[cfg(test)]
+    pub(crate) fn lane(&self, l: usize) -> Law<f64> {
+        let v3 = |x: &[V; 3]| x.map(|c| c.lane(l));
+        Law {
+            e: v3(&self.e),
+            k: v3(&self.k),
+            ck: v3(&self.ck),
+            nn: v3(&self.nn),
+            mm: v3(&self.mm),
+            membrane: self.membrane.map(|c| c.lane(l)),
+            density: v3(&self.density),
+        }
+    }
+}
+
+impl Law<f64> {
+    /// As the public per-vertex record (symmetric tensors stored in full, N^3β zero);
+    /// `stretch_density` replaces the vertex estimate of the stretching density (the
+    /// variational scheme displays the faces' energy).
+    pub(crate) fn to_vertex_stress(self, stretch_density: Real) -> VertexStress {
+        let n = self.membrane;
+        VertexStress {
+            strain: Strain {
+                stretch: Covariant2(sym(&self.e)),
+                bend: Covariant2(sym(&self.k)),
+            },
+            constitutive: ConstitutiveStress {
+                effective_membrane: Contravariant2(sym(&self.nn)),
+                bending: Contravariant2(sym(&self.mm)),
+            },
+            membrane: Contravariant2(Mat2::new(n[0], n[1], n[2], n[3])),
+            transverse: Vec2::zeros(),
+            density: EnergyDensity {
+                stretch: stretch_density,
+                bend: self.density[1],
+                coupling: self.density[2],
+            },
+        }
+    }
 }
 
 #[cfg(test)]

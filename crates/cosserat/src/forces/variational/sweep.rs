@@ -1,0 +1,317 @@
+//! The sweep's schedule: parts for threads (owner computes), blocks of sources, the four-vertex
+//! kernel over each block and the interleaved faces (see the module above for why every F_j
+//! receives its terms in one fixed order).
+
+use std::time::{Duration, Instant};
+
+use super::kernel::variational_stress;
+use super::membrane::faces_into;
+use super::ChunkSummary;
+use super::{PhaseTimes, Source, Sweep, BLOCK, CHUNK};
+use crate::constitutive::law::RestV;
+use crate::geometry::jet::{jet_geometry, JetGeom};
+use crate::geometry::stencil::Lanes;
+use crate::math::{Real, Vec3};
+use crate::simd::{Batch4, P4};
+
+impl Sweep<'_> {
+    /// The first vertex of part `k` of `parts` (a multiple of [`CHUNK`]; part `parts` ends at n).
+    fn bound(n: usize, k: usize, parts: usize) -> usize {
+        if k >= parts {
+            n
+        } else {
+            ((n * k / parts) / CHUNK * CHUNK).min(n)
+        }
+    }
+
+    /// Runs the sweep in `parts` parts (1: on the calling thread; more: in parallel tasks):
+    /// `acc` (four lanes per vertex, see the module doc), `forces` (N) and the chunk summaries
+    /// `sums` (one per [`CHUNK`] vertices) are overwritten. Returns the phase times of part 0.
+    pub(crate) fn run(
+        &self,
+        parts: usize,
+        acc: &mut [Lanes],
+        forces: &mut [Vec3],
+        sums: &mut [ChunkSummary],
+    ) -> PhaseTimes {
+        let n = acc.len();
+        debug_assert!(forces.len() == n && sums.len() == n.div_ceil(CHUNK));
+        let mut t = PhaseTimes::default();
+        self.parts(0, parts.max(1), parts.max(1), acc, forces, sums, &mut t);
+        t
+    }
+
+    /// Parts `k0..k1` of `parts`, whose vertices `acc`, `forces` and chunks `sums` are, split
+    /// in halves joined in parallel.
+    #[allow(clippy::too_many_arguments)]
+    fn parts(
+        &self,
+        k0: usize,
+        k1: usize,
+        parts: usize,
+        acc: &mut [Lanes],
+        forces: &mut [Vec3],
+        sums: &mut [ChunkSummary],
+        t: &mut PhaseTimes,
+    ) {
+        let n = self.positions.len();
+        if k1 - k0 == 1 {
+            let (a, b) = (Self::bound(n, k0, parts), Self::bound(n, k1, parts));
+            let times = self.part(a, b, acc, forces, sums);
+            if k0 == 0 {
+                *t = times;
+            }
+            return;
+        }
+        let mid = (k0 + k1) / 2;
+        let (a, m) = (Self::bound(n, k0, parts), Self::bound(n, mid, parts));
+        let (acc0, acc1) = acc.split_at_mut(m - a);
+        let (f0, f1) = forces.split_at_mut(m - a);
+        let (s0, s1) = sums.split_at_mut((m - a) / CHUNK);
+        let mut t1 = PhaseTimes::default();
+        crate::parallel::join(
+            || self.parts(k0, mid, parts, acc0, f0, s0, t),
+            || self.parts(mid, k1, parts, acc1, f1, s1, &mut t1),
+        );
+    }
+
+    /// One part: the vertices `a..b` it owns, whose accumulators, forces and chunk summaries
+    /// are `acc`, `forces`, `sums`.
+    fn part(
+        &self,
+        a: usize,
+        b: usize,
+        acc: &mut [Lanes],
+        forces: &mut [Vec3],
+        sums: &mut [ChunkSummary],
+    ) -> PhaseTimes {
+        if a >= b {
+            return PhaseTimes::default();
+        }
+        #[cfg(target_arch = "x86_64")]
+        if crate::parallel::has_avx() {
+            // SAFETY: AVX and FMA were detected at run time.
+            return unsafe { self.part_avx(a, b, acc, forces, sums) };
+        }
+        self.part_lanes::<P4>(a, b, acc, forces, sums, |p, i| {
+            self.jet.apply_padded_portable(p, i)
+        })
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx,fma")]
+    unsafe fn part_avx(
+        &self,
+        a: usize,
+        b: usize,
+        acc: &mut [Lanes],
+        forces: &mut [Vec3],
+        sums: &mut [ChunkSummary],
+    ) -> PhaseTimes {
+        self.part_lanes::<crate::simd::A4>(a, b, acc, forces, sums, |p, i| {
+            // SAFETY: this function runs only where AVX and FMA were detected.
+            unsafe { self.jet.apply_padded_intrinsics(p, i) }
+        })
+    }
+
+    /// [`Self::part`] with lane type `V` (four vertices per batch in the vertex pass; one
+    /// 3-vector plus a scalar per register in the scatter) and the stencil sums
+    /// `stencil_sums(padded, i)` (lanes x, y, z, 0) for a [`Source::Padded`] sweep.
+    #[inline(always)]
+    fn part_lanes<V: Batch4>(
+        &self,
+        a: usize,
+        b: usize,
+        acc: &mut [Lanes],
+        forces: &mut [Vec3],
+        sums: &mut [ChunkSummary],
+        stencil_sums: impl Fn(&[Lanes], usize) -> [Lanes; 5],
+    ) -> PhaseTimes {
+        let t0 = Instant::now();
+        let d = self.data;
+        let len = b - a;
+        for x in acc.iter_mut() {
+            *x = [0.0; 4];
+        }
+        for s in sums.iter_mut() {
+            *s = ChunkSummary::default();
+        }
+        let first_chunk = a / CHUNK;
+        // Sources: every vertex whose terms reach a vertex of a..b.
+        let (s0, s1) = (d.back[a] as usize, d.reach[b - 1] as usize + 1);
+        // Faces: every face with a corner in a..b, in increasing index, interleaved with the
+        // sources by the global block schedule (see BLOCK).
+        let zeta = self.moduli.zeta;
+        let (f0, f1) = (d.face_back[a] as usize, d.face_reach[b - 1] as usize);
+        let n = self.positions.len();
+        let face_block = |blk: usize| {
+            if blk == 0 {
+                0
+            } else if blk * BLOCK >= n {
+                d.faces.len()
+            } else {
+                d.face_reach[blk * BLOCK - 1] as usize
+            }
+        };
+        let mut fdone = f0;
+        let mut face_time = Duration::ZERO;
+        macro_rules! faces_to {
+            ($end:expr) => {
+                let end = ($end).min(f1);
+                if end > fdone {
+                    let t = Instant::now();
+                    faces_into::<V>(zeta, &d.faces[fdone..end], self.positions, a, acc);
+                    fdone = end;
+                    face_time += t.elapsed();
+                }
+            };
+        }
+        let mut k = s0;
+        faces_to!(face_block(s0 / BLOCK));
+        // The block's generalized stresses in split mode (see `Sweep::split`).
+        let mut hbuf = [[[0.0; 4]; 3]; CHUNK];
+        let (mut kernel_time, mut scatter_time) = (Duration::ZERO, Duration::ZERO);
+        while k < s1 {
+            let blk = k / BLOCK;
+            let block_end = ((blk + 1) * BLOCK).min(s1);
+            if self.split {
+                // Sub-blocks of CHUNK sources: the kernel into `hbuf`, then their scatter.
+                while k < block_end {
+                    let hi = ((k / CHUNK + 1) * CHUNK).min(block_end);
+                    let tk = Instant::now();
+                    self.kernel_range::<V>(k, hi, (a, len), sums, &stencil_sums, |i, hr| {
+                        hbuf[i - k] = *hr;
+                    });
+                    let ts = Instant::now();
+                    kernel_time += ts - tk;
+                    for (i, hr) in (k..hi).zip(&hbuf) {
+                        self.scatter::<V>(i, hr, a, acc);
+                    }
+                    scatter_time += ts.elapsed();
+                    k = hi;
+                }
+            } else {
+                // Each source's scatter right after its batch's kernel (the two overlap in
+                // the core: measured faster than the split).
+                self.kernel_range::<V>(k, block_end, (a, len), sums, &stencil_sums, |i, hr| {
+                    self.scatter::<V>(i, hr, a, acc);
+                });
+                k = block_end;
+            }
+            faces_to!(face_block(blk + 1));
+        }
+        // The faces after the last block's (their sources, beyond s1, reach no vertex here).
+        if f1 > fdone {
+            let t = Instant::now();
+            faces_into::<V>(zeta, &d.faces[fdone..f1], self.positions, a, acc);
+            face_time += t.elapsed();
+        }
+        let t2 = Instant::now();
+        for (m, (f, x)) in forces.iter_mut().zip(acc.iter()).enumerate() {
+            *f = Vec3::new(x[0], x[1], x[2]);
+            sums[(a + m) / CHUNK - first_chunk].stretch += x[3];
+        }
+        PhaseTimes {
+            kernel: (t2 - t0).saturating_sub(face_time + scatter_time),
+            scatter: scatter_time,
+            faces: face_time,
+            finish: t2.elapsed(),
+        }
+    }
+
+    /// The four-vertex kernel for the sources `k0..k1` (batches of four in index order): for
+    /// each source i in index order, its chunk summary if the part `own = (a, len)` owns it,
+    /// then `sink(i, H(i))` with H(i) in the layout `[[H_0, s_2], [H_1, s_3], [a_3, s_4]]`.
+    #[inline(always)]
+    fn kernel_range<V: Batch4>(
+        &self,
+        k0: usize,
+        k1: usize,
+        (a, len): (usize, usize),
+        sums: &mut [ChunkSummary],
+        stencil_sums: &impl Fn(&[Lanes], usize) -> [Lanes; 5],
+        mut sink: impl FnMut(usize, &[Lanes; 3]),
+    ) {
+        let owned = |j: usize| j.wrapping_sub(a) < len;
+        let first_chunk = a / CHUNK;
+        let hi = k1;
+        let mut k = k0;
+        while k < hi {
+            let mut idx = [0; 4];
+            for (l, i) in idx.iter_mut().enumerate() {
+                *i = (k + l).min(hi - 1);
+            }
+            let g: JetGeom<V> = match self.source {
+                Source::Padded(p) => {
+                    let d4 = [
+                        stencil_sums(p, idx[0]),
+                        stencil_sums(p, idx[1]),
+                        stencil_sums(p, idx[2]),
+                        stencil_sums(p, idx[3]),
+                    ];
+                    let mut dv = [[V::splat(0.0); 3]; 5];
+                    for (q, dq) in dv.iter_mut().enumerate() {
+                        let [x, y, z, _] = V::transpose4([d4[0][q], d4[1][q], d4[2][q], d4[3][q]]);
+                        *dq = [x, y, z];
+                    }
+                    jet_geometry(&dv)
+                }
+                Source::Stored(stored) => {
+                    let gs = [
+                        JetGeom::from_vertex_geometry(&stored[idx[0]]),
+                        JetGeom::from_vertex_geometry(&stored[idx[1]]),
+                        JetGeom::from_vertex_geometry(&stored[idx[2]]),
+                        JetGeom::from_vertex_geometry(&stored[idx[3]]),
+                    ];
+                    JetGeom::from_scalar_lanes(&gs)
+                }
+            };
+            let rest = [
+                &self.rest[idx[0]],
+                &self.rest[idx[1]],
+                &self.rest[idx[2]],
+                &self.rest[idx[3]],
+            ];
+            let rv = RestV::<Real>::from_rest;
+            let r = RestV::from_scalar_lanes(&[rv(rest[0]), rv(rest[1]), rv(rest[2]), rv(rest[3])]);
+            let area = V::from_lanes([
+                self.areas[idx[0]],
+                self.areas[idx[1]],
+                self.areas[idx[2]],
+                self.areas[idx[3]],
+            ]);
+            let s = variational_stress(self.moduli, &g, &r, area);
+            let mut h = [[[0.0; 4]; 4]; 3];
+            for q in 0..3 {
+                for c in 0..4 {
+                    h[q][c] = s.h[q][c].to_lanes();
+                }
+            }
+            let det = g.det.to_lanes();
+            let (bb, nrm) = (
+                [g.b[0].to_lanes(), g.b[1].to_lanes(), g.b[2].to_lanes()],
+                [g.n[0].to_lanes(), g.n[1].to_lanes(), g.n[2].to_lanes()],
+            );
+            let bend = (area * s.law.density[1]).to_lanes();
+            let coupling = (area * s.law.density[2]).to_lanes();
+            for l in 0..(hi - k).min(4) {
+                let i = idx[l];
+                if owned(i) {
+                    let finite = |x: &[[Real; 4]; 3]| x.iter().all(|c| c[l].is_finite());
+                    let degenerate = !(det[l] > 0.0 && finite(&bb) && finite(&nrm));
+                    let ratio = det[l] / rest[l].metric.det;
+                    sums[i / CHUNK - first_chunk].add(i, degenerate, ratio, bend[l], coupling[l]);
+                }
+                sink(
+                    i,
+                    &[
+                        [h[0][0][l], h[0][1][l], h[0][2][l], h[0][3][l]],
+                        [h[1][0][l], h[1][1][l], h[1][2][l], h[1][3][l]],
+                        [h[2][0][l], h[2][1][l], h[2][2][l], h[2][3][l]],
+                    ],
+                );
+            }
+            k += 4;
+        }
+    }
+}

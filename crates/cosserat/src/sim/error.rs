@@ -1,0 +1,191 @@
+//! Why a simulation cannot be set up or cannot go on: [`SimError`], with the [`Subject`] (pin
+//! group or load) a setup error is about.
+
+use crate::forces::ForceSetupError;
+use crate::geometry::ReferenceError;
+use crate::ids::VertexId;
+use crate::material::MaterialError;
+use crate::math::Real;
+use crate::mesh::MeshError;
+
+#[cfg(doc)]
+use super::TimeStep;
+
+/// What a setup error of [`SimError::VertexOutOfRange`] or [`SimError::InvalidParameter`] is
+/// about: the index in the lists given to [`super::Simulation::try_new`] (a front end maps it
+/// to its own input, e.g. a scene file's `pins[index]`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Subject {
+    /// A pin group: its index in the pin list and its name.
+    PinGroup {
+        /// Index in the pin-group list.
+        index: usize,
+        /// The group's name.
+        name: String,
+    },
+    /// A load: its index in the load list.
+    Load {
+        /// Index in the load list.
+        index: usize,
+    },
+}
+
+impl std::fmt::Display for Subject {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::PinGroup { name, .. } => write!(f, "pin group `{name}`"),
+            Self::Load { index } => write!(f, "load {index}"),
+        }
+    }
+}
+
+/// A simulation that cannot be set up or cannot go on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// The mesh was rejected.
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    /// The rest state was rejected.
+    #[error(transparent)]
+    Reference(#[from] ReferenceError),
+    /// The material was rejected.
+    #[error(transparent)]
+    Material(#[from] MaterialError),
+    /// The force scheme does not fit the estimators.
+    #[error(transparent)]
+    ForceSetup(#[from] ForceSetupError),
+    /// The time step is not a positive finite number.
+    ///
+    /// # How to fix
+    /// Give dt > 0.
+    #[error("time step dt = {dt} must be positive and finite")]
+    InvalidTimeStep {
+        /// The value given.
+        dt: Real,
+    },
+    /// The time step is above the estimated explicit stability limit.
+    ///
+    /// # How to fix
+    /// Use dt ≤ the safe value, or enable sub-stepping.
+    #[error("time step dt = {dt:.3e} exceeds the stable limit: estimated critical dt = {critical:.3e} (safe dt = 0.9 × that = {safe:.3e}); lower dt or enable sub-stepping")]
+    TimeStepTooLarge {
+        /// The value given.
+        dt: Real,
+        /// Estimated critical dt = 2/ω_max.
+        critical: Real,
+        /// 0.9 × critical.
+        safe: Real,
+    },
+    /// A time step chosen as a fraction of the stable estimate ([`TimeStep::Stable`]) has no
+    /// estimate to take it from: the stability check is off, or the sheet has no stiffness
+    /// (the estimate is infinite), or the fraction is not in (0, 1].
+    ///
+    /// # How to fix
+    /// Give a fixed dt ([`TimeStep::Fixed`]), or turn the stability check on, or give a
+    /// fraction in (0, 1].
+    #[error("no stable-step estimate to choose dt from ({why}); give a fixed dt")]
+    NoStableEstimate {
+        /// Why there is none.
+        why: &'static str,
+    },
+    /// A constrained or loaded vertex index is out of range.
+    ///
+    /// # How to fix
+    /// Use indices in 0..n_vertices.
+    #[error("{subject}: vertex index {index} is out of range (mesh has {n_vertices} vertices)")]
+    VertexOutOfRange {
+        /// Which pin group or load.
+        subject: Subject,
+        /// The index given.
+        index: usize,
+        /// Number of vertices.
+        n_vertices: usize,
+    },
+    /// A vertex is pinned by two groups.
+    ///
+    /// # How to fix
+    /// Put every vertex in at most one pin group.
+    #[error("{vertex} is pinned by two groups ({first} and {second}); put it in one group only")]
+    DoublyPinned {
+        /// The vertex.
+        vertex: VertexId,
+        /// First group index.
+        first: usize,
+        /// Second group index.
+        second: usize,
+    },
+    /// A load or motion parameter is not finite or out of range.
+    ///
+    /// # How to fix
+    /// See the message; all parameters must be finite.
+    #[error("invalid {subject}: {why}")]
+    InvalidParameter {
+        /// Which pin group or load.
+        subject: Subject,
+        /// Why it was refused.
+        why: String,
+    },
+    /// A NaN or infinite value appeared during a step; the state was left at the last good step.
+    ///
+    /// # How to fix
+    /// Lower dt, raise damping, or check loads; the named term is the largest energy term at the
+    /// vertex.
+    #[error("step {step} (t = {time:.6e}): non-finite {quantity} at {vertex} (dominant term: {term}); state kept at the last good step — lower dt or check the loads")]
+    NonFinite {
+        /// The step that failed (0-based count of completed steps before it).
+        step: u64,
+        /// Simulated time at the start of that step.
+        time: Real,
+        /// The first offending vertex.
+        vertex: VertexId,
+        /// `"position"`, `"velocity"` or `"force"`.
+        quantity: &'static str,
+        /// `"stretch"`, `"bend"`, `"coupling"` or `"external"`.
+        term: &'static str,
+    },
+    /// The mechanical energy grew beyond what the loads supplied by more than the largest
+    /// energy scale seen before: an instability.
+    ///
+    /// # How to fix
+    /// Lower dt, or turn on sub-stepping (which renews the stable-step estimate as the sheet
+    /// stiffens), or raise damping.
+    #[error("step {step} (t = {time:.6e}): energy blow-up, mechanical energy {energy:.3e} exceeds the supplied budget {budget:.3e} by more than the largest energy scale seen before (largest density at {vertex}, term {term}); state kept at the last good step — lower dt or turn on sub-stepping (time.substep = true)")]
+    EnergyBlowUp {
+        /// The step that failed.
+        step: u64,
+        /// Simulated time.
+        time: Real,
+        /// The vertex with the largest energy density.
+        vertex: VertexId,
+        /// Its dominant term.
+        term: &'static str,
+        /// Mechanical energy found (J).
+        energy: Real,
+        /// Initial mechanical energy plus external and pin work (J).
+        budget: Real,
+    },
+    /// The surface collapsed at a vertex during the motion: the deformed metric determinant of
+    /// its jet fit fell to ≤ 1e-8 × rest.
+    ///
+    /// # How to fix
+    /// Usually a fold narrower than the two-ring jet stencil closed onto the vertex (the mesh is
+    /// too coarse for the bending stiffness: refine it or raise the bending modulus ξ); else the
+    /// sheet was crushed by the loads or an unstable step (lower them or dt).
+    #[error("step {step} (t = {time:.6e}): the surface collapsed at {vertex} (area ratio a/A = {ratio:.3e}); state kept at the last good step — usually a fold narrower than the mesh can represent: refine the mesh or raise material.bend (else lower the loads or dt)")]
+    Collapsed {
+        /// The step that failed.
+        step: u64,
+        /// Simulated time.
+        time: Real,
+        /// The vertex.
+        vertex: VertexId,
+        /// det(a)/det(A) found.
+        ratio: Real,
+    },
+    /// `step` was called again after an error.
+    #[error("the simulation stopped at step {step} after an error; build a new one to continue")]
+    Stopped {
+        /// The step at which it stopped.
+        step: u64,
+    },
+}

@@ -1,0 +1,151 @@
+//! External loads: gravity (a body force per unit mass), region forces, wind drag; their
+//! validation and their nodal forces.
+
+use crate::ids::VertexId;
+use crate::math::{Real, Vec3};
+
+use super::error::{SimError, Subject};
+use super::Simulation;
+
+/// An external load.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Load {
+    /// Body force per unit mass F (eq 1), e.g. gravity (0, 0, −9.81): nodal force m_i g.
+    Gravity {
+        /// Acceleration g (m/s²).
+        acceleration: Vec3,
+    },
+    /// A total force spread over a vertex set in proportion to rest area, active for
+    /// `start ≤ t < end` (the paper's pull at the centre, then release).
+    Region {
+        /// Name used in messages.
+        name: String,
+        /// Loaded vertices.
+        vertices: Vec<VertexId>,
+        /// Total force (N).
+        force: Vec3,
+        /// Start time (s).
+        start: Real,
+        /// End time (s); may be infinite.
+        end: Real,
+    },
+    /// Aerodynamic drag on the sheet's normal motion relative to a wind (a flag):
+    /// F_i = k A_i ((w − v_i) · n_i) n_i, with n_i the current vertex normal.
+    Wind {
+        /// Wind velocity w (m/s).
+        velocity: Vec3,
+        /// Drag coefficient k (kg/(m² s)).
+        drag: Real,
+    },
+}
+
+/// Checks load number `index` of a simulation of `n` vertices: finite parameters, vertex
+/// indices in range, a non-empty region, start ≤ end.
+pub(super) fn validate_load(load: &Load, index: usize, n: usize) -> Result<(), SimError> {
+    let subject = || Subject::Load { index };
+    let bad = |what: &str, why: &str| {
+        Err(SimError::InvalidParameter {
+            subject: subject(),
+            why: format!("{what}: {why}"),
+        })
+    };
+    match load {
+        Load::Gravity { acceleration } => {
+            if !acceleration.iter().all(|c| c.is_finite()) {
+                return bad("gravity", "acceleration must be finite");
+            }
+        }
+        Load::Region {
+            name,
+            vertices,
+            force,
+            start,
+            end,
+        } => {
+            let what = format!("region load `{name}`");
+            if vertices.is_empty() {
+                return bad(&what, "selects no vertex");
+            }
+            if let Some(v) = vertices.iter().find(|v| v.idx() >= n) {
+                return Err(SimError::VertexOutOfRange {
+                    subject: subject(),
+                    index: v.idx(),
+                    n_vertices: n,
+                });
+            }
+            if !force.iter().all(|c| c.is_finite()) || !start.is_finite() || end.is_nan() {
+                return bad(
+                    &what,
+                    "force and start must be finite, end finite or infinite",
+                );
+            }
+            if end < start {
+                return bad(&what, "end time is before start time");
+            }
+        }
+        Load::Wind { velocity, drag } => {
+            if !(velocity.iter().all(|c| c.is_finite()) && drag.is_finite() && *drag >= 0.0) {
+                return bad("wind", "velocity must be finite and drag ≥ 0");
+            }
+        }
+    }
+    Ok(())
+}
+
+impl Simulation {
+    /// The sum of the gravity loads' accelerations.
+    pub(super) fn gravity_acceleration(&self) -> Vec3 {
+        self.loads
+            .iter()
+            .filter_map(|l| match l {
+                Load::Gravity { acceleration } => Some(*acceleration),
+                _ => None,
+            })
+            .sum()
+    }
+
+    /// The non-gravity external nodal forces at time t and the current state into
+    /// `self.external` (N); gravity, m_i g, is added in the update itself. Nothing to do (the
+    /// buffer stays empty, or is emptied) when every load is gravity.
+    pub(super) fn assemble_external(&mut self, t: Real) {
+        if self.loads.iter().all(|l| matches!(l, Load::Gravity { .. })) {
+            self.external.clear();
+            return;
+        }
+        // Sized once (the loads are public: one may be added after construction).
+        self.external.resize(self.masses.len(), Vec3::zeros());
+        let ext = &mut self.external;
+        ext.iter_mut().for_each(|f| *f = Vec3::zeros());
+        for load in &self.loads {
+            match load {
+                Load::Gravity { .. } => {}
+                Load::Region {
+                    vertices,
+                    force,
+                    start,
+                    end,
+                    ..
+                } => {
+                    if t >= *start && t < *end {
+                        let total: Real = vertices
+                            .iter()
+                            .map(|v| self.reference.rest_areas[v.idx()])
+                            .sum();
+                        for v in vertices {
+                            ext[v.idx()] += force * (self.reference.rest_areas[v.idx()] / total);
+                        }
+                    }
+                }
+                Load::Wind { velocity, drag } => {
+                    for (i, f) in ext.iter_mut().enumerate() {
+                        let n = self.geometry.normal(&self.reference.estimator, i);
+                        let rel = (velocity - self.state.velocities[i]).dot(&n);
+                        if rel.is_finite() {
+                            *f += n * (drag * self.reference.rest_areas[i] * rel);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

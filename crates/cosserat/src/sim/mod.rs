@@ -1,0 +1,603 @@
+//! Time stepping: explicit symplectic Euler with implicit damping (paper eq 29 with the damping
+//! term of eq 1; spec §3.11, D9, D10), loads, pins that move, the stable-step estimate and
+//! blow-up detection.
+//!
+//! Per step of size h, for every free vertex i with lumped mass m_i = μ A_i and damping
+//! c_i = ϱ A_i:
+//! ```text
+//! v_i ← (m_i v_i + h (F_i^int + F_i^ext)) / (m_i + h c_i)      (damping implicit: stable for any ϱ)
+//! r_i ← r_i + h v_i                                             (uses the NEW velocity)
+//! ```
+//! Pinned vertices follow their prescribed motion. Forward Euler (r updated with the old v) is
+//! unconditionally unstable for undamped oscillators and is not offered.
+//!
+//! The explicit step is limited by dt < 2/ω_max with ω_max² = λ_max(M⁻¹K) (spec §5.5).
+//! [`Simulation::estimate_critical_dt`] finds λ_max by power iteration with matrix-free
+//! directional differences of the forces; a dt above 0.9 × that is refused, or sub-stepped when
+//! the caller opts in.
+//!
+//! Files: `state` (r, v, t), `pins` and `loads` (what drives the sheet), `integrator` (the
+//! update of one sub-step), `guard` (blow-up detection), `stability` (dt estimate, [`TimeStep`]),
+//! `error` ([`SimError`]); this file holds [`Simulation`] and the step that runs them in order.
+
+mod error;
+mod guard;
+mod integrator;
+mod loads;
+mod pins;
+mod stability;
+mod state;
+
+use std::time::Instant;
+
+use crate::diagnostics::{self, vec_bytes, StageTimings};
+use crate::forces::{ForceScheme, InternalEnergy, InternalForces, VertexStress};
+use crate::geometry::{
+    EstimatorKind, EstimatorOptions, MaterialChart, ReferenceGeometry, StepGeometry, VertexGeometry,
+};
+use crate::ids::VertexId;
+use crate::material::CosseratMaterial;
+use crate::math::{Point3, Real, Vec3};
+use crate::mesh::Mesh;
+use crate::mesh::MeshTopology;
+
+pub use error::{SimError, Subject};
+pub use loads::Load;
+pub use pins::{PinGroup, PinMotion};
+pub use stability::{TimeStep, NICE_MANTISSAS, RECHECK_INTERVAL};
+pub use state::State;
+
+use guard::Guard;
+use stability::{nice_floor, Renewal};
+
+/// Options of [`Simulation::try_new`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimOptions {
+    /// Material chart (default: the mesh's (x, y) projection is NOT assumed; give
+    /// [`MaterialChart::Global`] for flat patterns or [`MaterialChart::Tangent`]).
+    pub chart: MaterialChart,
+    /// Estimators (default: jet with two-ring stencils everywhere, which the energy needs for an
+    /// accurate bending spectrum: the lowest bending eigenvalue of a 12×12 simply supported plate
+    /// is 11% below the continuum value with two-ring stencils and 27% below with adaptive ones).
+    pub estimator: EstimatorOptions,
+    /// Force assembly (default variational).
+    pub scheme: ForceScheme,
+    /// Time step (default 1 ms; see [`TimeStep`]).
+    pub dt: TimeStep,
+    /// Sub-step when dt is above the stable estimate instead of refusing it (default false).
+    /// The estimate is then also renewed every [`RECHECK_INTERVAL`] steps at the current state
+    /// (a stretched or folded sheet can be stiffer than at rest), and the sub-step count follows
+    /// it, up or down.
+    pub substep: bool,
+    /// Skip the stable-step check entirely (for reproducing unstable runs; default false).
+    pub skip_stability_check: bool,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        Self {
+            chart: MaterialChart::Tangent { reference_shift: 0 },
+            estimator: EstimatorOptions {
+                stencil: crate::geometry::JetStencil::TwoRing,
+                ..EstimatorOptions::default()
+            },
+            scheme: ForceScheme::Variational,
+            dt: TimeStep::Fixed(1e-3),
+            substep: false,
+            skip_stability_check: false,
+        }
+    }
+}
+
+/// Energies of the current state (J).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Energies {
+    /// ½ Σ m_i |v_i|².
+    pub kinetic: Real,
+    /// Internal energy by term.
+    pub internal: InternalEnergy,
+    /// Potential of the gravity loads, −Σ m_i g · r_i.
+    pub gravity: Real,
+}
+
+impl Energies {
+    /// kinetic + internal + gravity.
+    #[must_use]
+    pub fn total(&self) -> Real {
+        self.kinetic + self.internal.total() + self.gravity
+    }
+}
+
+/// What one call of [`Simulation::step`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// Completed steps after this one.
+    pub step: u64,
+    /// Time after this step.
+    pub time: Real,
+    /// Sub-steps taken.
+    pub substeps: u32,
+    /// Energies at the start of the last sub-step (internal at r_n, kinetic at v_n).
+    pub energies: Energies,
+    /// Largest vertex speed after the step.
+    pub max_speed: Real,
+    /// Vertices with a degenerate geometry estimate in the last sub-step.
+    pub degenerate_vertices: usize,
+    /// Wall-clock time of each stage, summed over the sub-steps.
+    pub timings: StageTimings,
+}
+
+/// A running simulation: the mesh, its rest state, the material, the state, the pins and
+/// loads, and the step's buffers. Read it through the accessors; change it through
+/// [`Self::state_mut`], [`Self::set_load`] and [`Self::set_dt`] between steps.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    topology: MeshTopology,
+    reference: ReferenceGeometry,
+    material: CosseratMaterial,
+    state: State,
+    pins: Vec<PinGroup>,
+    loads: Vec<Load>,
+    /// Time step (s) and its sub-steps.
+    dt: Real,
+    substeps: u32,
+    /// The stable-step estimate (s), `None` when the check was skipped.
+    critical_dt: Option<Real>,
+    /// Per-step geometry (the paper's scheme stores every vertex; the sweep only the padded
+    /// positions and the degenerate list).
+    geometry: StepGeometry,
+    internal: InternalForces,
+    /// Internal nodal forces of the last evaluation (N).
+    internal_forces: Vec<Vec3>,
+    /// Lumped masses m_i = μ A_i (kg).
+    masses: Vec<Real>,
+    /// The pin group of every vertex (`None`: free).
+    pinned: Vec<Option<u32>>,
+    /// Non-gravity external nodal forces (N): empty while every load is gravity (sized by the
+    /// first step that has another load).
+    external: Vec<Vec3>,
+    /// The step's start state, restored when a check fails.
+    backup: (Vec<Point3>, Vec<Vec3>),
+    /// Buffers of the stable-step renewal (sub-stepping only).
+    renewal: Option<Box<Renewal>>,
+    guard: Guard,
+    /// Whether `step` records stage timings ([`Self::set_timing`]).
+    timing: bool,
+}
+
+impl Simulation {
+    /// Builds a simulation at rest at the mesh's positions (which are the rest shape).
+    ///
+    /// # Errors
+    /// Mesh, rest-state, material or force-scheme errors; invalid pins or loads; a dt that is
+    /// not positive, or above the stable estimate without `substep`; a [`TimeStep::Stable`]
+    /// without an estimate ([`SimError::NoStableEstimate`]).
+    pub fn try_new(
+        mesh: Mesh,
+        material: CosseratMaterial,
+        pins: Vec<PinGroup>,
+        loads: Vec<Load>,
+        options: &SimOptions,
+    ) -> Result<Self, SimError> {
+        material.validate()?;
+        if let TimeStep::Fixed(dt) = options.dt {
+            if !(dt > 0.0 && dt.is_finite()) {
+                return Err(SimError::InvalidTimeStep { dt });
+            }
+        }
+        let Mesh {
+            positions,
+            topology,
+        } = mesh;
+        let n = topology.n_vertices();
+        let mut reference =
+            ReferenceGeometry::new(&topology, &positions, &options.chart, options.estimator)?;
+        if options.scheme == ForceScheme::Variational && reference.estimator.jet.is_some() {
+            // Jets with variational forces never read the LSQ-1 operator (the paper's
+            // Christoffel symbols and divergence): drop it.
+            reference.estimator.gradient = None;
+        }
+        let internal = InternalForces::new(&topology, &reference, options.scheme)?;
+        let pinned = pins::pin_map(&pins, n)?;
+        for (index, load) in loads.iter().enumerate() {
+            loads::validate_load(load, index, n)?;
+        }
+        let masses: Vec<Real> = reference
+            .rest_areas
+            .iter()
+            .map(|a| material.density * a)
+            .collect();
+        let mut sim = Self {
+            geometry: StepGeometry::default(),
+            internal_forces: vec![Vec3::zeros(); n],
+            external: Vec::new(),
+            backup: (positions.clone(), vec![Vec3::zeros(); n]),
+            state: State {
+                velocities: vec![Vec3::zeros(); n],
+                positions,
+                time: 0.0,
+                step: 0,
+            },
+            topology,
+            reference,
+            material,
+            pins,
+            loads,
+            dt: 0.0,
+            substeps: 1,
+            critical_dt: None,
+            internal,
+            masses,
+            pinned,
+            renewal: None,
+            guard: Guard::default(),
+            timing: false,
+        };
+        let critical = if options.skip_stability_check {
+            None
+        } else {
+            let mut buffers = Renewal::new(&sim.pinned);
+            let critical = sim.power_iteration(&mut buffers, 40);
+            sim.critical_dt = Some(critical);
+            if options.substep {
+                sim.renewal = Some(Box::new(buffers));
+            }
+            Some(critical)
+        };
+        let dt = match options.dt {
+            TimeStep::Fixed(dt) => dt,
+            TimeStep::Stable { fraction } => {
+                let why = if !(fraction > 0.0 && fraction <= 1.0) {
+                    Some("the fraction must be in (0, 1]")
+                } else {
+                    match critical {
+                        None => Some("the stability check is off"),
+                        Some(c) if !c.is_finite() => {
+                            Some("the sheet has no stiffness to estimate it from")
+                        }
+                        Some(_) => None,
+                    }
+                };
+                if let Some(why) = why {
+                    return Err(SimError::NoStableEstimate { why });
+                }
+                nice_floor(fraction * critical.unwrap_or(Real::INFINITY))
+            }
+        };
+        sim.apply_dt(dt, critical, options.substep)?;
+        sim.evaluate_internal();
+        Ok(sim)
+    }
+
+    /// The mesh connectivity.
+    #[must_use]
+    pub fn topology(&self) -> &MeshTopology {
+        &self.topology
+    }
+
+    /// The rest state: estimators, rest metric and curvature, rest areas and positions.
+    #[must_use]
+    pub fn reference(&self) -> &ReferenceGeometry {
+        &self.reference
+    }
+
+    /// The material.
+    #[must_use]
+    pub fn material(&self) -> &CosseratMaterial {
+        &self.material
+    }
+
+    /// Positions, velocities, time, step count.
+    #[must_use]
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// The state, to edit between steps (e.g. initial velocities). The next step re-evaluates
+    /// the forces at the positions it finds; pinned vertices are moved to their motion's
+    /// position at the end of the next step.
+    pub fn state_mut(&mut self) -> &mut State {
+        &mut self.state
+    }
+
+    /// The pin groups.
+    #[must_use]
+    pub fn pins(&self) -> &[PinGroup] {
+        &self.pins
+    }
+
+    /// The loads.
+    #[must_use]
+    pub fn loads(&self) -> &[Load] {
+        &self.loads
+    }
+
+    /// Replaces load `index` (e.g. a gust changing the wind) after checking it as at
+    /// construction.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] or [`SimError::VertexOutOfRange`] naming
+    /// [`Subject::Load`]; the load is then unchanged.
+    ///
+    /// # Panics
+    /// When `index` is not below the number of loads.
+    pub fn set_load(&mut self, index: usize, load: Load) -> Result<(), SimError> {
+        loads::validate_load(&load, index, self.n_vertices())?;
+        self.loads[index] = load;
+        Ok(())
+    }
+
+    /// Sub-steps per step (1 unless sub-stepping is on and dt is above the stable step).
+    #[must_use]
+    pub fn substeps(&self) -> u32 {
+        self.substeps
+    }
+
+    /// The stable-step estimate (s); `None` when the stability check was skipped.
+    #[must_use]
+    pub fn critical_dt(&self) -> Option<Real> {
+        self.critical_dt
+    }
+
+    /// The per-step geometry of the last evaluation (see [`Self::vertex_geometry`] for one
+    /// vertex's values under the default scheme, which stores none).
+    #[must_use]
+    pub fn geometry(&self) -> &StepGeometry {
+        &self.geometry
+    }
+
+    /// The internal-force evaluator.
+    #[must_use]
+    pub fn internal(&self) -> &InternalForces {
+        &self.internal
+    }
+
+    /// The internal-force evaluator, for its diagnostics (e.g.
+    /// [`InternalForces::set_split_timing`]).
+    pub fn internal_mut(&mut self) -> &mut InternalForces {
+        &mut self.internal
+    }
+
+    /// Internal nodal forces of the last evaluation (N), per vertex.
+    #[must_use]
+    pub fn internal_forces(&self) -> &[Vec3] {
+        &self.internal_forces
+    }
+
+    /// Lumped masses m_i = μ A_i (kg), per vertex.
+    #[must_use]
+    pub fn masses(&self) -> &[Real] {
+        &self.masses
+    }
+
+    /// Turns the per-stage timings of [`StepReport::timings`] on or off (off by default: no
+    /// clock is read in the step).
+    pub fn set_timing(&mut self, on: bool) {
+        self.timing = on;
+    }
+
+    /// Number of vertices.
+    #[must_use]
+    pub fn n_vertices(&self) -> usize {
+        self.topology.n_vertices()
+    }
+
+    /// The geometry of vertex `i` at the last evaluation (the start of the last step's last
+    /// sub-step, or the last [`Self::energies`] call): frame, metric, curvature and jet second
+    /// derivatives. The default scheme stores none of these per step; this computes the
+    /// vertex's jet estimate from the positions of that evaluation, bitwise what the step
+    /// computed (see [`StepGeometry::vertex`]).
+    #[must_use]
+    pub fn vertex_geometry(&self, i: usize) -> VertexGeometry {
+        self.geometry.vertex(&self.reference.estimator, i)
+    }
+
+    /// Strains, stresses and energy densities of vertex `i` at the last evaluation (see
+    /// [`Self::vertex_geometry`] and [`InternalForces::vertex_stress`]).
+    #[must_use]
+    pub fn vertex_stress(&self, i: usize) -> VertexStress {
+        self.internal
+            .vertex_stress(&self.reference, &self.material, &self.geometry, i)
+    }
+
+    /// [`Self::vertex_stress`] of every vertex, in index order.
+    pub fn vertex_stresses(&self) -> impl Iterator<Item = VertexStress> + '_ {
+        (0..self.n_vertices()).map(|i| self.vertex_stress(i))
+    }
+
+    /// True when vertex `v` is pinned.
+    #[must_use]
+    pub fn is_pinned(&self, v: usize) -> bool {
+        self.pinned[v].is_some()
+    }
+
+    /// Recomputes the geometry and internal forces at the current positions (also refreshing
+    /// the per-vertex stresses and energy densities in [`Self::internal`]) and returns the
+    /// energies.
+    pub fn energies(&mut self) -> Energies {
+        let internal = self.evaluate_internal();
+        let measured = self.measure(self.gravity_acceleration());
+        Energies {
+            kinetic: measured.kinetic,
+            internal,
+            gravity: measured.gravity,
+        }
+    }
+
+    /// Geometry and internal forces at the current positions into the step's buffers; returns
+    /// the internal energy by term. The variational scheme runs geometry and forces in one
+    /// sweep (bitwise the same results as the two calls of the paper's path).
+    fn evaluate_internal(&mut self) -> InternalEnergy {
+        if let Some(e) = self.internal.evaluate_fused(
+            &self.reference.estimator,
+            &self.reference,
+            &self.material,
+            &self.state.positions,
+            &mut self.geometry,
+            &mut self.internal_forces,
+        ) {
+            return e;
+        }
+        self.reference
+            .estimator
+            .update(&self.topology, &self.state.positions, &mut self.geometry);
+        self.internal.compute(
+            &self.reference,
+            &self.material,
+            &self.geometry,
+            &self.state.positions,
+            &mut self.internal_forces,
+        )
+    }
+
+    /// Advances by `dt` (in `substeps` sub-steps).
+    ///
+    /// # Errors
+    /// [`SimError::NonFinite`], [`SimError::EnergyBlowUp`] or [`SimError::Collapsed`] naming the
+    /// step, time, vertex and term; the state is then left at the last good step (never reset to
+    /// the initial state) and further calls return [`SimError::Stopped`].
+    pub fn step(&mut self) -> Result<StepReport, SimError> {
+        if self.guard.failed {
+            return Err(SimError::Stopped {
+                step: self.state.step,
+            });
+        }
+        self.renew_estimate();
+        if self.timing {
+            diagnostics::begin();
+        }
+        let step_start = self.timing.then(Instant::now);
+        let advanced = self.advance();
+        let mut timings = diagnostics::end();
+        let (energies, max_speed, degenerate) = advanced?;
+        self.state.step += 1;
+        if let Some(start) = step_start {
+            let inner = timings.geometry + timings.stress + timings.membrane + timings.divergence;
+            timings.integration = start.elapsed().saturating_sub(inner);
+        }
+        Ok(StepReport {
+            step: self.state.step,
+            time: self.state.time,
+            substeps: self.substeps,
+            energies,
+            max_speed,
+            degenerate_vertices: degenerate,
+            timings,
+        })
+    }
+
+    /// The sub-steps of [`Self::step`]: per sub-step the internal forces, the external loads,
+    /// the explicit update (`integrator::explicit`) and the checks (`guard`). Returns the last
+    /// sub-step's energies, maximum speed (m/s) and degenerate-vertex count.
+    fn advance(&mut self) -> Result<(Energies, Real, usize), SimError> {
+        let (t0, step0) = (self.state.time, self.state.step);
+        let h = self.dt / Real::from(self.substeps);
+        let gravity = self.gravity_acceleration();
+        let mut last = (Energies::default(), 0.0, 0);
+        for s in 0..self.substeps {
+            let t = t0 + h * Real::from(s);
+            let internal = self.evaluate_internal();
+            let degenerate = self.geometry.degenerate.len();
+            self.assemble_external(t);
+            let t1 = t + h;
+            // One pass: the measurements at (r_n, v_n), the backup of the step's start state
+            // (first sub-step), and the update to (r_n+1, v_n+1). The checks of r_n run after
+            // it; if they fail, `fail` restores the backup, so the state is left at the last
+            // good step exactly as if they had run first.
+            let pass = self.explicit_pass(h, t1, gravity, s == 0);
+            let energies = Energies {
+                kinetic: pass.measured.kinetic,
+                internal,
+                gravity: pass.measured.gravity,
+            };
+            if let Err(e) = self.check(step0, t, &energies, &pass.measured) {
+                return Err(self.fail(e));
+            }
+            if let Some((vertex, quantity)) = pass.bad {
+                let term = self.term_at(vertex);
+                return Err(self.fail(SimError::NonFinite {
+                    step: step0,
+                    time: t0,
+                    vertex,
+                    quantity,
+                    term,
+                }));
+            }
+            if let Some(b) = self.guard.budget.as_mut() {
+                *b += pass.work;
+            }
+            self.guard.pending_pin_work = self
+                .pins
+                .iter()
+                .any(|p| !matches!(p.motion, PinMotion::Fixed))
+                .then_some((t, t1, pass.pin_dot));
+            self.state.time = t1;
+            last = (energies, pass.speed2.sqrt(), degenerate);
+        }
+        Ok(last)
+    }
+
+    /// Maximum distance of any vertex from its rest position (m).
+    #[must_use]
+    pub fn max_displacement(&self) -> Real {
+        self.state
+            .positions
+            .iter()
+            .zip(&self.reference.rest_positions)
+            .map(|(p, r)| (p - r).norm())
+            .fold(0.0, Real::max)
+    }
+
+    /// Bytes held by the simulation's heap buffers (the sum of their `Vec` capacities times the
+    /// element sizes): state, rest geometry and fitting operators, per-step geometry, force
+    /// evaluator and integrator buffers. The topology is counted from the lengths of its public
+    /// slices (faces, one-rings, vertex faces) plus one offset per vertex for each, so that part
+    /// is a close lower bound. Pin groups and loads are counted by their vertex lists.
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        let topo = &self.topology;
+        let n = topo.n_vertices();
+        let mut ring = 0;
+        let mut vf = 0;
+        for v in 0..n {
+            ring += topo.one_ring(VertexId(v as u32)).len();
+            vf += topo.vertex_faces(VertexId(v as u32)).len();
+        }
+        let topology = std::mem::size_of_val(topo.faces())
+            + (ring + vf) * std::mem::size_of::<u32>()
+            + 2 * (n + 1) * std::mem::size_of::<u32>();
+        let state = vec_bytes(&self.state.positions) + vec_bytes(&self.state.velocities);
+        let reference = self.reference.estimator.heap_bytes()
+            + self.reference.rest.heap_bytes()
+            + vec_bytes(&self.reference.rest_areas)
+            + vec_bytes(&self.reference.rest_positions);
+        let pins: usize = self.pins.iter().map(|p| vec_bytes(&p.vertices)).sum();
+        let loads: usize = self
+            .loads
+            .iter()
+            .map(|l| match l {
+                Load::Region { vertices, .. } => vec_bytes(vertices),
+                _ => 0,
+            })
+            .sum();
+        topology
+            + state
+            + reference
+            + self.geometry.heap_bytes()
+            + self.internal.heap_bytes()
+            + vec_bytes(&self.internal_forces)
+            + vec_bytes(&self.masses)
+            + vec_bytes(&self.pinned)
+            + vec_bytes(&self.external)
+            + vec_bytes(&self.backup.0)
+            + vec_bytes(&self.backup.1)
+            + pins
+            + loads
+    }
+
+    /// Which estimator set the simulation uses.
+    #[must_use]
+    pub fn estimator(&self) -> EstimatorKind {
+        self.reference.estimator.options.kind
+    }
+}
