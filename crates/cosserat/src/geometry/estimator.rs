@@ -407,7 +407,7 @@ pub(crate) fn is_degenerate(g: &VertexGeometry) -> bool {
 
 /// The jet geometry of vertex `i` from positions padded to four lanes: the stencil sums of the
 /// step (AVX + FMA where the CPU has them, see `parallel::has_avx`; bitwise [`jet_at`]'s sums
-/// without them) and the scalar [`crate::kernel::jet_geometry`], bitwise equal to the lane of a
+/// without them) and the scalar [`super::jet::jet_geometry`], bitwise equal to the lane of a
 /// four-vertex batch of the simulation's sweep that computed vertex `i`.
 #[inline]
 pub(crate) fn jet_geometry_at(jet: &JetOperator, padded: &[Lanes], i: usize) -> JetGeom<Real> {

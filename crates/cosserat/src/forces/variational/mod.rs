@@ -5,7 +5,7 @@
 //! ```text
 //! F_j = − Σ_{i : j ∈ S_i ∪ {i}} Σ_k w_ijk H_k(i)  +  Σ_{f ∋ j} F_f,j
 //! ```
-//! with H_k(i) = A_i G_k(i) the generalized stresses of [`crate::kernel::variational_stress`],
+//! with H_k(i) = A_i G_k(i) the generalized stresses of [`kernel::variational_stress`],
 //! w_ijk the jet weights (w_iik = −Σ_l w_ilk) and F_f,j the P1 membrane force of face f on its
 //! corner j.
 //!
