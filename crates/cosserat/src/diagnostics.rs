@@ -2,8 +2,8 @@
 //! simulation's buffers.
 //!
 //! Timing is one hook, off by default: [`crate::sim::Simulation::set_timing`] turns it on, and
-//! the step then records each stage with [`clock`] / [`record`] into a per-thread accumulator
-//! ([`begin`] … [`end`]), about a dozen clock reads per step, never per vertex. The numerics
+//! the step then records each stage with `clock` / `record` into a per-thread accumulator
+//! (`begin` … `end`), about a dozen clock reads per step, never per vertex. The numerics
 //! take no timing arguments: `Estimator::update` and `InternalForces::compute` are the same
 //! functions timed or not, and with timing off no clock is read.
 

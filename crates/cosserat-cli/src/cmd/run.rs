@@ -573,7 +573,7 @@ pub fn execute(
         sanitized: 0,
         peak_kinetic: 0.0,
         curvature: CurvatureStats::default(),
-        edge: quality(&sim.topology(), &sim.reference().rest_positions).mean_edge,
+        edge: quality(sim.topology(), &sim.reference().rest_positions).mean_edge,
         worst_crease: (0.0, 0, 0.0),
     };
     let pb = if progress {

@@ -53,7 +53,7 @@ pub(crate) fn sym_entries(x: &Mat2) -> [Real; 3] {
 /// For symmetric X (every strain of the model) this is `tr(Ai X) Ai + 2 Ai X Ai`; for general X
 /// it is the exact eq-19 contraction, which depends only on sym(X). `rest_inv` is symmetric (its
 /// upper triangle is read). The one implementation of C is the lane-generic
-/// [`law::c_apply`]; this is its nalgebra-typed face. Output: contravariant,
+/// `law::c_apply` (crate-private); this is its nalgebra-typed face. Output: contravariant,
 /// symmetric, element (α, β) = `(C[X])^αβ`; units of X. Linear in X.
 #[must_use]
 pub fn c_apply(rest_inv: &Contravariant2, x: &Covariant2) -> Contravariant2 {

@@ -24,7 +24,7 @@
 //!   spec §1.6. Consequences: energy-consistent forces (checked by finite differences),
 //!   symmetric stiffness, exact linear and angular momentum balance, and free edges with no
 //!   special treatment (traction-free and M_nn = 0 are natural conditions).
-//!   The sweep is [`variational`]: its per-vertex kernel (`variational::kernel`), the scatter
+//!   The sweep is `variational` (crate-private): its per-vertex kernel (`variational::kernel`), the scatter
 //!   (`variational::scatter`), the P1 faces (`variational::membrane`) and the schedule that
 //!   makes the results bitwise the same for any thread count (`variational::sweep`).
 //! * [`ForceScheme::PaperDivergence`] (`paper`; paper §5.3–5.4, spec §3.9 X-form): per vertex N^αβ =
@@ -280,7 +280,7 @@ impl InternalForces {
         }
     }
 
-    /// Runs the variational sweep ([`variational`]) in `parts` parts with the geometry from
+    /// Runs the variational sweep (`variational`) in `parts` parts with the geometry from
     /// `source`: forces into `forces`, the accumulators and chunk summaries into the
     /// evaluator's buffers. Records the phase times (geometry: jet geometry, stresses and the
     /// scatter of the jet terms; membrane: the faces; divergence: the final assembly; with
@@ -339,7 +339,7 @@ impl InternalForces {
     }
 
     /// The geometry update ([`Estimator::update`]) and [`Self::compute`] of the variational
-    /// scheme in one sweep ([`variational`]): jet geometry, stresses and the scatter of the jet
+    /// scheme in one sweep (`variational`): jet geometry, stresses and the scatter of the jet
     /// terms in one pass over the vertices, four per SIMD register, then the membrane faces;
     /// nothing per vertex is stored but the force accumulators. The results are bitwise those
     /// of the two calls, and of any thread count: the sweep runs in one part or in one part per

@@ -184,10 +184,10 @@ fn blocked_sweep_equals_update_then_compute() {
         let mut forces = vec![Vec3::zeros(); sim.n_vertices()];
         sim.reference()
             .estimator
-            .update(&sim.topology(), &sim.state().positions, &mut geometry);
+            .update(sim.topology(), &sim.state().positions, &mut geometry);
         let two_call = internal.compute(
-            &sim.reference(),
-            &sim.material(),
+            sim.reference(),
+            sim.material(),
             &geometry,
             &sim.state().positions,
             &mut forces,
@@ -203,7 +203,7 @@ fn blocked_sweep_equals_update_then_compute() {
             );
             assert_eq!(
                 sim.vertex_stress(i),
-                internal.vertex_stress(&sim.reference(), &sim.material(), &geometry, i),
+                internal.vertex_stress(sim.reference(), sim.material(), &geometry, i),
                 "stress at {i}"
             );
         }
