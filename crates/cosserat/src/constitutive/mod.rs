@@ -141,6 +141,19 @@ impl EnergyDensity {
     }
 }
 
+/// The law's inputs from the typed strain: the moduli and `[ε, κ, C[ε], C[κ]]` in the law's
+/// layout (symmetric parts, entries 00, 01, 11), C built from `rest_inv` = A^αβ.
+fn strained(
+    material: &CosseratMaterial,
+    rest_inv: &Contravariant2,
+    strain: &Strain,
+) -> (Moduli, [[Real; 3]; 4]) {
+    let ai = entries(&rest_inv.0);
+    let (e, k) = (sym_entries(&strain.stretch.0), sym_entries(&strain.bend.0));
+    let (ce, ck) = (law::c_apply(&ai, &e), law::c_apply(&ai, &k));
+    (Moduli::of(material), [e, k, ce, ck])
+}
+
 /// W(ε, κ) = ½ζ C(ε,ε) + ½ξ C(κ,κ) + φ C(ε,κ) at one point, by part (convention (E), spec D3;
 /// paper eq 18 with the ½ factors that make it consistent with eq 27).
 ///
@@ -152,10 +165,7 @@ pub fn energy_density(
     rest_inv: &Contravariant2,
     strain: &Strain,
 ) -> EnergyDensity {
-    let m = Moduli::of(material);
-    let ai = entries(&rest_inv.0);
-    let (e, k) = (sym_entries(&strain.stretch.0), sym_entries(&strain.bend.0));
-    let (ce, ck) = (law::c_apply(&ai, &e), law::c_apply(&ai, &k));
+    let (m, [e, k, ce, ck]) = strained(material, rest_inv, strain);
     let [stretch, bend, coupling] = law::densities(m, &e, &k, &ce, &ck);
     EnergyDensity {
         stretch,
@@ -199,10 +209,7 @@ pub fn constitutive(
     rest_inv: &Contravariant2,
     strain: &Strain,
 ) -> ConstitutiveStress {
-    let m = Moduli::of(material);
-    let ai = entries(&rest_inv.0);
-    let (e, k) = (sym_entries(&strain.stretch.0), sym_entries(&strain.bend.0));
-    let (ce, ck) = (law::c_apply(&ai, &e), law::c_apply(&ai, &k));
+    let (m, [_, _, ce, ck]) = strained(material, rest_inv, strain);
     let (nn, mm) = law::resultants(m, &ce, &ck);
     ConstitutiveStress {
         effective_membrane: Contravariant2(sym(&nn)),
