@@ -2,51 +2,48 @@
 
 use std::fmt;
 
-/// Index of a vertex in a mesh (0-based).
-#[repr(transparent)]
-#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
-pub struct VertexId(pub u32);
+/// Defines a `u32` id newtype `$name` for the element `$long` with `idx()`, `Debug` as
+/// `{$short}{id}` (e.g. `v3`) and `Display` as `{$long} {id}` (e.g. `vertex 3`).
+macro_rules! element_id {
+    ($(#[$doc:meta])* $name:ident, $short:literal, $long:literal) => {
+        $(#[$doc])*
+        #[repr(transparent)]
+        #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+        pub struct $name(pub u32);
 
-/// Index of a triangle in a mesh (0-based, in input order).
-#[repr(transparent)]
-#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
-pub struct FaceId(pub u32);
+        impl $name {
+            #[doc = concat!("The id as a `usize`, for indexing per-", $long, " arrays.")]
+            #[must_use]
+            #[inline]
+            pub fn idx(self) -> usize {
+                self.0 as usize
+            }
+        }
 
-impl VertexId {
-    /// The id as a `usize`, for indexing per-vertex arrays.
-    #[must_use]
-    #[inline]
-    pub fn idx(self) -> usize {
-        self.0 as usize
-    }
+        impl fmt::Debug for $name {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(f, concat!($short, "{}"), self.0)
+            }
+        }
+
+        impl fmt::Display for $name {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(f, concat!($long, " {}"), self.0)
+            }
+        }
+    };
 }
 
-impl FaceId {
-    /// The id as a `usize`, for indexing per-face arrays.
-    #[must_use]
-    #[inline]
-    pub fn idx(self) -> usize {
-        self.0 as usize
-    }
-}
+element_id!(
+    /// Index of a vertex in a mesh (0-based).
+    VertexId,
+    "v",
+    "vertex"
+);
 
-impl fmt::Debug for VertexId {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "v{}", self.0)
-    }
-}
-impl fmt::Display for VertexId {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "vertex {}", self.0)
-    }
-}
-impl fmt::Debug for FaceId {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "f{}", self.0)
-    }
-}
-impl fmt::Display for FaceId {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "face {}", self.0)
-    }
-}
+element_id!(
+    /// Index of a triangle in a mesh (0-based, in input order).
+    FaceId,
+    "f",
+    "face"
+);

@@ -30,6 +30,7 @@ pub mod material;
 pub mod math;
 pub mod mesh;
 mod parallel;
+pub mod rng;
 pub mod sim;
 mod simd;
 mod sweep;

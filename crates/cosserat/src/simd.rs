@@ -56,21 +56,29 @@ impl Simd for f64 {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct P4(pub [f64; 4]);
 
-macro_rules! p4_op {
-    ($tr:ident, $f:ident, $op:tt) => {
-        impl $tr for P4 {
-            type Output = P4;
-            #[inline(always)]
-            fn $f(self, o: P4) -> P4 {
-                P4(std::array::from_fn(|l| self.0[l] $op o.0[l]))
+/// Implements the binary operators `$tr::$f` (each with its `$op`) for the lane type `$ty` as
+/// `$lanewise!(self, other, $op)`, `#[inline(always)]`.
+macro_rules! lane_ops {
+    ($ty:ident, $lanewise:ident; $($tr:ident $f:ident $op:tt),+ $(,)?) => {
+        $(
+            impl $tr for $ty {
+                type Output = $ty;
+                #[inline(always)]
+                fn $f(self, o: $ty) -> $ty {
+                    $lanewise!(self, o, $op)
+                }
             }
-        }
+        )+
     };
 }
-p4_op!(Add, add, +);
-p4_op!(Sub, sub, -);
-p4_op!(Mul, mul, *);
-p4_op!(Div, div, /);
+
+/// `a $op b` lane by lane on [`P4`].
+macro_rules! p4_lanewise {
+    ($a:expr, $b:expr, $op:tt) => {
+        P4(std::array::from_fn(|l| $a.0[l] $op $b.0[l]))
+    };
+}
+lane_ops!(P4, p4_lanewise; Add add +, Sub sub -, Mul mul *, Div div /);
 
 impl Neg for P4 {
     type Output = P4;
@@ -180,22 +188,19 @@ mod avx {
         }
     }
 
-    macro_rules! a4_op {
-        ($tr:ident, $f:ident, $intr:ident) => {
-            impl $tr for A4 {
-                type Output = A4;
-                #[inline(always)]
-                fn $f(self, o: A4) -> A4 {
-                    // SAFETY: A4 values exist only where AVX was detected.
-                    A4(unsafe { $intr(self.0, o.0) })
-                }
-            }
+    /// The AVX intrinsic `$intr` applied to the registers of `a` and `b`.
+    macro_rules! a4_lanewise {
+        ($a:expr, $b:expr, $intr:tt) => {
+            // SAFETY: A4 values exist only where AVX was detected.
+            A4(unsafe { $intr($a.0, $b.0) })
         };
     }
-    a4_op!(Add, add, _mm256_add_pd);
-    a4_op!(Sub, sub, _mm256_sub_pd);
-    a4_op!(Mul, mul, _mm256_mul_pd);
-    a4_op!(Div, div, _mm256_div_pd);
+    lane_ops!(A4, a4_lanewise;
+        Add add _mm256_add_pd,
+        Sub sub _mm256_sub_pd,
+        Mul mul _mm256_mul_pd,
+        Div div _mm256_div_pd,
+    );
 
     impl Neg for A4 {
         type Output = A4;

@@ -1,6 +1,6 @@
 //! The circular cylinder in arc-length parametrization.
 
-use super::error::check;
+use super::error::check_positive;
 use super::graph::unit_square;
 use super::{ParametricSurface, SurfaceError};
 use crate::math::{Mat3x2, Point3, Real, Vec2, Vec3};
@@ -18,39 +18,15 @@ pub struct Cylinder {
     pub radius: Real,
 }
 
-impl Default for Cylinder {
-    fn default() -> Self {
-        Self { radius: 1.0 }
-    }
-}
+surface_constructors!(Cylinder, "cylinder of radius `radius`", radius = 1.0);
 
 impl Cylinder {
-    /// The cylinder of radius `radius`, unchecked (see [`Self::try_new`]).
-    #[must_use]
-    pub fn new(radius: Real) -> Self {
-        Self { radius }
-    }
-    /// As [`Self::new`], rejecting a radius that is not finite and positive.
-    ///
-    /// # Errors
-    /// [`SurfaceError::InvalidParameter`] naming `radius`.
-    pub fn try_new(radius: Real) -> Result<Self, SurfaceError> {
-        let s = Self::new(radius);
-        s.validate()?;
-        Ok(s)
-    }
     /// Checks the parameters: `radius` finite and > 0.
     ///
     /// # Errors
     /// [`SurfaceError::InvalidParameter`] naming `radius`.
     pub fn validate(&self) -> Result<(), SurfaceError> {
-        check(
-            "cylinder",
-            "radius",
-            self.radius,
-            self.radius > 0.0,
-            "finite and > 0",
-        )
+        check_positive("cylinder", "radius", self.radius)
     }
 }
 

@@ -23,7 +23,8 @@ pub enum SurfaceError {
     },
 }
 
-/// `Ok` when `value` is finite and `ok(value)`, else [`SurfaceError::InvalidParameter`].
+/// `Ok` when `value` is finite and `ok`, else [`SurfaceError::InvalidParameter`] naming
+/// `surface`, `parameter` and the `requirement` (in words).
 pub(super) fn check(
     surface: &'static str,
     parameter: &'static str,
@@ -41,4 +42,23 @@ pub(super) fn check(
             requirement,
         })
     }
+}
+
+/// [`check`] for a parameter that must only be finite (requirement `"finite"`).
+pub(super) fn check_finite(
+    surface: &'static str,
+    parameter: &'static str,
+    value: Real,
+) -> Result<(), SurfaceError> {
+    check(surface, parameter, value, true, "finite")
+}
+
+/// [`check`] for a length that must be finite and > 0, such as a radius (requirement
+/// `"finite and > 0"`).
+pub(super) fn check_positive(
+    surface: &'static str,
+    parameter: &'static str,
+    value: Real,
+) -> Result<(), SurfaceError> {
+    check(surface, parameter, value, value > 0.0, "finite and > 0")
 }

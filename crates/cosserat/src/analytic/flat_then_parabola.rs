@@ -1,7 +1,7 @@
 //! The C¹ surface z = c·max(u − u0, 0)²: flat for u ≤ u0, a parabolic cylinder beyond.
 
-use super::error::check;
-use super::graph::{unit_square, HeightField};
+use super::error::check_finite;
+use super::graph::HeightField;
 use super::SurfaceError;
 use crate::math::{Mat2, Real, Vec2};
 
@@ -21,43 +21,27 @@ pub struct FlatThenParabola {
     pub u0: Real,
 }
 
-impl Default for FlatThenParabola {
-    fn default() -> Self {
-        Self { c: 0.5, u0: 0.0 }
-    }
-}
+surface_constructors!(
+    FlatThenParabola,
+    "surface z = c·max(u − u0, 0)²",
+    c = 0.5,
+    u0 = 0.0
+);
 
 impl FlatThenParabola {
-    /// The surface z = c·max(u − u0, 0)², unchecked (see [`Self::try_new`]).
-    #[must_use]
-    pub fn new(c: Real, u0: Real) -> Self {
-        Self { c, u0 }
-    }
-    /// As [`Self::new`], rejecting non-finite parameters.
-    ///
-    /// # Errors
-    /// [`SurfaceError::InvalidParameter`] naming `c` or `u0`.
-    pub fn try_new(c: Real, u0: Real) -> Result<Self, SurfaceError> {
-        let s = Self::new(c, u0);
-        s.validate()?;
-        Ok(s)
-    }
     /// Checks the parameters: `c` and `u0` finite.
     ///
     /// # Errors
     /// [`SurfaceError::InvalidParameter`] naming the first bad parameter.
     pub fn validate(&self) -> Result<(), SurfaceError> {
-        check("flat-then-parabola", "c", self.c, true, "finite")?;
-        check("flat-then-parabola", "u0", self.u0, true, "finite")
+        check_finite("flat-then-parabola", "c", self.c)?;
+        check_finite("flat-then-parabola", "u0", self.u0)
     }
 }
 
 impl HeightField for FlatThenParabola {
     fn name(&self) -> &'static str {
         "flat-then-parabola"
-    }
-    fn domain(&self) -> (Vec2, Vec2) {
-        unit_square()
     }
     fn height(&self, uv: Vec2) -> Real {
         let s = (uv.x - self.u0).max(0.0);

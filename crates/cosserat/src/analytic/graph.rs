@@ -18,8 +18,11 @@ use crate::math::{Mat2, Mat3x2, Point3, Real, Vec2, Vec3};
 pub trait HeightField: Send + Sync {
     /// Short name used in tables and JSON (e.g. `"saddle"`).
     fn name(&self) -> &'static str;
-    /// The (u, v) rectangle `(lo, hi)` over which the surface is meshed.
-    fn domain(&self) -> (Vec2, Vec2);
+    /// The (u, v) rectangle `(lo, hi)` over which the surface is meshed; by default the square
+    /// [−1, 1]² of every graph surface of spec §6.1.
+    fn domain(&self) -> (Vec2, Vec2) {
+        unit_square()
+    }
     /// h(u, v), in the same length unit as u and v.
     fn height(&self, uv: Vec2) -> Real;
     /// The gradient (h_u, h_v) = (∂h/∂u, ∂h/∂v), dimensionless.

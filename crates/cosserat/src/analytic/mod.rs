@@ -28,6 +28,36 @@
 //! in this module are [`ParametricSurface::curvature_derivative`] and
 //! [`ParametricSurface::metric_derivative`], which difference the closed-form b_αβ and a_αβ.
 
+/// Writes `Default` and `impl $ty { new, try_new }` for a surface with the `Real` parameters
+/// `$field` (defaults `$default`): `new` takes them as given (unchecked; `$what` describes the
+/// result in its doc), `try_new` is `new` followed by the surface's own `validate`.
+macro_rules! surface_constructors {
+    ($ty:ident, $what:literal, $($field:ident = $default:expr),+) => {
+        impl Default for $ty {
+            fn default() -> Self {
+                Self { $($field: $default),+ }
+            }
+        }
+
+        impl $ty {
+            #[doc = concat!("The ", $what, ", unchecked (see [`Self::try_new`]).")]
+            #[must_use]
+            pub fn new($($field: Real),+) -> Self {
+                Self { $($field),+ }
+            }
+            /// As [`Self::new`], rejecting the parameters that [`Self::validate`] rejects.
+            ///
+            /// # Errors
+            /// [`SurfaceError::InvalidParameter`] naming the first bad parameter.
+            pub fn try_new($($field: Real),+) -> Result<Self, SurfaceError> {
+                let s = Self::new($($field),+);
+                s.validate()?;
+                Ok(s)
+            }
+        }
+    };
+}
+
 mod cylinder;
 mod error;
 mod fd;

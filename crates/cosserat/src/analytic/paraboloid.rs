@@ -1,7 +1,7 @@
 //! The elliptic paraboloid z = c(u² + v²).
 
-use super::error::check;
-use super::graph::{unit_square, HeightField};
+use super::error::check_finite;
+use super::graph::HeightField;
 use super::SurfaceError;
 use crate::math::{Mat2, Real, Vec2};
 
@@ -15,42 +15,21 @@ pub struct Paraboloid {
     pub c: Real,
 }
 
-impl Default for Paraboloid {
-    fn default() -> Self {
-        Self { c: 0.5 }
-    }
-}
+surface_constructors!(Paraboloid, "paraboloid z = c(u² + v²)", c = 0.5);
 
 impl Paraboloid {
-    /// The paraboloid z = c(u² + v²), unchecked (see [`Self::try_new`]).
-    #[must_use]
-    pub fn new(c: Real) -> Self {
-        Self { c }
-    }
-    /// As [`Self::new`], rejecting a non-finite `c`.
-    ///
-    /// # Errors
-    /// [`SurfaceError::InvalidParameter`] naming `c`.
-    pub fn try_new(c: Real) -> Result<Self, SurfaceError> {
-        let s = Self::new(c);
-        s.validate()?;
-        Ok(s)
-    }
     /// Checks the parameters: `c` finite.
     ///
     /// # Errors
     /// [`SurfaceError::InvalidParameter`] naming `c`.
     pub fn validate(&self) -> Result<(), SurfaceError> {
-        check("paraboloid", "c", self.c, true, "finite")
+        check_finite("paraboloid", "c", self.c)
     }
 }
 
 impl HeightField for Paraboloid {
     fn name(&self) -> &'static str {
         "paraboloid"
-    }
-    fn domain(&self) -> (Vec2, Vec2) {
-        unit_square()
     }
     fn height(&self, uv: Vec2) -> Real {
         self.c * (uv.x * uv.x + uv.y * uv.y)

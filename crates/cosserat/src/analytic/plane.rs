@@ -1,6 +1,6 @@
 //! The plane z = 0.
 
-use super::graph::{unit_square, HeightField};
+use super::graph::HeightField;
 use crate::math::{Mat2, Real, Vec2};
 
 /// The plane r(u, v) = (u, v, 0) over (u, v) ∈ [−1, 1]², name `"plane"`.
@@ -20,9 +20,6 @@ impl Plane {
 impl HeightField for Plane {
     fn name(&self) -> &'static str {
         "plane"
-    }
-    fn domain(&self) -> (Vec2, Vec2) {
-        unit_square()
     }
     fn height(&self, _uv: Vec2) -> Real {
         0.0

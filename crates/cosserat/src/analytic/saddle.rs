@@ -1,7 +1,7 @@
 //! The hyperbolic paraboloid (saddle) z = c(u² − v²).
 
-use super::error::check;
-use super::graph::{unit_square, HeightField};
+use super::error::check_finite;
+use super::graph::HeightField;
 use super::SurfaceError;
 use crate::math::{Mat2, Real, Vec2};
 
@@ -17,42 +17,21 @@ pub struct Saddle {
     pub c: Real,
 }
 
-impl Default for Saddle {
-    fn default() -> Self {
-        Self { c: 1.0 }
-    }
-}
+surface_constructors!(Saddle, "saddle z = c(u² − v²)", c = 1.0);
 
 impl Saddle {
-    /// The saddle z = c(u² − v²), unchecked (see [`Self::try_new`]).
-    #[must_use]
-    pub fn new(c: Real) -> Self {
-        Self { c }
-    }
-    /// As [`Self::new`], rejecting a non-finite `c`.
-    ///
-    /// # Errors
-    /// [`SurfaceError::InvalidParameter`] naming `c`.
-    pub fn try_new(c: Real) -> Result<Self, SurfaceError> {
-        let s = Self::new(c);
-        s.validate()?;
-        Ok(s)
-    }
     /// Checks the parameters: `c` finite.
     ///
     /// # Errors
     /// [`SurfaceError::InvalidParameter`] naming `c`.
     pub fn validate(&self) -> Result<(), SurfaceError> {
-        check("saddle", "c", self.c, true, "finite")
+        check_finite("saddle", "c", self.c)
     }
 }
 
 impl HeightField for Saddle {
     fn name(&self) -> &'static str {
         "saddle"
-    }
-    fn domain(&self) -> (Vec2, Vec2) {
-        unit_square()
     }
     fn height(&self, uv: Vec2) -> Real {
         self.c * (uv.x * uv.x - uv.y * uv.y)

@@ -1,6 +1,6 @@
 //! A latitude–longitude patch of the sphere.
 
-use super::error::check;
+use super::error::check_positive;
 use super::{ParametricSurface, SurfaceError};
 use crate::math::{Mat3x2, Point3, Real, Vec2, Vec3};
 
@@ -18,39 +18,15 @@ pub struct SphereCap {
     pub radius: Real,
 }
 
-impl Default for SphereCap {
-    fn default() -> Self {
-        Self { radius: 1.5 }
-    }
-}
+surface_constructors!(SphereCap, "sphere patch of radius `radius`", radius = 1.5);
 
 impl SphereCap {
-    /// The sphere patch of radius `radius`, unchecked (see [`Self::try_new`]).
-    #[must_use]
-    pub fn new(radius: Real) -> Self {
-        Self { radius }
-    }
-    /// As [`Self::new`], rejecting a radius that is not finite and positive.
-    ///
-    /// # Errors
-    /// [`SurfaceError::InvalidParameter`] naming `radius`.
-    pub fn try_new(radius: Real) -> Result<Self, SurfaceError> {
-        let s = Self::new(radius);
-        s.validate()?;
-        Ok(s)
-    }
     /// Checks the parameters: `radius` finite and > 0.
     ///
     /// # Errors
     /// [`SurfaceError::InvalidParameter`] naming `radius`.
     pub fn validate(&self) -> Result<(), SurfaceError> {
-        check(
-            "sphere",
-            "radius",
-            self.radius,
-            self.radius > 0.0,
-            "finite and > 0",
-        )
+        check_positive("sphere", "radius", self.radius)
     }
 }
 

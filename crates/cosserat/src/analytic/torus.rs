@@ -1,6 +1,6 @@
 //! A patch of the torus of revolution.
 
-use super::error::check;
+use super::error::{check, check_positive};
 use super::{ParametricSurface, SurfaceError};
 use crate::math::{Mat3x2, Point3, Real, Vec2, Vec3};
 
@@ -23,34 +23,14 @@ pub struct Torus {
     pub minor_radius: Real,
 }
 
-impl Default for Torus {
-    fn default() -> Self {
-        Self {
-            major_radius: 2.0,
-            minor_radius: 0.75,
-        }
-    }
-}
+surface_constructors!(
+    Torus,
+    "torus with core radius `major_radius` (R0) and tube radius `minor_radius` (ρ)",
+    major_radius = 2.0,
+    minor_radius = 0.75
+);
 
 impl Torus {
-    /// The torus with core radius `major_radius` (R0) and tube radius `minor_radius` (ρ),
-    /// unchecked (see [`Self::try_new`]).
-    #[must_use]
-    pub fn new(major_radius: Real, minor_radius: Real) -> Self {
-        Self {
-            major_radius,
-            minor_radius,
-        }
-    }
-    /// As [`Self::new`], rejecting parameters that are not finite with 0 < ρ < R0.
-    ///
-    /// # Errors
-    /// [`SurfaceError::InvalidParameter`] naming `minor_radius` or `major_radius`.
-    pub fn try_new(major_radius: Real, minor_radius: Real) -> Result<Self, SurfaceError> {
-        let s = Self::new(major_radius, minor_radius);
-        s.validate()?;
-        Ok(s)
-    }
     /// Checks the parameters: both finite, 0 < ρ (`minor_radius`) < R0 (`major_radius`), so that
     /// w = R0 + ρ cos v > 0 and the surface does not self-intersect.
     ///
@@ -58,7 +38,7 @@ impl Torus {
     /// [`SurfaceError::InvalidParameter`] naming the first bad parameter.
     pub fn validate(&self) -> Result<(), SurfaceError> {
         let (r0, rho) = (self.major_radius, self.minor_radius);
-        check("torus", "minor_radius", rho, rho > 0.0, "finite and > 0")?;
+        check_positive("torus", "minor_radius", rho)?;
         check(
             "torus",
             "major_radius",

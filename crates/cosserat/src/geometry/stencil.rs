@@ -15,6 +15,12 @@ use crate::mesh::MeshTopology;
 type Mat5 = SMatrix<Real, 5, 5>;
 type Vec5 = SVector<Real, 5>;
 
+/// The RMS length h = √(Σ_j |dx_j|² / n) of the `n` increments `dx` (length units; NaN for an
+/// empty slice).
+fn rms_length(dx: &[Vec2]) -> Real {
+    (dx.iter().map(|d| d.norm_squared()).sum::<Real>() / dx.len() as Real).sqrt()
+}
+
 /// Largest accepted condition number of a jet's normal matrix before the stencil is grown.
 pub const MAX_JET_CONDITION: Real = 1e8;
 
@@ -80,7 +86,7 @@ impl StencilKey {
         if dx.is_empty() {
             return None;
         }
-        let h = (dx.iter().map(|d| d.norm_squared()).sum::<Real>() / dx.len() as Real).sqrt();
+        let h = rms_length(dx);
         if !(h.is_finite() && h > 0.0) {
             return None;
         }
@@ -117,7 +123,7 @@ impl<const K: usize> Operator<K> {
     /// if any.
     fn find_table(&self, dx: &[Vec2]) -> Option<u32> {
         let key = StencilKey::new(dx)?;
-        let h = (dx.iter().map(|d| d.norm_squared()).sum::<Real>() / dx.len() as Real).sqrt();
+        let h = rms_length(dx);
         let tol = h * Real::powi(2.0, -40);
         self.index.get(&key)?.iter().copied().find(|&t| {
             let other = &self.table_increments[t as usize];
@@ -344,7 +350,7 @@ pub fn jet_weights(dx: &[Vec2]) -> Option<Vec<[Real; 5]>> {
     if dx.len() < 5 {
         return None;
     }
-    let h = (dx.iter().map(|d| d.norm_squared()).sum::<Real>() / dx.len() as Real).sqrt();
+    let h = rms_length(dx);
     if !(h.is_finite() && h > 0.0) {
         return None;
     }
@@ -415,34 +421,16 @@ pub fn build_jet_operator(
     chart: &impl ChartIncrements,
     stencil: JetStencil,
 ) -> Result<JetOperator, (VertexId, usize)> {
-    let n = topo.n_vertices();
-    let mut op = JetOperator::with_capacity(n);
-    for i in 0..n {
-        let v = VertexId(i as u32);
-        let start = match stencil {
+    build_operator(
+        topo,
+        chart,
+        |v| match stencil {
             JetStencil::Adaptive if !topo.is_boundary(v) && topo.valence(v) >= 6 => 1,
             _ => 2,
-        };
-        let mut found = None;
-        let mut last = 0;
-        for rings in start..=4 {
-            let nb = topo.k_ring(v, rings);
-            last = nb.len();
-            let dx: Vec<Vec2> = nb.iter().map(|j| chart.dx(i, j.idx())).collect();
-            // A congruent stencil seen before passed the same fit: share its table.
-            if let Some(t) = op.find_table(&dx) {
-                found = Some((nb, dx, Some(t), Vec::new()));
-                break;
-            }
-            if let Some(w) = jet_weights(&dx) {
-                found = Some((nb, dx, None, w));
-                break;
-            }
-        }
-        let (nb, dx, t, w) = found.ok_or((v, last))?;
-        op.push_vertex(nb, &dx, t, w);
-    }
-    Ok(op.finish())
+        },
+        4,
+        jet_weights,
+    )
 }
 
 /// Builds the LSQ-1 gradient operator over one-rings (two-rings where the one-ring is
@@ -454,21 +442,39 @@ pub fn build_gradient_operator(
     topo: &MeshTopology,
     chart: &impl ChartIncrements,
 ) -> Result<GradientOperator, (VertexId, usize)> {
+    build_operator(topo, chart, |_| 1, 2, gradient_weights)
+}
+
+/// The operator with the `K` weights `fit(dx)` per neighbour for every vertex v, in vertex
+/// order: v's stencil is its `k`-ring ([`MeshTopology::k_ring`] order) for the first `k` from
+/// `first_rings(v)` to `max_rings` whose increments dx_vj (from `chart`) either match a table
+/// already built (shared, see [`Operator`]) or have a fit (`fit` returns `Some`).
+///
+/// # Errors
+/// The first vertex without a fit up to `max_rings`, with the size of its largest stencil.
+fn build_operator<const K: usize>(
+    topo: &MeshTopology,
+    chart: &impl ChartIncrements,
+    first_rings: impl Fn(VertexId) -> usize,
+    max_rings: usize,
+    fit: impl Fn(&[Vec2]) -> Option<Vec<[Real; K]>>,
+) -> Result<Operator<K>, (VertexId, usize)> {
     let n = topo.n_vertices();
-    let mut op = GradientOperator::with_capacity(n);
+    let mut op = Operator::with_capacity(n);
     for i in 0..n {
         let v = VertexId(i as u32);
         let mut found = None;
         let mut last = 0;
-        for rings in 1..=2 {
+        for rings in first_rings(v)..=max_rings {
             let nb = topo.k_ring(v, rings);
             last = nb.len();
             let dx: Vec<Vec2> = nb.iter().map(|j| chart.dx(i, j.idx())).collect();
+            // A congruent stencil seen before passed the same fit: share its table.
             if let Some(t) = op.find_table(&dx) {
                 found = Some((nb, dx, Some(t), Vec::new()));
                 break;
             }
-            if let Some(w) = gradient_weights(&dx) {
+            if let Some(w) = fit(&dx) {
                 found = Some((nb, dx, None, w));
                 break;
             }

@@ -10,6 +10,7 @@ use std::collections::HashMap;
 use std::f64::consts::PI;
 
 use crate::math::{Point3, Real, Vec2};
+use crate::rng::SplitMix64;
 
 /// A generated triangle mesh with its material (convected) coordinates when it has a global chart.
 #[derive(Debug, Clone)]
@@ -60,21 +61,7 @@ impl GeneratedMesh {
 /// ```
 #[must_use]
 pub fn paper_grid(n: usize, lo: Vec2, hi: Vec2) -> GeneratedMesh {
-    let n = n.max(1);
-    let stride = n + 1;
-    let mut points = Vec::with_capacity(stride * stride);
-    for j in 0..=n {
-        for i in 0..=n {
-            points.push(grid_point(lo, hi, n, i, j));
-        }
-    }
-    let mut faces = Vec::with_capacity(2 * n * n);
-    for j in 0..n {
-        for i in 0..n {
-            faces.extend(split_cell(stride, i, j, (i + j) % 2 == 0));
-        }
-    }
-    GeneratedMesh::flat(points, faces)
+    paper_grid_rect(n, n, lo, hi)
 }
 
 /// The paper's alternating-diagonal grid over the rectangle `[lo, hi]` with `nx` segments along
@@ -83,38 +70,34 @@ pub fn paper_grid(n: usize, lo: Vec2, hi: Vec2) -> GeneratedMesh {
 #[must_use]
 pub fn paper_grid_rect(nx: usize, ny: usize, lo: Vec2, hi: Vec2) -> GeneratedMesh {
     let (nx, ny) = (nx.max(1), ny.max(1));
-    let stride = nx + 1;
-    let mut points = Vec::with_capacity(stride * (ny + 1));
+    let mut points = Vec::with_capacity((nx + 1) * (ny + 1));
     for j in 0..=ny {
         for i in 0..=nx {
-            points.push([
-                lo.x + (hi.x - lo.x) * i as Real / nx as Real,
-                lo.y + (hi.y - lo.y) * j as Real / ny as Real,
-            ]);
+            points.push(grid_point(lo, hi, [nx, ny], i, j));
         }
     }
-    let mut faces = Vec::with_capacity(2 * nx * ny);
-    for j in 0..ny {
-        for i in 0..nx {
-            faces.extend(split_cell(stride, i, j, (i + j) % 2 == 0));
-        }
-    }
+    let faces = grid_faces(nx, ny, rect_grid_id(nx), |i, j| (i + j) % 2 == 0);
     GeneratedMesh::flat(points, faces)
 }
 
-/// Point `(i, j)` of the `n × n` grid over `[lo, hi]`.
-fn grid_point(lo: Vec2, hi: Vec2, n: usize, i: usize, j: usize) -> [Real; 2] {
+/// Point `(i, j)` of the grid with `n = [nx, ny]` segments over `[lo, hi]`:
+/// `(lo.x + (hi.x − lo.x)·i/nx, lo.y + (hi.y − lo.y)·j/ny)`.
+fn grid_point(lo: Vec2, hi: Vec2, n: [usize; 2], i: usize, j: usize) -> [Real; 2] {
     [
-        lo.x + (hi.x - lo.x) * i as Real / n as Real,
-        lo.y + (hi.y - lo.y) * j as Real / n as Real,
+        lo.x + (hi.x - lo.x) * i as Real / n[0] as Real,
+        lo.y + (hi.y - lo.y) * j as Real / n[1] as Real,
     ]
 }
 
-/// The two counter-clockwise triangles of grid cell `(i, j)` (vertex `(i, j)` = `j·stride + i`),
-/// split along `(i,j)–(i+1,j+1)` when `main_diagonal`, else along `(i+1,j)–(i,j+1)`.
-fn split_cell(stride: usize, i: usize, j: usize, main_diagonal: bool) -> [[u32; 3]; 2] {
-    let id = |i: usize, j: usize| (j * stride + i) as u32;
-    let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+/// The vertex ids `(i, j) ↦ j·(nx + 1) + i` of a rectangular grid with `nx` segments along x.
+fn rect_grid_id(nx: usize) -> impl Fn(usize, usize) -> u32 {
+    move |i, j| (j * (nx + 1) + i) as u32
+}
+
+/// The two counter-clockwise triangles of the counter-clockwise quad `[a, b, c, d]`, split
+/// along `a–c` (`[a, b, c]`, `[a, c, d]`) when `main_diagonal`, else along `b–d`
+/// (`[a, b, d]`, `[b, c, d]`).
+fn split_quad([a, b, c, d]: [u32; 4], main_diagonal: bool) -> [[u32; 3]; 2] {
     if main_diagonal {
         [[a, b, c], [a, c, d]]
     } else {
@@ -122,35 +105,31 @@ fn split_cell(stride: usize, i: usize, j: usize, main_diagonal: bool) -> [[u32; 
     }
 }
 
+/// The faces of a grid of `cols × rows` quads, row `j` outer and column `i` inner, two per quad:
+/// quad `(i, j)` has the corners `id(i, j), id(i+1, j), id(i+1, j+1), id(i, j+1)` (counter-
+/// clockwise when `i` runs along the first and `j` along the second tangent of the surface) and
+/// is split by [`split_quad`], along its `(i, j)–(i+1, j+1)` diagonal when
+/// `main_diagonal(i, j)`. `id` may wrap indices around for periodic grids (cylinder, torus);
+/// `main_diagonal` is called once per quad, in face order.
+fn grid_faces(
+    cols: usize,
+    rows: usize,
+    id: impl Fn(usize, usize) -> u32,
+    mut main_diagonal: impl FnMut(usize, usize) -> bool,
+) -> Vec<[u32; 3]> {
+    let mut faces = Vec::with_capacity(2 * cols * rows);
+    for j in 0..rows {
+        for i in 0..cols {
+            let quad = [id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)];
+            faces.extend(split_quad(quad, main_diagonal(i, j)));
+        }
+    }
+    faces
+}
+
 // ---------------------------------------------------------------------------------------------
 // Irregular square
 // ---------------------------------------------------------------------------------------------
-
-/// SplitMix64 (Steele, Lea & Flood 2014): a tiny, well-mixed 64-bit generator, enough for
-/// reproducible jitter and shuffles.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1) with 53 random bits.
-    fn unit(&mut self) -> Real {
-        (self.next_u64() >> 11) as Real / (1u64 << 53) as Real
-    }
-    /// Uniform in [-1, 1).
-    fn symmetric(&mut self) -> Real {
-        2.0 * self.unit() - 1.0
-    }
-    /// Uniform in `0..n` (n > 0), by multiply-shift.
-    fn below(&mut self, n: usize) -> usize {
-        ((u128::from(self.next_u64()) * n as u128) >> 64) as usize
-    }
-}
 
 /// No neighbouring face (boundary edge).
 const NONE: u32 = u32::MAX;
@@ -526,7 +505,7 @@ mod irregular {
 /// least 2. Cost: about O(n²) with a large constant (n = 80 in a fraction of a second).
 #[must_use]
 pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMesh {
-    use irregular::*;
+    use irregular::SITE_MIN_ANGLE_DEG;
     let n = n.max(2);
     let stride = n + 1;
     let mut rng = SplitMix64(seed);
@@ -538,7 +517,7 @@ pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMes
     let mut fixed = Vec::with_capacity(stride * stride);
     for j in 0..=n {
         for i in 0..=n {
-            let mut p = grid_point(lo, hi, n, i, j);
+            let mut p = grid_point(lo, hi, [n, n], i, j);
             let on_boundary = i == 0 || j == 0 || i == n || j == n;
             if !on_boundary {
                 p[0] += 0.25 * h[0] * rng.symmetric();
@@ -551,12 +530,7 @@ pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMes
 
     // 2. Random diagonals, then Delaunay. A jittered cell (corners moved < h/4 per axis)
     //    stays strictly convex, so either diagonal gives two counter-clockwise triangles.
-    let mut faces = Vec::with_capacity(2 * n * n);
-    for j in 0..n {
-        for i in 0..n {
-            faces.extend(split_cell(stride, i, j, rng.unit() < 0.5));
-        }
-    }
+    let faces = grid_faces(n, n, rect_grid_id(n), |_, _| rng.unit() < 0.5);
     let mut mesh = FlipMesh::new(points, faces, fixed);
     mesh.make_delaunay();
 
@@ -572,7 +546,30 @@ pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMes
         }
     }
 
-    // 4. Valence editing at sites in random order (Fisher–Yates shuffle of the candidates).
+    // 4. Valence editing at random sites.
+    let step = 0.25 * hmin;
+    edit_valences(&mut mesh, n, &mut rng, step);
+
+    // 5. Repair: the vertices of any face left with an angle below 20° (from the jittered
+    //    Delaunay step or from neighbouring edits) are moved to raise the smallest angle of
+    //    their faces. Each move can only raise that minimum, so the global minimum never drops.
+    mesh.repair_small_angles(SITE_MIN_ANGLE_DEG.to_radians(), step);
+    debug_assert!(
+        mesh.min_angle() > 0.0,
+        "all triangles stay counter-clockwise"
+    );
+
+    GeneratedMesh::flat(mesh.pos, mesh.faces)
+}
+
+/// Step 4 of [`irregular_square`] on its `(n+1)²` grid numbering (vertex `(i, j)` = `j·(n+1) + i`):
+/// the candidate sites `2 ≤ i, j ≤ n − 2` in random order (Fisher–Yates shuffle driven by
+/// `rng`), each edited by [`try_edit_site`] until `max(2, (n−1)²/12)` sites are made. The kind
+/// that is behind is tried (raise first when level), and a made site blocks the sites within
+/// two grid steps. `step` is the initial compass-search step (length units).
+fn edit_valences(mesh: &mut FlipMesh, n: usize, rng: &mut SplitMix64, step: Real) {
+    use irregular::VERTICES_PER_SITE;
+    let stride = n + 1;
     let mut order: Vec<(usize, usize)> = (2..n.saturating_sub(1))
         .flat_map(|j| (2..n - 1).map(move |i| (i, j)))
         .collect();
@@ -583,8 +580,6 @@ pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMes
     let n_sites = ((n - 1) * (n - 1) / VERTICES_PER_SITE).max(2);
     let mut blocked = vec![false; stride * stride];
     let (mut made_high, mut made_low) = (0usize, 0usize);
-    let flip_min = FLIP_MIN_ANGLE_DEG.to_radians();
-    let site_min = SITE_MIN_ANGLE_DEG.to_radians();
     for &(i, j) in &order {
         if made_high + made_low >= n_sites {
             break;
@@ -601,21 +596,7 @@ pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMes
             std::cmp::Ordering::Equal => &[true, false],
         };
         for &raise in kinds {
-            let saved = mesh.clone();
-            let ok = if raise {
-                raise_valence(&mut mesh, v, MAX_VALENCE, flip_min, 0.25 * hmin)
-            } else {
-                lower_valence(&mut mesh, v, MIN_VALENCE, flip_min, 0.25 * hmin)
-            };
-            if ok {
-                for _ in 0..3 {
-                    mesh.optimize_vertex(v, 0.25 * hmin);
-                    for u in mesh.ring(v) {
-                        mesh.optimize_vertex(u, 0.25 * hmin);
-                    }
-                }
-            }
-            if ok && mesh.local_min_angle(v) >= site_min {
+            if try_edit_site(mesh, v, raise, step) {
                 if raise {
                     made_high += 1;
                 } else {
@@ -630,20 +611,37 @@ pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMes
                 }
                 break;
             }
-            mesh = saved;
         }
     }
+}
 
-    // 5. Repair: the vertices of any face left with an angle below 20° (from the jittered
-    //    Delaunay step or from neighbouring edits) are moved to raise the smallest angle of
-    //    their faces. Each move can only raise that minimum, so the global minimum never drops.
-    mesh.repair_small_angles(site_min, 0.25 * hmin);
-    debug_assert!(
-        mesh.min_angle() > 0.0,
-        "all triangles stay counter-clockwise"
-    );
-
-    GeneratedMesh::flat(mesh.pos, mesh.faces)
+/// Raises (`raise`) the valence of interior vertex `v` to `MAX_VALENCE` or lowers it to
+/// `MIN_VALENCE` ([`raise_valence`], [`lower_valence`], flips no worse than
+/// `FLIP_MIN_ANGLE_DEG`), then moves `v` and its ring three times (compass search from `step`).
+/// Keeps the edit and returns true when every face near `v` ends with at least
+/// `SITE_MIN_ANGLE_DEG`; otherwise restores the mesh and returns false.
+fn try_edit_site(mesh: &mut FlipMesh, v: u32, raise: bool, step: Real) -> bool {
+    use irregular::*;
+    let saved = mesh.clone();
+    let flip_min = FLIP_MIN_ANGLE_DEG.to_radians();
+    let ok = if raise {
+        raise_valence(mesh, v, MAX_VALENCE, flip_min, step)
+    } else {
+        lower_valence(mesh, v, MIN_VALENCE, flip_min, step)
+    };
+    if ok {
+        for _ in 0..3 {
+            mesh.optimize_vertex(v, step);
+            for u in mesh.ring(v) {
+                mesh.optimize_vertex(u, step);
+            }
+        }
+    }
+    if ok && mesh.local_min_angle(v) >= SITE_MIN_ANGLE_DEG.to_radians() {
+        return true;
+    }
+    *mesh = saved;
+    false
 }
 
 /// Raises the valence of interior vertex `v` to `target` by flipping edges opposite it, each
@@ -653,41 +651,22 @@ pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMes
 /// neighbours, d at most `target − 1`. After each flip v is moved to its best position (compass
 /// search with initial `step`). Returns false when `target` cannot be reached.
 fn raise_valence(mesh: &mut FlipMesh, v: u32, target: u32, min_angle: Real, step: Real) -> bool {
-    while mesh.valence[v as usize] < target {
-        let mut best: Option<(Real, u32, usize)> = None;
-        for (f, k) in mesh.fan(v) {
-            let e = (k + 1) % 3; // the edge opposite v
-            let Some((_, g_new)) = mesh.flip_result(f, e) else {
-                continue;
-            };
-            let t = mesh.faces[f as usize];
-            let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
-            let d = g_new[0];
-            let keeps = |u: u32| {
-                let floor = if mesh.fixed[u as usize] { 3 } else { 4 };
-                mesh.valence[u as usize] > floor
-            };
-            if !keeps(a) || !keeps(b) || mesh.valence[d as usize] + 1 >= target {
-                continue;
-            }
-            if mesh.adjacent(v, d) {
-                continue;
-            }
-            let Some(q) = mesh.flip_quality(f, e) else {
-                continue;
-            };
-            if q >= min_angle && best.is_none_or(|(bq, _, _)| q > bq) {
-                best = Some((q, f, e));
-            }
-        }
-        let Some((_, f, e)) = best else {
-            return false;
+    let reached = |valence: u32| valence >= target;
+    flip_around_until(mesh, v, min_angle, step, reached, |mesh, f, k| {
+        let e = (k + 1) % 3; // the edge opposite v
+        let (_, g_new) = mesh.flip_result(f, e)?;
+        let t = mesh.faces[f as usize];
+        let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+        let d = g_new[0];
+        let keeps = |u: u32| {
+            let floor = if mesh.fixed[u as usize] { 3 } else { 4 };
+            mesh.valence[u as usize] > floor
         };
-        mesh.flip(f, e);
-        // Re-centre v among its new neighbours so that the next flip has a convex quad.
-        mesh.optimize_vertex(v, step);
-    }
-    true
+        if !keeps(a) || !keeps(b) || mesh.valence[d as usize] + 1 >= target {
+            return None;
+        }
+        (!mesh.adjacent(v, d)).then_some(e)
+    })
 }
 
 /// Lowers the valence of interior vertex `v` to `target` by flipping edges (v, w) into the
@@ -696,22 +675,40 @@ fn raise_valence(mesh: &mut FlipMesh, v: u32, target: u32, min_angle: Real, step
 /// 8. After each flip v is moved to its best position (compass search with initial `step`).
 /// Returns false when `target` cannot be reached.
 fn lower_valence(mesh: &mut FlipMesh, v: u32, target: u32, min_angle: Real, step: Real) -> bool {
-    while mesh.valence[v as usize] > target {
+    let reached = |valence: u32| valence <= target;
+    flip_around_until(mesh, v, min_angle, step, reached, |mesh, f, k| {
+        let e = k; // the edge leaving v: (v, w)
+        let (f_new, g_new) = mesh.flip_result(f, e)?;
+        let w = mesh.faces[f as usize][(k + 1) % 3];
+        let (a, b) = (f_new[0], g_new[0]); // the new diagonal's ends
+        let floor = if mesh.fixed[w as usize] { 3 } else { 4 };
+        let blocked = mesh.valence[w as usize] <= floor
+            || mesh.valence[a as usize] >= 8
+            || mesh.valence[b as usize] >= 8;
+        (!blocked).then_some(e)
+    })
+}
+
+/// The flip loop of [`raise_valence`] and [`lower_valence`]: until `reached(valence of v)`,
+/// flips the best candidate edge around interior vertex `v` and moves `v` to its best position
+/// (compass search with initial `step`). The candidates are the edges `edge(mesh, f, k)` offers
+/// for the corners `(f, k)` of v's fan ([`FlipMesh::fan`] order); the best is the first with the
+/// largest [`FlipMesh::flip_quality`], which must be at least `min_angle` (radians). Returns
+/// false when no candidate is left before `reached`.
+fn flip_around_until(
+    mesh: &mut FlipMesh,
+    v: u32,
+    min_angle: Real,
+    step: Real,
+    reached: impl Fn(u32) -> bool,
+    edge: impl Fn(&FlipMesh, u32, usize) -> Option<usize>,
+) -> bool {
+    while !reached(mesh.valence[v as usize]) {
         let mut best: Option<(Real, u32, usize)> = None;
         for (f, k) in mesh.fan(v) {
-            let e = k; // the edge leaving v: (v, w)
-            let Some((f_new, g_new)) = mesh.flip_result(f, e) else {
+            let Some(e) = edge(mesh, f, k) else {
                 continue;
             };
-            let w = mesh.faces[f as usize][(k + 1) % 3];
-            let (a, b) = (f_new[0], g_new[0]); // the new diagonal's ends
-            let floor = if mesh.fixed[w as usize] { 3 } else { 4 };
-            if mesh.valence[w as usize] <= floor
-                || mesh.valence[a as usize] >= 8
-                || mesh.valence[b as usize] >= 8
-            {
-                continue;
-            }
             let Some(q) = mesh.flip_quality(f, e) else {
                 continue;
             };
@@ -889,16 +886,9 @@ pub fn cylinder(around: usize, along: usize, radius: Real, height: Real) -> Gene
             positions.push(Point3::new(radius * theta.cos(), radius * theta.sin(), z));
         }
     }
+    // Going +θ then +z: e_θ × e_z points outward.
     let id = |k: usize, l: usize| (l * around + k % around) as u32;
-    let mut faces = Vec::with_capacity(2 * around * along);
-    for l in 0..along {
-        for k in 0..around {
-            // Going +θ then +z: e_θ × e_z points outward.
-            let (a, b, c, d) = (id(k, l), id(k + 1, l), id(k + 1, l + 1), id(k, l + 1));
-            faces.push([a, b, c]);
-            faces.push([a, c, d]);
-        }
-    }
+    let faces = grid_faces(around, along, id, |_, _| true);
     GeneratedMesh {
         positions,
         material: None,
@@ -926,16 +916,9 @@ pub fn torus(around: usize, tube: usize, major: Real, minor: Real) -> GeneratedM
             positions.push(Point3::new(rho * u.cos(), rho * u.sin(), minor * v.sin()));
         }
     }
+    // Going +u then +v: r_u × r_v points away from the tube's core circle.
     let id = |i: usize, j: usize| ((j % tube) * around + i % around) as u32;
-    let mut faces = Vec::with_capacity(2 * around * tube);
-    for j in 0..tube {
-        for i in 0..around {
-            // Going +u then +v: r_u × r_v points away from the tube's core circle.
-            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
-            faces.push([a, b, c]);
-            faces.push([a, c, d]);
-        }
-    }
+    let faces = grid_faces(around, tube, id, |_, _| true);
     GeneratedMesh {
         positions,
         material: None,
@@ -1032,12 +1015,8 @@ pub fn square_with_hole(n: usize, hole_radius: Real, seed: u64) -> GeneratedMesh
     for l in 0..k {
         for j in 0..m {
             // Outward then counter-clockwise: e_r × e_θ = +z.
-            let (a, b, c, d) = (id(l, j), id(l + 1, j), id(l + 1, j + 1), id(l, j + 1));
-            if rng.unit() < 0.5 {
-                faces.extend([[a, b, c], [a, c, d]]);
-            } else {
-                faces.extend([[a, b, d], [b, c, d]]);
-            }
+            let quad = [id(l, j), id(l + 1, j), id(l + 1, j + 1), id(l, j + 1)];
+            faces.extend(split_quad(quad, rng.unit() < 0.5));
         }
     }
     let mut mesh = FlipMesh::new(points, faces, fixed);

@@ -99,281 +99,47 @@ impl MeshTopology {
                 n_faces: faces.len(),
             });
         }
-        let vid = |i: u32| VertexId(i);
-        let fid = |f: usize| FaceId(f as u32);
-
-        // 1. Per-face checks: indices in range, three distinct corners.
-        for (f, face) in faces.iter().enumerate() {
-            if let Some(&bad) = face.iter().find(|&&i| i as usize >= n_vertices) {
-                return Err(MeshError::IndexOutOfRange {
-                    face: fid(f),
-                    index: i64::from(bad),
-                    n_vertices,
-                });
-            }
-            if face[0] == face[1] || face[1] == face[2] || face[0] == face[2] {
-                return Err(MeshError::RepeatedIndex {
-                    face: fid(f),
-                    corners: face.map(vid),
-                });
-            }
-        }
-
-        // 2. Duplicate faces: sort the sorted triples; equal neighbours share a vertex set.
-        let mut keys: Vec<([u32; 3], u32)> = faces
-            .iter()
-            .enumerate()
-            .map(|(f, &t)| (sorted3(t), f as u32))
-            .collect();
-        keys.sort_unstable();
-        // Report the later copy with the lowest id (the first duplicate met in face order).
-        // Ids ascend within a group, so that copy is a group's second entry and its window
-        // partner is the group's first face.
-        let duplicate = keys
-            .windows(2)
-            .filter(|w| w[0].0 == w[1].0)
-            .map(|w| (w[1].1, w[0].1))
-            .min();
-        if let Some((face, first)) = duplicate {
-            return Err(MeshError::DuplicateFace {
-                face: FaceId(face),
-                first: FaceId(first),
-                corners: faces[face as usize].map(vid),
-            });
-        }
-        drop(keys);
-
-        // 3. Half-edges grouped by undirected edge: twins, boundary, non-manifold edges,
-        //    orientation conflicts.
-        let n_half = 3 * faces.len();
-        let half_from = |h: usize| faces[h / 3][h % 3];
-        let half_to = |h: usize| faces[h / 3][(h % 3 + 1) % 3];
-        let mut by_edge: Vec<(u64, u32)> = (0..n_half)
-            .map(|h| {
-                let (a, b) = (half_from(h), half_to(h));
-                let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
-                (key, h as u32)
-            })
-            .collect();
-        by_edge.sort_unstable();
-
-        let mut twin = vec![NO_TWIN; n_half];
-        let mut n_edges = 0usize;
-        // (lowest offending face id, edge group start, group end) per class.
-        let mut non_manifold: Option<(u32, usize, usize)> = None;
-        let mut misoriented: Option<(u32, usize)> = None;
-        let mut start = 0;
-        while start < n_half {
-            let key = by_edge[start].0;
-            let mut end = start + 1;
-            while end < n_half && by_edge[end].0 == key {
-                end += 1;
-            }
-            n_edges += 1;
-            let group = &by_edge[start..end];
-            match group.len() {
-                1 => {}
-                2 => {
-                    let (h0, h1) = (group[0].1 as usize, group[1].1 as usize);
-                    if half_from(h0) == half_from(h1) {
-                        let second = (h1 / 3) as u32;
-                        if misoriented.is_none_or(|(s, _)| second < s) {
-                            misoriented = Some((second, start));
-                        }
-                    } else {
-                        twin[h0] = h1 as u32;
-                        twin[h1] = h0 as u32;
-                    }
-                }
-                _ => {
-                    // The face that made the edge non-manifold: the third in face order.
-                    let third = group[2].1 / 3;
-                    if non_manifold.is_none_or(|(t, _, _)| third < t) {
-                        non_manifold = Some((third, start, end));
-                    }
-                }
-            }
-            start = end;
-        }
-        if let Some((_, s, e)) = non_manifold {
-            let h = by_edge[s].1 as usize;
-            let (a, b) = (half_from(h), half_to(h));
-            return Err(MeshError::NonManifoldEdge {
-                edge: [vid(a.min(b)), vid(a.max(b))],
-                faces: by_edge[s..e].iter().map(|&(_, h)| FaceId(h / 3)).collect(),
-            });
-        }
-        if let Some((_, s)) = misoriented {
-            let (h0, h1) = (by_edge[s].1 as usize, by_edge[s + 1].1 as usize);
-            return Err(MeshError::InconsistentOrientation {
-                edge: [vid(half_from(h0)), vid(half_to(h0))],
-                first: fid(h0 / 3),
-                second: fid(h1 / 3),
-            });
-        }
-        drop(by_edge);
-
-        // 4. Corners of every vertex (CSR, in face order).
-        let mut corner_offsets = vec![0usize; n_vertices + 1];
-        for face in faces {
-            for &v in face {
-                corner_offsets[v as usize + 1] += 1;
-            }
-        }
-        for v in 0..n_vertices {
-            corner_offsets[v + 1] += corner_offsets[v];
-        }
-        let mut corners = vec![0u32; n_half];
-        let mut fill = corner_offsets.clone();
-        for h in 0..n_half {
-            let v = half_from(h) as usize;
-            corners[fill[v]] = h as u32;
-            fill[v] += 1;
-        }
-        drop(fill);
-
-        // 5. Walk the fans around every vertex counter-clockwise: corner (f, k) is followed by
-        //    the corner at the same vertex across the edge entering it, twin(prev(h)).
-        let mut visited = vec![false; n_half];
-        let mut ring_offsets = Vec::with_capacity(n_vertices + 1);
-        let mut fan_offsets = Vec::with_capacity(n_vertices + 1);
-        let mut rings = Vec::with_capacity(n_half + n_vertices / 8);
-        let mut fans = Vec::with_capacity(n_half);
-        let mut boundary = vec![false; n_vertices];
-        // Next vertex along the boundary from a boundary vertex (the end of its boundary
-        // half-edge that leaves it).
-        let mut boundary_next = vec![u32::MAX; n_vertices];
-        ring_offsets.push(0);
-        fan_offsets.push(0);
-        let mut unreferenced: Option<u32> = None;
-        for v in 0..n_vertices {
-            let mine = &corners[corner_offsets[v]..corner_offsets[v + 1]];
-            if mine.is_empty() {
-                unreferenced.get_or_insert(v as u32);
-                ring_offsets.push(rings.len());
-                fan_offsets.push(fans.len());
-                continue;
-            }
-            // Fan starts: corners whose leaving half-edge is a boundary half-edge.
-            let mut starts = mine.iter().filter(|&&h| twin[h as usize] == NO_TWIN);
-            let first_start = starts.next().copied();
-            let n_open = usize::from(first_start.is_some()) + starts.count();
-            let start = first_start.unwrap_or(mine[0]) as usize;
-
-            let ring_begin = rings.len();
-            let fan_begin = fans.len();
-            let mut h = start;
-            loop {
-                visited[h] = true;
-                fans.push(FaceId((h / 3) as u32));
-                rings.push(VertexId(half_to(h)));
-                let across = twin[prev_halfedge(h)];
-                if across == NO_TWIN || across as usize == start {
-                    if across == NO_TWIN {
-                        // Close a boundary ring at the neighbour across the entering edge.
-                        rings.push(VertexId(half_from(prev_halfedge(h))));
-                    }
-                    break;
-                }
-                h = across as usize;
-            }
-            let walked = fans.len() - fan_begin;
-            if walked != mine.len() || n_open > 1 {
-                // Count every fan: the open ones start at boundary corners, the remaining
-                // unvisited corners form closed fans.
-                let mut n_fans = n_open;
-                for &c in mine {
-                    if twin[c as usize] == NO_TWIN && c as usize != start {
-                        let mut h = c as usize;
-                        loop {
-                            visited[h] = true;
-                            let across = twin[prev_halfedge(h)];
-                            if across == NO_TWIN {
-                                break;
-                            }
-                            h = across as usize;
-                        }
-                    }
-                }
-                for &c in mine {
-                    if !visited[c as usize] {
-                        n_fans += 1;
-                        let first = c as usize;
-                        let mut h = first;
-                        loop {
-                            visited[h] = true;
-                            let across = twin[prev_halfedge(h)] as usize;
-                            if across == first {
-                                break;
-                            }
-                            h = across;
-                        }
-                    }
-                }
-                return Err(MeshError::NonManifoldVertex {
-                    vertex: VertexId(v as u32),
-                    fans: n_fans,
-                });
-            }
-            if n_open == 1 {
-                boundary[v] = true;
-                boundary_next[v] = half_to(start);
-            }
-            debug_assert_eq!(rings.len() - ring_begin, walked + n_open);
-            ring_offsets.push(rings.len());
-            fan_offsets.push(fans.len());
-        }
-        if let Some(v) = unreferenced {
-            return Err(MeshError::UnreferencedVertex {
-                vertex: VertexId(v),
-            });
-        }
-        drop(visited);
+        check_face_indices(n_vertices, faces)?;
+        check_duplicate_faces(faces)?;
+        let (twin, n_edges) = pair_halfedges(faces)?;
+        let corners = VertexCorners::new(n_vertices, faces);
+        let fans = walk_fans(faces, &twin, &corners)?;
         drop(corners);
-
-        // 6. Boundary loops, each started at its lowest vertex, loops in order of that vertex.
-        let mut on_loop = vec![false; n_vertices];
-        let mut boundary_loops = Vec::new();
-        for v in 0..n_vertices {
-            if boundary[v] && !on_loop[v] {
-                let mut cycle = Vec::new();
-                let mut w = v;
-                while !on_loop[w] {
-                    on_loop[w] = true;
-                    cycle.push(VertexId(w as u32));
-                    w = boundary_next[w] as usize;
-                }
-                debug_assert_eq!(w, v, "boundary walk must close at its start");
-                boundary_loops.push(cycle);
-            }
-        }
-
+        let boundary_loops = boundary_loops(&fans.boundary, &fans.boundary_next);
         let mut topo = Self {
             n_vertices,
-            faces: faces.iter().map(|t| t.map(vid)).collect(),
+            faces: faces.iter().map(|t| t.map(VertexId)).collect(),
             n_edges,
-            ring_offsets,
-            rings,
-            fan_offsets,
-            fans,
-            boundary,
+            ring_offsets: fans.ring_offsets,
+            rings: fans.rings,
+            fan_offsets: fans.fan_offsets,
+            fans: fans.fans,
+            boundary: fans.boundary,
             boundary_loops,
             components: Vec::new(),
             n_components: 0,
         };
+        let (components, n_components) = topo.label_components();
+        topo.components = components;
+        topo.n_components = n_components;
+        Ok(topo)
+    }
 
-        // 7. Components by breadth-first search over the one-rings.
-        let mut components = vec![u32::MAX; n_vertices];
+    /// Step 7 of [`Self::from_faces`]: the component index of every vertex, by breadth-first
+    /// search over the one-rings from each not yet labelled vertex in id order, and the number
+    /// of components.
+    fn label_components(&self) -> (Vec<u32>, usize) {
+        let mut components = vec![u32::MAX; self.n_vertices];
         let mut queue = VecDeque::new();
         let mut n_components = 0u32;
-        for seed in 0..n_vertices {
+        for seed in 0..self.n_vertices {
             if components[seed] != u32::MAX {
                 continue;
             }
             components[seed] = n_components;
             queue.push_back(seed);
             while let Some(u) = queue.pop_front() {
-                for &w in topo.one_ring(VertexId(u as u32)) {
+                for &w in self.one_ring(VertexId(u as u32)) {
                     if components[w.idx()] == u32::MAX {
                         components[w.idx()] = n_components;
                         queue.push_back(w.idx());
@@ -382,9 +148,7 @@ impl MeshTopology {
             }
             n_components += 1;
         }
-        topo.components = components;
-        topo.n_components = n_components as usize;
-        Ok(topo)
+        (components, n_components as usize)
     }
 
     /// Number of vertices.
@@ -542,6 +306,359 @@ impl MeshTopology {
     }
 }
 
+/// The vertex half-edge `h` leaves (corner `h % 3` of face `h / 3`).
+#[inline]
+fn half_from(faces: &[[u32; 3]], h: usize) -> u32 {
+    faces[h / 3][h % 3]
+}
+
+/// The vertex half-edge `h` enters (the corner after `h % 3` in face `h / 3`).
+#[inline]
+fn half_to(faces: &[[u32; 3]], h: usize) -> u32 {
+    faces[h / 3][(h % 3 + 1) % 3]
+}
+
+/// Step 1 of [`MeshTopology::from_faces`], per face in face order: every index below
+/// `n_vertices` ([`MeshError::IndexOutOfRange`]), three distinct corners
+/// ([`MeshError::RepeatedIndex`]).
+fn check_face_indices(n_vertices: usize, faces: &[[u32; 3]]) -> Result<(), MeshError> {
+    for (f, face) in faces.iter().enumerate() {
+        let face_id = FaceId(f as u32);
+        if let Some(&bad) = face.iter().find(|&&i| i as usize >= n_vertices) {
+            return Err(MeshError::IndexOutOfRange {
+                face: face_id,
+                index: i64::from(bad),
+                n_vertices,
+            });
+        }
+        if face[0] == face[1] || face[1] == face[2] || face[0] == face[2] {
+            return Err(MeshError::RepeatedIndex {
+                face: face_id,
+                corners: face.map(VertexId),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Step 2 of [`MeshTopology::from_faces`]: no two faces with the same vertex set
+/// ([`MeshError::DuplicateFace`] for the later copy with the lowest id). Sorts the sorted
+/// triples; equal neighbours share a vertex set.
+fn check_duplicate_faces(faces: &[[u32; 3]]) -> Result<(), MeshError> {
+    let mut keys: Vec<([u32; 3], u32)> = faces
+        .iter()
+        .enumerate()
+        .map(|(f, &t)| (sorted3(t), f as u32))
+        .collect();
+    keys.sort_unstable();
+    // Report the later copy with the lowest id (the first duplicate met in face order).
+    // Ids ascend within a group, so that copy is a group's second entry and its window
+    // partner is the group's first face.
+    let duplicate = keys
+        .windows(2)
+        .filter(|w| w[0].0 == w[1].0)
+        .map(|w| (w[1].1, w[0].1))
+        .min();
+    match duplicate {
+        Some((face, first)) => Err(MeshError::DuplicateFace {
+            face: FaceId(face),
+            first: FaceId(first),
+            corners: faces[face as usize].map(VertexId),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Step 3 of [`MeshTopology::from_faces`]: the half-edges grouped by undirected edge. Returns
+/// the twin of every half-edge ([`NO_TWIN`] on the boundary) and the number of undirected
+/// edges, or the non-manifold edge ([`MeshError::NonManifoldEdge`], > 2 faces) whose third face
+/// has the lowest id, else the orientation conflict ([`MeshError::InconsistentOrientation`], a
+/// directed edge used twice) whose second face has the lowest id.
+fn pair_halfedges(faces: &[[u32; 3]]) -> Result<(Vec<u32>, usize), MeshError> {
+    let n_half = 3 * faces.len();
+    // (undirected key lo << 32 | hi, half-edge), sorted: each edge's half-edges are adjacent.
+    let mut by_edge: Vec<(u64, u32)> = (0..n_half)
+        .map(|h| {
+            let (a, b) = (half_from(faces, h), half_to(faces, h));
+            let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+            (key, h as u32)
+        })
+        .collect();
+    by_edge.sort_unstable();
+
+    let mut twin = vec![NO_TWIN; n_half];
+    let mut n_edges = 0usize;
+    // (lowest offending face id, edge group start, group end) per class.
+    let mut non_manifold: Option<(u32, usize, usize)> = None;
+    let mut misoriented: Option<(u32, usize)> = None;
+    let mut start = 0;
+    while start < n_half {
+        let key = by_edge[start].0;
+        let mut end = start + 1;
+        while end < n_half && by_edge[end].0 == key {
+            end += 1;
+        }
+        n_edges += 1;
+        let group = &by_edge[start..end];
+        match group.len() {
+            1 => {}
+            2 => {
+                let (h0, h1) = (group[0].1 as usize, group[1].1 as usize);
+                if half_from(faces, h0) == half_from(faces, h1) {
+                    let second = (h1 / 3) as u32;
+                    if misoriented.is_none_or(|(s, _)| second < s) {
+                        misoriented = Some((second, start));
+                    }
+                } else {
+                    twin[h0] = h1 as u32;
+                    twin[h1] = h0 as u32;
+                }
+            }
+            _ => {
+                // The face that made the edge non-manifold: the third in face order.
+                let third = group[2].1 / 3;
+                if non_manifold.is_none_or(|(t, _, _)| third < t) {
+                    non_manifold = Some((third, start, end));
+                }
+            }
+        }
+        start = end;
+    }
+    if let Some((_, s, e)) = non_manifold {
+        let h = by_edge[s].1 as usize;
+        let (a, b) = (half_from(faces, h), half_to(faces, h));
+        return Err(MeshError::NonManifoldEdge {
+            edge: [VertexId(a.min(b)), VertexId(a.max(b))],
+            faces: by_edge[s..e].iter().map(|&(_, h)| FaceId(h / 3)).collect(),
+        });
+    }
+    if let Some((_, s)) = misoriented {
+        let (h0, h1) = (by_edge[s].1 as usize, by_edge[s + 1].1 as usize);
+        return Err(MeshError::InconsistentOrientation {
+            edge: [VertexId(half_from(faces, h0)), VertexId(half_to(faces, h0))],
+            first: FaceId((h0 / 3) as u32),
+            second: FaceId((h1 / 3) as u32),
+        });
+    }
+    Ok((twin, n_edges))
+}
+
+/// Step 4 of [`MeshTopology::from_faces`]: the corners (half-edge ids `3f + k`) of every
+/// vertex, in face order, as CSR: vertex `v`'s are `corners[offsets[v]..offsets[v + 1]]`.
+struct VertexCorners {
+    offsets: Vec<usize>,
+    corners: Vec<u32>,
+}
+
+impl VertexCorners {
+    fn new(n_vertices: usize, faces: &[[u32; 3]]) -> Self {
+        let n_half = 3 * faces.len();
+        let mut offsets = vec![0usize; n_vertices + 1];
+        for face in faces {
+            for &v in face {
+                offsets[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..n_vertices {
+            offsets[v + 1] += offsets[v];
+        }
+        let mut corners = vec![0u32; n_half];
+        let mut fill = offsets.clone();
+        for h in 0..n_half {
+            let v = half_from(faces, h) as usize;
+            corners[fill[v]] = h as u32;
+            fill[v] += 1;
+        }
+        Self { offsets, corners }
+    }
+
+    fn n_vertices(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// The corners of vertex `v`, in face order.
+    fn of(&self, v: usize) -> &[u32] {
+        &self.corners[self.offsets[v]..self.offsets[v + 1]]
+    }
+}
+
+/// The result of step 5 of [`MeshTopology::from_faces`]: the CSR one-rings and fans (layout of
+/// [`MeshTopology`]), the boundary flags and, for each boundary vertex, the next vertex along
+/// its boundary loop (the end of the boundary half-edge leaving it; `u32::MAX` elsewhere).
+struct Fans {
+    ring_offsets: Vec<usize>,
+    rings: Vec<VertexId>,
+    fan_offsets: Vec<usize>,
+    fans: Vec<FaceId>,
+    boundary: Vec<bool>,
+    boundary_next: Vec<u32>,
+}
+
+impl Fans {
+    fn with_capacity(n_vertices: usize, n_half: usize) -> Self {
+        let mut ring_offsets = Vec::with_capacity(n_vertices + 1);
+        let mut fan_offsets = Vec::with_capacity(n_vertices + 1);
+        ring_offsets.push(0);
+        fan_offsets.push(0);
+        Self {
+            ring_offsets,
+            rings: Vec::with_capacity(n_half + n_vertices / 8),
+            fan_offsets,
+            fans: Vec::with_capacity(n_half),
+            boundary: vec![false; n_vertices],
+            boundary_next: vec![u32::MAX; n_vertices],
+        }
+    }
+
+    /// Ends the current vertex's ring and fan (CSR offsets).
+    fn close_vertex(&mut self) {
+        self.ring_offsets.push(self.rings.len());
+        self.fan_offsets.push(self.fans.len());
+    }
+
+    /// Walks the fan from corner `start` counter-clockwise, appending its faces and ring
+    /// vertices and marking its corners `visited`: corner (f, k) is followed by the corner at
+    /// the same vertex across the edge entering it, twin(prev(h)). An open fan's ring is closed
+    /// by the neighbour across the boundary edge entering the vertex. Returns the number of
+    /// corners walked.
+    fn walk(
+        &mut self,
+        faces: &[[u32; 3]],
+        twin: &[u32],
+        visited: &mut [bool],
+        start: usize,
+    ) -> usize {
+        let fan_begin = self.fans.len();
+        let mut h = start;
+        loop {
+            visited[h] = true;
+            self.fans.push(FaceId((h / 3) as u32));
+            self.rings.push(VertexId(half_to(faces, h)));
+            let across = twin[prev_halfedge(h)];
+            if across == NO_TWIN || across as usize == start {
+                if across == NO_TWIN {
+                    // Close a boundary ring at the neighbour across the entering edge.
+                    self.rings
+                        .push(VertexId(half_from(faces, prev_halfedge(h))));
+                }
+                break;
+            }
+            h = across as usize;
+        }
+        self.fans.len() - fan_begin
+    }
+}
+
+/// Step 5 of [`MeshTopology::from_faces`]: walks the faces around every vertex in id order
+/// ([`Fans::walk`]), from its boundary corner if it has one. Fails with
+/// [`MeshError::NonManifoldVertex`] at the first vertex whose corners form more than one fan,
+/// else with [`MeshError::UnreferencedVertex`] for the lowest vertex without faces.
+fn walk_fans(faces: &[[u32; 3]], twin: &[u32], corners: &VertexCorners) -> Result<Fans, MeshError> {
+    let n_vertices = corners.n_vertices();
+    let n_half = 3 * faces.len();
+    let mut visited = vec![false; n_half];
+    let mut out = Fans::with_capacity(n_vertices, n_half);
+    let mut unreferenced: Option<u32> = None;
+    for v in 0..n_vertices {
+        let mine = corners.of(v);
+        if mine.is_empty() {
+            unreferenced.get_or_insert(v as u32);
+            out.close_vertex();
+            continue;
+        }
+        // Fan starts: corners whose leaving half-edge is a boundary half-edge.
+        let mut starts = mine.iter().filter(|&&h| twin[h as usize] == NO_TWIN);
+        let first_start = starts.next().copied();
+        let n_open = usize::from(first_start.is_some()) + starts.count();
+        let start = first_start.unwrap_or(mine[0]) as usize;
+
+        let ring_begin = out.rings.len();
+        let walked = out.walk(faces, twin, &mut visited, start);
+        if walked != mine.len() || n_open > 1 {
+            return Err(MeshError::NonManifoldVertex {
+                vertex: VertexId(v as u32),
+                fans: count_fans(mine, start, n_open, twin, &mut visited),
+            });
+        }
+        if n_open == 1 {
+            out.boundary[v] = true;
+            out.boundary_next[v] = half_to(faces, start);
+        }
+        debug_assert_eq!(out.rings.len() - ring_begin, walked + n_open);
+        out.close_vertex();
+    }
+    match unreferenced {
+        Some(v) => Err(MeshError::UnreferencedVertex {
+            vertex: VertexId(v),
+        }),
+        None => Ok(out),
+    }
+}
+
+/// The number of fans formed by a bow-tie vertex's corners `mine`, after the fan from `start`
+/// was walked: the `n_open` open ones start at boundary corners (walked here to mark their
+/// corners `visited`), the remaining unvisited corners form closed fans.
+fn count_fans(
+    mine: &[u32],
+    start: usize,
+    n_open: usize,
+    twin: &[u32],
+    visited: &mut [bool],
+) -> usize {
+    let mut n_fans = n_open;
+    for &c in mine {
+        if twin[c as usize] == NO_TWIN && c as usize != start {
+            let mut h = c as usize;
+            loop {
+                visited[h] = true;
+                let across = twin[prev_halfedge(h)];
+                if across == NO_TWIN {
+                    break;
+                }
+                h = across as usize;
+            }
+        }
+    }
+    for &c in mine {
+        if !visited[c as usize] {
+            n_fans += 1;
+            let first = c as usize;
+            let mut h = first;
+            loop {
+                visited[h] = true;
+                let across = twin[prev_halfedge(h)] as usize;
+                if across == first {
+                    break;
+                }
+                h = across;
+            }
+        }
+    }
+    n_fans
+}
+
+/// Step 6 of [`MeshTopology::from_faces`]: the boundary loops, each started at its lowest
+/// vertex and followed through `boundary_next`, loops in order of that vertex.
+fn boundary_loops(boundary: &[bool], boundary_next: &[u32]) -> Vec<Vec<VertexId>> {
+    let mut on_loop = vec![false; boundary.len()];
+    let mut loops = Vec::new();
+    for v in 0..boundary.len() {
+        if boundary[v] && !on_loop[v] {
+            let mut cycle = Vec::new();
+            let mut w = v;
+            while !on_loop[w] {
+                on_loop[w] = true;
+                cycle.push(VertexId(w as u32));
+                w = boundary_next[w] as usize;
+            }
+            debug_assert_eq!(w, v, "boundary walk must close at its start");
+            loops.push(cycle);
+        }
+    }
+    loops
+}
+
+/// The body of [`super::check_positions`] (documented there).
 pub(super) fn check_positions(
     topology: &MeshTopology,
     positions: &[Point3],

@@ -32,6 +32,15 @@ fn smooth_samples(s: &dyn ParametricSurface, n: usize) -> Vec<Vec2> {
         .collect()
 }
 
+/// Calls `check(s, p)` at every smooth sample ([`smooth_samples`] with n = 7) of every surface.
+fn for_smooth_samples(mut check: impl FnMut(&dyn ParametricSurface, Vec2)) {
+    for s in all_surfaces() {
+        for p in smooth_samples(s.as_ref(), 7) {
+            check(s.as_ref(), p);
+        }
+    }
+}
+
 fn unit(g: usize) -> Vec2 {
     let mut e = Vec2::zeros();
     e[g] = 1.0;
@@ -220,50 +229,46 @@ fn second_derivatives_match_finite_differences() {
 /// closed-form metric), and Γ^g_ab = a^gl Γ_abl.
 #[test]
 fn christoffel_symbols_match_metric_derivatives() {
-    for s in all_surfaces() {
-        for p in smooth_samples(s.as_ref(), 7) {
-            let da = s.metric_derivative(p);
-            let first = s.christoffel_first(p);
-            let second = s.christoffel_second(p);
-            let ginv = s.inverse_metric(p).0;
-            for g in 0..2 {
-                for a in 0..2 {
-                    for b in 0..2 {
-                        let want = 0.5 * (da[b][(a, g)] + da[a][(b, g)] - da[g][(a, b)]);
-                        let name = format!("{} Γ_{a}{b}{g} at {p:?}", s.name());
-                        assert_close(&name, first[g][(a, b)], want, 1e-11);
-                        let raised: Real = (0..2).map(|l| ginv[(g, l)] * first[l][(a, b)]).sum();
-                        let name = format!("{} Γ^{g}_{a}{b} at {p:?}", s.name());
-                        assert_close(&name, second[g][(a, b)], raised, 1e-12);
-                    }
+    for_smooth_samples(|s, p| {
+        let da = s.metric_derivative(p);
+        let first = s.christoffel_first(p);
+        let second = s.christoffel_second(p);
+        let ginv = s.inverse_metric(p).0;
+        for g in 0..2 {
+            for a in 0..2 {
+                for b in 0..2 {
+                    let want = 0.5 * (da[b][(a, g)] + da[a][(b, g)] - da[g][(a, b)]);
+                    let name = format!("{} Γ_{a}{b}{g} at {p:?}", s.name());
+                    assert_close(&name, first[g][(a, b)], want, 1e-11);
+                    let raised: Real = (0..2).map(|l| ginv[(g, l)] * first[l][(a, b)]).sum();
+                    let name = format!("{} Γ^{g}_{a}{b} at {p:?}", s.name());
+                    assert_close(&name, second[g][(a, b)], raised, 1e-12);
                 }
             }
         }
-    }
+    });
 }
 
 /// Codazzi–Mainardi: b_αβ;γ = ∂_γ b_αβ − Γ^λ_γα b_λβ − Γ^λ_γβ b_αλ is symmetric in (β, γ).
 /// A non-trivial check of `curvature_derivative`, `curvature` and `christoffel_second` together.
 #[test]
 fn codazzi_mainardi_holds() {
-    for s in all_surfaces() {
-        for p in smooth_samples(s.as_ref(), 7) {
-            let db = s.curvature_derivative(p);
-            let gam = s.christoffel_second(p);
-            let b = s.curvature(p).0;
-            let cov = |a: usize, bb: usize, g: usize| -> Real {
-                let mut v = db[g][(a, bb)];
-                for l in 0..2 {
-                    v -= gam[l][(g, a)] * b[(l, bb)] + gam[l][(g, bb)] * b[(a, l)];
-                }
-                v
-            };
-            for a in 0..2 {
-                let name = format!("{} b_{a}0;1 vs b_{a}1;0 at {p:?}", s.name());
-                assert_close(&name, cov(a, 0, 1), cov(a, 1, 0), 5e-11);
+    for_smooth_samples(|s, p| {
+        let db = s.curvature_derivative(p);
+        let gam = s.christoffel_second(p);
+        let b = s.curvature(p).0;
+        let cov = |a: usize, bb: usize, g: usize| -> Real {
+            let mut v = db[g][(a, bb)];
+            for l in 0..2 {
+                v -= gam[l][(g, a)] * b[(l, bb)] + gam[l][(g, bb)] * b[(a, l)];
             }
+            v
+        };
+        for a in 0..2 {
+            let name = format!("{} b_{a}0;1 vs b_{a}1;0 at {p:?}", s.name());
+            assert_close(&name, cov(a, 0, 1), cov(a, 1, 0), 5e-11);
         }
-    }
+    });
 }
 
 #[test]

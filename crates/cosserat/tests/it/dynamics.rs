@@ -117,6 +117,44 @@ fn kicked_sheet(damping: Real, dt: Real, skip_stability_check: bool) -> Simulati
     sim
 }
 
+/// The total momentum Σ_i m_i v_i of the simulation's state (kg·m/s).
+fn momentum(sim: &Simulation) -> Vec3 {
+    sim.state
+        .velocities
+        .iter()
+        .zip(&sim.masses)
+        .map(|(v, m)| v * *m)
+        .sum()
+}
+
+/// Steps `sim` while `more(sim, k)` holds (`k` the number of steps taken so far) and returns
+/// the first step error, or `None` when the loop ends without one.
+fn first_error(
+    sim: &mut Simulation,
+    mut more: impl FnMut(&Simulation, usize) -> bool,
+) -> Option<SimError> {
+    let mut k = 0;
+    while more(sim, k) {
+        if let Err(e) = sim.step() {
+            return Some(e);
+        }
+        k += 1;
+    }
+    None
+}
+
+/// Panics unless `e` is one of the typed instability errors (energy blow-up, non-finite
+/// state, collapse).
+fn assert_instability(e: &SimError) {
+    assert!(
+        matches!(
+            e,
+            SimError::EnergyBlowUp { .. } | SimError::NonFinite { .. } | SimError::Collapsed { .. }
+        ),
+        "{e}"
+    );
+}
+
 #[test]
 fn the_estimate_is_sharp_and_instability_is_a_typed_error() {
     let crit = critical_dt(12);
@@ -130,21 +168,8 @@ fn the_estimate_is_sharp_and_instability_is_a_typed_error() {
     assert!((e1 / e0 - 1.0).abs() < 0.05, "energy {e0} → {e1}");
     // Unstable at 3 × critical with the guard skipped: a typed error, state kept, then Stopped.
     let mut sim = kicked_sheet(0.0, 3.0 * crit, true);
-    let mut failure = None;
-    for _ in 0..5000 {
-        if let Err(e) = sim.step() {
-            failure = Some(e);
-            break;
-        }
-    }
-    let e = failure.expect("the run must be stopped");
-    assert!(
-        matches!(
-            e,
-            SimError::EnergyBlowUp { .. } | SimError::NonFinite { .. } | SimError::Collapsed { .. }
-        ),
-        "{e}"
-    );
+    let e = first_error(&mut sim, |_, k| k < 5000).expect("the run must be stopped");
+    assert_instability(&e);
     let msg = e.to_string();
     assert!(msg.contains("step ") && msg.contains("vertex"), "{msg}");
     assert!(
@@ -297,19 +322,23 @@ fn pins_follow_their_motion_and_a_released_pull_returns_to_rest() {
 #[test]
 fn bad_pins_and_loads_are_refused_with_the_element() {
     let (mesh, chart) = sheet(4);
+    // The error of a simulation of the 4×4 sheet with these pins and loads.
+    let refuse = |pins: Vec<PinGroup>, loads: Vec<Load>| {
+        Simulation::try_new(
+            mesh.clone(),
+            material(0.0),
+            pins,
+            loads,
+            &options(chart.clone(), 1e-4),
+        )
+        .unwrap_err()
+    };
     let pins = vec![PinGroup {
         name: "corner".into(),
         vertices: vec![VertexId(999)],
         motion: PinMotion::Fixed,
     }];
-    let e = Simulation::try_new(
-        mesh.clone(),
-        material(0.0),
-        pins,
-        vec![],
-        &options(chart.clone(), 1e-4),
-    )
-    .unwrap_err();
+    let e = refuse(pins, vec![]);
     assert!(
         matches!(e, SimError::VertexOutOfRange { index: 999, .. }),
         "{e}"
@@ -327,20 +356,12 @@ fn bad_pins_and_loads_are_refused_with_the_element() {
             motion: PinMotion::Fixed,
         },
     ];
-    let e = Simulation::try_new(
-        mesh.clone(),
-        material(0.0),
-        twice,
-        vec![],
-        &options(chart.clone(), 1e-4),
-    )
-    .unwrap_err();
+    let e = refuse(twice, vec![]);
     assert!(matches!(e, SimError::DoublyPinned { .. }), "{e}");
     let nan = vec![Load::Gravity {
         acceleration: Vec3::new(0.0, 0.0, Real::NAN),
     }];
-    let e =
-        Simulation::try_new(mesh, material(0.0), vec![], nan, &options(chart, 1e-4)).unwrap_err();
+    let e = refuse(vec![], nan);
     assert!(matches!(e, SimError::InvalidParameter { .. }), "{e}");
 }
 
@@ -372,13 +393,7 @@ fn long_free_energy_drift() {
         );
     }
     let e0 = sim.energies().total();
-    let p0: Vec3 = sim
-        .state
-        .velocities
-        .iter()
-        .zip(&sim.masses)
-        .map(|(v, m)| v * *m)
-        .sum();
+    let p0 = momentum(&sim);
     let mut max_dev: Real = 0.0;
     let mut last = 0.0;
     for k in 0..100_000 {
@@ -388,13 +403,7 @@ fn long_free_energy_drift() {
             max_dev = max_dev.max(last.abs());
         }
     }
-    let p1: Vec3 = sim
-        .state
-        .velocities
-        .iter()
-        .zip(&sim.masses)
-        .map(|(v, m)| v * *m)
-        .sum();
+    let p1 = momentum(&sim);
     println!(
         "dt = {dt:.3e}, E0 = {e0:.4e}: max |E/E0 - 1| = {max_dev:.3e}, final {last:.3e}, momentum change {:.3e}",
         (p1 - p0).norm()
@@ -462,21 +471,9 @@ fn the_stable_step_is_renewed_as_the_sheet_stiffens() {
         &options(chart.clone(), dt),
     )
     .unwrap();
-    let mut failure = None;
-    while sim.state.time < duration {
-        if let Err(e) = sim.step() {
-            failure = Some(e);
-            break;
-        }
-    }
-    let e = failure.expect("a fixed dt of 0.8 × the rest estimate must fail at 2× stretch");
-    assert!(
-        matches!(
-            e,
-            SimError::EnergyBlowUp { .. } | SimError::NonFinite { .. } | SimError::Collapsed { .. }
-        ),
-        "{e}"
-    );
+    let e = first_error(&mut sim, |sim, _| sim.state.time < duration)
+        .expect("a fixed dt of 0.8 × the rest estimate must fail at 2× stretch");
+    assert_instability(&e);
     // With sub-stepping: renewed estimates, more sub-steps, a run to the end.
     let mut o = options(chart, dt);
     o.substep = true;

@@ -89,13 +89,20 @@ fn errs(c: &CaseResult) -> [Real; 6] {
     ]
 }
 
-/// Observed orders between n and 2n for the six entries of [`errs`].
-fn orders(name: &str, mesh: MeshKind, n: usize, est: EstimatorKind) -> ([Real; 6], [Real; 6]) {
-    let a = errs(&case(name, mesh, n, est));
-    let b = errs(&case(name, mesh, 2 * n, est));
+/// The six entries of [`errs`] at `fine` and their observed orders from `coarse` to `fine`
+/// (`fine / coarse` a power of two), per doubling of n.
+fn orders(
+    name: &str,
+    mesh: MeshKind,
+    [coarse, fine]: [usize; 2],
+    est: EstimatorKind,
+) -> ([Real; 6], [Real; 6]) {
+    let a = errs(&case(name, mesh, coarse, est));
+    let b = errs(&case(name, mesh, fine, est));
+    let doublings = (fine / coarse).ilog2() as Real;
     let mut p = [0.0; 6];
     for k in 0..6 {
-        p[k] = observed_order(a[k], b[k]);
+        p[k] = observed_order(a[k], b[k]) / doublings;
     }
     (b, p)
 }
@@ -143,7 +150,7 @@ fn jet_is_exact_on_quadratic_surfaces() {
 #[test]
 fn jet_orders_on_the_grid() {
     for name in ["sphere", "torus", "cylinder"] {
-        let (fine, p) = orders(name, MeshKind::Grid, 40, EstimatorKind::Jet);
+        let (fine, p) = orders(name, MeshKind::Grid, [40, 80], EstimatorKind::Jet);
         assert!(p[0] > 1.9, "{name}: metric order {p:?}");
         assert!(p[3] > 1.9, "{name}: interior curvature order {p:?}");
         assert!(p[2] > 0.9, "{name}: curvature order {p:?}");
@@ -162,9 +169,7 @@ fn jet_orders_on_the_grid() {
 #[test]
 fn jet_orders_on_irregular_meshes() {
     for name in ["sphere", "torus", "cylinder"] {
-        let a = errs(&case(name, MeshKind::Irregular, 20, EstimatorKind::Jet));
-        let b = errs(&case(name, MeshKind::Irregular, 80, EstimatorKind::Jet));
-        let p: Vec<Real> = (0..6).map(|k| observed_order(a[k], b[k]) / 2.0).collect();
+        let (b, p) = orders(name, MeshKind::Irregular, [20, 80], EstimatorKind::Jet);
         // Measured (20 → 80, per doubling): metric 1.86 / 1.77 / 1.86, curvature 0.84 / 1.22 /
         // 1.87, Γ 0.77 / 0.75 / 0.91 for sphere / torus / cylinder.
         assert!(p[0] > 1.7, "{name}: metric order {p:?}");
@@ -183,7 +188,7 @@ fn jet_orders_on_irregular_meshes() {
 #[test]
 fn paper_estimators_orders_on_the_grid() {
     for name in ["saddle", "sphere", "torus"] {
-        let (_, p) = orders(name, MeshKind::Grid, 40, EstimatorKind::Paper);
+        let (_, p) = orders(name, MeshKind::Grid, [40, 80], EstimatorKind::Paper);
         assert!((p[0] - 1.0).abs() < 0.15, "{name}: metric order {p:?}");
         assert!(
             (p[3] - 1.0).abs() < 0.2,

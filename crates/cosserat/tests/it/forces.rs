@@ -170,14 +170,20 @@ fn variational_forces_are_the_exact_negative_energy_gradient() {
     }
 }
 
+/// The estimators each force scheme is paired with: the jet for the variational forces, the
+/// paper's estimators for the paper's divergence form.
+fn estimator_for(scheme: ForceScheme) -> EstimatorKind {
+    if scheme == ForceScheme::Variational {
+        EstimatorKind::Jet
+    } else {
+        EstimatorKind::Paper
+    }
+}
+
 #[test]
 fn rest_state_feels_no_force_flat_and_curved() {
     for scheme in [ForceScheme::Variational, ForceScheme::PaperDivergence] {
-        let kind = if scheme == ForceScheme::Variational {
-            EstimatorKind::Jet
-        } else {
-            EstimatorKind::Paper
-        };
+        let kind = estimator_for(scheme);
         let mut s = Setup::flat(true, 10, kind, scheme, material());
         let (_, f) = s.eval(&s.rest());
         let max = f.iter().map(|v| v.norm()).fold(0.0, Real::max);
@@ -208,11 +214,7 @@ fn rigid_motions_give_zero_force_and_rotations_are_equivariant() {
     let rot = nalgebra::Rotation3::from_euler_angles(0.3, -0.7, 1.1);
     let shift = Vec3::new(0.4, -2.0, 1.5);
     for scheme in [ForceScheme::Variational, ForceScheme::PaperDivergence] {
-        let kind = if scheme == ForceScheme::Variational {
-            EstimatorKind::Jet
-        } else {
-            EstimatorKind::Paper
-        };
+        let kind = estimator_for(scheme);
         let mut s = Setup::flat(false, 10, kind, scheme, material());
         let rest = s.rest();
         let moved: Vec<Point3> = rest.iter().map(|p| rot * p + shift).collect();
@@ -380,11 +382,7 @@ fn print_plate_spectra() {
                 ("SS (boundary ring fixed)", 0u32),
                 ("clamped (two rings fixed)", 1),
             ] {
-                let kind = if scheme == ForceScheme::Variational {
-                    EstimatorKind::Jet
-                } else {
-                    EstimatorKind::Paper
-                };
+                let kind = estimator_for(scheme);
                 let mut s = Setup::flat_with(
                     grid,
                     12,
@@ -574,6 +572,24 @@ fn paper_consistency_under_refinement() {
 /// 0.75× and 1.5×); its bending density alternates 1.21× / 0.75× between the two kinds of
 /// vertex at every resolution (a weakly consistent stencil: the static plate converges). The
 /// paper's strong form is pointwise right in this smooth interior.
+/// The force densities F_i / A_i (force per rest area, per vertex) of the `n × n` paper grid
+/// over the unit square with material `m`, at its rest positions moved by `field`.
+fn grid_force_densities(
+    n: usize,
+    kind: EstimatorKind,
+    scheme: ForceScheme,
+    m: CosseratMaterial,
+    field: impl Fn(&Point3) -> Point3,
+) -> Vec<Vec3> {
+    let mut s = Setup::flat(true, n, kind, scheme, m);
+    let x: Vec<Point3> = s.rest().iter().map(field).collect();
+    let (_, f) = s.eval(&x);
+    f.iter()
+        .zip(&s.reference.rest_areas)
+        .map(|(f, &a)| f / a)
+        .collect()
+}
+
 #[test]
 fn force_densities_of_smooth_fields_on_the_paper_grid() {
     let e0 = 1e-3;
@@ -583,46 +599,24 @@ fn force_densities_of_smooth_fields_on_the_paper_grid() {
     ] {
         let n = 20;
         let c = (n / 2) * (n + 1) + n / 2;
-        let mut s = Setup::flat(
-            true,
-            n,
-            kind,
-            scheme,
-            CosseratMaterial::try_new(1.0, 0.0, 0.0).unwrap(),
-        );
-        let x: Vec<Point3> = s
-            .rest()
-            .iter()
-            .map(|p| Point3::new(p.x + 0.5 * e0 * p.x * p.x, p.y, 0.0))
-            .collect();
-        let (_, f) = s.eval(&x);
-        let a = &s.reference.rest_areas;
+        let membrane = CosseratMaterial::try_new(1.0, 0.0, 0.0).unwrap();
+        let d = grid_force_densities(n, kind, scheme, membrane, |p| {
+            Point3::new(p.x + 0.5 * e0 * p.x * p.x, p.y, 0.0)
+        });
         for v in [c, c + 1] {
             assert!(
-                (f[v].x / a[v] / (3.0 * e0) - 1.0).abs() < 3e-3,
+                (d[v].x / (3.0 * e0) - 1.0).abs() < 3e-3,
                 "{scheme:?} membrane at {v}: {}",
-                f[v].x / a[v]
+                d[v].x
             );
         }
-        let mut s = Setup::flat(
-            true,
-            n,
-            kind,
-            scheme,
-            CosseratMaterial::try_new(1.0, 1.0, 0.0).unwrap(),
-        );
-        let x: Vec<Point3> = s
-            .rest()
-            .iter()
-            .map(|p| {
-                let r2 = (p.x - 0.5).powi(2) + (p.y - 0.5).powi(2);
-                Point3::new(p.x, p.y, e0 * r2 * r2)
-            })
-            .collect();
-        let (_, f) = s.eval(&x);
-        let a = &s.reference.rest_areas;
+        let plate = CosseratMaterial::try_new(1.0, 1.0, 0.0).unwrap();
+        let d = grid_force_densities(n, kind, scheme, plate, |p| {
+            let r2 = (p.x - 0.5).powi(2) + (p.y - 0.5).powi(2);
+            Point3::new(p.x, p.y, e0 * r2 * r2)
+        });
         let expect = -3.0 * 64.0 * e0;
-        let (d0, d1) = (f[c].z / a[c] / expect, f[c + 1].z / a[c + 1] / expect);
+        let (d0, d1) = (d[c].z / expect, d[c + 1].z / expect);
         if scheme == ForceScheme::PaperDivergence {
             assert!(
                 (d0 - 1.0).abs() < 1e-6 && (d1 - 1.0).abs() < 1e-6,

@@ -27,6 +27,13 @@ fn topo_err(n: usize, faces: &[[u32; 3]]) -> MeshError {
     MeshTopology::from_faces(n, faces).expect_err("mesh must be rejected")
 }
 
+/// `from_faces(n, faces)` fails with exactly `want`, and its message names every one of `parts`.
+fn assert_rejected(n: usize, faces: &[[u32; 3]], want: MeshError, parts: &[&str]) {
+    let e = topo_err(n, faces);
+    assert_eq!(e, want);
+    assert_names(&e, parts);
+}
+
 fn assert_names(err: &MeshError, parts: &[&str]) {
     let msg = err.to_string();
     for p in parts {
@@ -58,97 +65,97 @@ fn rejects_empty_mesh() {
             n_faces: 0
         }
     );
-    let e = topo_err(3, &[]);
-    assert_eq!(
-        e,
+    assert_rejected(
+        3,
+        &[],
         MeshError::Empty {
             n_vertices: 3,
-            n_faces: 0
-        }
+            n_faces: 0,
+        },
+        &["3 vertices", "0 faces"],
     );
-    assert_names(&e, &["3 vertices", "0 faces"]);
 }
 
 #[test]
 fn rejects_out_of_range_index() {
-    let e = topo_err(4, &[[0, 1, 2], [2, 1, 5]]);
-    assert_eq!(
-        e,
+    assert_rejected(
+        4,
+        &[[0, 1, 2], [2, 1, 5]],
         MeshError::IndexOutOfRange {
             face: FaceId(1),
             index: 5,
-            n_vertices: 4
-        }
+            n_vertices: 4,
+        },
+        &["face 1", "vertex index 5", "4 vertices"],
     );
-    assert_names(&e, &["face 1", "vertex index 5", "4 vertices"]);
 }
 
 #[test]
 fn rejects_repeated_index() {
-    let e = topo_err(4, &[[0, 1, 2], [3, 3, 1]]);
-    assert_eq!(
-        e,
+    assert_rejected(
+        4,
+        &[[0, 1, 2], [3, 3, 1]],
         MeshError::RepeatedIndex {
             face: FaceId(1),
-            corners: [v(3), v(3), v(1)]
-        }
+            corners: [v(3), v(3), v(1)],
+        },
+        &["face 1"],
     );
-    assert_names(&e, &["face 1"]);
 }
 
 #[test]
 fn rejects_duplicate_face_in_any_order() {
     // Face 2 is face 0 with reversed winding: same vertex set.
-    let e = topo_err(4, &[[0, 1, 2], [0, 2, 3], [2, 1, 0]]);
-    assert_eq!(
-        e,
+    assert_rejected(
+        4,
+        &[[0, 1, 2], [0, 2, 3], [2, 1, 0]],
         MeshError::DuplicateFace {
             face: FaceId(2),
             first: FaceId(0),
-            corners: [v(2), v(1), v(0)]
-        }
+            corners: [v(2), v(1), v(0)],
+        },
+        &["face 2", "face 0"],
     );
-    assert_names(&e, &["face 2", "face 0"]);
 }
 
 #[test]
 fn rejects_non_manifold_edge() {
-    let e = topo_err(5, &[[0, 1, 2], [1, 0, 3], [0, 1, 4]]);
-    assert_eq!(
-        e,
+    assert_rejected(
+        5,
+        &[[0, 1, 2], [1, 0, 3], [0, 1, 4]],
         MeshError::NonManifoldEdge {
             edge: [v(0), v(1)],
-            faces: fs(&[0, 1, 2])
-        }
+            faces: fs(&[0, 1, 2]),
+        },
+        &["edge [v0, v1]", "3 faces"],
     );
-    assert_names(&e, &["edge [v0, v1]", "3 faces"]);
 }
 
 #[test]
 fn rejects_inconsistent_orientation() {
-    let e = topo_err(4, &[[0, 1, 2], [0, 1, 3]]);
-    assert_eq!(
-        e,
+    assert_rejected(
+        4,
+        &[[0, 1, 2], [0, 1, 3]],
         MeshError::InconsistentOrientation {
             edge: [v(0), v(1)],
             first: FaceId(0),
-            second: FaceId(1)
-        }
+            second: FaceId(1),
+        },
+        &["face 0", "face 1", "[v0, v1]"],
     );
-    assert_names(&e, &["face 0", "face 1", "[v0, v1]"]);
 }
 
 #[test]
 fn rejects_bow_tie_vertex() {
-    let e = topo_err(5, &[[0, 1, 2], [0, 3, 4]]);
-    assert_eq!(
-        e,
+    assert_rejected(
+        5,
+        &[[0, 1, 2], [0, 3, 4]],
         MeshError::NonManifoldVertex {
             vertex: v(0),
-            fans: 2
-        }
+            fans: 2,
+        },
+        &["vertex 0", "2 separate fans"],
     );
-    assert_names(&e, &["vertex 0", "2 separate fans"]);
 }
 
 #[test]
@@ -181,22 +188,25 @@ fn rejects_vertex_on_two_boundary_loops() {
         .filter(|&(f, _)| f as u32 != fan[0].0 && f as u32 != fan[4].0)
         .map(|(_, &t)| t)
         .collect();
-    let e = topo_err(9, &keep);
-    assert_eq!(
-        e,
+    assert_rejected(
+        9,
+        &keep,
         MeshError::NonManifoldVertex {
             vertex: v(4),
-            fans: 2
-        }
+            fans: 2,
+        },
+        &["vertex 4"],
     );
-    assert_names(&e, &["vertex 4"]);
 }
 
 #[test]
 fn rejects_unreferenced_vertex() {
-    let e = topo_err(5, &SQUARE);
-    assert_eq!(e, MeshError::UnreferencedVertex { vertex: v(4) });
-    assert_names(&e, &["vertex 4"]);
+    assert_rejected(
+        5,
+        &SQUARE,
+        MeshError::UnreferencedVertex { vertex: v(4) },
+        &["vertex 4"],
+    );
 }
 
 fn square_positions() -> Vec<Point3> {
