@@ -300,17 +300,13 @@ impl Law<f64> {
 mod tests {
     use super::*;
     use crate::math::{Mat2, Vec3};
+    use crate::rng::SplitMix64;
 
     /// Deterministic SplitMix64 stream in [-1, 1).
-    struct Rng(u64);
+    struct Rng(SplitMix64);
     impl Rng {
         fn next(&mut self) -> Real {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^= z >> 31;
-            2.0 * ((z >> 11) as Real / (1u64 << 53) as Real) - 1.0
+            self.0.symmetric()
         }
         fn sym(&mut self, scale: Real) -> Covariant2 {
             let (a, b, c) = (self.next(), self.next(), self.next());
@@ -354,7 +350,7 @@ mod tests {
 
     #[test]
     fn c_apply_matches_the_four_index_tensor_of_eq_19() {
-        let mut rng = Rng(7);
+        let mut rng = Rng(SplitMix64(7));
         for _ in 0..20 {
             let ai = inv(&rng.metric());
             // A general (non-symmetric) X exercises every index slot of C^abgd.
@@ -562,7 +558,7 @@ mod tests {
         let mm = constitutive(&m, &identity(), &s).bending;
         assert!(rel_close(mm.0[(0, 1)], d * (1.0 - m.poisson()) * t, 1e-15));
         // Kirchhoff density (D/2)[(tr k)² - 2(1-nu) det k] for random curvatures.
-        let mut rng = Rng(11);
+        let mut rng = Rng(SplitMix64(11));
         for _ in 0..50 {
             let kap = rng.sym(2.0);
             let s = Strain {
@@ -582,7 +578,7 @@ mod tests {
     /// (d) W is positive definite iff phi² < zeta xi: the rejection bound is the right one.
     #[test]
     fn energy_is_positive_definite_exactly_below_the_coupling_bound() {
-        let mut rng = Rng(3);
+        let mut rng = Rng(SplitMix64(3));
         let (zeta, xi): (Real, Real) = (0.1, 1e-4);
         let bound = (zeta * xi).sqrt();
         for phi in [0.0, 1e-6, 0.5 * bound, -0.99 * bound] {
@@ -649,7 +645,7 @@ mod tests {
     /// (e) Basis invariance: W is a scalar, N', M and N transform contravariantly.
     #[test]
     fn energy_and_stresses_are_covariant_under_change_of_basis() {
-        let mut rng = Rng(42);
+        let mut rng = Rng(SplitMix64(42));
         let m = mat(1.3, 0.4, 0.3);
         for _ in 0..100 {
             let j = loop {
