@@ -3,7 +3,7 @@
 //!
 //! The CLI has no library target, so the scene module (and the loader it uses for mesh files)
 //! is compiled into this test binary directly.
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 #[path = "../src/input/mod.rs"]
 mod input;
@@ -12,7 +12,8 @@ mod scenes;
 
 use std::path::Path;
 
-use scenes::{parse_scene, Overrides, SceneErrorKind, BUILTINS};
+use scenes::error::SceneErrorKind;
+use scenes::{parse_scene, Overrides, BUILTINS};
 
 /// Parses and resolves `text`; the error's `PATH: MESSAGE` text.
 fn reject(text: &str) -> (SceneErrorKind, String, String) {
@@ -20,6 +21,14 @@ fn reject(text: &str) -> (SceneErrorKind, String, String) {
     match r {
         Ok(_) => panic!("accepted:\n{text}"),
         Err(e) => (e.kind, e.path.clone(), e.to_string()),
+    }
+}
+
+/// Asserts that each scene text is rejected with a message starting with its `PATH: MESSAGE`.
+fn expect_rejections(cases: &[(String, &str)]) {
+    for (text, want) in cases {
+        let (_, _, msg) = reject(text);
+        assert!(msg.starts_with(want), "want `{want}`, got `{msg}`");
     }
 }
 
@@ -72,10 +81,23 @@ fn non_finite_and_out_of_range_values_name_their_key() {
         ("[mesh]\ngenerator = \"grid\"\nradius = 2.0\n".to_string(), "mesh.radius: does not apply to generator `grid`"),
         (format!("{GRID}[time]\nstability_check = false\n"), "time.dt: required when time.stability_check = false"),
     ];
-    for (text, want) in cases {
-        let (_, _, msg) = reject(&text);
-        assert!(msg.starts_with(want), "want `{want}`, got `{msg}`");
+    expect_rejections(&cases);
+}
+
+#[test]
+fn a_bad_material_bend_is_reported_under_material_bend() {
+    // bend = 0 makes the preset's coupling φ = 1e-6 indefinite: the key written is `bend`.
+    for text in ["bend = 0.0", "bend = -1.0", "bend = nan"] {
+        let (kind, path, msg) = reject(&format!("{GRID}[material]\n{text}\n"));
+        assert_eq!(
+            (kind, path.as_str()),
+            (SceneErrorKind::Invalid, "material.bend"),
+            "{msg}"
+        );
     }
+    // An explicit coupling is still blamed on itself.
+    let (_, path, msg) = reject(&format!("{GRID}[material]\nbend = 0.0\ncoupling = 1e-3\n"));
+    assert_eq!(path, "material.coupling", "{msg}");
 }
 
 #[test]
@@ -117,7 +139,7 @@ fn mesh_files_are_checked() {
     let s = parse_scene("[mesh]\nfile = \"ok.obj\"\n[time]\ndt = 1e-4\n").unwrap();
     let r = s.resolve(dir.path(), "t", &Overrides::default()).unwrap();
     assert_eq!(r.sim.n_vertices(), 36);
-    assert_eq!(r.scene.mesh.chart, Some(scenes::ChartKind::Auto));
+    assert_eq!(r.scene.mesh.chart, Some(scenes::schema::ChartKind::Auto));
     let s = parse_scene("[mesh]\nfile = \"ok.obj\"\nchart = \"uv\"\n").unwrap();
     let e = s
         .resolve(dir.path(), "t", &Overrides::default())
@@ -131,17 +153,14 @@ fn bad_pin_selections_name_the_selector() {
         (format!("{GRID}[[pins]]\nselect = \"middle\"\n"), "pins[0].select: unknown variant `middle`"),
         (format!("{GRID}[[pins]]\nselect = \"edge\"\n"), "pins[0].edge: required for select = \"edge\""),
         (format!("{GRID}[[pins]]\nselect = \"corners\"\n"), "pins[0].which: required for select = \"corners\""),
-        (format!("{GRID}[[pins]]\nselect = \"edge\"\nedge = \"top\"\nwhich = [\"top-left\"]\n"), "pins[0].which: only applies to select = \"corners\""),
+        (format!("{GRID}[[pins]]\nselect = \"edge\"\nedge = \"top\"\nwhich = [\"top-left\"]\n"), "pins[0].which: unknown key `which`"),
         (format!("{GRID}[[pins]]\nselect = \"predicate\"\nexpr = \"x < 0.1 && q > 1\"\n"), "pins[0].expr: `x < 0.1 && q > 1`: column 12: unknown name `q`"),
         (format!("{GRID}[[pins]]\nselect = \"predicate\"\nexpr = \"x < -5\"\n"), "pins[0].select: `predicate `x < -5`` selects no vertex"),
         (format!("{GRID}[[pins]]\nselect = \"indices\"\nindices = [0, 3, 99]\n"), "pins[0].indices[2]: vertex 99 is out of range (the mesh has 25 vertices"),
         (format!("{GRID}[[pins]]\nselect = \"boundary\"\n[[pins]]\nselect = \"corners\"\nwhich = [\"top-left\"]\n"), "pins[1]: vertex 20 (selected by `corners top-left`) is already pinned by pins[0]"),
         (format!("{GRID}[[pins]]\nselect = \"boundary\"\nmotion = {{ kind = \"rotation\", center = [0, 0, 0], axis = [0, 0, 0], angular_velocity = 1.0 }}\n"), "pins[0].motion.axis: must be non-zero"),
     ];
-    for (text, want) in cases {
-        let (_, _, msg) = reject(&text);
-        assert!(msg.starts_with(want), "want `{want}`, got `{msg}`");
-    }
+    expect_rejections(&cases);
 }
 
 #[test]
@@ -224,7 +243,7 @@ fn defaults_are_filled_in_and_steps_follow_duration_over_dt() {
     );
     let mantissa = dt / 10f64.powf(dt.log10().floor());
     assert!(
-        scenes::NICE_MANTISSAS
+        scenes::resolve::NICE_MANTISSAS
             .iter()
             .any(|m| (mantissa - m).abs() < 1e-9),
         "{dt}"
@@ -294,7 +313,10 @@ fn every_builtin_parses_resolves_and_round_trips() {
     );
     assert_eq!(
         (a.material.preset, b.material.preset),
-        (Some(scenes::Preset::PaperA), Some(scenes::Preset::PaperB))
+        (
+            Some(scenes::schema::Preset::PaperA),
+            Some(scenes::schema::Preset::PaperB)
+        )
     );
 }
 

@@ -206,6 +206,26 @@ fn mantissa_nonzero(tok: &str) -> bool {
         .any(|b| (b'1'..=b'9').contains(&b))
 }
 
+/// Line `number` of `file` as text, refused when over [`MAX_LINE_BYTES`] or not UTF-8.
+///
+/// # Errors
+/// [`LoadError::LineTooLong`] or [`LoadError::InvalidUtf8`].
+pub(crate) fn text_line<'a>(file: &Path, number: u64, raw: &'a [u8]) -> Result<&'a str, LoadError> {
+    let at = At::Line(number);
+    if raw.len() as u64 > MAX_LINE_BYTES {
+        return Err(LoadError::LineTooLong {
+            file: file.to_path_buf(),
+            at,
+            len: raw.len() as u64,
+            limit: MAX_LINE_BYTES,
+        });
+    }
+    std::str::from_utf8(raw).map_err(|_| LoadError::InvalidUtf8 {
+        file: file.to_path_buf(),
+        at,
+    })
+}
+
 /// A token cut to at most 40 characters for error messages.
 pub(crate) fn clip(tok: &str) -> String {
     let mut s: String = tok.chars().take(40).collect();

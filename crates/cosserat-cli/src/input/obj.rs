@@ -40,8 +40,8 @@ use std::path::Path;
 use cosserat::{Point3, Vec2};
 
 use super::{
-    check_size, clip, lines, parse_real, At, Element, LoadError, RawMesh, RealError, MAX_ELEMENTS,
-    MAX_LINE_BYTES,
+    check_size, clip, lines, parse_real, text_line, At, Element, LoadError, RawMesh, RealError,
+    MAX_ELEMENTS,
 };
 
 /// Statements that only affect display or grouping: read and ignored.
@@ -76,6 +76,41 @@ struct Pending {
     face: u64,
     line: u64,
 }
+
+/// A statement of up to three numbers (`v`, `vt`, `vn`).
+struct Vector {
+    keyword: &'static str,
+    element: fn(u64) -> Element,
+    /// Allowed numbers of values.
+    counts: &'static [usize],
+    /// How many leading values get the finiteness/underflow check.
+    checked: usize,
+    expected: &'static str,
+}
+
+const VERTEX: Vector = Vector {
+    keyword: "v",
+    element: Element::Vertex,
+    counts: &[3, 4, 6],
+    checked: 3,
+    expected: "`v x y z` with 3 finite numbers (optionally w or r g b)",
+};
+
+const TEXCOORD: Vector = Vector {
+    keyword: "vt",
+    element: Element::TexCoord,
+    counts: &[1, 2, 3],
+    checked: 2,
+    expected: "`vt u v` with 1 to 3 finite numbers",
+};
+
+const NORMAL: Vector = Vector {
+    keyword: "vn",
+    element: Element::Normal,
+    counts: &[3],
+    checked: 3,
+    expected: "`vn x y z` with 3 finite numbers",
+};
 
 /// Index kinds of a face corner: vertex, texture coordinate, normal.
 const KINDS: [&str; 3] = ["vertex", "texture coordinate", "normal"];
@@ -138,27 +173,30 @@ impl Parser<'_> {
     }
 
     fn line(&mut self, number: u64, raw: &[u8]) -> Result<(), LoadError> {
-        if raw.len() as u64 > MAX_LINE_BYTES {
-            return Err(LoadError::LineTooLong {
-                file: self.file.to_path_buf(),
-                at: At::Line(number),
-                len: raw.len() as u64,
-                limit: MAX_LINE_BYTES,
-            });
-        }
-        let text = std::str::from_utf8(raw).map_err(|_| LoadError::InvalidUtf8 {
-            file: self.file.to_path_buf(),
-            at: At::Line(number),
-        })?;
+        let text = text_line(self.file, number, raw)?;
         let text = text.split('#').next().unwrap_or("");
         let mut tokens = text.split_ascii_whitespace();
         let Some(keyword) = tokens.next() else {
             return Ok(());
         };
         match keyword {
-            "v" => self.vertex(number, tokens),
-            "vt" => self.texcoord(number, tokens),
-            "vn" => self.normal(number, tokens),
+            "v" => {
+                let i = self.positions.len() as u64;
+                let [x, y, z] = self.vector(number, &VERTEX, i, tokens)?;
+                self.positions.push(Point3::new(x, y, z));
+                Ok(())
+            }
+            "vt" => {
+                let i = self.uvs.len() as u64;
+                let [u, v, _] = self.vector(number, &TEXCOORD, i, tokens)?;
+                self.uvs.push(Vec2::new(u, v));
+                Ok(())
+            }
+            "vn" => {
+                self.vector(number, &NORMAL, self.n_normals, tokens)?;
+                self.n_normals += 1;
+                Ok(())
+            }
             "f" => self.face(number, tokens),
             k if IGNORED.contains(&k) => Ok(()),
             k if UNSUPPORTED.contains(&k) => Err(LoadError::Unsupported {
@@ -248,63 +286,24 @@ impl Parser<'_> {
         Ok(())
     }
 
-    fn vertex<'t>(
-        &mut self,
+    /// Reads a `v`, `vt` or `vn` statement: `statement.counts` numbers of which the first
+    /// `statement.checked` must be finite; `index` is its 0-based index among its kind.
+    fn vector<'t>(
+        &self,
         number: u64,
+        statement: &Vector,
+        index: u64,
         tokens: impl Iterator<Item = &'t str>,
-    ) -> Result<(), LoadError> {
-        let i = self.positions.len();
-        self.check_count(number, "v", i)?;
-        let e = Element::Vertex(i as u64);
-        let [x, y, z] = self.numbers(
-            number,
-            e,
-            tokens,
-            &[3, 4, 6],
-            3,
-            "`v x y z` with 3 finite numbers (optionally w or r g b)",
-        )?;
-        self.positions.push(Point3::new(x, y, z));
-        Ok(())
-    }
-
-    fn texcoord<'t>(
-        &mut self,
-        number: u64,
-        tokens: impl Iterator<Item = &'t str>,
-    ) -> Result<(), LoadError> {
-        let i = self.uvs.len();
-        self.check_count(number, "vt", i)?;
-        let e = Element::TexCoord(i as u64);
-        let [u, v, _] = self.numbers(
-            number,
-            e,
-            tokens,
-            &[1, 2, 3],
-            2,
-            "`vt u v` with 1 to 3 finite numbers",
-        )?;
-        self.uvs.push(Vec2::new(u, v));
-        Ok(())
-    }
-
-    fn normal<'t>(
-        &mut self,
-        number: u64,
-        tokens: impl Iterator<Item = &'t str>,
-    ) -> Result<(), LoadError> {
-        let i = self.n_normals;
-        self.check_count(number, "vn", i as usize)?;
+    ) -> Result<[f64; 3], LoadError> {
+        self.check_count(number, statement.keyword, index as usize)?;
         self.numbers(
             number,
-            Element::Normal(i),
+            (statement.element)(index),
             tokens,
-            &[3],
-            3,
-            "`vn x y z` with 3 finite numbers",
-        )?;
-        self.n_normals += 1;
-        Ok(())
+            statement.counts,
+            statement.checked,
+            statement.expected,
+        )
     }
 
     /// Resolves one index of kind `k` (0 = v, 1 = vt, 2 = vn) to 0-based.

@@ -39,8 +39,8 @@ use std::path::Path;
 use cosserat::{Point3, Vec2};
 
 use super::{
-    check_real, check_size, clip, lines, parse_real, At, Element, LoadError, RawMesh, RealError,
-    MAX_ELEMENTS, MAX_LINE_BYTES,
+    check_real, check_size, clip, lines, parse_real, text_line, At, Element, LoadError, RawMesh,
+    RealError, MAX_ELEMENTS,
 };
 
 /// A PLY scalar type.
@@ -246,18 +246,7 @@ fn parse_header(bytes: &[u8], file: &Path) -> Result<Header, LoadError> {
             }
             continue;
         }
-        if raw.len() as u64 > MAX_LINE_BYTES {
-            return Err(LoadError::LineTooLong {
-                file: file.to_path_buf(),
-                at,
-                len: raw.len() as u64,
-                limit: MAX_LINE_BYTES,
-            });
-        }
-        let text = std::str::from_utf8(raw).map_err(|_| LoadError::InvalidUtf8 {
-            file: file.to_path_buf(),
-            at,
-        })?;
+        let text = text_line(file, number, raw)?;
         let tokens: Vec<&str> = text.split_ascii_whitespace().take(8).collect();
         let Some(&keyword) = tokens.first() else {
             return Err(syntax(file, at, None, text, "a PLY header line"));
@@ -287,25 +276,7 @@ fn parse_header(bytes: &[u8], file: &Path) -> Result<Header, LoadError> {
                 };
                 let count: u64 = match count.parse::<u64>() {
                     Ok(c) if c <= MAX_ELEMENTS => c,
-                    Ok(_) => {
-                        return Err(LoadError::CountTooLarge {
-                            file: file.to_path_buf(),
-                            at,
-                            element: clip(name),
-                            declared: clip(count),
-                            limit: MAX_ELEMENTS,
-                        })
-                    }
-                    Err(e) if *e.kind() == std::num::IntErrorKind::PosOverflow => {
-                        return Err(LoadError::CountTooLarge {
-                            file: file.to_path_buf(),
-                            at,
-                            element: clip(name),
-                            declared: clip(count),
-                            limit: MAX_ELEMENTS,
-                        })
-                    }
-                    Err(_) => {
+                    Err(e) if *e.kind() != std::num::IntErrorKind::PosOverflow => {
                         return Err(syntax(
                             file,
                             at,
@@ -313,6 +284,16 @@ fn parse_header(bytes: &[u8], file: &Path) -> Result<Header, LoadError> {
                             count,
                             "a non-negative element count",
                         ))
+                    }
+                    // Above the cap, or beyond u64.
+                    _ => {
+                        return Err(LoadError::CountTooLarge {
+                            file: file.to_path_buf(),
+                            at,
+                            element: clip(name),
+                            declared: clip(count),
+                            limit: MAX_ELEMENTS,
+                        })
                     }
                 };
                 if elements.iter().any(|e| e.name == *name) {
@@ -333,69 +314,7 @@ fn parse_header(bytes: &[u8], file: &Path) -> Result<Header, LoadError> {
                 });
             }
             "property" => {
-                let Some(element) = elements.last_mut() else {
-                    return Err(syntax(
-                        file,
-                        at,
-                        None,
-                        text,
-                        "an `element` line before any `property`",
-                    ));
-                };
-                let bad_type = |t: &str| {
-                    syntax(file, at, None, t, "a PLY type (char uchar short ushort int uint float double, or int8 … float64)")
-                };
-                let (kind, name) = match tokens.as_slice() {
-                    [_, "list", count, item, name] => {
-                        let count = Scalar::from_name(count).ok_or_else(|| bad_type(count))?;
-                        let item = Scalar::from_name(item).ok_or_else(|| bad_type(item))?;
-                        if !count.is_int() {
-                            return Err(syntax(
-                                file,
-                                at,
-                                None,
-                                text,
-                                "an integer list-length type",
-                            ));
-                        }
-                        (Kind::List { count, item }, *name)
-                    }
-                    [_, t, name] if *t != "list" => (
-                        Kind::Scalar(Scalar::from_name(t).ok_or_else(|| bad_type(t))?),
-                        *name,
-                    ),
-                    _ => {
-                        return Err(syntax(
-                            file,
-                            at,
-                            None,
-                            text,
-                            "`property TYPE NAME` or `property list COUNT_TYPE ITEM_TYPE NAME`",
-                        ))
-                    }
-                };
-                if element.props.iter().any(|p| p.name == name) {
-                    return Err(syntax(
-                        file,
-                        at,
-                        None,
-                        name,
-                        "a new property name (each property once per element)",
-                    ));
-                }
-                if element.props.len() >= 1024 {
-                    return Err(syntax(
-                        file,
-                        at,
-                        None,
-                        name,
-                        "at most 1024 properties per element",
-                    ));
-                }
-                element.props.push(Prop {
-                    name: name.to_owned(),
-                    kind,
-                });
+                property_line(file, at, text, &tokens, &mut elements)?;
             }
             "end_header" => {
                 if tokens.len() != 1 {
@@ -440,6 +359,81 @@ fn parse_header(bytes: &[u8], file: &Path) -> Result<Header, LoadError> {
     Err(LoadError::MissingEndHeader {
         file: file.to_path_buf(),
     })
+}
+
+/// A `property TYPE NAME` or `property list COUNT_TYPE ITEM_TYPE NAME` header line (`text`,
+/// split into `tokens`), added to the last of `elements`.
+fn property_line(
+    file: &Path,
+    at: At,
+    text: &str,
+    tokens: &[&str],
+    elements: &mut [ElementDef],
+) -> Result<(), LoadError> {
+    let Some(element) = elements.last_mut() else {
+        return Err(syntax(
+            file,
+            at,
+            None,
+            text,
+            "an `element` line before any `property`",
+        ));
+    };
+    let bad_type = |t: &str| {
+        syntax(
+            file,
+            at,
+            None,
+            t,
+            "a PLY type (char uchar short ushort int uint float double, or int8 … float64)",
+        )
+    };
+    let (kind, name) = match tokens {
+        [_, "list", count, item, name] => {
+            let count = Scalar::from_name(count).ok_or_else(|| bad_type(count))?;
+            let item = Scalar::from_name(item).ok_or_else(|| bad_type(item))?;
+            if !count.is_int() {
+                return Err(syntax(file, at, None, text, "an integer list-length type"));
+            }
+            (Kind::List { count, item }, *name)
+        }
+        [_, t, name] if *t != "list" => (
+            Kind::Scalar(Scalar::from_name(t).ok_or_else(|| bad_type(t))?),
+            *name,
+        ),
+        _ => {
+            return Err(syntax(
+                file,
+                at,
+                None,
+                text,
+                "`property TYPE NAME` or `property list COUNT_TYPE ITEM_TYPE NAME`",
+            ))
+        }
+    };
+    if element.props.iter().any(|p| p.name == name) {
+        return Err(syntax(
+            file,
+            at,
+            None,
+            name,
+            "a new property name (each property once per element)",
+        ));
+    }
+    if element.props.len() >= 1024 {
+        return Err(syntax(
+            file,
+            at,
+            None,
+            name,
+            "at most 1024 properties per element",
+        ));
+    }
+    element.props.push(Prop {
+        name: name.to_owned(),
+        kind,
+    });
+    Ok(())
 }
 
 fn check_has_props(file: &Path, element: Option<&ElementDef>) -> Result<(), LoadError> {
@@ -502,6 +496,145 @@ impl Bin<'_> {
     }
 }
 
+/// The [`Role`] of every property of every element, and the positions of the `vertex` and
+/// `face` elements and whether the vertices carry a texture pair; `extra` names the vertex
+/// properties to return as [`Role::Extra`].
+fn assign_roles(
+    header: &Header,
+    file: &Path,
+    extra: &[&str],
+) -> Result<(Vec<Vec<Role>>, usize, usize, bool), LoadError> {
+    let missing = |what: String| LoadError::MissingProperty {
+        file: file.to_path_buf(),
+        what,
+    };
+    let find = |name: &str| header.elements.iter().position(|e| e.name == name);
+    let vertex_element = find("vertex").ok_or_else(|| missing("element `vertex`".into()))?;
+    let face_element = find("face").ok_or_else(|| missing("element `face`".into()))?;
+    let mut roles: Vec<Vec<Role>> = header
+        .elements
+        .iter()
+        .map(|e| vec![Role::Ignored; e.props.len()])
+        .collect();
+
+    let scalar_prop = |element: usize, name: &str| -> Result<Option<usize>, LoadError> {
+        let e = &header.elements[element];
+        match e.props.iter().position(|p| p.name == name) {
+            Some(i) if matches!(e.props[i].kind, Kind::Scalar(_)) => Ok(Some(i)),
+            Some(_) => Err(LoadError::Unsupported {
+                file: file.to_path_buf(),
+                at: At::Line(e.line),
+                what: format!("list-valued property `{name}` of element `{}`", e.name),
+                hint: "coordinates must be scalar properties",
+            }),
+            None => Ok(None),
+        }
+    };
+    for (axis, name) in ["x", "y", "z"].into_iter().enumerate() {
+        let i = scalar_prop(vertex_element, name)?
+            .ok_or_else(|| missing(format!("property `{name}` of element `vertex`")))?;
+        roles[vertex_element][i] = Role::Coord(axis);
+    }
+    let mut has_uv = false;
+    for (u, v) in [
+        ("u", "v"),
+        ("s", "t"),
+        ("texture_u", "texture_v"),
+        ("texture_s", "texture_t"),
+    ] {
+        if let (Some(iu), Some(iv)) = (
+            scalar_prop(vertex_element, u)?,
+            scalar_prop(vertex_element, v)?,
+        ) {
+            roles[vertex_element][iu] = Role::Uv(0);
+            roles[vertex_element][iv] = Role::Uv(1);
+            has_uv = true;
+            break;
+        }
+    }
+    for (k, name) in extra.iter().enumerate() {
+        match scalar_prop(vertex_element, name)? {
+            Some(i) if roles[vertex_element][i] == Role::Ignored => {
+                roles[vertex_element][i] = Role::Extra(k);
+            }
+            _ => {
+                return Err(missing(format!(
+                    "extra scalar property `{name}` of element `vertex` (absent, or a coordinate)"
+                )))
+            }
+        }
+    }
+    let fe = &header.elements[face_element];
+    let Some(fi) = fe
+        .props
+        .iter()
+        .position(|p| p.name == "vertex_indices" || p.name == "vertex_index")
+    else {
+        return Err(missing(
+            "list property `vertex_indices` of element `face`".into(),
+        ));
+    };
+    match fe.props[fi].kind {
+        Kind::List { item, .. } if item.is_int() => roles[face_element][fi] = Role::Indices,
+        _ => {
+            return Err(missing(
+                "an integer list property `vertex_indices` of element `face` (found a scalar or a float list)".into(),
+            ))
+        }
+    }
+    Ok((roles, vertex_element, face_element, has_uv))
+}
+
+/// Checks `declared × min_bytes ≤ remaining` for every element in order, in `u128`, before
+/// anything is allocated; `min_bytes` is the smallest encoding of one entry (each scalar's
+/// size, each list's length prefix, three indices for the face list; in ASCII two bytes per
+/// value).
+fn check_counts(
+    header: &Header,
+    roles: &[Vec<Role>],
+    file: &Path,
+    remaining: usize,
+) -> Result<(), LoadError> {
+    // declared × min_bytes ≤ remaining, before allocating anything.
+    let ascii = header.encoding == Encoding::Ascii;
+    let mut left = remaining as u128;
+    for (e, element_roles) in header.elements.iter().zip(roles) {
+        let min_each: u64 = e
+            .props
+            .iter()
+            .zip(element_roles)
+            .map(|(p, r)| {
+                let (values, bytes) = match (p.kind, r) {
+                    (Kind::Scalar(s), _) => (1, s.size()),
+                    (Kind::List { count, item }, Role::Indices) => {
+                        (4, count.size() + 3 * item.size())
+                    }
+                    (Kind::List { count, .. }, _) => (1, count.size()),
+                };
+                // ASCII: each value is at least one character plus one separator.
+                if ascii {
+                    2 * values
+                } else {
+                    bytes as u64
+                }
+            })
+            .sum();
+        let need = u128::from(e.count) * u128::from(min_each);
+        if need > left {
+            return Err(LoadError::CountExceedsData {
+                file: file.to_path_buf(),
+                at: At::Line(e.line),
+                element: e.name.clone(),
+                declared: e.count,
+                min_bytes_each: min_each,
+                remaining: left as u64,
+            });
+        }
+        left -= need;
+    }
+    Ok(())
+}
+
 /// Decoded output and the roles of the vertex and face properties.
 struct Body<'a> {
     file: &'a Path,
@@ -529,123 +662,8 @@ impl<'a> Body<'a> {
         remaining: usize,
         extra: &[&str],
     ) -> Result<Self, LoadError> {
-        let missing = |what: String| LoadError::MissingProperty {
-            file: file.to_path_buf(),
-            what,
-        };
-        let find = |name: &str| header.elements.iter().position(|e| e.name == name);
-        let vertex_element = find("vertex").ok_or_else(|| missing("element `vertex`".into()))?;
-        let face_element = find("face").ok_or_else(|| missing("element `face`".into()))?;
-        let mut roles: Vec<Vec<Role>> = header
-            .elements
-            .iter()
-            .map(|e| vec![Role::Ignored; e.props.len()])
-            .collect();
-
-        let scalar_prop = |element: usize, name: &str| -> Result<Option<usize>, LoadError> {
-            let e = &header.elements[element];
-            match e.props.iter().position(|p| p.name == name) {
-                Some(i) if matches!(e.props[i].kind, Kind::Scalar(_)) => Ok(Some(i)),
-                Some(_) => Err(LoadError::Unsupported {
-                    file: file.to_path_buf(),
-                    at: At::Line(e.line),
-                    what: format!("list-valued property `{name}` of element `{}`", e.name),
-                    hint: "coordinates must be scalar properties",
-                }),
-                None => Ok(None),
-            }
-        };
-        for (axis, name) in ["x", "y", "z"].into_iter().enumerate() {
-            let i = scalar_prop(vertex_element, name)?
-                .ok_or_else(|| missing(format!("property `{name}` of element `vertex`")))?;
-            roles[vertex_element][i] = Role::Coord(axis);
-        }
-        let mut has_uv = false;
-        for (u, v) in [
-            ("u", "v"),
-            ("s", "t"),
-            ("texture_u", "texture_v"),
-            ("texture_s", "texture_t"),
-        ] {
-            if let (Some(iu), Some(iv)) = (
-                scalar_prop(vertex_element, u)?,
-                scalar_prop(vertex_element, v)?,
-            ) {
-                roles[vertex_element][iu] = Role::Uv(0);
-                roles[vertex_element][iv] = Role::Uv(1);
-                has_uv = true;
-                break;
-            }
-        }
-        for (k, name) in extra.iter().enumerate() {
-            match scalar_prop(vertex_element, name)? {
-                Some(i) if roles[vertex_element][i] == Role::Ignored => {
-                    roles[vertex_element][i] = Role::Extra(k);
-                }
-                _ => {
-                    return Err(missing(format!(
-                    "extra scalar property `{name}` of element `vertex` (absent, or a coordinate)"
-                )))
-                }
-            }
-        }
-        let fe = &header.elements[face_element];
-        let Some(fi) = fe
-            .props
-            .iter()
-            .position(|p| p.name == "vertex_indices" || p.name == "vertex_index")
-        else {
-            return Err(missing(
-                "list property `vertex_indices` of element `face`".into(),
-            ));
-        };
-        match fe.props[fi].kind {
-            Kind::List { item, .. } if item.is_int() => roles[face_element][fi] = Role::Indices,
-            _ => {
-                return Err(missing(
-                    "an integer list property `vertex_indices` of element `face` (found a scalar or a float list)".into(),
-                ))
-            }
-        }
-
-        // declared × min_bytes ≤ remaining, before allocating anything.
-        let ascii = header.encoding == Encoding::Ascii;
-        let mut left = remaining as u128;
-        for (e, element_roles) in header.elements.iter().zip(&roles) {
-            let min_each: u64 = e
-                .props
-                .iter()
-                .zip(element_roles)
-                .map(|(p, r)| {
-                    let (values, bytes) = match (p.kind, r) {
-                        (Kind::Scalar(s), _) => (1, s.size()),
-                        (Kind::List { count, item }, Role::Indices) => {
-                            (4, count.size() + 3 * item.size())
-                        }
-                        (Kind::List { count, .. }, _) => (1, count.size()),
-                    };
-                    // ASCII: each value is at least one character plus one separator.
-                    if ascii {
-                        2 * values
-                    } else {
-                        bytes as u64
-                    }
-                })
-                .sum();
-            let need = u128::from(e.count) * u128::from(min_each);
-            if need > left {
-                return Err(LoadError::CountExceedsData {
-                    file: file.to_path_buf(),
-                    at: At::Line(e.line),
-                    element: e.name.clone(),
-                    declared: e.count,
-                    min_bytes_each: min_each,
-                    remaining: left as u64,
-                });
-            }
-            left -= need;
-        }
-
+        let (roles, vertex_element, face_element, has_uv) = assign_roles(header, file, extra)?;
+        check_counts(header, &roles, file, remaining)?;
         let n_vertices = header.elements[vertex_element].count;
         let n_faces = header.elements[face_element].count;
         let oom = |what, count| LoadError::OutOfMemory {
@@ -929,18 +947,7 @@ impl<'a> Body<'a> {
                 };
                 last_line = number;
                 let at = At::Line(number);
-                if raw.len() as u64 > MAX_LINE_BYTES {
-                    return Err(LoadError::LineTooLong {
-                        file: file.to_path_buf(),
-                        at,
-                        len: raw.len() as u64,
-                        limit: MAX_LINE_BYTES,
-                    });
-                }
-                let text = std::str::from_utf8(raw).map_err(|_| LoadError::InvalidUtf8 {
-                    file: file.to_path_buf(),
-                    at,
-                })?;
+                let text = text_line(file, number, raw)?;
                 let mut tokens = text.split_ascii_whitespace();
                 for (p, prop) in def.props.iter().enumerate() {
                     let role = self.roles[e][p];
@@ -970,15 +977,8 @@ impl<'a> Body<'a> {
                         Kind::List { count, item } => {
                             let tok = tokens.next().ok_or_else(too_few)?;
                             let n = match tok.parse::<i64>() {
-                                Ok(n) if n < 0 => {
-                                    return Err(LoadError::BadListLength {
-                                        file: file.to_path_buf(),
-                                        at,
-                                        element: element(),
-                                        len: clip(tok),
-                                    })
-                                }
-                                Ok(n) if n <= count.int_range().1 => n,
+                                Ok(n) if (0..=count.int_range().1).contains(&n) => n,
+                                // Negative, or too large for the length type.
                                 Ok(_) => {
                                     return Err(LoadError::BadListLength {
                                         file: file.to_path_buf(),

@@ -281,34 +281,22 @@ impl Parser {
     }
 
     fn sum(&mut self) -> Parsed {
-        let (col, mut left) = self.prod()?;
-        loop {
-            let op = if self.eat("+") {
-                '+'
-            } else if self.eat("-") {
-                '-'
-            } else {
-                return Ok((col, left));
-            };
-            let a = Self::need_num(col, left, &op.to_string())?;
-            let (c2, right) = self.prod()?;
-            let b = Self::need_num(c2, right, &op.to_string())?;
-            left = Typed::Num(Num::Bin(op, Box::new(a), Box::new(b)));
-        }
+        self.chain(['+', '-'], Self::prod)
     }
 
     fn prod(&mut self) -> Parsed {
-        let (col, mut left) = self.unary()?;
+        self.chain(['*', '/'], Self::unary)
+    }
+
+    /// A left-associative chain `next ( op next )*` of the numeric operators `ops`.
+    fn chain(&mut self, ops: [char; 2], next: fn(&mut Self) -> Parsed) -> Parsed {
+        let (col, mut left) = next(self)?;
         loop {
-            let op = if self.eat("*") {
-                '*'
-            } else if self.eat("/") {
-                '/'
-            } else {
+            let Some(op) = ops.into_iter().find(|op| self.eat(&op.to_string())) else {
                 return Ok((col, left));
             };
             let a = Self::need_num(col, left, &op.to_string())?;
-            let (c2, right) = self.unary()?;
+            let (c2, right) = next(self)?;
             let b = Self::need_num(c2, right, &op.to_string())?;
             left = Typed::Num(Num::Bin(op, Box::new(a), Box::new(b)));
         }

@@ -1,0 +1,617 @@
+//! [`SceneFile`] → [`Resolved`]: every value checked (errors name their key path), every
+//! default filled in, and the library's simulation inputs built from it.
+
+use std::path::Path;
+
+use cosserat::material::CosseratMaterial;
+use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation};
+use cosserat::{MaterialError, Point3, SimError, Vec3};
+
+use super::error::{invalid, SceneError, SceneErrorKind};
+use super::schema::{
+    Field, FrameFormat, LoadSpec, MaterialSpec, MotionSpec, OutputSpec, PinSpec, Preset, SceneFile,
+    TimeSpec, View,
+};
+use super::select::{pin_vertices, region_vertices};
+use super::sheet::{resolve_mesh, Sheet};
+
+// ---------------------------------------------------------------------------------------------
+// Value checks
+// ---------------------------------------------------------------------------------------------
+
+/// `x`, if finite; else an error at `path`.
+pub(super) fn finite(path: &str, x: f64) -> Result<f64, SceneError> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(invalid(path, format!("must be a finite number, got {x}")))
+    }
+}
+
+/// `x`, if finite and > 0; else an error at `path`.
+pub(super) fn positive(path: &str, x: f64) -> Result<f64, SceneError> {
+    finite(path, x)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(invalid(path, format!("must be > 0, got {x}")))
+    }
+}
+
+/// `x`, if finite and ≥ 0; else an error at `path`.
+pub(super) fn non_negative(path: &str, x: f64) -> Result<f64, SceneError> {
+    finite(path, x)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(invalid(path, format!("must be ≥ 0, got {x}")))
+    }
+}
+
+/// `v` as a vector, if every component is finite; else an error at `path[k]`.
+pub(super) fn finite3(path: &str, v: [f64; 3]) -> Result<Vec3, SceneError> {
+    for (k, x) in v.iter().enumerate() {
+        finite(&format!("{path}[{k}]"), *x)?;
+    }
+    Ok(Vec3::new(v[0], v[1], v[2]))
+}
+
+/// Mantissas of automatic time steps.
+pub const NICE_MANTISSAS: [f64; 9] = [1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0];
+
+/// Largest of {1, 1.5, 2, 2.5, 3, 4, 5, 6, 8} × 10^k that is ≤ x (x > 0, s).
+fn nice_floor(x: f64) -> f64 {
+    let k = x.log10().floor() as i32;
+    // Parse the decimal text so the result is the double nearest to m × 10^k (m * 10^k in
+    // floating point can be one ulp off, 3e-4 → 3.0000000000000003e-4).
+    let value = |m: f64| {
+        format!("{m}e{k}")
+            .parse::<f64>()
+            .unwrap_or(m * 10f64.powi(k))
+    };
+    NICE_MANTISSAS
+        .into_iter()
+        .rev()
+        .map(value)
+        .find(|v| *v <= x * (1.0 + 1e-12))
+        .unwrap_or_else(|| value(1.0))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Resolution
+// ---------------------------------------------------------------------------------------------
+
+/// Command-line overrides applied while resolving.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overrides {
+    /// Run exactly this many steps (sets the duration to steps × dt).
+    pub steps: Option<u64>,
+    /// Simulated time (s).
+    pub duration: Option<f64>,
+    /// Time step (s).
+    pub dt: Option<f64>,
+}
+
+/// What and how often a run writes, resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputPlan {
+    /// Write a frame every this many steps (and at the last step).
+    pub every: u64,
+    /// Mesh frame format.
+    pub frames: FrameFormat,
+    /// PNG frames.
+    pub png: bool,
+    /// Animated GIF.
+    pub gif: bool,
+    /// Colour field.
+    pub field: Field,
+    /// Fixed colour range.
+    pub range: Option<[f64; 2]>,
+    /// Image size (px).
+    pub width: u32,
+    /// Image size (px).
+    pub height: u32,
+    /// Camera direction.
+    pub view: View,
+    /// Explicit camera direction.
+    pub view_dir: Option<[f64; 3]>,
+    /// Refit the camera every frame.
+    pub follow: bool,
+}
+
+/// A gusting wind: `loads[load]` gets velocity `base + amplitude sin(2π frequency t)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gust {
+    /// Index of the wind among the loads (the scene's and the simulation's).
+    pub load: usize,
+    /// Mean wind velocity (m/s).
+    pub base: Vec3,
+    /// Amplitude (m/s).
+    pub amplitude: Vec3,
+    /// Frequency (Hz).
+    pub frequency: f64,
+    /// Drag coefficient.
+    pub drag: f64,
+}
+
+impl Gust {
+    /// The wind load at time `t`.
+    #[must_use]
+    pub fn load_at(&self, t: f64) -> Load {
+        let s = (std::f64::consts::TAU * self.frequency * t).sin();
+        Load::Wind {
+            velocity: self.base + self.amplitude * s,
+            drag: self.drag,
+        }
+    }
+}
+
+/// A scene ready to run.
+#[derive(Debug, Clone)]
+pub struct Resolved {
+    /// The scene with every default filled in (written as `scene.toml`).
+    pub scene: SceneFile,
+    /// Scene name.
+    pub name: String,
+    /// The simulation at t = 0.
+    pub sim: Simulation,
+    /// Triangles, for the writers and the renderer.
+    pub faces: Vec<[u32; 3]>,
+    /// Steps to run.
+    pub steps: u64,
+    /// Outputs.
+    pub output: OutputPlan,
+    /// Time-varying winds.
+    pub gusts: Vec<Gust>,
+}
+
+impl SceneFile {
+    /// Checks every value, fills in every default, builds the mesh, pins, loads and the
+    /// [`Simulation`] (which estimates the critical dt), and plans the outputs.
+    ///
+    /// `base_dir` is the folder that a relative `mesh.file` is read from; `default_name` names
+    /// the scene when `name` is not given.
+    ///
+    /// # Errors
+    /// The first problem found, as a [`SceneError`] with its key path.
+    pub fn resolve(
+        &self,
+        base_dir: &Path,
+        default_name: &str,
+        overrides: &Overrides,
+    ) -> Result<Resolved, SceneError> {
+        let mut out = self.clone();
+        let name = scene_name(self.name.as_deref().unwrap_or(default_name))?;
+        out.name = Some(name.clone());
+        let sheet = resolve_mesh(&mut out.mesh, base_dir)?;
+        let material = resolve_material(&mut out.material)?;
+        let pins = resolve_pins(&mut out.pins, &sheet)?;
+        let (loads, gusts) = resolve_loads(&mut out.loads, &sheet)?;
+        let Sheet {
+            mesh, faces, chart, ..
+        } = sheet;
+        let t = &mut out.time;
+        let stability_check = *t.stability_check.get_or_insert(true);
+        let substep = *t.substep.get_or_insert(false);
+        let dt = given_dt(t, overrides, stability_check)?;
+        let options = SimOptions {
+            chart,
+            dt: dt.unwrap_or(1e-12),
+            substep,
+            skip_stability_check: !stability_check,
+            ..SimOptions::default()
+        };
+        let mut sim = Simulation::try_new(mesh, material, pins, loads, &options)
+            .map_err(|e| setup_error(&e, &self.material))?;
+        let dt = match dt {
+            Some(dt) => dt,
+            None => {
+                let critical = sim.critical_dt.unwrap_or(f64::INFINITY);
+                if !critical.is_finite() {
+                    return Err(invalid(
+                        "time.dt",
+                        "no stable-step estimate (the sheet has no stiffness to estimate); give dt",
+                    ));
+                }
+                sim.dt = nice_floor(0.5 * critical);
+                sim.dt
+            }
+        };
+        t.dt = Some(dt);
+        let (steps, duration) = run_length(t, overrides, dt)?;
+        let output = resolve_output(&mut out.output, dt, duration)?;
+        Ok(Resolved {
+            scene: out,
+            name,
+            sim,
+            faces,
+            steps,
+            output,
+            gusts,
+        })
+    }
+}
+
+/// `name`, if it can name a run folder.
+fn scene_name(name: &str) -> Result<String, SceneError> {
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+        || name.starts_with('.')
+    {
+        return Err(invalid(
+            "name",
+            format!("`{name}` must be non-empty and use only letters, digits, `-`, `_`, `.` (it names the run folder)"),
+        ));
+    }
+    Ok(name.to_string())
+}
+
+/// The time step dt (s) given by `--dt` or `time.dt`, if any: > 0, and required when the
+/// stability check is off (there is no estimate then).
+fn given_dt(
+    t: &TimeSpec,
+    overrides: &Overrides,
+    stability_check: bool,
+) -> Result<Option<f64>, SceneError> {
+    match overrides.dt.or(t.dt) {
+        Some(dt) => Ok(Some(positive("time.dt", dt)?)),
+        None if !stability_check => Err(invalid(
+            "time.dt",
+            "required when time.stability_check = false (there is no estimate to derive it from)",
+        )),
+        None => Ok(None),
+    }
+}
+
+/// (steps, duration (s)): `--steps`, else ⌈duration / dt⌉ steps of the `--duration` or
+/// `time.duration` (default 2 s); the duration written back is steps × dt under `--steps`.
+fn run_length(t: &mut TimeSpec, overrides: &Overrides, dt: f64) -> Result<(u64, f64), SceneError> {
+    let steps = if let Some(s) = overrides.steps {
+        if s == 0 {
+            return Err(invalid("--steps", "must be ≥ 1"));
+        }
+        s
+    } else {
+        let d = match overrides.duration {
+            Some(d) => positive("--duration", d)?,
+            None => positive("time.duration", t.duration.unwrap_or(2.0))?,
+        };
+        ((d / dt - 1e-9).ceil() as u64).max(1)
+    };
+    if steps > 100_000_000 {
+        return Err(invalid(
+            "time.duration",
+            format!("{steps} steps is too many (at most 10^8); raise dt or shorten the run"),
+        ));
+    }
+    let duration = match (overrides.steps, overrides.duration) {
+        (Some(s), _) => s as f64 * dt,
+        (None, Some(d)) => d,
+        (None, None) => t.duration.unwrap_or(2.0),
+    };
+    t.duration = Some(duration);
+    Ok((steps, duration))
+}
+
+/// The scene key of a material constant the library refused; `given` is the `[material]` as
+/// written. An indefinite coupling is blamed on the key the user wrote (coupling, else bend,
+/// else stretch): a preset alone is always definite.
+fn material_key(e: &MaterialError, given: &MaterialSpec) -> &'static str {
+    match e {
+        MaterialError::NonFinite { parameter, .. }
+        | MaterialError::NotPositive { parameter, .. }
+        | MaterialError::Negative { parameter, .. } => match *parameter {
+            p if p.starts_with("stretch") => "material.stretch",
+            p if p.starts_with("bend") => "material.bend",
+            p if p.starts_with("coupling") => "material.coupling",
+            p if p.starts_with("density") => "material.density",
+            p if p.starts_with("damping") => "material.damping",
+            _ => "material",
+        },
+        MaterialError::IndefiniteCoupling { .. } => {
+            if given.coupling.is_none() && given.bend.is_some() {
+                "material.bend"
+            } else if given.coupling.is_none() && given.stretch.is_some() {
+                "material.stretch"
+            } else {
+                "material.coupling"
+            }
+        }
+        _ => "material",
+    }
+}
+
+/// Checks `[material]` and fills in its defaults: preset `paper-a`, density 1, damping 0.
+fn resolve_material(m: &mut MaterialSpec) -> Result<CosseratMaterial, SceneError> {
+    let given = m.clone();
+    let preset = m.preset.unwrap_or(Preset::PaperA);
+    let base = match preset {
+        Preset::PaperA => CosseratMaterial::paper_set_a(),
+        Preset::PaperB => CosseratMaterial::paper_set_b(),
+    };
+    let stretch = positive("material.stretch", m.stretch.unwrap_or(base.stretch))?;
+    let bend = non_negative("material.bend", m.bend.unwrap_or(base.bend))?;
+    let coupling = finite("material.coupling", m.coupling.unwrap_or(base.coupling))?;
+    let density = positive("material.density", m.density.unwrap_or(1.0))?;
+    let damping = non_negative("material.damping", m.damping.unwrap_or(0.0))?;
+    let mat = CosseratMaterial::try_new(stretch, bend, coupling)
+        .and_then(|x| x.with_density(density))
+        .and_then(|x| x.with_damping(damping))
+        .map_err(|e| invalid(material_key(&e, &given), e.to_string()))?;
+    *m = MaterialSpec {
+        preset: Some(preset),
+        stretch: Some(stretch),
+        bend: Some(bend),
+        coupling: Some(coupling),
+        density: Some(density),
+        damping: Some(damping),
+    };
+    Ok(mat)
+}
+
+/// Checks `[[pins]]`, names every group and builds the [`PinGroup`]s; a vertex may be in one
+/// group only.
+fn resolve_pins(pins: &mut [PinSpec], sheet: &Sheet) -> Result<Vec<PinGroup>, SceneError> {
+    let mut owner: Vec<Option<usize>> = vec![None; sheet.coords.len()];
+    let mut groups = Vec::with_capacity(pins.len());
+    for (k, pin) in pins.iter_mut().enumerate() {
+        let p = format!("pins[{k}]");
+        let (vertices, label) = pin_vertices(&p, &pin.select, sheet)?;
+        if vertices.is_empty() {
+            return Err(invalid(
+                format!("{p}.select"),
+                format!("`{label}` selects no vertex of the mesh"),
+            ));
+        }
+        for v in &vertices {
+            if let Some(first) = owner[v.idx()] {
+                return Err(invalid(
+                    &p,
+                    format!("{v} (selected by `{label}`) is already pinned by pins[{first}]; put every vertex in one pin group"),
+                ));
+            }
+            owner[v.idx()] = Some(k);
+        }
+        let motion = *pin.motion.get_or_insert(MotionSpec::Fixed);
+        let motion = resolve_motion(&format!("{p}.motion"), motion)?;
+        let name = pin.name.get_or_insert_with(|| format!("{p} ({label})"));
+        groups.push(PinGroup {
+            name: name.clone(),
+            vertices,
+            motion,
+        });
+    }
+    Ok(groups)
+}
+
+/// The [`PinMotion`] of `pins[k].motion` (key path `mp`), checked.
+fn resolve_motion(mp: &str, motion: MotionSpec) -> Result<PinMotion, SceneError> {
+    Ok(match motion {
+        MotionSpec::Fixed => PinMotion::Fixed,
+        MotionSpec::Linear { velocity } => PinMotion::Linear {
+            velocity: finite3(&format!("{mp}.velocity"), velocity)?,
+        },
+        MotionSpec::Sinusoidal {
+            amplitude,
+            frequency,
+        } => PinMotion::Sinusoidal {
+            amplitude: finite3(&format!("{mp}.amplitude"), amplitude)?,
+            frequency: non_negative(&format!("{mp}.frequency"), frequency)?,
+        },
+        MotionSpec::Rotation {
+            center,
+            axis,
+            angular_velocity,
+        } => {
+            let axis3 = finite3(&format!("{mp}.axis"), axis)?;
+            if axis3.norm() <= 0.0 {
+                return Err(invalid(format!("{mp}.axis"), "must be non-zero"));
+            }
+            PinMotion::Rotation {
+                center: Point3::from(finite3(&format!("{mp}.center"), center)?),
+                axis: axis3,
+                angular_velocity: finite(&format!("{mp}.angular_velocity"), angular_velocity)?,
+            }
+        }
+    })
+}
+
+/// Checks `[[loads]]`, fills in their defaults and builds the [`Load`]s and the [`Gust`]s of
+/// the gusting winds; gravity may be given once.
+fn resolve_loads(
+    loads: &mut [LoadSpec],
+    sheet: &Sheet,
+) -> Result<(Vec<Load>, Vec<Gust>), SceneError> {
+    let mut out = Vec::with_capacity(loads.len());
+    let mut gusts = Vec::new();
+    let mut gravity_seen = false;
+    for (k, load) in loads.iter_mut().enumerate() {
+        let p = format!("loads[{k}]");
+        match load {
+            LoadSpec::Gravity { g } => {
+                if gravity_seen {
+                    return Err(invalid(&p, "gravity is given twice; keep one gravity load"));
+                }
+                gravity_seen = true;
+                let acc = finite3(&format!("{p}.g"), *g.get_or_insert([0.0, 0.0, -9.81]))?;
+                out.push(Load::Gravity { acceleration: acc });
+            }
+            LoadSpec::Region {
+                name,
+                center,
+                radius,
+                indices,
+                expr,
+                force,
+                start,
+                end,
+            } => {
+                let vertices = region_vertices(
+                    &p,
+                    (*center, *radius),
+                    indices.as_deref(),
+                    expr.as_deref(),
+                    sheet,
+                )?;
+                if vertices.is_empty() {
+                    return Err(invalid(&p, "the region selects no vertex of the mesh (widen the radius or check the centre against the mesh's (u, v) extent)"));
+                }
+                let force = finite3(&format!("{p}.force"), *force)?;
+                let (start, end) = time_window(&p, start, *end)?;
+                out.push(Load::Region {
+                    name: name.get_or_insert_with(|| p.clone()).clone(),
+                    vertices,
+                    force,
+                    start,
+                    end,
+                });
+            }
+            LoadSpec::Wind {
+                velocity,
+                drag,
+                gust,
+                gust_frequency,
+            } => {
+                let velocity = finite3(&format!("{p}.velocity"), *velocity)?;
+                let drag = non_negative(&format!("{p}.drag"), *drag)?;
+                let amplitude = finite3(&format!("{p}.gust"), *gust.get_or_insert([0.0; 3]))?;
+                let frequency = non_negative(
+                    &format!("{p}.gust_frequency"),
+                    gust_frequency.unwrap_or(0.5),
+                )?;
+                *gust_frequency = Some(frequency);
+                if amplitude.norm() > 0.0 {
+                    gusts.push(Gust {
+                        load: out.len(),
+                        base: velocity,
+                        amplitude,
+                        frequency,
+                        drag,
+                    });
+                }
+                out.push(Load::Wind { velocity, drag });
+            }
+        }
+    }
+    Ok((out, gusts))
+}
+
+/// (start, end) (s) of a region load at key path `p`: start ≥ 0 (default 0, written back),
+/// end > start (default: never ends, ∞).
+fn time_window(
+    p: &str,
+    start: &mut Option<f64>,
+    end: Option<f64>,
+) -> Result<(f64, f64), SceneError> {
+    let s = non_negative(&format!("{p}.start"), start.unwrap_or(0.0))?;
+    *start = Some(s);
+    let Some(e) = end else {
+        return Ok((s, f64::INFINITY));
+    };
+    let e = finite(&format!("{p}.end"), e)?;
+    if e <= s {
+        return Err(invalid(
+            format!("{p}.end"),
+            format!("must be after start = {s}, got {e}"),
+        ));
+    }
+    Ok((s, e))
+}
+
+/// Checks `[output]` and fills in its defaults: a frame every `every` steps, or every
+/// `interval` s rounded to whole steps of `dt` (s), default 60 frames over `duration` (s).
+fn resolve_output(o: &mut OutputSpec, dt: f64, duration: f64) -> Result<OutputPlan, SceneError> {
+    let every = match (o.every, o.interval) {
+        (Some(_), Some(_)) => {
+            return Err(invalid(
+                "output",
+                "give `interval` (seconds) or `every` (steps), not both",
+            ))
+        }
+        (Some(e), None) => {
+            if e == 0 {
+                return Err(invalid("output.every", "must be ≥ 1"));
+            }
+            e
+        }
+        (None, Some(i)) => ((positive("output.interval", i)? / dt).round() as u64).max(1),
+        (None, None) => ((duration / 60.0 / dt).round() as u64).max(1),
+    };
+    o.every = Some(every);
+    o.interval = None;
+    let width = *o.width.get_or_insert(480);
+    let height = *o.height.get_or_insert(360);
+    for (key, v) in [("width", width), ("height", height)] {
+        if !(16..=4096).contains(&v) {
+            return Err(invalid(
+                format!("output.{key}"),
+                format!("must be in 16..=4096 pixels, got {v}"),
+            ));
+        }
+    }
+    if let Some(r) = o.range {
+        finite("output.range[0]", r[0])?;
+        finite("output.range[1]", r[1])?;
+        if r[0] >= r[1] {
+            return Err(invalid(
+                "output.range",
+                format!("low must be below high, got [{}, {}]", r[0], r[1]),
+            ));
+        }
+    }
+    if let Some(d) = o.view_dir {
+        if finite3("output.view_dir", d)?.norm() <= 0.0 {
+            return Err(invalid("output.view_dir", "must be non-zero"));
+        }
+    }
+    Ok(OutputPlan {
+        every,
+        frames: *o.frames.get_or_insert(FrameFormat::Ply),
+        png: *o.png.get_or_insert(true),
+        gif: *o.gif.get_or_insert(true),
+        field: *o.field.get_or_insert(Field::Energy),
+        range: o.range,
+        width,
+        height,
+        view: *o.view.get_or_insert(View::Iso),
+        view_dir: o.view_dir,
+        follow: *o.follow.get_or_insert(false),
+    })
+}
+
+/// Maps a setup refusal of the library to the scene key it comes from; `material` is the
+/// `[material]` as written.
+fn setup_error(e: &SimError, material: &MaterialSpec) -> SceneError {
+    let path = match e {
+        SimError::Mesh(_) | SimError::Reference(_) | SimError::ForceSetup(_) => "mesh",
+        SimError::Material(m) => material_key(m, material),
+        SimError::InvalidTimeStep { .. } | SimError::TimeStepTooLarge { .. } => "time.dt",
+        SimError::VertexOutOfRange { .. } | SimError::DoublyPinned { .. } => "pins",
+        SimError::InvalidParameter { what, .. } if what.starts_with("pin") => "pins",
+        SimError::InvalidParameter { .. } => "loads",
+        _ => "",
+    };
+    let mut message = e.to_string();
+    if matches!(e, SimError::TimeStepTooLarge { .. }) {
+        message
+            .push_str(" (or set time.substep = true; time.stability_check = false runs it anyway)");
+    }
+    SceneError::new(SceneErrorKind::Setup, path, message)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nice_floor_picks_a_round_step() {
+        assert_eq!(nice_floor(0.0123), 0.01);
+        assert_eq!(nice_floor(0.0234), 0.02);
+        assert_eq!(nice_floor(3.7e-4), 3.0e-4);
+        assert_eq!(nice_floor(7.0e-4), 6.0e-4);
+        assert_eq!(nice_floor(9.99e-4), 8.0e-4);
+        assert_eq!(nice_floor(5.0e-4), 5.0e-4);
+    }
+}

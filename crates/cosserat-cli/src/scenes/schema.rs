@@ -1,0 +1,555 @@
+//! The scene schema: the serde types of what a user writes in a scene file (TOML).
+//!
+//! Every `Option` left out takes the default documented on it; [`super::resolve`] fills the
+//! defaults in. Every table rejects unknown keys. `None` fields are not written: the TOML
+//! serializer skips them.
+
+use std::fmt;
+use std::marker::PhantomData;
+
+use serde::de::{self, value::MapAccessDeserializer, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize};
+
+#[cfg(doc)]
+use cosserat::{
+    geometry::MaterialChart, material::CosseratMaterial, mesh::build, sim::Load, sim::PinMotion,
+};
+
+#[cfg(doc)]
+use super::predicate;
+
+/// A scene file (TOML). Every `Option` left out takes the default documented on it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Scene name (default: the built-in's name or the file stem); names the run folder.
+    pub name: Option<String>,
+    /// One-line description.
+    pub description: Option<String>,
+    /// The sheet.
+    pub mesh: MeshSpec,
+    /// Material constants.
+    #[serde(default)]
+    pub material: MaterialSpec,
+    /// Pinned vertex groups (default: none, a free sheet).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pins: Vec<PinSpec>,
+    /// External loads (default: none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub loads: Vec<LoadSpec>,
+    /// Time stepping.
+    #[serde(default)]
+    pub time: TimeSpec,
+    /// What the run writes.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+/// Mesh generators (`mesh.generator`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Generator {
+    /// The paper's "union jack" grid, `segments` per side ([`build::paper_grid`]).
+    Grid,
+    /// Irregular valence 3–9 ([`build::irregular_square`]).
+    Irregular,
+    /// Hexagonal disc with `segments` rings ([`build::disk`]).
+    Disk,
+    /// Irregular square with a circular hole ([`build::square_with_hole`]).
+    Hole,
+}
+
+/// Which plane a generated sheet lies in at rest (`mesh.plane`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Plane {
+    /// (u, v) → (u, v, 0): horizontal (default).
+    Xy,
+    /// (u, v) → (u, 0, v): vertical, v up.
+    Xz,
+}
+
+/// Material chart choice (`mesh.chart`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ChartKind {
+    /// `uv` when the mesh has one (u, v) per vertex (generators; files with texture
+    /// coordinates), else `tangent` (default).
+    Auto,
+    /// [`MaterialChart::Global`] from the (u, v) coordinates.
+    Uv,
+    /// [`MaterialChart::Tangent`] charts of the rest shape.
+    Tangent,
+}
+
+/// `[mesh]`: a generator or a file.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSpec {
+    /// Generator (exclusive with `file`).
+    pub generator: Option<Generator>,
+    /// OBJ or PLY file, relative to the scene file's folder (exclusive with `generator`).
+    pub file: Option<String>,
+    /// Segments per side (grid, irregular, hole) or rings (disk). Default 20; 1..=400.
+    pub segments: Option<u32>,
+    /// Side lengths [u, v] in m of grid, irregular and hole sheets. Default [1, 1].
+    pub size: Option<[f64; 2]>,
+    /// Disc radius (m). Default 0.5.
+    pub radius: Option<f64>,
+    /// Hole radius (m, for a square of side `size[0]`). Default `0.2 * size[0]`.
+    pub hole_radius: Option<f64>,
+    /// Random seed (irregular, hole). Default 1.
+    pub seed: Option<u64>,
+    /// Rest plane of a generated sheet. Default `xy`.
+    pub plane: Option<Plane>,
+    /// Translation (m) added to every rest position. Default [0, 0, 0].
+    pub origin: Option<[f64; 3]>,
+    /// Material chart. Default `auto`.
+    pub chart: Option<ChartKind>,
+}
+
+/// Named material constant sets (`material.preset`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preset {
+    /// (ζ, ξ, φ) = (1e-1, 1e-4, 1e-6), [`CosseratMaterial::paper_set_a`].
+    PaperA,
+    /// (ζ, ξ, φ) = (1e-2, 1e-5, 1e-7), [`CosseratMaterial::paper_set_b`].
+    PaperB,
+}
+
+/// `[material]`: a preset and/or explicit constants (explicit values override the preset).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Starting values. Default `paper-a`.
+    pub preset: Option<Preset>,
+    /// ζ (N/m), > 0.
+    pub stretch: Option<f64>,
+    /// ξ (N·m), ≥ 0.
+    pub bend: Option<f64>,
+    /// φ (N), |φ| < √(ζξ) or 0.
+    pub coupling: Option<f64>,
+    /// μ (kg/m²), > 0. Default 1.
+    pub density: Option<f64>,
+    /// ϱ (kg/(m²·s)), ≥ 0. Default 0.
+    pub damping: Option<f64>,
+}
+
+/// `[[pins]]`: a vertex selection and its prescribed motion.
+///
+/// In TOML the selection is tagged by `select` and takes that selector's keys in the same table:
+/// `select = "edge"` with `edge = "top"`, `select = "corners"` with `which = [...]`, and so on
+/// (see [`Selection`]). A key of another selector is an unknown key, a missing one is required.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(into = "PinToml")]
+pub struct PinSpec {
+    /// Name in messages. Default `pins[k] (SELECTION)`.
+    pub name: Option<String>,
+    /// The vertices.
+    pub select: Selection,
+    /// Motion. Default `{ kind = "fixed" }`.
+    pub motion: Option<MotionSpec>,
+}
+
+/// How a pin group picks its vertices (`pins[].select` and the keys of that selector).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Selection {
+    /// `select = "boundary"`: every boundary vertex.
+    Boundary,
+    /// `select = "corners"`: the vertices nearest to the named corners of the (u, v) bounding
+    /// box.
+    Corners {
+        /// `which`: the corners, at least one.
+        which: Vec<Corner>,
+    },
+    /// `select = "edge"`: the vertices on one side of the (u, v) bounding box.
+    Edge {
+        /// `edge`: the side.
+        edge: Side,
+    },
+    /// `select = "indices"`: explicit vertex indices.
+    Indices {
+        /// `indices`: 0-based vertex indices.
+        indices: Vec<u64>,
+    },
+    /// `select = "predicate"`: the vertices for which `expr` holds ([`predicate`]).
+    Predicate {
+        /// `expr`: the condition.
+        expr: String,
+    },
+    /// `select = "all"`: every vertex.
+    All,
+}
+
+/// Corners of the (u, v) bounding box.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Corner {
+    /// (u_min, v_max).
+    TopLeft,
+    /// (u_max, v_max).
+    TopRight,
+    /// (u_min, v_min).
+    BottomLeft,
+    /// (u_max, v_min).
+    BottomRight,
+}
+
+/// Sides of the (u, v) bounding box.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Side {
+    /// v = v_max.
+    Top,
+    /// v = v_min.
+    Bottom,
+    /// u = u_min.
+    Left,
+    /// u = u_max.
+    Right,
+}
+
+/// The tag of a [`Selection`] (`pins[].select`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum Selector {
+    Boundary,
+    Corners,
+    Edge,
+    Indices,
+    Predicate,
+    All,
+}
+
+/// The TOML table of a [`PinSpec`]: every key of every selector, as written.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PinToml {
+    name: Option<String>,
+    select: Selector,
+    which: Option<Vec<Corner>>,
+    edge: Option<Side>,
+    indices: Option<Vec<u64>>,
+    expr: Option<String>,
+    motion: Option<MotionSpec>,
+}
+
+impl From<PinSpec> for PinToml {
+    fn from(p: PinSpec) -> Self {
+        let mut t = PinToml {
+            name: p.name,
+            select: Selector::All,
+            which: None,
+            edge: None,
+            indices: None,
+            expr: None,
+            motion: p.motion,
+        };
+        t.select = match p.select {
+            Selection::Boundary => Selector::Boundary,
+            Selection::All => Selector::All,
+            Selection::Corners { which } => {
+                t.which = Some(which);
+                Selector::Corners
+            }
+            Selection::Edge { edge } => {
+                t.edge = Some(edge);
+                Selector::Edge
+            }
+            Selection::Indices { indices } => {
+                t.indices = Some(indices);
+                Selector::Indices
+            }
+            Selection::Predicate { expr } => {
+                t.expr = Some(expr);
+                Selector::Predicate
+            }
+        };
+        t
+    }
+}
+
+impl<'de> FromTable<'de> for PinSpec {
+    type Table = PinToml;
+
+    fn from_table<E: de::Error>(t: PinToml) -> Result<Self, E> {
+        let given = [
+            ("which", t.which.is_some()),
+            ("edge", t.edge.is_some()),
+            ("indices", t.indices.is_some()),
+            ("expr", t.expr.is_some()),
+        ];
+        let (select, key) = match t.select {
+            Selector::Boundary => (Some(Selection::Boundary), None),
+            Selector::All => (Some(Selection::All), None),
+            Selector::Corners => (
+                t.which.map(|which| Selection::Corners { which }),
+                Some("which"),
+            ),
+            Selector::Edge => (t.edge.map(|edge| Selection::Edge { edge }), Some("edge")),
+            Selector::Indices => (
+                t.indices.map(|indices| Selection::Indices { indices }),
+                Some("indices"),
+            ),
+            Selector::Predicate => (
+                t.expr.map(|expr| Selection::Predicate { expr }),
+                Some("expr"),
+            ),
+        };
+        let kind = format!("select = \"{}\"", selector_name(t.select));
+        let takes: Vec<&str> = ["name", "select"]
+            .into_iter()
+            .chain(key)
+            .chain(["motion"])
+            .collect();
+        only_keys(&kind, &takes, &given)?;
+        let select = select.ok_or_else(|| required(key.unwrap_or_default(), &kind))?;
+        Ok(PinSpec {
+            name: t.name,
+            select,
+            motion: t.motion,
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for PinSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        deserialize_table(d)
+    }
+}
+
+fn selector_name(s: Selector) -> &'static str {
+    match s {
+        Selector::Boundary => "boundary",
+        Selector::Corners => "corners",
+        Selector::Edge => "edge",
+        Selector::Indices => "indices",
+        Selector::Predicate => "predicate",
+        Selector::All => "all",
+    }
+}
+
+/// `pins[].motion`, tagged by `kind`; positions are relative to each vertex's rest position
+/// p₀ ([`PinMotion`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum MotionSpec {
+    /// p(t) = p₀.
+    Fixed,
+    /// p(t) = p₀ + v t.
+    Linear {
+        /// v (m/s).
+        velocity: [f64; 3],
+    },
+    /// p(t) = p₀ + A sin(2π f t).
+    Sinusoidal {
+        /// A (m).
+        amplitude: [f64; 3],
+        /// f (Hz), ≥ 0.
+        frequency: f64,
+    },
+    /// Rotation about `center` and `axis` at ω rad/s.
+    Rotation {
+        /// Centre (m).
+        center: [f64; 3],
+        /// Axis, non-zero.
+        axis: [f64; 3],
+        /// ω (rad/s).
+        angular_velocity: f64,
+    },
+}
+
+/// `[[loads]]`, tagged by `kind`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum LoadSpec {
+    /// Body force per unit mass.
+    Gravity {
+        /// Acceleration (m/s²). Default [0, 0, −9.81].
+        g: Option<[f64; 3]>,
+    },
+    /// A total force spread over a vertex set in proportion to rest area, for
+    /// `start ≤ t < end`. The set is a disc (`center`, `radius` in (u, v)), `indices`, or `expr`.
+    Region {
+        /// Name in messages.
+        name: Option<String>,
+        /// Disc centre in (u, v).
+        center: Option<[f64; 2]>,
+        /// Disc radius (m).
+        radius: Option<f64>,
+        /// Vertex indices.
+        indices: Option<Vec<u64>>,
+        /// Condition ([`predicate`]).
+        expr: Option<String>,
+        /// Total force (N).
+        force: [f64; 3],
+        /// Start time (s), ≥ 0. Default 0.
+        start: Option<f64>,
+        /// End time (s), > start. Default: never ends.
+        end: Option<f64>,
+    },
+    /// Drag of the sheet's normal motion relative to a wind ([`Load::Wind`]), optionally
+    /// gusting: w(t) = w + g sin(2π f t).
+    Wind {
+        /// w (m/s).
+        velocity: [f64; 3],
+        /// Drag coefficient k (kg/(m² s)), ≥ 0.
+        drag: f64,
+        /// Gust amplitude vector g (m/s). Default [0, 0, 0] (steady).
+        gust: Option<[f64; 3]>,
+        /// Gust frequency f (Hz), ≥ 0. Default 0.5.
+        gust_frequency: Option<f64>,
+    },
+}
+
+/// `[time]`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// Step (s), > 0. Default: half the estimated critical step, rounded down to a round
+    /// number ([`super::NICE_MANTISSAS`] × 10^k).
+    pub dt: Option<f64>,
+    /// Simulated time (s), > 0. Default 2.
+    pub duration: Option<f64>,
+    /// Sub-step when dt is above the stable estimate instead of refusing. Default false.
+    pub substep: Option<bool>,
+    /// Check dt against the stable estimate. Default true. `false` is the documented override
+    /// for reproducing unstable runs: the run then blows up, and says so in `summary.json`.
+    pub stability_check: Option<bool>,
+}
+
+/// Per-frame mesh file format (`output.frames`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrameFormat {
+    /// Positions only.
+    Obj,
+    /// Binary PLY with per-vertex fields (default).
+    Ply,
+    /// No mesh frames.
+    None,
+}
+
+/// Per-vertex field (`output.field`, PNG colours).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Field {
+    /// Total energy density W (J/m², default).
+    Energy,
+    /// Stretch energy density.
+    Stretch,
+    /// Bend energy density.
+    Bend,
+    /// Coupling energy density.
+    Coupling,
+    /// Smaller principal curvature (1/m).
+    K1,
+    /// Larger principal curvature (1/m).
+    K2,
+    /// Mean curvature H = (k1 + k2)/2 (1/m).
+    Mean,
+    /// Speed |v| (m/s).
+    Speed,
+    /// Distance from rest (m).
+    Displacement,
+    /// Plain shaded surface.
+    None,
+}
+
+/// Camera direction (`output.view`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum View {
+    /// 3/4 view from above (default).
+    Iso,
+    /// Straight down −z, orthographic.
+    Top,
+    /// From −y, slightly above.
+    Front,
+    /// From +x, slightly above.
+    Side,
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Output interval in simulated seconds (exclusive with `every`). Default duration/60.
+    pub interval: Option<f64>,
+    /// Output interval in steps, ≥ 1 (exclusive with `interval`).
+    pub every: Option<u64>,
+    /// Mesh frames. Default `ply`.
+    pub frames: Option<FrameFormat>,
+    /// PNG frames. Default true.
+    pub png: Option<bool>,
+    /// Animated GIF. Default true.
+    pub gif: Option<bool>,
+    /// Colour field. Default `energy`.
+    pub field: Option<Field>,
+    /// Fixed colour range [low, high]; default: 0 (or −m) to the 99th percentile m of the
+    /// field over the whole run.
+    pub range: Option<[f64; 2]>,
+    /// Image width (px), 16..=4096. Default 480.
+    pub width: Option<u32>,
+    /// Image height (px), 16..=4096. Default 360.
+    pub height: Option<u32>,
+    /// Camera direction. Default `iso`.
+    pub view: Option<View>,
+    /// Explicit camera direction (from the target towards the eye), overrides `view`.
+    pub view_dir: Option<[f64; 3]>,
+    /// Refit the camera to every frame (for sheets that travel) instead of framing the whole
+    /// run once. Default false.
+    pub follow: Option<bool>,
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tables whose kind decides their keys
+// ---------------------------------------------------------------------------------------------
+
+/// A schema type read from a flat TOML table ([`FromTable::Table`], every key of every kind)
+/// and then checked: the keys the chosen kind does not take are unknown, the ones it needs are
+/// required.
+trait FromTable<'de>: Sized {
+    /// The table as written.
+    type Table: Deserialize<'de>;
+    /// The checked value; errors from [`only_keys`] and [`required`].
+    fn from_table<E: de::Error>(table: Self::Table) -> Result<Self, E>;
+}
+
+/// Deserializes a [`FromTable`] type. The check runs inside the table's own visit, so that its
+/// errors carry the table's span (and so its key path), and the table's values keep theirs.
+fn deserialize_table<'de, T: FromTable<'de>, D: Deserializer<'de>>(d: D) -> Result<T, D::Error> {
+    struct TableVisitor<T>(PhantomData<T>);
+    impl<'de, T: FromTable<'de>> Visitor<'de> for TableVisitor<T> {
+        type Value = T;
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.write_str("a table")
+        }
+        fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<T, A::Error> {
+            T::from_table(T::Table::deserialize(MapAccessDeserializer::new(map))?)
+        }
+    }
+    d.deserialize_map(TableVisitor(PhantomData))
+}
+
+/// Refuses every `given` key that is set but not in `takes` (the keys of `kind`), as serde's
+/// unknown-field error (which [`super::parse_scene`] reports at the key's path).
+fn only_keys<E: de::Error>(kind: &str, takes: &[&str], given: &[(&str, bool)]) -> Result<(), E> {
+    match given.iter().find(|(key, set)| *set && !takes.contains(key)) {
+        Some((key, _)) => {
+            let keys: Vec<String> = takes.iter().map(|k| format!("`{k}`")).collect();
+            Err(E::custom(format_args!(
+                "unknown field `{key}`, expected {} (the keys of {kind})",
+                keys.join(", ")
+            )))
+        }
+        None => Ok(()),
+    }
+}
+
+/// Key `key` is missing for `kind`, as serde's missing-field error (which
+/// [`super::parse_scene`] reports at the key's path).
+fn required<E: de::Error>(key: &str, kind: &str) -> E {
+    E::custom(format_args!("missing field `{key}`, required for {kind}"))
+}
