@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use cosserat::material::CosseratMaterial;
-use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation};
+use cosserat::material::{CosseratMaterial, Parameter};
+use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation, Subject, TimeStep};
 use cosserat::{MaterialError, Point3, SimError, Vec3};
 
 use super::error::{invalid, SceneError, SceneErrorKind};
@@ -54,27 +54,6 @@ pub(super) fn finite3(path: &str, v: [f64; 3]) -> Result<Vec3, SceneError> {
         finite(&format!("{path}[{k}]"), *x)?;
     }
     Ok(Vec3::new(v[0], v[1], v[2]))
-}
-
-/// Mantissas of automatic time steps.
-pub const NICE_MANTISSAS: [f64; 9] = [1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0];
-
-/// Largest of {1, 1.5, 2, 2.5, 3, 4, 5, 6, 8} × 10^k that is ≤ x (x > 0, s).
-fn nice_floor(x: f64) -> f64 {
-    let k = x.log10().floor() as i32;
-    // Parse the decimal text so the result is the double nearest to m × 10^k (m * 10^k in
-    // floating point can be one ulp off, 3e-4 → 3.0000000000000003e-4).
-    let value = |m: f64| {
-        format!("{m}e{k}")
-            .parse::<f64>()
-            .unwrap_or(m * 10f64.powi(k))
-    };
-    NICE_MANTISSAS
-        .into_iter()
-        .rev()
-        .map(value)
-        .find(|v| *v <= x * (1.0 + 1e-12))
-        .unwrap_or_else(|| value(1.0))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -194,29 +173,17 @@ impl SceneFile {
         let stability_check = *t.stability_check.get_or_insert(true);
         let substep = *t.substep.get_or_insert(false);
         let dt = given_dt(t, overrides, stability_check)?;
+        // Without a dt, the library picks half the stable estimate, rounded down.
         let options = SimOptions {
             chart,
-            dt: dt.unwrap_or(1e-12),
+            dt: dt.map_or(TimeStep::Stable { fraction: 0.5 }, TimeStep::Fixed),
             substep,
             skip_stability_check: !stability_check,
             ..SimOptions::default()
         };
-        let mut sim = Simulation::try_new(mesh, material, pins, loads, &options)
+        let sim = Simulation::try_new(mesh, material, pins, loads, &options)
             .map_err(|e| setup_error(&e, &self.material))?;
-        let dt = match dt {
-            Some(dt) => dt,
-            None => {
-                let critical = sim.critical_dt.unwrap_or(f64::INFINITY);
-                if !critical.is_finite() {
-                    return Err(invalid(
-                        "time.dt",
-                        "no stable-step estimate (the sheet has no stiffness to estimate); give dt",
-                    ));
-                }
-                sim.dt = nice_floor(0.5 * critical);
-                sim.dt
-            }
-        };
+        let dt = sim.dt();
         t.dt = Some(dt);
         let (steps, duration) = run_length(t, overrides, dt)?;
         let output = resolve_output(&mut out.output, dt, duration)?;
@@ -302,12 +269,12 @@ fn material_key(e: &MaterialError, given: &MaterialSpec) -> &'static str {
     match e {
         MaterialError::NonFinite { parameter, .. }
         | MaterialError::NotPositive { parameter, .. }
-        | MaterialError::Negative { parameter, .. } => match *parameter {
-            p if p.starts_with("stretch") => "material.stretch",
-            p if p.starts_with("bend") => "material.bend",
-            p if p.starts_with("coupling") => "material.coupling",
-            p if p.starts_with("density") => "material.density",
-            p if p.starts_with("damping") => "material.damping",
+        | MaterialError::Negative { parameter, .. } => match parameter {
+            Parameter::Stretch => "material.stretch",
+            Parameter::Bend => "material.bend",
+            Parameter::Coupling => "material.coupling",
+            Parameter::Density => "material.density",
+            Parameter::Damping => "material.damping",
             _ => "material",
         },
         MaterialError::IndefiniteCoupling { .. } => {
@@ -585,13 +552,19 @@ fn resolve_output(o: &mut OutputSpec, dt: f64, duration: f64) -> Result<OutputPl
 /// `[material]` as written.
 fn setup_error(e: &SimError, material: &MaterialSpec) -> SceneError {
     let path = match e {
-        SimError::Mesh(_) | SimError::Reference(_) | SimError::ForceSetup(_) => "mesh",
-        SimError::Material(m) => material_key(m, material),
-        SimError::InvalidTimeStep { .. } | SimError::TimeStepTooLarge { .. } => "time.dt",
-        SimError::VertexOutOfRange { .. } | SimError::DoublyPinned { .. } => "pins",
-        SimError::InvalidParameter { what, .. } if what.starts_with("pin") => "pins",
-        SimError::InvalidParameter { .. } => "loads",
-        _ => "",
+        SimError::Mesh(_) | SimError::Reference(_) | SimError::ForceSetup(_) => "mesh".into(),
+        SimError::Material(m) => material_key(m, material).into(),
+        SimError::InvalidTimeStep { .. }
+        | SimError::TimeStepTooLarge { .. }
+        | SimError::NoStableEstimate { .. } => "time.dt".into(),
+        SimError::DoublyPinned { .. } => "pins".into(),
+        SimError::VertexOutOfRange { subject, .. } | SimError::InvalidParameter { subject, .. } => {
+            match subject {
+                Subject::PinGroup { index, .. } => format!("pins[{index}]"),
+                Subject::Load { index } => format!("loads[{index}]"),
+            }
+        }
+        _ => String::new(),
     };
     let mut message = e.to_string();
     if matches!(e, SimError::TimeStepTooLarge { .. }) {
@@ -599,19 +572,4 @@ fn setup_error(e: &SimError, material: &MaterialSpec) -> SceneError {
             .push_str(" (or set time.substep = true; time.stability_check = false runs it anyway)");
     }
     SceneError::new(SceneErrorKind::Setup, path, message)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn nice_floor_picks_a_round_step() {
-        assert_eq!(nice_floor(0.0123), 0.01);
-        assert_eq!(nice_floor(0.0234), 0.02);
-        assert_eq!(nice_floor(3.7e-4), 3.0e-4);
-        assert_eq!(nice_floor(7.0e-4), 6.0e-4);
-        assert_eq!(nice_floor(9.99e-4), 8.0e-4);
-        assert_eq!(nice_floor(5.0e-4), 5.0e-4);
-    }
 }

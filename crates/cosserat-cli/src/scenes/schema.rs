@@ -408,7 +408,7 @@ pub enum LoadSpec {
 #[serde(deny_unknown_fields)]
 pub struct TimeSpec {
     /// Step (s), > 0. Default: half the estimated critical step, rounded down to a round
-    /// number ([`super::NICE_MANTISSAS`] × 10^k).
+    /// number (`cosserat::sim::NICE_MANTISSAS` × 10^k; [`cosserat::sim::TimeStep::Stable`]).
     pub dt: Option<f64>,
     /// Simulated time (s), > 0. Default 2.
     pub duration: Option<f64>,
