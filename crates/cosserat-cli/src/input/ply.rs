@@ -499,11 +499,7 @@ impl Bin<'_> {
 /// The [`Role`] of every property of every element, and the positions of the `vertex` and
 /// `face` elements and whether the vertices carry a texture pair; `extra` names the vertex
 /// properties to return as [`Role::Extra`].
-fn assign_roles(
-    header: &Header,
-    file: &Path,
-    extra: &[&str],
-) -> Result<(Vec<Vec<Role>>, usize, usize, bool), LoadError> {
+fn assign_roles(header: &Header, file: &Path, extra: &[&str]) -> Result<Roles, LoadError> {
     let missing = |what: String| LoadError::MissingProperty {
         file: file.to_path_buf(),
         what,
@@ -582,7 +578,24 @@ fn assign_roles(
             ))
         }
     }
-    Ok((roles, vertex_element, face_element, has_uv))
+    Ok(Roles {
+        roles,
+        vertex_element,
+        face_element,
+        has_uv,
+    })
+}
+
+/// What [`assign_roles`] found.
+struct Roles {
+    /// Per element, per property.
+    roles: Vec<Vec<Role>>,
+    /// Position of element `vertex` in the header.
+    vertex_element: usize,
+    /// Position of element `face` in the header.
+    face_element: usize,
+    /// Whether the vertices carry a texture pair.
+    has_uv: bool,
 }
 
 /// Checks `declared × min_bytes ≤ remaining` for every element in order, in `u128`, before
@@ -662,7 +675,12 @@ impl<'a> Body<'a> {
         remaining: usize,
         extra: &[&str],
     ) -> Result<Self, LoadError> {
-        let (roles, vertex_element, face_element, has_uv) = assign_roles(header, file, extra)?;
+        let Roles {
+            roles,
+            vertex_element,
+            face_element,
+            has_uv,
+        } = assign_roles(header, file, extra)?;
         check_counts(header, &roles, file, remaining)?;
         let n_vertices = header.elements[vertex_element].count;
         let n_faces = header.elements[face_element].count;
