@@ -141,13 +141,21 @@ pub fn simply_supported_plate(n: usize, irregular: bool) -> StaticResult {
     let d = material.bending_stiffness();
     let p = mesh.positions[c];
     let reference = navier_ss_deflection(p.x, p.y) / d;
-    StaticResult {
-        vertices: w.len(),
-        deflection: w[c],
-        reference,
-        relative_error: w[c] / reference - 1.0,
-        iterations,
-        residual,
+    StaticResult::at_vertex(&w, c, reference, iterations, residual)
+}
+
+impl StaticResult {
+    /// The result at vertex `c` of the solution `w` (m) against `reference` (m), with the
+    /// solver's iteration count and relative residual.
+    fn at_vertex(w: &[Real], c: usize, reference: Real, iterations: usize, residual: Real) -> Self {
+        Self {
+            vertices: w.len(),
+            deflection: w[c],
+            reference,
+            relative_error: w[c] / reference - 1.0,
+            iterations,
+            residual,
+        }
     }
 }
 
@@ -206,12 +214,5 @@ pub fn cantilever_strip(n: usize, width: Real, irregular: bool) -> StaticResult 
     );
     let c = nearest_vertex(&mesh.positions, Point3::new(1.0, 0.5 * hi.y, 0.0));
     let reference = 1.0 / (8.0 * material.bending_stiffness());
-    StaticResult {
-        vertices: w.len(),
-        deflection: w[c],
-        reference,
-        relative_error: w[c] / reference - 1.0,
-        iterations,
-        residual,
-    }
+    StaticResult::at_vertex(&w, c, reference, iterations, residual)
 }

@@ -2,6 +2,8 @@
 
 use std::fmt;
 
+use cosserat::Vec3;
+
 /// What kind of scene problem a [`SceneError`] is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SceneErrorKind {
@@ -62,4 +64,45 @@ impl std::error::Error for SceneError {}
 /// A [`SceneErrorKind::Invalid`] value at key `path`.
 pub(crate) fn invalid(path: impl Into<String>, message: impl Into<String>) -> SceneError {
     SceneError::new(SceneErrorKind::Invalid, path, message)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Value checks
+// ---------------------------------------------------------------------------------------------
+
+/// `x`, if finite; else an error at `path`.
+pub(super) fn finite(path: &str, x: f64) -> Result<f64, SceneError> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(invalid(path, format!("must be a finite number, got {x}")))
+    }
+}
+
+/// `x`, if finite and > 0; else an error at `path`.
+pub(super) fn positive(path: &str, x: f64) -> Result<f64, SceneError> {
+    finite(path, x)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(invalid(path, format!("must be > 0, got {x}")))
+    }
+}
+
+/// `x`, if finite and ≥ 0; else an error at `path`.
+pub(super) fn non_negative(path: &str, x: f64) -> Result<f64, SceneError> {
+    finite(path, x)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(invalid(path, format!("must be ≥ 0, got {x}")))
+    }
+}
+
+/// `v` as a vector, if every component is finite; else an error at `path[k]`.
+pub(super) fn finite3(path: &str, v: [f64; 3]) -> Result<Vec3, SceneError> {
+    for (k, x) in v.iter().enumerate() {
+        finite(&format!("{path}[{k}]"), *x)?;
+    }
+    Ok(Vec3::new(v[0], v[1], v[2]))
 }

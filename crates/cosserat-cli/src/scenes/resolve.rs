@@ -7,54 +7,13 @@ use cosserat::material::{CosseratMaterial, Parameter};
 use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation, Subject, TimeStep};
 use cosserat::{MaterialError, Point3, SimError, Vec3};
 
-use super::error::{invalid, SceneError, SceneErrorKind};
+use super::error::{finite, finite3, invalid, non_negative, positive, SceneError, SceneErrorKind};
 use super::schema::{
     Field, FrameFormat, LoadSpec, MaterialSpec, MotionSpec, OutputSpec, PinSpec, Preset, SceneFile,
     TimeSpec, View,
 };
 use super::select::{pin_vertices, region_vertices};
 use super::sheet::{resolve_mesh, Sheet};
-
-// ---------------------------------------------------------------------------------------------
-// Value checks
-// ---------------------------------------------------------------------------------------------
-
-/// `x`, if finite; else an error at `path`.
-pub(super) fn finite(path: &str, x: f64) -> Result<f64, SceneError> {
-    if x.is_finite() {
-        Ok(x)
-    } else {
-        Err(invalid(path, format!("must be a finite number, got {x}")))
-    }
-}
-
-/// `x`, if finite and > 0; else an error at `path`.
-pub(super) fn positive(path: &str, x: f64) -> Result<f64, SceneError> {
-    finite(path, x)?;
-    if x > 0.0 {
-        Ok(x)
-    } else {
-        Err(invalid(path, format!("must be > 0, got {x}")))
-    }
-}
-
-/// `x`, if finite and ≥ 0; else an error at `path`.
-pub(super) fn non_negative(path: &str, x: f64) -> Result<f64, SceneError> {
-    finite(path, x)?;
-    if x >= 0.0 {
-        Ok(x)
-    } else {
-        Err(invalid(path, format!("must be ≥ 0, got {x}")))
-    }
-}
-
-/// `v` as a vector, if every component is finite; else an error at `path[k]`.
-pub(super) fn finite3(path: &str, v: [f64; 3]) -> Result<Vec3, SceneError> {
-    for (k, x) in v.iter().enumerate() {
-        finite(&format!("{path}[{k}]"), *x)?;
-    }
-    Ok(Vec3::new(v[0], v[1], v[2]))
-}
 
 // ---------------------------------------------------------------------------------------------
 // Resolution

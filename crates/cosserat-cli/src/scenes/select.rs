@@ -3,9 +3,8 @@
 
 use cosserat::{Vec2, VertexId};
 
-use super::error::{invalid, SceneError};
+use super::error::{finite, invalid, positive, SceneError};
 use super::predicate::{Predicate, Vars};
-use super::resolve::{finite, positive};
 use super::schema::{Corner, Selection, Side};
 use super::sheet::Sheet;
 

@@ -7,8 +7,7 @@ use cosserat::geometry::MaterialChart;
 use cosserat::mesh::build::{self, GeneratedMesh};
 use cosserat::{Mesh, Point3, Vec2, Vec3};
 
-use super::error::{invalid, SceneError, SceneErrorKind};
-use super::resolve::{finite3, positive};
+use super::error::{finite3, invalid, positive, SceneError, SceneErrorKind};
 use super::schema::{ChartKind, Generator, MeshSpec, Plane};
 
 /// The sheet: mesh, its chart, and the selection coordinates.

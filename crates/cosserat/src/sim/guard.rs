@@ -167,8 +167,7 @@ impl Simulation {
         if !total.is_finite() {
             // An energy that overflowed (finite positions, forces of huge magnitude): report
             // it as non-finite, naming the vertex with the largest energy density.
-            let (vertex, term) =
-                dominant_term(self.vertex_stresses()).unwrap_or((VertexId(0), "stretch"));
+            let (vertex, term) = self.largest_density();
             return Err(SimError::NonFinite {
                 step,
                 time,
@@ -187,8 +186,7 @@ impl Simulation {
         let scale = kinetic.max(e.internal.total().abs()).max(gravity.abs());
         self.guard.peak_energy_scale = self.guard.peak_energy_scale.max(scale);
         if total > budget + slack {
-            let (vertex, term) =
-                dominant_term(self.vertex_stresses()).unwrap_or((VertexId(0), "stretch"));
+            let (vertex, term) = self.largest_density();
             return Err(SimError::EnergyBlowUp {
                 step,
                 time,
@@ -199,6 +197,11 @@ impl Simulation {
             });
         }
         Ok(())
+    }
+
+    /// The vertex with the largest energy density and its dominant term (for blow-up reports).
+    fn largest_density(&self) -> (VertexId, &'static str) {
+        dominant_term(self.vertex_stresses()).unwrap_or((VertexId(0), "stretch"))
     }
 
     pub(super) fn fail(&mut self, e: SimError) -> SimError {
