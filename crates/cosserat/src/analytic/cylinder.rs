@@ -1,6 +1,5 @@
 //! The circular cylinder in arc-length parametrization.
 
-use super::error::check_positive;
 use super::graph::unit_square;
 use super::{ParametricSurface, SurfaceError};
 use crate::math::{Mat3x2, Point3, Real, Vec2, Vec3};
@@ -18,17 +17,7 @@ pub struct Cylinder {
     pub radius: Real,
 }
 
-surface_constructors!(Cylinder, "cylinder of radius `radius`", radius = 1.0);
-
-impl Cylinder {
-    /// Checks the parameters: `radius` finite and > 0.
-    ///
-    /// # Errors
-    /// [`SurfaceError::InvalidParameter`] naming `radius`.
-    pub fn validate(&self) -> Result<(), SurfaceError> {
-        check_positive("cylinder", "radius", self.radius)
-    }
-}
+surface_constructors!(Cylinder, "cylinder", "cylinder of radius `radius`", radius = 1.0 => positive);
 
 impl ParametricSurface for Cylinder {
     fn name(&self) -> &'static str {

@@ -45,7 +45,7 @@ pub(super) fn check(
 }
 
 /// [`check`] for a parameter that must only be finite (requirement `"finite"`).
-pub(super) fn check_finite(
+pub(super) fn finite(
     surface: &'static str,
     parameter: &'static str,
     value: Real,
@@ -55,7 +55,7 @@ pub(super) fn check_finite(
 
 /// [`check`] for a length that must be finite and > 0, such as a radius (requirement
 /// `"finite and > 0"`).
-pub(super) fn check_positive(
+pub(super) fn positive(
     surface: &'static str,
     parameter: &'static str,
     value: Real,

@@ -1,6 +1,5 @@
 //! The C¹ surface z = c·max(u − u0, 0)²: flat for u ≤ u0, a parabolic cylinder beyond.
 
-use super::error::check_finite;
 use super::graph::HeightField;
 use super::SurfaceError;
 use crate::math::{Mat2, Real, Vec2};
@@ -21,23 +20,7 @@ pub struct FlatThenParabola {
     pub u0: Real,
 }
 
-surface_constructors!(
-    FlatThenParabola,
-    "surface z = c·max(u − u0, 0)²",
-    c = 0.5,
-    u0 = 0.0
-);
-
-impl FlatThenParabola {
-    /// Checks the parameters: `c` and `u0` finite.
-    ///
-    /// # Errors
-    /// [`SurfaceError::InvalidParameter`] naming the first bad parameter.
-    pub fn validate(&self) -> Result<(), SurfaceError> {
-        check_finite("flat-then-parabola", "c", self.c)?;
-        check_finite("flat-then-parabola", "u0", self.u0)
-    }
-}
+surface_constructors!(FlatThenParabola, "flat-then-parabola", "surface z = c·max(u − u0, 0)²", c = 0.5 => finite, u0 = 0.0 => finite);
 
 impl HeightField for FlatThenParabola {
     fn name(&self) -> &'static str {

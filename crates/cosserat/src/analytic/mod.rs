@@ -32,6 +32,24 @@
 /// `$field` (defaults `$default`): `new` takes them as given (unchecked; `$what` describes the
 /// result in its doc), `try_new` is `new` followed by the surface's own `validate`.
 macro_rules! surface_constructors {
+    // With generated validation: each parameter `finite` or `positive` (finite and > 0), by the
+    // checks of `error.rs`.
+    ($ty:ident, $name:literal, $what:literal, $($field:ident = $default:expr => $check:ident),+) => {
+        surface_constructors!($ty, $what, $($field = $default),+);
+
+        impl $ty {
+            #[doc = concat!("Checks the parameters:", $(" `", stringify!($field), "` ", surface_constructors!(@cond $check), ";",)+ " the first bad one is named.")]
+            ///
+            /// # Errors
+            /// [`SurfaceError::InvalidParameter`] naming the first bad parameter.
+            pub fn validate(&self) -> Result<(), SurfaceError> {
+                $(crate::analytic::error::$check($name, stringify!($field), self.$field)?;)+
+                Ok(())
+            }
+        }
+    };
+    (@cond finite) => { "finite" };
+    (@cond positive) => { "finite and > 0" };
     ($ty:ident, $what:literal, $($field:ident = $default:expr),+) => {
         impl Default for $ty {
             fn default() -> Self {

@@ -1,6 +1,5 @@
 //! The elliptic paraboloid z = c(u² + v²).
 
-use super::error::check_finite;
 use super::graph::HeightField;
 use super::SurfaceError;
 use crate::math::{Mat2, Real, Vec2};
@@ -15,17 +14,7 @@ pub struct Paraboloid {
     pub c: Real,
 }
 
-surface_constructors!(Paraboloid, "paraboloid z = c(u² + v²)", c = 0.5);
-
-impl Paraboloid {
-    /// Checks the parameters: `c` finite.
-    ///
-    /// # Errors
-    /// [`SurfaceError::InvalidParameter`] naming `c`.
-    pub fn validate(&self) -> Result<(), SurfaceError> {
-        check_finite("paraboloid", "c", self.c)
-    }
-}
+surface_constructors!(Paraboloid, "paraboloid", "paraboloid z = c(u² + v²)", c = 0.5 => finite);
 
 impl HeightField for Paraboloid {
     fn name(&self) -> &'static str {

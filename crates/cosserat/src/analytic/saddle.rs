@@ -1,6 +1,5 @@
 //! The hyperbolic paraboloid (saddle) z = c(u² − v²).
 
-use super::error::check_finite;
 use super::graph::HeightField;
 use super::SurfaceError;
 use crate::math::{Mat2, Real, Vec2};
@@ -17,17 +16,7 @@ pub struct Saddle {
     pub c: Real,
 }
 
-surface_constructors!(Saddle, "saddle z = c(u² − v²)", c = 1.0);
-
-impl Saddle {
-    /// Checks the parameters: `c` finite.
-    ///
-    /// # Errors
-    /// [`SurfaceError::InvalidParameter`] naming `c`.
-    pub fn validate(&self) -> Result<(), SurfaceError> {
-        check_finite("saddle", "c", self.c)
-    }
-}
+surface_constructors!(Saddle, "saddle", "saddle z = c(u² − v²)", c = 1.0 => finite);
 
 impl HeightField for Saddle {
     fn name(&self) -> &'static str {

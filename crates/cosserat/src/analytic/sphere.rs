@@ -1,6 +1,5 @@
 //! A latitude–longitude patch of the sphere.
 
-use super::error::check_positive;
 use super::{ParametricSurface, SurfaceError};
 use crate::math::{Mat3x2, Point3, Real, Vec2, Vec3};
 
@@ -18,17 +17,7 @@ pub struct SphereCap {
     pub radius: Real,
 }
 
-surface_constructors!(SphereCap, "sphere patch of radius `radius`", radius = 1.5);
-
-impl SphereCap {
-    /// Checks the parameters: `radius` finite and > 0.
-    ///
-    /// # Errors
-    /// [`SurfaceError::InvalidParameter`] naming `radius`.
-    pub fn validate(&self) -> Result<(), SurfaceError> {
-        check_positive("sphere", "radius", self.radius)
-    }
-}
+surface_constructors!(SphereCap, "sphere", "sphere patch of radius `radius`", radius = 1.5 => positive);
 
 impl ParametricSurface for SphereCap {
     fn name(&self) -> &'static str {

@@ -1,6 +1,6 @@
 //! A patch of the torus of revolution.
 
-use super::error::{check, check_positive};
+use super::error::{check, positive};
 use super::{ParametricSurface, SurfaceError};
 use crate::math::{Mat3x2, Point3, Real, Vec2, Vec3};
 
@@ -38,7 +38,7 @@ impl Torus {
     /// [`SurfaceError::InvalidParameter`] naming the first bad parameter.
     pub fn validate(&self) -> Result<(), SurfaceError> {
         let (r0, rho) = (self.major_radius, self.minor_radius);
-        check_positive("torus", "minor_radius", rho)?;
+        positive("torus", "minor_radius", rho)?;
         check(
             "torus",
             "major_radius",
