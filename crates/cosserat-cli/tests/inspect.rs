@@ -30,6 +30,25 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Writes `text` to the file `name` in a fresh temporary directory and runs `cosserat inspect`
+/// on it.
+fn inspect_text(name: &str, text: &str) -> Output {
+    let dir = tempfile::tempdir().unwrap();
+    inspect(&[&write(dir.path(), name, text)])
+}
+
+/// The stderr of a run that must have failed.
+fn failed(o: &Output) -> String {
+    assert!(!o.status.success(), "{}", stdout(o));
+    stderr(o)
+}
+
+/// The stdout of a run that must have succeeded.
+fn succeeded(o: &Output) -> String {
+    assert!(o.status.success(), "{}", stderr(o));
+    stdout(o)
+}
+
 /// The value column of the line starting with `key`.
 fn field(out: &str, key: &str) -> String {
     out.lines()
@@ -41,15 +60,8 @@ fn field(out: &str, key: &str) -> String {
 
 #[test]
 fn bad_obj_fails_with_file_line_and_element() {
-    let dir = tempfile::tempdir().unwrap();
-    let f = write(
-        dir.path(),
-        "bad.obj",
-        "v 0 0 0\nv 1 0 0\nv 0 nan 0\nf 1 2 3\n",
-    );
-    let o = inspect(&[&f]);
-    assert!(!o.status.success());
-    let err = stderr(&o);
+    let o = inspect_text("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 nan 0\nf 1 2 3\n");
+    let err = failed(&o);
     assert!(err.contains("bad.obj"), "{err}");
     assert!(err.contains("line 3"), "{err}");
     assert!(err.contains("vertex 2"), "{err}");
@@ -60,41 +72,33 @@ fn bad_obj_fails_with_file_line_and_element() {
 #[test]
 fn bad_ply_and_bad_paths_fail() {
     let dir = tempfile::tempdir().unwrap();
-    let f = write(
-        dir.path(),
+    let err = failed(&inspect_text(
         "h.PLY",
         "ply\nformat ascii 1.0\nelement vertex 1099511627776\n",
-    );
-    let o = inspect(&[&f]);
-    assert!(!o.status.success());
-    let err = stderr(&o);
+    ));
     assert!(
         err.contains("h.PLY") && err.contains("line 3") && err.contains("1099511627776"),
         "{err}"
     );
 
-    let o = inspect(&[dir.path().join("missing.obj").to_str().unwrap()]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("missing.obj"), "{}", stderr(&o));
+    let err = failed(&inspect(&[dir
+        .path()
+        .join("missing.obj")
+        .to_str()
+        .unwrap()]));
+    assert!(err.contains("missing.obj"), "{err}");
 
-    let f = write(dir.path(), "m.stl", "solid");
-    let o = inspect(&[&f]);
-    assert!(!o.status.success());
-    assert!(
-        stderr(&o).contains("unknown mesh format `stl`"),
-        "{}",
-        stderr(&o)
-    );
+    let err = failed(&inspect_text("m.stl", "solid"));
+    assert!(err.contains("unknown mesh format `stl`"), "{err}");
 }
 
 /// Needs the mesh layer. Right isosceles triangle: one boundary loop of 3, χ = 1, min angle 45°.
 #[test]
 fn single_triangle_summary() {
-    let dir = tempfile::tempdir().unwrap();
-    let f = write(dir.path(), "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-    let o = inspect(&[&f]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = stdout(&o);
+    let out = succeeded(&inspect_text(
+        "t.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    ));
     assert_eq!(field(&out, "vertices"), "3");
     assert_eq!(field(&out, "faces"), "1");
     assert_eq!(field(&out, "edges"), "3");
@@ -114,12 +118,8 @@ fn single_triangle_summary() {
 /// four interior vertices of valence 3; every face angle of the regular tetrahedron is 60°.
 #[test]
 fn tetrahedron_summary() {
-    let dir = tempfile::tempdir().unwrap();
     let text = "ply\nformat ascii 1.0\nelement vertex 4\nproperty double x\nproperty double y\nproperty double z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n1 1 1\n1 -1 -1\n-1 1 -1\n-1 -1 1\n3 0 1 2\n3 0 3 1\n3 0 2 3\n3 1 3 2\n";
-    let f = write(dir.path(), "tet.ply", text);
-    let o = inspect(&[&f]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = stdout(&o);
+    let out = succeeded(&inspect_text("tet.ply", text));
     assert!(field(&out, "file").ends_with("(PLY (ascii))"), "{out}");
     assert_eq!(field(&out, "edges"), "6");
     assert_eq!(field(&out, "euler"), "2 (V - E + F)");
@@ -134,7 +134,6 @@ fn tetrahedron_summary() {
 /// vertex of valence 6, per-vertex uvs.
 #[test]
 fn grid_with_island_summary() {
-    let dir = tempfile::tempdir().unwrap();
     let mut text = String::new();
     for j in 0..3 {
         for i in 0..3 {
@@ -162,10 +161,7 @@ fn grid_with_island_summary() {
         }
     }
     text += "v 5 0 0\nvt 0 0\nv 6 0 0\nvt 0 0\nv 5 1 0\nvt 0 0\nf 10/10 11/11 12/12\n";
-    let f = write(dir.path(), "g.obj", &text);
-    let o = inspect(&[&f]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = stdout(&o);
+    let out = succeeded(&inspect_text("g.obj", &text));
     assert_eq!(field(&out, "vertices"), "12");
     assert_eq!(field(&out, "faces"), "9");
     assert_eq!(field(&out, "edges"), "19");
@@ -187,15 +183,10 @@ fn grid_with_island_summary() {
 /// Needs the mesh layer. Three faces on one edge: the library's MeshError, wrapped with the file.
 #[test]
 fn non_manifold_mesh_fails_with_mesh_error() {
-    let dir = tempfile::tempdir().unwrap();
-    let f = write(
-        dir.path(),
+    let err = failed(&inspect_text(
         "nm.obj",
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n",
-    );
-    let o = inspect(&[&f]);
-    assert!(!o.status.success());
-    let err = stderr(&o);
+    ));
     assert!(
         err.contains("nm.obj") && err.contains("invalid mesh"),
         "{err}"

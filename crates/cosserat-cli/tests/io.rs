@@ -63,8 +63,16 @@ fn ascii_tri_with(v1: &str) -> String {
     )
 }
 
+/// The OBJ corpus: [`obj_vertex_cases`], [`obj_face_cases`], then [`obj_other_cases`].
 fn obj_cases() -> Vec<Case> {
-    let long = format!("{TRI}# {}\nf 1 2 3\n", "x".repeat(1 << 21));
+    let mut cases = obj_vertex_cases();
+    cases.extend(obj_face_cases());
+    cases.extend(obj_other_cases());
+    cases
+}
+
+/// Empty files and bad `v` lines.
+fn obj_vertex_cases() -> Vec<Case> {
     vec![
         case(
             "obj empty file",
@@ -157,6 +165,12 @@ fn obj_cases() -> Vec<Case> {
             "Syntax",
             &["line 1", "vertex 0", "`0`"],
         ),
+    ]
+}
+
+/// Bad `f` lines.
+fn obj_face_cases() -> Vec<Case> {
+    vec![
         case(
             "obj quad",
             "q.obj",
@@ -255,6 +269,13 @@ fn obj_cases() -> Vec<Case> {
             "Syntax",
             &["line 4", "`1/1/1/1`"],
         ),
+    ]
+}
+
+/// Bad bytes and statements, an over-long line, and bad `vt` / `vn` lines.
+fn obj_other_cases() -> Vec<Case> {
+    let long = format!("{TRI}# {}\nf 1 2 3\n", "x".repeat(1 << 21));
+    vec![
         case(
             "obj invalid utf-8",
             "u.obj",
@@ -576,6 +597,11 @@ fn files_over_two_gib_are_refused_from_metadata() {
     ));
 }
 
+/// The texture coordinates (0, 0), (1, 0), (0, 1) of the fixtures' unit triangle.
+fn unit_triangle_uvs() -> Vec<Vec2> {
+    vec![Vec2::new(0., 0.), Vec2::new(1., 0.), Vec2::new(0., 1.)]
+}
+
 #[test]
 fn obj_negative_indices_forward_references_and_uvs() {
     let p = Path::new("ok.obj");
@@ -590,14 +616,7 @@ fn obj_negative_indices_forward_references_and_uvs() {
         ]
     );
     assert_eq!(m.faces, vec![[0, 1, 2], [0, 2, 1]]);
-    assert_eq!(
-        m.uvs,
-        Some(vec![
-            Vec2::new(0., 0.),
-            Vec2::new(1., 0.),
-            Vec2::new(0., 1.)
-        ])
-    );
+    assert_eq!(m.uvs, Some(unit_triangle_uvs()));
     assert!(m.notes.is_empty(), "{:?}", m.notes);
 
     // Face-varying texture coordinates are dropped with a note.
@@ -629,14 +648,7 @@ fn ply_notes_list_ignored_elements_and_properties() {
     let text = "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty float s\nproperty float t\nelement face 1\nproperty list uchar int vertex_indices\nproperty uchar flags\nelement edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n0 0 0 255 0 0\n1 0 0 0 1 0\n0 1 0 10 0 1\n3 0 1 2 9\n\n0 1\n";
     let m = ply::parse(text.as_bytes(), Path::new("n.ply")).unwrap();
     assert_eq!(m.faces, vec![[0, 1, 2]]);
-    assert_eq!(
-        m.uvs,
-        Some(vec![
-            Vec2::new(0., 0.),
-            Vec2::new(1., 0.),
-            Vec2::new(0., 1.)
-        ])
-    );
+    assert_eq!(m.uvs, Some(unit_triangle_uvs()));
     assert_eq!(
         m.notes,
         vec![

@@ -2,6 +2,8 @@
 //! folders: the run folder's files and their consistency, rigid free fall against the exact
 //! symplectic-Euler trajectory, a blow-up that stops cleanly, and the CLI's scene rejections.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -25,6 +27,12 @@ fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     p
+}
+
+/// Writes the scene `text` to `dir/file` and runs `cosserat run file ARGS…` in `dir`.
+fn run_scene_text(dir: &Path, file: &str, text: &str, args: &[&str]) -> Output {
+    write_scene(dir, file, text);
+    cosserat(dir, &[&["run", file], args].concat())
 }
 
 fn summary(dir: &Path) -> Value {
@@ -112,11 +120,19 @@ height = 48
 fn tiny_run_writes_every_file_consistently() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    write_scene(dir, "tiny.toml", TINY);
-    let o = cosserat(dir, &["run", "tiny.toml", "--out", "out"]);
+    let o = run_scene_text(dir, "tiny.toml", TINY, &["--out", "out"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = dir.join("out");
-    // Frames 0, 10, …, 50 in every format.
+    check_tiny_files(&out);
+    let s = summary(&out);
+    check_tiny_summary(&s);
+    check_tiny_metrics(&out, &s);
+    check_tiny_scene_reruns(dir, &out, &s);
+}
+
+/// Frames 0, 10, …, 50 of the tiny run in every format (PLY with the per-vertex fields, the
+/// rest state exact in frame 0; PNG; the GIF), and no temporary file left behind.
+fn check_tiny_files(out: &Path) {
     for k in 0..6 {
         let ply = std::fs::read(out.join(format!("frames/frame_{k:05}.ply"))).unwrap();
         let head = String::from_utf8_lossy(&ply[..ply.len().min(600)]).into_owned();
@@ -179,17 +195,19 @@ fn tiny_run_writes_every_file_consistently() {
             assert!(!name.ends_with(".tmp"), "{name}");
         }
     }
+}
 
-    let s = summary(&out);
+/// The tiny run's `summary.json`: counts, time step, and energies that add up.
+fn check_tiny_summary(s: &Value) {
     assert_eq!(s["status"], "ok");
     assert_eq!(s["scene"], "tiny");
     assert_eq!(s["steps"], 50);
     assert_eq!(s["requested_steps"], 50);
-    assert_eq!((0.05 / num(&s, "dt")).round(), 50.0);
-    assert!((num(&s, "time") - 0.05).abs() < 1e-12);
-    assert_eq!(num(&s, "dt"), 1e-3);
+    assert_eq!((0.05 / num(s, "dt")).round(), 50.0);
+    assert!((num(s, "time") - 0.05).abs() < 1e-12);
+    assert_eq!(num(s, "dt"), 1e-3);
     assert_eq!(s["substeps"], 1);
-    assert!(num(&s, "critical_dt") * 0.9 >= 1e-3);
+    assert!(num(s, "critical_dt") * 0.9 >= 1e-3);
     assert_eq!(
         (s["vertices"].as_u64(), s["faces"].as_u64()),
         (Some(25), Some(32))
@@ -200,18 +218,22 @@ fn tiny_run_writes_every_file_consistently() {
         (Some(6), Some(6))
     );
     assert_eq!(s["gif"], true);
-    let (peak_d, final_d) = (num(&s, "peak_displacement"), num(&s, "final_displacement"));
+    let (peak_d, final_d) = (num(s, "peak_displacement"), num(s, "final_displacement"));
     assert!(final_d > 1e-4 && peak_d >= final_d, "{peak_d} {final_d}");
     let e = &s["final_energy"];
     let internal = num(e, "stretch") + num(e, "bend") + num(e, "coupling");
     assert!((num(e, "internal") - internal).abs() <= 1e-15 * internal.abs().max(1e-300));
     let total = num(e, "kinetic") + internal + num(e, "gravity");
     assert!((num(e, "total") - total).abs() <= 1e-12 * total.abs().max(1e-12));
-    assert!(num(&s, "peak_kinetic_energy") >= num(&s, "final_kinetic_energy"));
-    assert!(num(&s, "final_kinetic_energy") > 0.0 && internal > 0.0);
-    assert!(num(&s, "wall_seconds") > 0.0);
+    assert!(num(s, "peak_kinetic_energy") >= num(s, "final_kinetic_energy"));
+    assert!(num(s, "final_kinetic_energy") > 0.0 && internal > 0.0);
+    assert!(num(s, "wall_seconds") > 0.0);
+}
 
-    let (header, rows) = metrics(&out);
+/// The tiny run's `metrics.csv`: header, one row per frame, totals that add up, at rest in
+/// frame 0, the last row matching the summary.
+fn check_tiny_metrics(out: &Path, s: &Value) {
+    let (header, rows) = metrics(out);
     assert_eq!(
         header.join(","),
         "frame,step,time,kinetic,stretch,bend,coupling,gravity,total,max_displacement,max_speed"
@@ -228,9 +250,13 @@ fn tiny_run_writes_every_file_consistently() {
         rows[0]
     );
     let last = &rows[5];
-    assert_eq!(last[3], num(&s, "final_kinetic_energy"));
-    assert_eq!(last[9], final_d);
+    assert_eq!(last[3], num(s, "final_kinetic_energy"));
+    assert_eq!(last[9], num(s, "final_displacement"));
+}
 
+/// The tiny run's `scene.toml` is the complete resolved scene and runs again to the same
+/// result; the non-empty run folder is refused without `--force` and reused with it.
+fn check_tiny_scene_reruns(dir: &Path, out: &Path, s: &Value) {
     // scene.toml is the complete resolved scene: running it again gives the same run.
     let scene = std::fs::read_to_string(out.join("scene.toml")).unwrap();
     for key in [
@@ -269,7 +295,7 @@ fn tiny_run_writes_every_file_consistently() {
     );
     let o = cosserat(dir, &["run", "tiny.toml", "--out", "out", "--force", "-q"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert_eq!(summary(&out)["final_energy"], s["final_energy"]);
+    assert_eq!(summary(out)["final_energy"], s["final_energy"]);
 }
 
 #[test]
@@ -277,8 +303,7 @@ fn obj_frames_include_the_last_step_and_steps_override_duration() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
     let text = TINY.replace("width = 64", "frames = \"obj\"\npng = false\ngif = false");
-    write_scene(dir, "t.toml", &text);
-    let o = cosserat(dir, &["run", "t.toml", "--out", "o", "--steps", "25", "-q"]);
+    let o = run_scene_text(dir, "t.toml", &text, &["--out", "o", "--steps", "25", "-q"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = dir.join("o");
     let s = summary(&out);
@@ -326,8 +351,7 @@ frames = "none"
 png = false
 gif = false
 "#;
-    write_scene(dir, "fall.toml", text);
-    let o = cosserat(dir, &["run", "fall.toml", "--out", "f", "-q"]);
+    let o = run_scene_text(dir, "fall.toml", text, &["--out", "f", "-q"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let s = summary(&dir.join("f"));
     let (g, h, n) = (9.81, 1e-3, 400.0);
@@ -382,8 +406,7 @@ frames = "obj"
 width = 32
 height = 32
 "#;
-    write_scene(dir, "boom.toml", text);
-    let o = cosserat(dir, &["run", "boom.toml", "--out", "b", "-q"]);
+    let o = run_scene_text(dir, "boom.toml", text, &["--out", "b", "-q"]);
     assert!(!o.status.success(), "the run should fail");
     let err = stderr(&o);
     assert!(
@@ -427,8 +450,7 @@ height = 32
 
     // With the check on (the default), the same dt is refused before anything is written.
     let checked = text.replace("stability_check = false", "");
-    write_scene(dir, "checked.toml", &checked);
-    let o = cosserat(dir, &["run", "checked.toml", "--out", "c"]);
+    let o = run_scene_text(dir, "checked.toml", &checked, &["--out", "c"]);
     assert!(!o.status.success());
     let err = stderr(&o);
     assert!(
@@ -482,8 +504,7 @@ fn bad_scenes_are_refused_with_the_key_path() {
     ];
     for (k, (text, want)) in cases.iter().enumerate() {
         let name = format!("bad{k}.toml");
-        write_scene(dir, &name, text);
-        let o = cosserat(dir, &["run", &name, "--out", "never"]);
+        let o = run_scene_text(dir, &name, text, &["--out", "never"]);
         assert!(!o.status.success(), "{text}");
         let err = stderr(&o);
         assert!(
@@ -499,10 +520,11 @@ fn bad_scenes_are_refused_with_the_key_path() {
         "{}",
         stderr(&o)
     );
-    write_scene(dir, "tiny.toml", TINY);
-    let o = cosserat(
+    let o = run_scene_text(
         dir,
-        &["run", "tiny.toml", "--duration", "nan", "--out", "never"],
+        "tiny.toml",
+        TINY,
+        &["--duration", "nan", "--out", "never"],
     );
     assert!(!o.status.success());
     let err = stderr(&o);
@@ -527,21 +549,7 @@ fn scenes_lists_every_builtin() {
     let list: Value = serde_json::from_slice(&o.stdout).unwrap();
     let list = list.as_array().unwrap();
     let names: Vec<&str> = list.iter().map(|e| e["name"].as_str().unwrap()).collect();
-    assert_eq!(
-        names,
-        [
-            "stretch-release",
-            "gravity-sag-a",
-            "gravity-sag-b",
-            "fig8",
-            "curtain",
-            "corner-hang",
-            "flag",
-            "free-fall",
-            "hole",
-            "shake"
-        ]
-    );
+    assert_eq!(names, common::BUILTIN_SCENES);
     for (k, e) in list.iter().enumerate() {
         assert_eq!(e["number"].as_u64(), Some(k as u64 + 1));
         assert!(e["description"].as_str().unwrap().len() > 20, "{e}");

@@ -14,11 +14,11 @@ use clap::Parser as _;
 
 use super::bench;
 use super::run::{run_scene, RunReport};
-use crate::output::plot::{line_plot, PlotOptions, Series};
+use crate::output::plot::{save_line_plot, PlotOptions, Series};
 use crate::output::render::{
     render_mesh, save_png, side_by_side, ColorMap, FieldStyle, RenderOptions,
 };
-use crate::output::run_folder::{MetricsRow, RunFolder};
+use crate::output::run_folder::{history, MetricsRow, RunFolder};
 use crate::scenes::Overrides;
 
 /// Arguments of `cosserat paper`.
@@ -36,6 +36,13 @@ pub struct PaperArgs {
     pub quick: bool,
 }
 
+/// Starts a report section: the `## heading` line and the `intro` paragraph, each followed by
+/// a blank line.
+fn section(md: &mut String, heading: &str, intro: &str) -> std::fmt::Result {
+    writeln!(md, "## {heading}\n")?;
+    writeln!(md, "{intro}\n")
+}
+
 fn rel(p: &Path, dir: &Path) -> String {
     p.strip_prefix(dir).unwrap_or(p).display().to_string()
 }
@@ -44,11 +51,7 @@ fn rel(p: &Path, dir: &Path) -> String {
 /// paper's colour-scale ends (metric 0.001–0.0065, curvature 0.01–0.09) beside our ranges.
 fn fig3(dir: &Path, md: &mut String) -> anyhow::Result<()> {
     let s = surface_by_name("saddle").context("saddle")?;
-    writeln!(
-        md,
-        "## Fig. 3 — errors of the metric and curvature estimates, 20×20\n"
-    )?;
-    writeln!(md, "The saddle z = u² − v² on the paper's 20×20 grid, vertices placed on the surface (no forces). Error = largest component error in the (u, v) parametrization.\n")?;
+    section(md, "Fig. 3 — errors of the metric and curvature estimates, 20×20", "The saddle z = u² − v² on the paper's 20×20 grid, vertices placed on the surface (no forces). Error = largest component error in the (u, v) parametrization.")?;
     writeln!(md, "| estimator | metric error (min – max) | curvature error (min – max) | metric interior max | curvature interior max |\n|---|---|---|---|---|")?;
     writeln!(
         md,
@@ -108,11 +111,7 @@ fn fig3(dir: &Path, md: &mut String) -> anyhow::Result<()> {
 
 /// Fig. 4: energy maps, stretching and bending separately.
 fn fig4(dir: &Path, md: &mut String) -> anyhow::Result<()> {
-    writeln!(
-        md,
-        "## Fig. 4 — potential energy, metric and curvature contributions\n"
-    )?;
-    writeln!(md, "A plane (rest state) deformed into a paraboloid z = ½(u² + v²) and into the saddle, material set a (ζ, ξ, φ) = (0.1, 1e-4, 1e-6), 20×20 grid. As in the paper, stretching concentrates where the sheet is most stretched (the corners) and bending near the centre.\n")?;
+    section(md, "Fig. 4 — potential energy, metric and curvature contributions", "A plane (rest state) deformed into a paraboloid z = ½(u² + v²) and into the saddle, material set a (ζ, ξ, φ) = (0.1, 1e-4, 1e-6), 20×20 grid. As in the paper, stretching concentrates where the sheet is most stretched (the corners) and bending near the centre.")?;
     let (files, table) = super::figures::energy_maps(dir, 20)?;
     writeln!(md, "{table}")?;
     for f in files {
@@ -123,8 +122,7 @@ fn fig4(dir: &Path, md: &mut String) -> anyhow::Result<()> {
 
 /// Fig. 5 and the 10% claim at 40×40.
 fn fig5(dir: &Path, md: &mut String) -> anyhow::Result<()> {
-    writeln!(md, "## Fig. 5 — covariant derivatives M^βα|_γ\n")?;
-    writeln!(md, "Σ over (β, α, γ) of |M^βα|_γ| (8 terms), 40×40 grid: small at the saddle's critical point, large where the flat part meets the parabola.\n")?;
+    section(md, "Fig. 5 — covariant derivatives M^βα|_γ", "Σ over (β, α, γ) of |M^βα|_γ| (8 terms), 40×40 grid: small at the saddle's critical point, large where the flat part meets the parabola.")?;
     for f in super::figures::covariant_maps(dir, 40)? {
         writeln!(md, "![Fig. 5]({})\n", rel(&f, dir))?;
     }
@@ -215,11 +213,7 @@ fn frame_strip(
             .iter()
             .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
             .context("a run without frames")?;
-        let path = folder.png_path(row.frame);
-        let img = image::open(&path)
-            .with_context(|| format!("reading {}", path.display()))?
-            .to_rgb8();
-        imgs.push(img);
+        imgs.push(read_png(&folder.png_path(row.frame))?);
         labels.push(format!("t = {:.2} s", row.time));
     }
     let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
@@ -232,7 +226,28 @@ fn num(v: &serde_json::Value, key: &str) -> f64 {
 
 /// Figs 6–8 (the dynamic scenes) and Table 1 (timings).
 fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
-    // Fig. 6: stretch and release.
+    let fig6 = fig6(dir, md)?;
+    fig7(dir, md)?;
+    fig8(dir, md)?;
+    table1(&fig6.summary, md)
+}
+
+/// A PNG file as an RGB image.
+fn read_png(path: &Path) -> anyhow::Result<image::RgbImage> {
+    Ok(image::open(path)
+        .with_context(|| format!("reading {}", path.display()))?
+        .to_rgb8())
+}
+
+/// The largest displacement from rest (m) against time (s) of a run.
+fn displacement_history(report: &RunReport) -> Vec<(f64, f64)> {
+    history(&report.rows, |r| r.max_displacement)
+}
+
+/// Fig. 6: the `stretch-release` run — a frame strip, its displacement history (linear and
+/// log scale) and the return-to-rest table. Returns the run's report (Table 1 quotes its
+/// rendering time).
+fn fig6(dir: &Path, md: &mut String) -> anyhow::Result<RunReport> {
     let (fig6, run6) = run_builtin(dir, "stretch-release")?;
     let s6 = &fig6.summary;
     let peak = num(s6, "peak_displacement");
@@ -246,11 +261,7 @@ fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
             .last()
             .map(|r| r.time - release)
     };
-    writeln!(
-        md,
-        "## Fig. 6 — stretching a cloth and releasing it (no gravity)\n"
-    )?;
-    writeln!(md, "Scene `stretch-release` (`cosserat run stretch-release`): a 24×24 paper grid, boundary fixed, material set a; a force of 0.03 N pulls a central disc of radius 0.1 out of plane until t = {release} s, then lets go. The paper shows frames only; its claim is that the mesh returns to its initial state once the external forces vanish.\n")?;
+    section(md, "Fig. 6 — stretching a cloth and releasing it (no gravity)", &format!("Scene `stretch-release` (`cosserat run stretch-release`): a 24×24 paper grid, boundary fixed, material set a; a force of 0.03 N pulls a central disc of radius 0.1 out of plane until t = {release} s, then lets go. The paper shows frames only; its claim is that the mesh returns to its initial state once the external forces vanish."))?;
     let strip = dir.join("fig6_frames.png");
     frame_strip(
         &run6,
@@ -258,51 +269,30 @@ fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
         &[0.5, release, release + 0.5, num(s6, "time")],
         &strip,
     )?;
-    let points: Vec<(f64, f64)> = fig6
-        .rows
-        .iter()
-        .map(|r| (r.time, r.max_displacement))
-        .collect();
+    let points = displacement_history(&fig6);
     let plot = dir.join("fig6_displacement.png");
-    save_png(
-        &line_plot(
-            &[Series {
-                label: "max |r - R| (m)",
-                points: &points,
-                color: [31, 119, 180],
-            }],
-            &PlotOptions {
-                title: "Fig. 6: largest displacement from rest; release at t = 1.5 s",
-                x_label: "time (s)",
-                y_label: "displacement (m)",
-                log_y: false,
-                size: (720, 420),
-            },
-        ),
+    save_line_plot(
         &plot,
-    )?;
-    let points_log: Vec<(f64, f64)> = fig6
-        .rows
-        .iter()
-        .map(|r| (r.time, r.max_displacement.max(1e-12)))
-        .collect();
-    let plot_log = dir.join("fig6_displacement_log.png");
-    save_png(
-        &line_plot(
-            &[Series {
-                label: "max |r - R| (m)",
-                points: &points_log,
-                color: [31, 119, 180],
-            }],
-            &PlotOptions {
-                title: "Fig. 6: the return to rest after release (log scale)",
-                x_label: "time (s)",
-                y_label: "displacement (m)",
-                log_y: true,
-                size: (720, 420),
-            },
+        &[Series::new("max |r - R| (m)", &points, [31, 119, 180])],
+        &PlotOptions::new(
+            "Fig. 6: largest displacement from rest; release at t = 1.5 s",
+            "time (s)",
+            "displacement (m)",
+            (720, 420),
         ),
+    )?;
+    let points_log = history(&fig6.rows, |r| r.max_displacement.max(1e-12));
+    let plot_log = dir.join("fig6_displacement_log.png");
+    save_line_plot(
         &plot_log,
+        &[Series::new("max |r - R| (m)", &points_log, [31, 119, 180])],
+        &PlotOptions::new(
+            "Fig. 6: the return to rest after release (log scale)",
+            "time (s)",
+            "displacement (m)",
+            (720, 420),
+        )
+        .with_log_y(true),
     )?;
     let fmt_t = |t: Option<f64>| t.map_or("not reached".to_string(), |t| format!("{t:.2} s"));
     writeln!(md, "| quantity | value |\n|---|---|")?;
@@ -339,21 +329,17 @@ fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
     writeln!(md, "![Fig. 6 displacement]({})\n", rel(&plot, dir))?;
     writeln!(md, "![Fig. 6 displacement, log]({})\n", rel(&plot_log, dir))?;
     writeln!(md, "Animation: [{0}]({0}).\n", rel(&run6.gif_path(), dir))?;
+    Ok(fig6)
+}
 
-    // Fig. 7: the two sag states.
-    writeln!(
-        md,
-        "## Fig. 7 — stable states under gravity, two material sets\n"
-    )?;
-    writeln!(md, "Scenes `gravity-sag-a` (ζ, ξ, φ) = (1e-1, 1e-4, 1e-6) and `gravity-sag-b` (1e-2, 1e-5, 1e-7): boundary fixed, gravity on every free vertex, damped to rest. The paper shows the two stable states, the softer set b sagging more.\n")?;
+/// Fig. 7: the stable sag states of `gravity-sag-a` and `gravity-sag-b` — their last frames
+/// side by side, their sag histories and the comparison table.
+fn fig7(dir: &Path, md: &mut String) -> anyhow::Result<()> {
+    section(md, "Fig. 7 — stable states under gravity, two material sets", "Scenes `gravity-sag-a` (ζ, ξ, φ) = (1e-1, 1e-4, 1e-6) and `gravity-sag-b` (1e-2, 1e-5, 1e-7): boundary fixed, gravity on every free vertex, damped to rest. The paper shows the two stable states, the softer set b sagging more.")?;
     let (a, run_a) = run_builtin(dir, "gravity-sag-a")?;
     let (b, run_b) = run_builtin(dir, "gravity-sag-b")?;
     let last_png = |run: &RunFolder, rows: &[MetricsRow]| -> anyhow::Result<image::RgbImage> {
-        let f = rows.last().context("no frames")?.frame;
-        let p = run.png_path(f);
-        Ok(image::open(&p)
-            .with_context(|| format!("reading {}", p.display()))?
-            .to_rgb8())
+        read_png(&run.png_path(rows.last().context("no frames")?.frame))
     };
     let fig7 = dir.join("fig7_sag.png");
     save_png(
@@ -366,40 +352,20 @@ fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
         ),
         &fig7,
     )?;
-    let pa: Vec<(f64, f64)> = a
-        .rows
-        .iter()
-        .map(|r| (r.time, r.max_displacement))
-        .collect();
-    let pb: Vec<(f64, f64)> = b
-        .rows
-        .iter()
-        .map(|r| (r.time, r.max_displacement))
-        .collect();
+    let (pa, pb) = (displacement_history(&a), displacement_history(&b));
     let plot7 = dir.join("fig7_sag_history.png");
-    save_png(
-        &line_plot(
-            &[
-                Series {
-                    label: "(a)",
-                    points: &pa,
-                    color: [31, 119, 180],
-                },
-                Series {
-                    label: "(b)",
-                    points: &pb,
-                    color: [214, 39, 40],
-                },
-            ],
-            &PlotOptions {
-                title: "Fig. 7: sag (largest displacement) against time",
-                x_label: "time (s)",
-                y_label: "sag (m)",
-                log_y: false,
-                size: (720, 420),
-            },
-        ),
+    save_line_plot(
         &plot7,
+        &[
+            Series::new("(a)", &pa, [31, 119, 180]),
+            Series::new("(b)", &pb, [214, 39, 40]),
+        ],
+        &PlotOptions::new(
+            "Fig. 7: sag (largest displacement) against time",
+            "time (s)",
+            "sag (m)",
+            (720, 420),
+        ),
     )?;
     writeln!(md, "| set | final sag | peak displacement | final / peak kinetic energy | steps |\n|---|---|---|---|---|")?;
     for (label, r) in [("a", &a), ("b", &b)] {
@@ -420,8 +386,11 @@ fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
     )?;
     writeln!(md, "![Fig. 7]({})\n", rel(&fig7, dir))?;
     writeln!(md, "![Fig. 7 history]({})\n", rel(&plot7, dir))?;
+    Ok(())
+}
 
-    // Fig. 8: the motion of a mesh.
+/// Fig. 8: the motion of the `fig8` scene as a strip of five frames.
+fn fig8(dir: &Path, md: &mut String) -> anyhow::Result<()> {
     writeln!(md, "## Fig. 8 — the physical motion of a mesh\n")?;
     let (f8, run8) = run_builtin(dir, "fig8")?;
     let s8 = &f8.summary;
@@ -441,8 +410,12 @@ fn dynamic_sections(dir: &Path, md: &mut String) -> anyhow::Result<()> {
     writeln!(md, "{} steps in {:.2} s of wall time; peak displacement {:.3} m; final / peak kinetic energy {:.2e}.\n", s8["steps"], num(s8, "wall_seconds"), num(s8, "peak_displacement"), num(s8, "final_kinetic_energy") / num(s8, "peak_kinetic_energy"))?;
     writeln!(md, "![Fig. 8]({})\n", rel(&strip8, dir))?;
     writeln!(md, "Animation: [{0}]({0}).\n", rel(&run8.gif_path(), dir))?;
+    Ok(())
+}
 
-    // Table 1.
+/// Table 1: median step times of `cosserat bench --sizes 20,40,80` beside the paper's, with
+/// the rendering time of the Fig. 6 run (`s6`, its summary).
+fn table1(s6: &serde_json::Value, md: &mut String) -> anyhow::Result<()> {
     writeln!(md, "## Table 1 — performance\n")?;
     let args = BenchCli::parse_from(["bench", "--sizes", "20,40,80", "--irregular", "0"]).bench;
     eprintln!("paper: timing steps (cosserat bench --sizes 20,40,80) …");

@@ -21,12 +21,14 @@ use cosserat::sim::{Energies, Simulation};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::output::meshio::{write_obj, write_ply, PlyOptions};
-use crate::output::plot::{line_plot, PlotOptions, Series};
+use crate::output::plot::{save_line_plot, PlotOptions, Series};
 use crate::output::render::{
     render_mesh, save_png, Camera, ColorMap, FieldStyle, GifWriter, RenderOptions,
 };
-use crate::output::run_folder::{metrics_csv, MetricsRow, RunFolder};
-use crate::scenes::{find_scene, parse_scene, Field, FrameFormat, Overrides, Resolved, View};
+use crate::output::run_folder::{history, metrics_csv, MetricsRow, RunFolder};
+use crate::scenes::{
+    find_scene, parse_scene, Field, FrameFormat, Gust, OutputPlan, Overrides, Resolved, View,
+};
 
 /// Arguments of `cosserat run`.
 #[derive(Args, Debug)]
@@ -251,19 +253,13 @@ fn tensor_fields(sim: &Simulation, sanitized: &mut usize) -> TensorFields {
     }
 }
 
-impl Recorder<'_> {
-    /// Evaluates the current state, writes its mesh frame and records its metrics row. A
-    /// state whose energy is not finite (finite positions, overflowing energy: a blow-up the
-    /// step did not flag) is refused before anything is written.
-    fn capture(&mut self, sim: &mut Simulation) -> Result<Energies> {
-        let e = sim.energies();
-        if let Some(term) = non_finite_term(&e) {
-            bail!(
-                "step {} (t = {:.6e}): non-finite {term} energy; the run blew up — lower dt or the loads",
-                sim.state.step,
-                sim.state.time
-            );
-        }
+impl Fields {
+    /// The fields of the simulation's last evaluation, one entry per vertex: the energy
+    /// densities W = W_stretch + W_bend + W_coupling and its three terms (J/m²), the estimated
+    /// principal curvatures κ₁, κ₂ (1/m), the speed |v| (m/s) and the displacement |r − R| (m).
+    /// Non-finite values (degenerate geometry estimates) are written as 0 and counted in
+    /// `sanitized`.
+    fn of(sim: &Simulation, sanitized: &mut usize) -> Self {
         let n = sim.n_vertices();
         let mut f = Fields {
             energy: Vec::with_capacity(n),
@@ -275,7 +271,7 @@ impl Recorder<'_> {
             speed: Vec::with_capacity(n),
             displacement: Vec::with_capacity(n),
         };
-        let s = &mut self.sanitized;
+        let s = sanitized;
         for i in 0..n {
             let st = sim.vertex_stress(i);
             let d = st.density;
@@ -293,9 +289,117 @@ impl Recorder<'_> {
                 s,
             ));
         }
+        f
+    }
+
+    /// The per-vertex values of `field` (mean curvature H = (κ₁ + κ₂)/2, 1/m; empty for
+    /// [`Field::None`]), for the PNG frames.
+    fn into_field(self, field: Field) -> Vec<f64> {
+        match field {
+            Field::Energy => self.energy,
+            Field::Stretch => self.stretch,
+            Field::Bend => self.bend,
+            Field::Coupling => self.coupling,
+            Field::K1 => self.k1,
+            Field::K2 => self.k2,
+            Field::Mean => self
+                .k1
+                .iter()
+                .zip(&self.k2)
+                .map(|(a, b)| 0.5 * (a + b))
+                .collect(),
+            Field::Speed => self.speed,
+            Field::Displacement => self.displacement,
+            Field::None => Vec::new(),
+        }
+    }
+}
+
+/// The `metrics.csv` row of frame `index`: the state's step and time (s), its energies `e`
+/// (J) and the largest displacement (m) and speed (m/s) of `f`.
+fn metrics_row(index: usize, sim: &Simulation, e: &Energies, f: &Fields) -> MetricsRow {
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    MetricsRow {
+        frame: index,
+        step: sim.state.step,
+        time: sim.state.time,
+        kinetic: e.kinetic,
+        stretch: e.internal.stretch,
+        bend: e.internal.bend,
+        coupling: e.internal.coupling,
+        gravity: e.gravity,
+        total: e.total(),
+        max_displacement: max(&f.displacement),
+        max_speed: max(&f.speed),
+    }
+}
+
+impl<'a> Recorder<'a> {
+    /// A recorder for a run of `sim` into `folder` as `plan` says, before frame 0.
+    fn new(
+        folder: &'a RunFolder,
+        faces: &'a [[u32; 3]],
+        plan: &OutputPlan,
+        sim: &Simulation,
+    ) -> Self {
+        Recorder {
+            folder,
+            faces,
+            frames: plan.frames,
+            field: plan.field,
+            keep_snapshots: plan.png || plan.gif,
+            rows: Vec::new(),
+            snapshots: Vec::new(),
+            sanitized: 0,
+            peak_kinetic: 0.0,
+            curvature: CurvatureStats::default(),
+            edge: quality(&sim.topology, &sim.reference.rest_positions).mean_edge,
+            worst_crease: (0.0, 0, 0.0),
+        }
+    }
+}
+
+impl Recorder<'_> {
+    /// Evaluates the current state, writes its mesh frame and records its metrics row. A
+    /// state whose energy is not finite (finite positions, overflowing energy: a blow-up the
+    /// step did not flag) is refused before anything is written.
+    fn capture(&mut self, sim: &mut Simulation) -> Result<Energies> {
+        let e = sim.energies();
+        if let Some(term) = non_finite_term(&e) {
+            bail!(
+                "step {} (t = {:.6e}): non-finite {term} energy; the run blew up — lower dt or the loads",
+                sim.state.step,
+                sim.state.time
+            );
+        }
+        let f = Fields::of(sim, &mut self.sanitized);
+        self.track_curvature(sim, &f);
+        let index = self.rows.len();
+        self.write_frame(sim, index, &f)?;
+        self.rows.push(metrics_row(index, sim, &e, &f));
+        self.peak_kinetic = self.peak_kinetic.max(e.kinetic);
+        if self.keep_snapshots {
+            self.snapshots.push(Snapshot {
+                time: sim.state.time,
+                positions: sim
+                    .state
+                    .positions
+                    .iter()
+                    .map(|p| [p.x, p.y, p.z])
+                    .collect(),
+                field: f.into_field(self.field),
+            });
+        }
+        Ok(e)
+    }
+
+    /// Sets [`Recorder::curvature`] to the |κ| = max(|κ₁|, |κ₂|) statistics (1/m) of the free
+    /// boundary and free interior vertices of `f`, and raises [`Recorder::worst_crease`] where
+    /// a free vertex has a larger |κ| h.
+    fn track_curvature(&mut self, sim: &Simulation, f: &Fields) {
         let (mut bmax, mut bsum, mut bn, mut imax, mut isum, mut inn) =
             (0.0_f64, 0.0, 0, 0.0_f64, 0.0, 0);
-        for i in 0..n {
+        for i in 0..sim.n_vertices() {
             if sim.is_pinned(i) {
                 continue;
             }
@@ -319,7 +423,11 @@ impl Recorder<'_> {
             interior_max: imax,
             interior_mean: if inn > 0 { isum / inn as f64 } else { 0.0 },
         };
-        let index = self.rows.len();
+    }
+
+    /// Writes mesh frame `index` in the run's frame format: OBJ positions, or binary PLY with
+    /// the fields `f`, the [`TENSOR_NAMES`] tensors and the unit normals.
+    fn write_frame(&mut self, sim: &Simulation, index: usize, f: &Fields) -> Result<()> {
         match self.frames {
             FrameFormat::None => {}
             FrameFormat::Obj => {
@@ -355,46 +463,7 @@ impl Recorder<'_> {
                 )?;
             }
         }
-        let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-        self.rows.push(MetricsRow {
-            frame: index,
-            step: sim.state.step,
-            time: sim.state.time,
-            kinetic: e.kinetic,
-            stretch: e.internal.stretch,
-            bend: e.internal.bend,
-            coupling: e.internal.coupling,
-            gravity: e.gravity,
-            total: e.total(),
-            max_displacement: max(&f.displacement),
-            max_speed: max(&f.speed),
-        });
-        self.peak_kinetic = self.peak_kinetic.max(e.kinetic);
-        if self.keep_snapshots {
-            let field = match self.field {
-                Field::Energy => f.energy,
-                Field::Stretch => f.stretch,
-                Field::Bend => f.bend,
-                Field::Coupling => f.coupling,
-                Field::K1 => f.k1,
-                Field::K2 => f.k2,
-                Field::Mean => f.k1.iter().zip(&f.k2).map(|(a, b)| 0.5 * (a + b)).collect(),
-                Field::Speed => f.speed,
-                Field::Displacement => f.displacement,
-                Field::None => Vec::new(),
-            };
-            self.snapshots.push(Snapshot {
-                time: sim.state.time,
-                positions: sim
-                    .state
-                    .positions
-                    .iter()
-                    .map(|p| [p.x, p.y, p.z])
-                    .collect(),
-                field,
-            });
-        }
-        Ok(e)
+        Ok(())
     }
 }
 
@@ -492,7 +561,7 @@ fn all_points(snaps: &[Snapshot]) -> Vec<[f64; 3]> {
 /// Renders the PNG frames and the GIF; returns the number of PNGs written.
 fn render_all(
     resolved_name: &str,
-    plan: &crate::scenes::OutputPlan,
+    plan: &OutputPlan,
     dt: f64,
     faces: &[[u32; 3]],
     snaps: &[Snapshot],
@@ -530,6 +599,236 @@ fn render_all(
     Ok(pngs)
 }
 
+/// How the step loop of [`execute`] ended.
+struct StepLoop {
+    /// The failure that stopped it, if any.
+    error: Option<String>,
+    /// Steps completed.
+    done: u64,
+    /// Largest displacement from rest over all completed steps (m).
+    peak_displacement: f64,
+    /// Most degenerate vertices reported by one step.
+    max_degenerate: usize,
+}
+
+/// The progress bar of a run of `steps` steps on stdout, or a hidden one without `progress`.
+fn progress_bar(progress: bool, steps: u64) -> ProgressBar {
+    let pb = if progress {
+        ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::stdout())
+    } else {
+        ProgressBar::hidden()
+    };
+    if let Ok(style) = ProgressStyle::with_template(
+        "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps  {per_sec}  {msg}  ETA {eta}",
+    ) {
+        pb.set_style(style);
+    }
+    pb
+}
+
+/// Captures frame 0, then runs up to `steps` steps (each after setting the gusts' loads for
+/// the current time), capturing a frame after every `every` steps and after the last one. Stops
+/// at the first failed step, non-finite step energy or failed capture.
+fn step_loop(
+    sim: &mut Simulation,
+    rec: &mut Recorder<'_>,
+    gusts: &[Gust],
+    steps: u64,
+    every: u64,
+    pb: &ProgressBar,
+) -> StepLoop {
+    let mut out = StepLoop {
+        error: None,
+        done: 0,
+        peak_displacement: 0.0,
+        max_degenerate: 0,
+    };
+    if let Err(e) = rec.capture(sim) {
+        out.error = Some(format!("writing frame 0: {e:#}"));
+    }
+    while out.error.is_none() && out.done < steps {
+        for g in gusts {
+            sim.loads[g.load] = g.load_at(sim.state.time);
+        }
+        match sim.step() {
+            Ok(rep) => {
+                if let Some(term) = non_finite_term(&rep.energies) {
+                    out.error = Some(format!(
+                        "step {} (t = {:.6e}): non-finite {term} energy; the run blew up — lower dt or the loads",
+                        rep.step - 1,
+                        rep.time - sim.dt
+                    ));
+                    break;
+                }
+                out.done += 1;
+                rec.peak_kinetic = rec.peak_kinetic.max(rep.energies.kinetic);
+                out.max_degenerate = out.max_degenerate.max(rep.degenerate_vertices);
+                out.peak_displacement = out.peak_displacement.max(sim.max_displacement());
+            }
+            Err(e) => {
+                out.error = Some(e.to_string());
+                break;
+            }
+        }
+        if out.done % every == 0 || out.done == steps {
+            if let Err(e) = rec.capture(sim) {
+                out.error = Some(format!("frame {}: {e:#}", rec.rows.len()));
+            }
+        }
+        pb.inc(1);
+        if out.done % 32 == 0 {
+            pb.set_message(format!("t = {:.3} s", sim.state.time));
+        }
+    }
+    out
+}
+
+/// The PNG frames, the GIF and the metric plots of a finished run, when `plan` asks for
+/// pictures; returns the number of PNG frames written. The first failure goes to `error`
+/// unless it already holds one.
+fn render_outputs(
+    name: &str,
+    plan: &OutputPlan,
+    dt: f64,
+    faces: &[[u32; 3]],
+    rec: &Recorder<'_>,
+    error: &mut Option<String>,
+) -> usize {
+    if !(plan.png || plan.gif) {
+        return 0;
+    }
+    let mut pngs = 0;
+    match render_all(name, plan, dt, faces, &rec.snapshots, rec.folder) {
+        Ok(n) => pngs = n,
+        Err(e) => {
+            error.get_or_insert_with(|| format!("rendering: {e:#}"));
+        }
+    }
+    if let Err(e) = plot_metrics(name, &rec.rows, rec.folder) {
+        error.get_or_insert_with(|| format!("plotting metrics: {e:#}"));
+    }
+    pngs
+}
+
+/// The warnings of a run: a radius of curvature below a tenth of the mean edge length h
+/// (|κ| h > 10 at a free vertex) is a fold closed into a crease at one vertex, which the mesh
+/// cannot represent (too coarse for the bending stiffness).
+fn crease_warnings(rec: &Recorder<'_>) -> Vec<String> {
+    let mut warnings = Vec::new();
+    let (kh, v, t) = rec.worst_crease;
+    if kh > 10.0 {
+        warnings.push(format!(
+            "crease: at t = {t:.3} s vertex {v} has |kappa| = {:.3e} 1/m, a radius of curvature of {:.1e} mean edge lengths (h = {:.3e} m): a fold narrower than the mesh can represent; refine the mesh or raise material.bend",
+            kh / rec.edge,
+            1.0 / kh,
+            rec.edge
+        ));
+    }
+    warnings
+}
+
+/// Everything `summary.json` and the report text say about a finished run.
+struct Outcome<'r> {
+    name: &'r str,
+    description: Option<&'r str>,
+    origin: &'r str,
+    requested_steps: u64,
+    faces: usize,
+    run: StepLoop,
+    /// Energies of the final state (J).
+    final_e: Energies,
+    /// Largest displacement from rest of the final state (m).
+    final_displacement: f64,
+    /// Largest vertex speed of the final state (m/s).
+    final_speed: f64,
+    pngs: usize,
+    gif: bool,
+    warnings: Vec<String>,
+    /// Wall time of the step loop (s).
+    wall: f64,
+    /// Wall time of the pictures and plots (s).
+    render_wall: f64,
+}
+
+impl Outcome<'_> {
+    /// The `summary.json` object.
+    fn summary(&self, sim: &Simulation, rec: &Recorder<'_>) -> serde_json::Value {
+        let (run, final_e, wall) = (&self.run, &self.final_e, self.wall);
+        let ratio = (rec.peak_kinetic > 0.0).then(|| final_e.kinetic / rec.peak_kinetic);
+        serde_json::json!({
+            "status": run.error.clone().unwrap_or_else(|| "ok".into()),
+            "scene": self.name,
+            "description": self.description,
+            "source": self.origin,
+            "steps": run.done,
+            "requested_steps": self.requested_steps,
+            "time": sim.state.time,
+            "dt": sim.dt,
+            "substeps": sim.substeps,
+            "critical_dt": sim.critical_dt,
+            "vertices": sim.n_vertices(),
+            "faces": self.faces,
+            "pinned_vertices": sim.pins.iter().map(|g| g.vertices.len()).sum::<usize>(),
+            "frames": rec.rows.len(),
+            "png_frames": self.pngs,
+            "gif": self.gif,
+            "peak_displacement": run.peak_displacement,
+            "final_displacement": self.final_displacement,
+            "peak_kinetic_energy": rec.peak_kinetic,
+            "final_kinetic_energy": final_e.kinetic,
+            "kinetic_energy_ratio": ratio,
+            "final_max_speed": self.final_speed,
+            "final_energy": {
+                "kinetic": final_e.kinetic,
+                "stretch": final_e.internal.stretch,
+                "bend": final_e.internal.bend,
+                "coupling": final_e.internal.coupling,
+                "internal": final_e.internal.total(),
+                "gravity": final_e.gravity,
+                "total": final_e.total(),
+            },
+            "final_curvature": {
+                "boundary_max": rec.curvature.boundary_max,
+                "boundary_mean": rec.curvature.boundary_mean,
+                "interior_max": rec.curvature.interior_max,
+                "interior_mean": rec.curvature.interior_mean,
+            },
+            "warnings": self.warnings,
+            "max_degenerate_vertices": run.max_degenerate,
+            "sanitized_field_values": rec.sanitized,
+            "wall_seconds": wall,
+            "render_seconds": self.render_wall,
+            "steps_per_second": if wall > 0.0 { run.done as f64 / wall } else { 0.0 },
+        })
+    }
+
+    /// The few human-readable lines of [`RunReport::text`].
+    fn text(&self, sim: &Simulation, rec: &Recorder<'_>) -> String {
+        let (run, wall) = (&self.run, self.wall);
+        let status = run.error.as_deref().unwrap_or("ok");
+        let text = format!(
+            "{}: {status}\n  {} of {} steps (t = {:.4} s, dt = {:.3e}, critical dt ≈ {}) in {wall:.2} s ({:.0} steps/s), {} vertices\n  displacement: peak {:.4} m, final {:.4} m; kinetic energy: peak {:.3e} J, final {:.3e} J\n  wrote {} ({} frames)",
+            self.name,
+            run.done,
+            self.requested_steps,
+            sim.state.time,
+            sim.dt,
+            sim.critical_dt.map_or("unchecked".into(), |c| format!("{c:.3e}")),
+            run.done as f64 / wall.max(1e-9),
+            sim.n_vertices(),
+            run.peak_displacement,
+            self.final_displacement,
+            rec.peak_kinetic,
+            self.final_e.kinetic,
+            rec.folder.root.display(),
+            rec.rows.len(),
+        );
+        self.warnings
+            .iter()
+            .fold(text, |acc, w| acc + "\n  warning: " + w)
+    }
+}
+
 /// Runs a resolved scene into `folder` (scene.toml already written): frames, PNGs, GIF,
 /// metrics.csv and summary.json. Returns `Err` only when the run folder itself cannot be
 /// written at the end; a failed step is reported in [`RunReport::error`].
@@ -552,77 +851,15 @@ pub fn execute(
         gusts,
     } = resolved;
     let start = Instant::now();
-    let mut error: Option<String> = None;
     if plan.frames != FrameFormat::None {
         folder.subdir("frames")?;
     }
     if plan.png {
         folder.subdir("png")?;
     }
-    let mut rec = Recorder {
-        folder,
-        faces: &faces,
-        frames: plan.frames,
-        field: plan.field,
-        keep_snapshots: plan.png || plan.gif,
-        rows: Vec::new(),
-        snapshots: Vec::new(),
-        sanitized: 0,
-        peak_kinetic: 0.0,
-        curvature: CurvatureStats::default(),
-        edge: quality(&sim.topology, &sim.reference.rest_positions).mean_edge,
-        worst_crease: (0.0, 0, 0.0),
-    };
-    let pb = if progress {
-        ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::stdout())
-    } else {
-        ProgressBar::hidden()
-    };
-    if let Ok(style) = ProgressStyle::with_template(
-        "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps  {per_sec}  {msg}  ETA {eta}",
-    ) {
-        pb.set_style(style);
-    }
-    let mut peak_displacement: f64 = 0.0;
-    let mut max_degenerate = 0usize;
-    if let Err(e) = rec.capture(&mut sim) {
-        error = Some(format!("writing frame 0: {e:#}"));
-    }
-    let mut done = 0u64;
-    while error.is_none() && done < steps {
-        for g in &gusts {
-            sim.loads[g.load] = g.load_at(sim.state.time);
-        }
-        match sim.step() {
-            Ok(rep) => {
-                if let Some(term) = non_finite_term(&rep.energies) {
-                    error = Some(format!(
-                        "step {} (t = {:.6e}): non-finite {term} energy; the run blew up — lower dt or the loads",
-                        rep.step - 1,
-                        rep.time - sim.dt
-                    ));
-                    break;
-                }
-                done += 1;
-                rec.peak_kinetic = rec.peak_kinetic.max(rep.energies.kinetic);
-                max_degenerate = max_degenerate.max(rep.degenerate_vertices);
-                peak_displacement = peak_displacement.max(sim.max_displacement());
-            }
-            Err(e) => {
-                error = Some(e.to_string());
-                break;
-            }
-        }
-        if done % plan.every == 0 || done == steps {
-            if let Err(e) = rec.capture(&mut sim) {
-                error = Some(format!("frame {}: {e:#}", rec.rows.len()));
-            }
-        }
-        pb.inc(1);
-        if done % 32 == 0 {
-            pb.set_message(format!("t = {:.3} s", sim.state.time));
-        }
-    }
+    let mut rec = Recorder::new(folder, &faces, &plan, &sim);
+    let pb = progress_bar(progress, steps);
+    let mut run = step_loop(&mut sim, &mut rec, &gusts, steps, plan.every, &pb);
     pb.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let final_e = sim.energies();
@@ -634,109 +871,39 @@ pub fn execute(
         .iter()
         .map(|v| v.norm())
         .fold(0.0, f64::max);
-    let mut pngs = 0;
-    if plan.png || plan.gif {
-        match render_all(&name, &plan, sim.dt, &faces, &rec.snapshots, folder) {
-            Ok(n) => pngs = n,
-            Err(e) => {
-                if error.is_none() {
-                    error = Some(format!("rendering: {e:#}"));
-                }
-            }
-        }
-    }
-    if plan.png || plan.gif {
-        if let Err(e) = plot_metrics(&name, &rec.rows, folder) {
-            if error.is_none() {
-                error = Some(format!("plotting metrics: {e:#}"));
-            }
-        }
-    }
+    let pngs = render_outputs(&name, &plan, sim.dt, &faces, &rec, &mut run.error);
     let render_wall = start.elapsed().as_secs_f64() - wall;
     folder.write_text("metrics.csv", &metrics_csv(&rec.rows))?;
-    // A radius of curvature below a tenth of the edge length is a fold closed into a crease at
-    // one vertex, which the mesh cannot represent (too coarse for the bending stiffness).
-    let mut warnings = Vec::new();
-    let (kh, v, t) = rec.worst_crease;
-    if kh > 10.0 {
-        warnings.push(format!(
-            "crease: at t = {t:.3} s vertex {v} has |kappa| = {:.3e} 1/m, a radius of curvature of {:.1e} mean edge lengths (h = {:.3e} m): a fold narrower than the mesh can represent; refine the mesh or raise material.bend",
-            kh / rec.edge,
-            1.0 / kh,
-            rec.edge
-        ));
-    }
+    let warnings = crease_warnings(&rec);
     if progress {
         for w in &warnings {
             eprintln!("warning: {w}");
         }
     }
-    let ratio = (rec.peak_kinetic > 0.0).then(|| final_e.kinetic / rec.peak_kinetic);
-    let summary = serde_json::json!({
-        "status": error.clone().unwrap_or_else(|| "ok".into()),
-        "scene": name,
-        "description": scene.description,
-        "source": origin,
-        "steps": done,
-        "requested_steps": steps,
-        "time": sim.state.time,
-        "dt": sim.dt,
-        "substeps": sim.substeps,
-        "critical_dt": sim.critical_dt,
-        "vertices": sim.n_vertices(),
-        "faces": faces.len(),
-        "pinned_vertices": sim.pins.iter().map(|g| g.vertices.len()).sum::<usize>(),
-        "frames": rec.rows.len(),
-        "png_frames": pngs,
-        "gif": plan.gif && folder.gif_path().is_file(),
-        "peak_displacement": peak_displacement,
-        "final_displacement": final_displacement,
-        "peak_kinetic_energy": rec.peak_kinetic,
-        "final_kinetic_energy": final_e.kinetic,
-        "kinetic_energy_ratio": ratio,
-        "final_max_speed": final_speed,
-        "final_energy": {
-            "kinetic": final_e.kinetic,
-            "stretch": final_e.internal.stretch,
-            "bend": final_e.internal.bend,
-            "coupling": final_e.internal.coupling,
-            "internal": final_e.internal.total(),
-            "gravity": final_e.gravity,
-            "total": final_e.total(),
-        },
-        "final_curvature": {
-            "boundary_max": rec.curvature.boundary_max,
-            "boundary_mean": rec.curvature.boundary_mean,
-            "interior_max": rec.curvature.interior_max,
-            "interior_mean": rec.curvature.interior_mean,
-        },
-        "warnings": warnings,
-        "max_degenerate_vertices": max_degenerate,
-        "sanitized_field_values": rec.sanitized,
-        "wall_seconds": wall,
-        "render_seconds": render_wall,
-        "steps_per_second": if wall > 0.0 { done as f64 / wall } else { 0.0 },
-    });
-    let text = serde_json::to_string_pretty(&summary)? + "\n";
-    folder.write_text("summary.json", &text)?;
-    let status = error.as_deref().unwrap_or("ok");
-    let text = format!(
-        "{name}: {status}\n  {done} of {steps} steps (t = {:.4} s, dt = {:.3e}, critical dt ≈ {}) in {wall:.2} s ({:.0} steps/s), {} vertices\n  displacement: peak {peak_displacement:.4} m, final {final_displacement:.4} m; kinetic energy: peak {:.3e} J, final {:.3e} J\n  wrote {} ({} frames)",
-        sim.state.time,
-        sim.dt,
-        sim.critical_dt.map_or("unchecked".into(), |c| format!("{c:.3e}")),
-        done as f64 / wall.max(1e-9),
-        sim.n_vertices(),
-        rec.peak_kinetic,
-        final_e.kinetic,
-        folder.root.display(),
-        rec.rows.len(),
-    );
-    let text = warnings
-        .iter()
-        .fold(text, |acc, w| acc + "\n  warning: " + w);
+    let outcome = Outcome {
+        name: &name,
+        description: scene.description.as_deref(),
+        origin,
+        requested_steps: steps,
+        faces: faces.len(),
+        run,
+        final_e,
+        final_displacement,
+        final_speed,
+        pngs,
+        gif: plan.gif && folder.gif_path().is_file(),
+        warnings,
+        wall,
+        render_wall,
+    };
+    let summary = outcome.summary(&sim, &rec);
+    folder.write_text(
+        "summary.json",
+        &(serde_json::to_string_pretty(&summary)? + "\n"),
+    )?;
+    let text = outcome.text(&sim, &rec);
     Ok(RunReport {
-        error,
+        error: outcome.run.error,
         text,
         rows: rec.rows,
         summary,
@@ -746,64 +913,28 @@ pub fn execute(
 /// `energy.png` (kinetic, stretching, bending and |coupling| energy against time, log scale) and
 /// `displacement.png` (largest displacement from rest against time) from the metrics rows.
 fn plot_metrics(name: &str, rows: &[MetricsRow], folder: &RunFolder) -> Result<()> {
-    let series = |f: &dyn Fn(&MetricsRow) -> f64| -> Vec<(f64, f64)> {
-        rows.iter().map(|r| (r.time, f(r))).collect()
-    };
     let (kin, st, be, co) = (
-        series(&|r| r.kinetic),
-        series(&|r| r.stretch),
-        series(&|r| r.bend),
-        series(&|r| r.coupling.abs()),
+        history(rows, |r| r.kinetic),
+        history(rows, |r| r.stretch),
+        history(rows, |r| r.bend),
+        history(rows, |r| r.coupling.abs()),
     );
     let title = format!("{name}: energies");
-    let img = line_plot(
+    save_line_plot(
+        &folder.root.join("energy.png"),
         &[
-            Series {
-                label: "kinetic",
-                points: &kin,
-                color: [31, 119, 180],
-            },
-            Series {
-                label: "stretch",
-                points: &st,
-                color: [214, 39, 40],
-            },
-            Series {
-                label: "bend",
-                points: &be,
-                color: [44, 160, 44],
-            },
-            Series {
-                label: "|coupling|",
-                points: &co,
-                color: [148, 103, 189],
-            },
+            Series::new("kinetic", &kin, [31, 119, 180]),
+            Series::new("stretch", &st, [214, 39, 40]),
+            Series::new("bend", &be, [44, 160, 44]),
+            Series::new("|coupling|", &co, [148, 103, 189]),
         ],
-        &PlotOptions {
-            title: &title,
-            x_label: "time (s)",
-            y_label: "energy (J)",
-            log_y: true,
-            size: (640, 400),
-        },
-    );
-    save_png(&img, folder.root.join("energy.png"))?;
-    let disp = series(&|r| r.max_displacement);
+        &PlotOptions::new(&title, "time (s)", "energy (J)", (640, 400)).with_log_y(true),
+    )?;
+    let disp = history(rows, |r| r.max_displacement);
     let title = format!("{name}: largest displacement from rest");
-    let img = line_plot(
-        &[Series {
-            label: "max |r - R|",
-            points: &disp,
-            color: [31, 119, 180],
-        }],
-        &PlotOptions {
-            title: &title,
-            x_label: "time (s)",
-            y_label: "displacement (m)",
-            log_y: false,
-            size: (640, 400),
-        },
-    );
-    save_png(&img, folder.root.join("displacement.png"))?;
-    Ok(())
+    save_line_plot(
+        &folder.root.join("displacement.png"),
+        &[Series::new("max |r - R|", &disp, [31, 119, 180])],
+        &PlotOptions::new(&title, "time (s)", "displacement (m)", (640, 400)),
+    )
 }

@@ -39,16 +39,27 @@ where
     let result = (|| {
         let mut w = BufWriter::new(File::create(&tmp)?);
         fill(&mut w)?;
-        let file = w.into_inner().map_err(io::IntoInnerError::into_error)?;
-        file.sync_all()?;
-        drop(file);
-        fs::rename(&tmp, path)?;
-        sync_dir(path)
+        persist(w, &tmp, path)
     })();
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
     }
     result
+}
+
+/// Completes an atomic write whose content is in the buffered writer `w` on `tmp` (the
+/// [`tmp_path`] of `path`): flushes it, `sync_all`s the file, renames `tmp` over `path` and
+/// fsyncs the directory. For writers that stream into `tmp` themselves (the GIF encoder);
+/// the caller removes `tmp` on error.
+///
+/// # Errors
+/// The first I/O error.
+pub fn persist(w: BufWriter<File>, tmp: &Path, path: &Path) -> io::Result<()> {
+    let file = w.into_inner().map_err(io::IntoInnerError::into_error)?;
+    file.sync_all()?;
+    drop(file);
+    fs::rename(tmp, path)?;
+    sync_dir(path)
 }
 
 /// Writes `bytes` to `path` atomically; see [`write_atomic`].

@@ -3,7 +3,9 @@
 
 use image::{Rgb, RgbImage};
 
-use super::render::{draw_text, format_ticks};
+use std::path::Path;
+
+use super::render::{draw_text, format_ticks, save_png};
 
 /// One curve: a legend label, its (x, y) points and a colour.
 pub struct Series<'a> {
@@ -13,6 +15,18 @@ pub struct Series<'a> {
     pub points: &'a [(f64, f64)],
     /// RGB colour.
     pub color: [u8; 3],
+}
+
+impl<'a> Series<'a> {
+    /// A curve labelled `label` through `points` in `color`.
+    #[must_use]
+    pub fn new(label: &'a str, points: &'a [(f64, f64)], color: [u8; 3]) -> Self {
+        Self {
+            label,
+            points,
+            color,
+        }
+    }
 }
 
 /// Decades shown below the largest value on a logarithmic axis.
@@ -31,6 +45,40 @@ pub struct PlotOptions<'a> {
     pub log_y: bool,
     /// Image size in pixels.
     pub size: (u32, u32),
+}
+
+impl<'a> PlotOptions<'a> {
+    /// A plot titled `title` with the axis labels `x_label` and `y_label`, `size` pixels, on a
+    /// linear y axis.
+    #[must_use]
+    pub fn new(title: &'a str, x_label: &'a str, y_label: &'a str, size: (u32, u32)) -> Self {
+        Self {
+            title,
+            x_label,
+            y_label,
+            log_y: false,
+            size,
+        }
+    }
+
+    /// The same plot on a logarithmic y axis when `log_y`.
+    #[must_use]
+    pub fn with_log_y(mut self, log_y: bool) -> Self {
+        self.log_y = log_y;
+        self
+    }
+}
+
+/// Draws [`line_plot`]`(series, options)` and saves it as a PNG at `path` ([`save_png`]).
+///
+/// # Errors
+/// Saving the PNG failed.
+pub fn save_line_plot(
+    path: &Path,
+    series: &[Series<'_>],
+    options: &PlotOptions<'_>,
+) -> anyhow::Result<()> {
+    save_png(&line_plot(series, options), path)
 }
 
 fn line(img: &mut RgbImage, (x0, y0): (i64, i64), (x1, y1): (i64, i64), c: [u8; 3]) {

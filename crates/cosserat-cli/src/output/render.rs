@@ -24,20 +24,18 @@
 //! Coordinates: world space is right-handed; [`Camera::fit`]'s default view and [`Camera::top`] treat
 //! +z as up. Image pixel (0, 0) is the top-left corner, x grows right, y grows down.
 
-// The CLI commands that call the renderer are written in parallel; until they are merged the items
-// here are only reached from the tests.
-#![allow(dead_code)]
-
 mod font;
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use image::{Rgb, RgbImage};
 
 pub use font::text_width;
+
+use super::atomic::{persist, tmp_path, write_atomic};
 
 /// Colour used for non-finite field values (and for `ColorMap::color(NaN)`): magenta.
 pub const FLAG_COLOR: [u8; 3] = [255, 0, 255];
@@ -250,36 +248,23 @@ pub enum ColorMap {
     Magma,
 }
 
+/// The viridis stops (sRGB), evenly spaced over t ∈ [0, 1].
+#[rustfmt::skip]
 const VIRIDIS: &[[u8; 3]] = &[
-    [68, 1, 84],
-    [70, 51, 126],
-    [54, 92, 141],
-    [39, 127, 142],
-    [31, 161, 135],
-    [74, 193, 109],
-    [159, 218, 58],
-    [253, 231, 37],
+    [68, 1, 84], [70, 51, 126], [54, 92, 141], [39, 127, 142],
+    [31, 161, 135], [74, 193, 109], [159, 218, 58], [253, 231, 37],
 ];
+/// The cool-warm stops (sRGB), evenly spaced over t ∈ [0, 1].
+#[rustfmt::skip]
 const COOLWARM: &[[u8; 3]] = &[
-    [59, 76, 192],
-    [98, 130, 234],
-    [141, 176, 254],
-    [184, 208, 249],
-    [221, 221, 221],
-    [245, 196, 173],
-    [244, 154, 123],
-    [222, 96, 77],
-    [180, 4, 38],
+    [59, 76, 192], [98, 130, 234], [141, 176, 254], [184, 208, 249], [221, 221, 221],
+    [245, 196, 173], [244, 154, 123], [222, 96, 77], [180, 4, 38],
 ];
+/// The magma stops (sRGB), evenly spaced over t ∈ [0, 1].
+#[rustfmt::skip]
 const MAGMA: &[[u8; 3]] = &[
-    [0, 0, 4],
-    [34, 17, 80],
-    [95, 24, 127],
-    [152, 45, 128],
-    [211, 67, 110],
-    [248, 118, 92],
-    [254, 186, 128],
-    [252, 253, 191],
+    [0, 0, 4], [34, 17, 80], [95, 24, 127], [152, 45, 128],
+    [211, 67, 110], [248, 118, 92], [254, 186, 128], [252, 253, 191],
 ];
 
 impl ColorMap {
@@ -347,12 +332,6 @@ impl FieldStyle {
         }
     }
 
-    /// A style for signed fields: [`ColorMap::Coolwarm`] with a symmetric automatic range.
-    #[must_use]
-    pub fn signed(name: impl Into<String>) -> Self {
-        Self::new(name, ColorMap::Coolwarm).with_symmetric(true)
-    }
-
     /// Sets a fixed range (low, high).
     #[must_use]
     pub fn with_range(mut self, low: f64, high: f64) -> Self {
@@ -364,13 +343,6 @@ impl FieldStyle {
     #[must_use]
     pub fn with_log(mut self, log: bool) -> Self {
         self.log = log;
-        self
-    }
-
-    /// Sets whether an automatic range is symmetric about zero.
-    #[must_use]
-    pub fn with_symmetric(mut self, symmetric: bool) -> Self {
-        self.symmetric = symmetric;
         self
     }
 
@@ -515,20 +487,6 @@ impl RenderOptions {
     #[must_use]
     pub fn with_title(mut self, title: impl Into<String>) -> Self {
         self.title = Some(title.into());
-        self
-    }
-
-    /// Sets the wireframe flag.
-    #[must_use]
-    pub fn with_wireframe(mut self, wireframe: bool) -> Self {
-        self.wireframe = wireframe;
-        self
-    }
-
-    /// Sets the shading flag.
-    #[must_use]
-    pub fn with_shading(mut self, shading: bool) -> Self {
-        self.shading = shading;
         self
     }
 
@@ -778,179 +736,349 @@ pub fn render_mesh_with_stats(
     let s = opts.text_scale();
     let fg = ink_for(opts.background);
     let n = positions.len();
-
-    // Field: per-vertex t (NaN = flagged) and the legend.
-    let mut vertex_t: Vec<f64> = Vec::new();
-    let mut legend = None;
-    if let Some((values, style)) = field {
-        stats.field_len_mismatch = values.len() != n;
-        let range = style.resolved_range(values);
-        vertex_t = (0..n)
-            .map(|v| style.normalize(values.get(v).copied().unwrap_or(f64::NAN), range))
-            .collect();
-        stats.nonfinite_field_values =
-            values.iter().filter(|v| !v.is_finite()).count() + n.saturating_sub(values.len());
-        if opts.legend {
-            let ticks = [0.0, 0.5, 1.0].map(|t| style.value_at(t, range));
-            let labels = format_ticks(&ticks);
-            let name = if style.log {
-                format!("{} (log)", style.name)
-            } else {
-                style.name.clone()
-            };
-            legend = Some(Legend {
-                name,
-                map: style.map,
-                labels: [labels[0].clone(), labels[1].clone(), labels[2].clone()],
-                nonfinite: stats.nonfinite_field_values,
-                scale: s,
-            });
-        }
-    }
+    let (vertex_t, legend) = match field {
+        Some((values, style)) => field_parameters(values, style, n, opts, &mut stats),
+        None => (Vec::new(), None),
+    };
 
     let top = draw_title(&mut img, opts.title.as_deref(), s, fg).min(opts.height);
     let legend_w = legend.as_ref().map_or(0, |l| l.width().min(opts.width / 2));
     if let Some(l) = &legend {
         l.draw(&mut img, top, fg);
     }
-    // Plot area [vx, vx + vw) × [vy, vy + vh).
-    let (vx, vy) = (0u32, top);
-    let (vw, vh) = (opts.width - legend_w, opts.height - top);
-    if vw == 0 || vh == 0 || n == 0 || faces.is_empty() {
+    let area = PlotArea {
+        x: 0,
+        y: top,
+        w: opts.width - legend_w,
+        h: opts.height - top,
+    };
+    if area.w == 0 || area.h == 0 || n == 0 || faces.is_empty() {
         if n == 0 {
             stats.faces_invalid = faces.len();
         }
         return (img, stats);
     }
 
-    let basis = camera.basis();
-    let half_short = 0.5 * f64::from(vw.min(vh));
-    let (cx, cy) = (
-        f64::from(vx) + 0.5 * f64::from(vw),
-        f64::from(vy) + 0.5 * f64::from(vh),
+    let raster = Rasterizer::new(
+        positions,
+        faces,
+        &vertex_t,
+        field.map(|(_, style)| style.map),
+        camera,
+        area,
+        opts,
     );
-    // Projection to pixels: (px, py, depth z, weight w = 1/z or 1).
-    let (persp, proj_scale) = match camera.projection {
-        Projection::Perspective { fov_deg } => {
-            let f = fov_deg.clamp(1.0, 179.0).to_radians();
-            (true, half_short / (0.5 * f).tan())
+    let mut zbuf = vec![f64::INFINITY; (opts.width as usize) * (opts.height as usize)];
+    for f in faces {
+        match raster.setup(f) {
+            Ok(face) => {
+                stats.faces_drawn += 1;
+                raster.fill(&face, &mut img, &mut zbuf);
+            }
+            Err(Skip::Invalid) => stats.faces_invalid += 1,
+            Err(Skip::BehindCamera) => stats.faces_behind_camera += 1,
+            Err(Skip::Degenerate) => stats.faces_degenerate += 1,
+            Err(Skip::OutsidePlot) => {}
         }
-        Projection::Orthographic { half_extent } => {
-            let h = if half_extent.is_finite() && half_extent > 0.0 {
-                half_extent
-            } else {
-                1.0
-            };
-            (false, half_short / h)
+    }
+    stats.pixels_covered = zbuf.iter().filter(|z| z.is_finite()).count();
+    (img, stats)
+}
+
+/// The field step of [`render_mesh_with_stats`]: the per-vertex parameter t ∈ [0, 1] of
+/// `values` under `style` for each of the `n` vertices (NaN = non-finite or missing, drawn in
+/// [`FLAG_COLOR`]), and the legend when `opts.legend` is set. Records the length mismatch and the
+/// non-finite count in `stats`.
+fn field_parameters(
+    values: &[f64],
+    style: &FieldStyle,
+    n: usize,
+    opts: &RenderOptions,
+    stats: &mut RenderStats,
+) -> (Vec<f64>, Option<Legend>) {
+    stats.field_len_mismatch = values.len() != n;
+    let range = style.resolved_range(values);
+    let vertex_t = (0..n)
+        .map(|v| style.normalize(values.get(v).copied().unwrap_or(f64::NAN), range))
+        .collect();
+    stats.nonfinite_field_values =
+        values.iter().filter(|v| !v.is_finite()).count() + n.saturating_sub(values.len());
+    let legend = opts.legend.then(|| {
+        let ticks = [0.0, 0.5, 1.0].map(|t| style.value_at(t, range));
+        let labels = format_ticks(&ticks);
+        let name = if style.log {
+            format!("{} (log)", style.name)
+        } else {
+            style.name.clone()
+        };
+        Legend {
+            name,
+            map: style.map,
+            labels: [labels[0].clone(), labels[1].clone(), labels[2].clone()],
+            nonfinite: stats.nonfinite_field_values,
+            scale: opts.text_scale(),
         }
-    };
-    // Near plane for perspective: a tiny fraction of the eye-target distance.
-    let near = 1e-6 * norm(sub(camera.target, camera.eye)).max(1e-12);
-    let project = |p: V3| -> Option<[f64; 4]> {
-        let d = sub(p, basis.eye);
-        let (x, y, z) = (dot(d, basis.right), dot(d, basis.up), dot(d, basis.forward));
-        if persp {
-            if z <= near {
+    });
+    (vertex_t, legend)
+}
+
+/// The plot area [x, x + w) × [y, y + h) of the image, in pixels: the image less the title and
+/// legend strips.
+#[derive(Clone, Copy, Debug)]
+struct PlotArea {
+    x: u32,
+    y: u32,
+    w: u32,
+    h: u32,
+}
+
+/// World → pixel projection of one render: view coordinates (x, y, z) = ((p − eye)·r,
+/// (p − eye)·u, (p − eye)·f) in the camera's [`ViewBasis`], then pixel (cx + s·x/z, cy − s·y/z)
+/// (perspective, s = (half the plot area's shorter side) / tan(fov/2)) or (cx + s·x, cy − s·y)
+/// (orthographic, s = half the shorter side / half-extent), with (cx, cy) the plot area's centre.
+struct Projector {
+    basis: ViewBasis,
+    perspective: bool,
+    /// s, pixels per world unit at unit depth (perspective) or per world unit (orthographic).
+    scale: f64,
+    centre: (f64, f64),
+    /// Perspective near plane: 10⁻⁶ of the eye–target distance (at least 10⁻¹²), world units.
+    near: f64,
+}
+
+impl Projector {
+    fn new(camera: &Camera, area: PlotArea) -> Self {
+        let basis = camera.basis();
+        let half_short = 0.5 * f64::from(area.w.min(area.h));
+        let centre = (
+            f64::from(area.x) + 0.5 * f64::from(area.w),
+            f64::from(area.y) + 0.5 * f64::from(area.h),
+        );
+        let (perspective, scale) = match camera.projection {
+            Projection::Perspective { fov_deg } => {
+                let f = fov_deg.clamp(1.0, 179.0).to_radians();
+                (true, half_short / (0.5 * f).tan())
+            }
+            Projection::Orthographic { half_extent } => {
+                let h = if half_extent.is_finite() && half_extent > 0.0 {
+                    half_extent
+                } else {
+                    1.0
+                };
+                (false, half_short / h)
+            }
+        };
+        let near = 1e-6 * norm(sub(camera.target, camera.eye)).max(1e-12);
+        Self {
+            basis,
+            perspective,
+            scale,
+            centre,
+            near,
+        }
+    }
+
+    /// `p` in pixels: (px, py, depth z, weight w = 1/z or 1); `None` at or behind the near plane.
+    fn project(&self, p: V3) -> Option<[f64; 4]> {
+        let b = &self.basis;
+        let (cx, cy, s) = (self.centre.0, self.centre.1, self.scale);
+        let d = sub(p, b.eye);
+        let (x, y, z) = (dot(d, b.right), dot(d, b.up), dot(d, b.forward));
+        if self.perspective {
+            if z <= self.near {
                 return None;
             }
-            Some([cx + proj_scale * x / z, cy - proj_scale * y / z, z, 1.0 / z])
+            Some([cx + s * x / z, cy - s * y / z, z, 1.0 / z])
         } else {
-            Some([cx + proj_scale * x, cy - proj_scale * y, z, 1.0])
+            Some([cx + s * x, cy - s * y, z, 1.0])
         }
-    };
+    }
 
-    // Area-weighted vertex normals for smooth shading.
-    let valid = |f: &[u32; 3]| -> Option<[V3; 3]> {
-        let idx = f.map(|i| i as usize);
-        if idx.iter().any(|&i| i >= n) {
-            return None;
+    /// Unit direction from a surface point `p` towards the viewer: towards the eye (perspective)
+    /// or −forward (orthographic); not normalized for perspective.
+    fn to_viewer(&self, p: V3) -> V3 {
+        if self.perspective {
+            sub(self.basis.eye, p)
+        } else {
+            scale(self.basis.forward, -1.0)
         }
-        let p = idx.map(|i| positions[i]);
-        p.iter().all(|q| is_finite3(*q)).then_some(p)
-    };
-    let mut normals = vec![[0.0; 3]; n];
-    if opts.shading {
-        for f in faces {
-            if let Some(p) = valid(f) {
-                let fn_ = cross(sub(p[1], p[0]), sub(p[2], p[0]));
-                for &i in f {
-                    normals[i as usize] = add(normals[i as usize], fn_);
+    }
+}
+
+/// Why a face was not rasterized (see [`RenderStats`]).
+enum Skip {
+    Invalid,
+    BehindCamera,
+    Degenerate,
+    /// Its pixel box misses the plot area (not counted).
+    OutsidePlot,
+}
+
+/// One face ready to fill: its projected corners and the per-face shading terms.
+struct FaceSetup {
+    /// Projected corners (px, py, z, w), see [`Projector::project`].
+    q: [[f64; 4]; 3],
+    /// Twice the signed pixel area, [`edge_fn`]`(q0, q1, q2)`.
+    area: f64,
+    /// Whether the face normal points towards the viewer.
+    front: bool,
+    /// +1 for front faces, −1 for back faces: flips normals towards the viewer.
+    side: f64,
+    /// Unit face normal towards the viewer (−forward when degenerate).
+    face_unit: V3,
+    /// Pixel length of the edge opposite each corner (for the wireframe distance).
+    edge_len: [f64; 3],
+    /// Pixel box [x0, x1] × [y0, y1] clipped to the plot area, inclusive.
+    bbox: (u32, u32, u32, u32),
+    /// Field parameter t at the corners (`None` without a field).
+    tv: [Option<f64>; 3],
+    /// Area-weighted vertex normals at the corners (zero without shading).
+    nv: [V3; 3],
+}
+
+/// The edge function of the pixel-space segment a → b at (x, y): positive on its left, zero on
+/// it; (b − a) × ((x, y) − a), pixels².
+fn edge_fn(a: [f64; 4], b: [f64; 4], x: f64, y: f64) -> f64 {
+    (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])
+}
+
+/// What the face loop of [`render_mesh_with_stats`] needs, fixed for one render.
+struct Rasterizer<'a> {
+    positions: &'a [[f64; 3]],
+    /// Per-vertex field parameter t (NaN = flagged); empty without a field.
+    vertex_t: &'a [f64],
+    /// The field's colour map; `None` draws [`BASE_COLOR`].
+    map: Option<ColorMap>,
+    /// Area-weighted vertex normals Σ (p₁ − p₀) × (p₂ − p₀) over the valid faces (zero without
+    /// shading).
+    normals: Vec<V3>,
+    /// Unit key light direction in world space, from the viewer's side, upper left.
+    light: V3,
+    proj: Projector,
+    area: PlotArea,
+    shading: bool,
+    wireframe: bool,
+    /// Half the wireframe line width, pixels: 0.6 × text scale.
+    wire_half: f64,
+    width: usize,
+    /// [`BASE_COLOR`] × [`BACK_TINT`].
+    base_back: [f64; 3],
+}
+
+impl<'a> Rasterizer<'a> {
+    fn new(
+        positions: &'a [[f64; 3]],
+        faces: &[[u32; 3]],
+        vertex_t: &'a [f64],
+        map: Option<ColorMap>,
+        camera: &Camera,
+        area: PlotArea,
+        opts: &RenderOptions,
+    ) -> Self {
+        let proj = Projector::new(camera, area);
+        let mut normals = vec![[0.0; 3]; positions.len()];
+        if opts.shading {
+            for f in faces {
+                if let Some(p) = valid_corners(positions, f) {
+                    let fn_ = cross(sub(p[1], p[0]), sub(p[2], p[0]));
+                    for &i in f {
+                        normals[i as usize] = add(normals[i as usize], fn_);
+                    }
                 }
             }
         }
+        let b = &proj.basis;
+        let light = try_normalize(add(
+            add(scale(b.forward, -1.0), scale(b.up, 0.55)),
+            scale(b.right, -0.35),
+        ))
+        .unwrap_or([0.0, 0.0, 1.0]);
+        Self {
+            positions,
+            vertex_t,
+            map,
+            normals,
+            light,
+            proj,
+            area,
+            shading: opts.shading,
+            wireframe: opts.wireframe,
+            wire_half: 0.6 * f64::from(opts.text_scale()),
+            width: opts.width as usize,
+            base_back: std::array::from_fn(|c| BASE_COLOR[c] * BACK_TINT[c]),
+        }
     }
-    // Key light in world space: from the viewer's side, upper left.
-    let light = try_normalize(add(
-        add(scale(basis.forward, -1.0), scale(basis.up, 0.55)),
-        scale(basis.right, -0.35),
-    ))
-    .unwrap_or([0.0, 0.0, 1.0]);
 
-    let mut zbuf = vec![f64::INFINITY; (opts.width as usize) * (opts.height as usize)];
-    let wire_half = 0.6 * f64::from(s);
-    let base_front = BASE_COLOR;
-    let base_back = std::array::from_fn::<f64, 3, _>(|c| BASE_COLOR[c] * BACK_TINT[c]);
-
-    for f in faces {
-        let Some(p) = valid(f) else {
-            stats.faces_invalid += 1;
-            continue;
-        };
-        let (Some(q0), Some(q1), Some(q2)) = (project(p[0]), project(p[1]), project(p[2])) else {
-            stats.faces_behind_camera += 1;
-            continue;
+    /// Validates and projects face `f`, or says why it is skipped.
+    fn setup(&self, f: &[u32; 3]) -> Result<FaceSetup, Skip> {
+        let p = valid_corners(self.positions, f).ok_or(Skip::Invalid)?;
+        let (Some(q0), Some(q1), Some(q2)) = (
+            self.proj.project(p[0]),
+            self.proj.project(p[1]),
+            self.proj.project(p[2]),
+        ) else {
+            return Err(Skip::BehindCamera);
         };
         let q = [q0, q1, q2];
-        let edge = |a: [f64; 4], b: [f64; 4], x: f64, y: f64| {
-            (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])
-        };
-        let area = edge(q[0], q[1], q[2][0], q[2][1]);
+        let area = edge_fn(q[0], q[1], q[2][0], q[2][1]);
         if area.is_nan() || area.abs() <= 1e-12 {
-            stats.faces_degenerate += 1;
-            continue;
+            return Err(Skip::Degenerate);
         }
-        // Front-facing: the face normal points towards the viewer.
         let face_n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
-        let to_viewer = if persp {
-            sub(basis.eye, p[0])
-        } else {
-            scale(basis.forward, -1.0)
-        };
-        let front = dot(face_n, to_viewer) >= 0.0;
+        let front = dot(face_n, self.proj.to_viewer(p[0])) >= 0.0;
         let side = if front { 1.0 } else { -1.0 };
-        let face_unit = try_normalize(scale(face_n, side)).unwrap_or(scale(basis.forward, -1.0));
+        let back = scale(self.proj.basis.forward, -1.0);
+        let face_unit = try_normalize(scale(face_n, side)).unwrap_or(back);
         let edge_len = [
             norm([q[2][0] - q[1][0], q[2][1] - q[1][1], 0.0]),
             norm([q[0][0] - q[2][0], q[0][1] - q[2][1], 0.0]),
             norm([q[1][0] - q[0][0], q[1][1] - q[0][1], 0.0]),
         ];
+        let bbox = self.pixel_box(&q).ok_or(Skip::OutsidePlot)?;
+        Ok(FaceSetup {
+            q,
+            area,
+            front,
+            side,
+            face_unit,
+            edge_len,
+            bbox,
+            tv: f.map(|i| self.vertex_t.get(i as usize).copied()),
+            nv: f.map(|i| self.normals[i as usize]),
+        })
+    }
 
-        // Pixel bounding box clipped to the plot area; pixel centres at (i + 0.5, j + 0.5).
+    /// The pixels whose centres (i + 0.5, j + 0.5) may lie in the triangle `q`, clipped to the
+    /// plot area; `None` when none do.
+    fn pixel_box(&self, q: &[[f64; 4]; 3]) -> Option<(u32, u32, u32, u32)> {
+        let a = self.area;
         let min_x = q.iter().map(|v| v[0]).fold(f64::INFINITY, f64::min);
         let max_x = q.iter().map(|v| v[0]).fold(f64::NEG_INFINITY, f64::max);
         let min_y = q.iter().map(|v| v[1]).fold(f64::INFINITY, f64::min);
         let max_y = q.iter().map(|v| v[1]).fold(f64::NEG_INFINITY, f64::max);
-        let x0 = (min_x - 0.5).ceil().max(f64::from(vx));
-        let x1 = (max_x - 0.5).floor().min(f64::from(vx + vw) - 1.0);
-        let y0 = (min_y - 0.5).ceil().max(f64::from(vy));
-        let y1 = (max_y - 0.5).floor().min(f64::from(vy + vh) - 1.0);
-        if !(x0 <= x1 && y0 <= y1) {
-            continue;
-        }
-        stats.faces_drawn += 1;
-        let tv = f.map(|i| vertex_t.get(i as usize).copied());
-        let nv = f.map(|i| normals[i as usize]);
-        let (x0, x1, y0, y1) = (x0 as u32, x1 as u32, y0 as u32, y1 as u32);
+        let x0 = (min_x - 0.5).ceil().max(f64::from(a.x));
+        let x1 = (max_x - 0.5).floor().min(f64::from(a.x + a.w) - 1.0);
+        let y0 = (min_y - 0.5).ceil().max(f64::from(a.y));
+        let y1 = (max_y - 0.5).floor().min(f64::from(a.y + a.h) - 1.0);
+        (x0 <= x1 && y0 <= y1).then_some((x0 as u32, x1 as u32, y0 as u32, y1 as u32))
+    }
+
+    /// Fills the pixels of `face` whose centres lie inside it (barycentrics b_i = e_i / area ≥ 0)
+    /// and are strictly nearer than the z-buffer `zbuf` (row-major, image width); on ties the
+    /// face drawn first stays.
+    fn fill(&self, face: &FaceSetup, img: &mut RgbImage, zbuf: &mut [f64]) {
+        let q = &face.q;
+        let (x0, x1, y0, y1) = face.bbox;
         for py in y0..=y1 {
             let yc = f64::from(py) + 0.5;
             for px in x0..=x1 {
                 let xc = f64::from(px) + 0.5;
                 let e = [
-                    edge(q[1], q[2], xc, yc),
-                    edge(q[2], q[0], xc, yc),
-                    edge(q[0], q[1], xc, yc),
+                    edge_fn(q[1], q[2], xc, yc),
+                    edge_fn(q[2], q[0], xc, yc),
+                    edge_fn(q[0], q[1], xc, yc),
                 ];
-                let b = e.map(|ei| ei / area);
+                let b = e.map(|ei| ei / face.area);
                 if b.iter().any(|&bi| bi < 0.0) {
                     continue;
                 }
@@ -962,54 +1090,76 @@ pub fn render_mesh_with_stats(
                 }
                 let lam = bw.map(|x| x / sum);
                 let z = lam[0] * q[0][2] + lam[1] * q[1][2] + lam[2] * q[2][2];
-                let k = py as usize * opts.width as usize + px as usize;
+                let k = py as usize * self.width + px as usize;
                 // Strictly nearer wins (NaN depth never does): on ties the first face drawn stays.
                 if z.partial_cmp(&zbuf[k]) != Some(std::cmp::Ordering::Less) {
                     continue;
                 }
                 zbuf[k] = z;
-
-                // Unlit colour (None = flagged), then lighting; the flag colour stays unlit so it is
-                // unmistakable.
-                let mut color = match field {
-                    Some((_, style)) => field_color(tv, lam, style.map),
-                    None if front || !opts.shading => Some(base_front),
-                    None => Some(base_back),
-                };
-                if let (Some(c), true) = (&mut color, opts.shading) {
-                    let ni = add(
-                        add(scale(nv[0], lam[0]), scale(nv[1], lam[1])),
-                        scale(nv[2], lam[2]),
-                    );
-                    let nrm = try_normalize(scale(ni, side))
-                        .filter(|m| dot(*m, face_unit) > 0.0)
-                        .unwrap_or(face_unit);
-                    let intensity = AMBIENT + (1.0 - AMBIENT) * dot(nrm, light).max(0.0);
-                    let tint = if front || field.is_none() {
-                        [1.0; 3]
-                    } else {
-                        BACK_TINT
-                    };
-                    *c = std::array::from_fn(|ch| c[ch] * intensity * tint[ch]);
-                }
-                let mut rgb = color.unwrap_or(FLAG_COLOR.map(|x| f64::from(x) / 255.0));
-                if opts.wireframe {
-                    let d = (0..3)
-                        .map(|i| e[i].abs() / edge_len[i].max(1e-12))
-                        .fold(f64::INFINITY, f64::min);
-                    if d < wire_half {
-                        rgb = std::array::from_fn(|ch| {
-                            (1.0 - WIRE_ALPHA) * rgb[ch] + WIRE_ALPHA * WIRE_COLOR[ch]
-                        });
-                    }
-                }
-                let out = rgb.map(|x| (x * 255.0).round().clamp(0.0, 255.0) as u8);
-                img.put_pixel(px, py, Rgb(out));
+                img.put_pixel(px, py, Rgb(self.pixel_color(face, lam, e)));
             }
         }
     }
-    stats.pixels_covered = zbuf.iter().filter(|z| z.is_finite()).count();
-    (img, stats)
+
+    /// The sRGB colour of a pixel of `face` with perspective-correct weights `lam` and edge
+    /// values `e` ([`edge_fn`] of the edge opposite each corner, pixels²).
+    ///
+    /// Unlit colour c (linear in [0, 1] per channel): the field colour ([`field_color`]), or
+    /// without a field [`BASE_COLOR`] (× [`BACK_TINT`] for back faces when shading). With
+    /// shading, c ← c · (A + (1 − A) max(0, n·l)) · tint, A = [`AMBIENT`], n the interpolated
+    /// vertex normal turned to the viewer (the face normal where it points away), l the key
+    /// light, tint = [`BACK_TINT`] for back faces with a field. The flag colour stays unlit so
+    /// it is unmistakable. Wireframe: within `wire_half` pixels of an edge (|e_i| / edge
+    /// length) the colour is blended with [`WIRE_COLOR`] at [`WIRE_ALPHA`]. Returns
+    /// round(255 c), clamped.
+    fn pixel_color(&self, face: &FaceSetup, lam: [f64; 3], e: [f64; 3]) -> [u8; 3] {
+        let front = face.front;
+        let mut color = match self.map {
+            Some(map) => field_color(face.tv, lam, map),
+            None if front || !self.shading => Some(BASE_COLOR),
+            None => Some(self.base_back),
+        };
+        if let (Some(c), true) = (&mut color, self.shading) {
+            let nv = &face.nv;
+            let ni = add(
+                add(scale(nv[0], lam[0]), scale(nv[1], lam[1])),
+                scale(nv[2], lam[2]),
+            );
+            let nrm = try_normalize(scale(ni, face.side))
+                .filter(|m| dot(*m, face.face_unit) > 0.0)
+                .unwrap_or(face.face_unit);
+            let intensity = AMBIENT + (1.0 - AMBIENT) * dot(nrm, self.light).max(0.0);
+            let tint = if front || self.map.is_none() {
+                [1.0; 3]
+            } else {
+                BACK_TINT
+            };
+            *c = std::array::from_fn(|ch| c[ch] * intensity * tint[ch]);
+        }
+        let mut rgb = color.unwrap_or(FLAG_COLOR.map(|x| f64::from(x) / 255.0));
+        if self.wireframe {
+            let d = (0..3)
+                .map(|i| e[i].abs() / face.edge_len[i].max(1e-12))
+                .fold(f64::INFINITY, f64::min);
+            if d < self.wire_half {
+                rgb = std::array::from_fn(|ch| {
+                    (1.0 - WIRE_ALPHA) * rgb[ch] + WIRE_ALPHA * WIRE_COLOR[ch]
+                });
+            }
+        }
+        rgb.map(|x| (x * 255.0).round().clamp(0.0, 255.0) as u8)
+    }
+}
+
+/// The world positions of face `f`'s corners, or `None` when an index is out of range or a
+/// position is not finite.
+fn valid_corners(positions: &[[f64; 3]], f: &[u32; 3]) -> Option<[V3; 3]> {
+    let idx = f.map(|i| i as usize);
+    if idx.iter().any(|&i| i >= positions.len()) {
+        return None;
+    }
+    let p = idx.map(|i| positions[i]);
+    p.iter().all(|q| is_finite3(*q)).then_some(p)
 }
 
 /// Field colour at a pixel with perspective-correct corner weights `lam` and corner parameters `tv`
@@ -1076,57 +1226,7 @@ pub fn side_by_side(images: &[RgbImage], labels: &[&str]) -> RgbImage {
 }
 
 // ---------------------------------------------------------------------------------------------------
-// Atomic file output
-
-/// The temporary path used while writing `path`: `path` with `.tmp` appended, in the same directory.
-fn tmp_path(path: &Path) -> PathBuf {
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_default();
-    name.push(".tmp");
-    path.with_file_name(name)
-}
-
-/// Moves the finished, synced `tmp` onto `path` and fsyncs the directory so the rename is durable.
-fn commit(tmp: &Path, path: &Path) -> anyhow::Result<()> {
-    std::fs::rename(tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    // Directory fsync is best effort: some platforms and file systems refuse to open directories.
-    if let Ok(d) = File::open(dir) {
-        let _ = d.sync_all();
-    }
-    Ok(())
-}
-
-/// Writes `path` atomically: `write` fills `path.tmp`, which is flushed, synced and renamed onto `path`.
-/// On any error the temporary file is removed and `path` is left untouched.
-fn write_atomic(
-    path: &Path,
-    write: impl FnOnce(&mut BufWriter<File>) -> anyhow::Result<()>,
-) -> anyhow::Result<()> {
-    let tmp = tmp_path(path);
-    let result = (|| {
-        let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        let mut w = BufWriter::new(file);
-        write(&mut w)?;
-        let file = w
-            .into_inner()
-            .map_err(|e| e.into_error())
-            .with_context(|| format!("flushing {}", tmp.display()))?;
-        file.sync_all()
-            .with_context(|| format!("syncing {}", tmp.display()))?;
-        commit(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
+// File output (atomic, through [`crate::output::atomic`])
 
 /// Saves `img` as an 8-bit RGB PNG at `path`, atomically (`path.tmp` in the same directory, flush,
 /// `sync_all`, rename, directory fsync). The parent directory must exist. Errors name the path; a
@@ -1150,59 +1250,23 @@ pub fn save_png(img: &RgbImage, path: impl AsRef<Path>) -> anyhow::Result<()> {
                 img.height(),
                 image::ExtendedColorType::Rgb8,
             )
-            .with_context(|| format!("encoding PNG {}", path.display()))
+            .map_err(io::Error::other)
+    })
+    .with_context(|| {
+        format!(
+            "saving PNG {} (through {})",
+            path.display(),
+            tmp_path(path).display()
+        )
     })
 }
 
 // ---------------------------------------------------------------------------------------------------
 // Animated GIF
 
-/// How [`GifWriter`] reduces each frame to the 256 colours GIF allows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum GifPalette {
-    /// Per-frame NeuQuant palette (gif's `Frame::from_rgb_speed`); `speed` ∈ [1, 30] trades quality
-    /// (1) for speed (30); values outside are clamped. Best for smooth colour maps.
-    NeuQuant {
-        /// NeuQuant sampling speed, 1 (best) to 30 (fastest).
-        speed: i32,
-    },
-    /// A fixed global palette: the 6×6×6 colour cube plus 40 greys (exact greys map to the grey ramp).
-    /// Fastest and deterministic, but colour maps show banding.
-    Fixed,
-}
-
-impl Default for GifPalette {
-    /// `NeuQuant { speed: 10 }`, gif's recommended compromise.
-    fn default() -> Self {
-        Self::NeuQuant { speed: 10 }
-    }
-}
-
-/// The fixed palette: 216 cube entries (index r·36 + g·6 + b, levels 0, 51, …, 255) then 40 greys.
-fn fixed_palette() -> Vec<u8> {
-    let mut pal = Vec::with_capacity(256 * 3);
-    for r in 0..6u8 {
-        for g in 0..6u8 {
-            for b in 0..6u8 {
-                pal.extend_from_slice(&[r * 51, g * 51, b * 51]);
-            }
-        }
-    }
-    for k in 0..40u32 {
-        let v = ((k * 255 + 19) / 39) as u8;
-        pal.extend_from_slice(&[v, v, v]);
-    }
-    pal
-}
-
-fn fixed_index(p: [u8; 3]) -> u8 {
-    if p[0] == p[1] && p[1] == p[2] {
-        // Nearest of the 40 greys.
-        return 216 + ((u32::from(p[0]) * 39 + 127) / 255) as u8;
-    }
-    let level = |c: u8| (u32::from(c) * 5 + 127) / 255;
-    (level(p[0]) * 36 + level(p[1]) * 6 + level(p[2])) as u8
-}
+/// NeuQuant sampling speed of [`GifWriter`]'s per-frame palettes (gif's `Frame::from_rgb_speed`),
+/// 1 (best quality) to 30 (fastest): 10, gif's recommended compromise, good for smooth colour maps.
+const GIF_NEUQUANT_SPEED: i32 = 10;
 
 /// Writes an animated, infinitely looping GIF, frame by frame, atomically.
 ///
@@ -1213,9 +1277,6 @@ pub struct GifWriter {
     path: PathBuf,
     tmp: PathBuf,
     delay_cs: u16,
-    palette: GifPalette,
-    /// The palette fixed when the first frame was added.
-    palette_in_use: GifPalette,
     encoder: Option<gif::Encoder<BufWriter<File>>>,
     size: (u32, u32),
     frames: usize,
@@ -1231,25 +1292,10 @@ impl GifWriter {
             tmp: tmp_path(&path),
             path,
             delay_cs,
-            palette: GifPalette::default(),
-            palette_in_use: GifPalette::default(),
             encoder: None,
             size: (0, 0),
             frames: 0,
         }
-    }
-
-    /// Sets the colour quantization. The palette in effect when the first frame is added is used for
-    /// the whole file; later calls have no effect on it.
-    #[must_use]
-    pub fn with_palette(mut self, palette: GifPalette) -> Self {
-        self.palette = palette;
-        self
-    }
-
-    /// Sets the per-frame delay in hundredths of a second, for frames added from now on.
-    pub fn set_delay_cs(&mut self, delay_cs: u16) {
-        self.delay_cs = delay_cs;
     }
 
     /// Number of frames added so far.
@@ -1279,17 +1325,13 @@ impl GifWriter {
         if self.encoder.is_none() {
             let file = File::create(&self.tmp)
                 .with_context(|| format!("creating {}", self.tmp.display()))?;
-            let global = match self.palette {
-                GifPalette::Fixed => fixed_palette(),
-                GifPalette::NeuQuant { .. } => Vec::new(),
-            };
-            let mut enc = gif::Encoder::new(BufWriter::new(file), w16, h16, &global)
+            // No global palette: each frame carries its own NeuQuant palette.
+            let mut enc = gif::Encoder::new(BufWriter::new(file), w16, h16, &[])
                 .with_context(|| format!("starting GIF {}", self.tmp.display()))?;
             enc.set_repeat(gif::Repeat::Infinite)
                 .with_context(|| format!("writing GIF header {}", self.tmp.display()))?;
             self.encoder = Some(enc);
             self.size = (w, h);
-            self.palette_in_use = self.palette;
         } else if self.size != (w, h) {
             bail!(
                 "GIF {}: frame {} is {w}×{h} but the first frame was {}×{}; render all frames at one size",
@@ -1299,15 +1341,7 @@ impl GifWriter {
                 self.size.1
             );
         }
-        let mut frame = match self.palette_in_use {
-            GifPalette::NeuQuant { speed } => {
-                gif::Frame::from_rgb_speed(w16, h16, img.as_raw(), speed.clamp(1, 30))
-            }
-            GifPalette::Fixed => {
-                let idx: Vec<u8> = img.pixels().map(|p| fixed_index(p.0)).collect();
-                gif::Frame::from_indexed_pixels(w16, h16, idx, None)
-            }
-        };
+        let mut frame = gif::Frame::from_rgb_speed(w16, h16, img.as_raw(), GIF_NEUQUANT_SPEED);
         frame.delay = self.delay_cs;
         let enc = self
             .encoder
@@ -1332,14 +1366,9 @@ impl GifWriter {
             let w = enc
                 .into_inner()
                 .with_context(|| format!("finishing GIF {}", self.tmp.display()))?;
-            let mut file = w
-                .into_inner()
-                .map_err(|e| e.into_error())
-                .with_context(|| format!("flushing {}", self.tmp.display()))?;
-            file.flush()?;
-            file.sync_all()
-                .with_context(|| format!("syncing {}", self.tmp.display()))?;
-            commit(&self.tmp, &self.path)
+            persist(w, &self.tmp, &self.path).with_context(|| {
+                format!("writing {} to {}", self.tmp.display(), self.path.display())
+            })
         })();
         if result.is_err() {
             let _ = std::fs::remove_file(&self.tmp);

@@ -178,6 +178,11 @@ pub struct MetricsRow {
     pub max_speed: f64,
 }
 
+/// The time series (t, f(row)) of one metric over `rows`: t in s, f's value in its unit.
+pub fn history(rows: &[MetricsRow], f: impl Fn(&MetricsRow) -> f64) -> Vec<(f64, f64)> {
+    rows.iter().map(|r| (r.time, f(r))).collect()
+}
+
 /// The CSV header of [`metrics_csv`].
 pub const METRICS_HEADER: &str =
     "frame,step,time,kinetic,stretch,bend,coupling,gravity,total,max_displacement,max_speed";

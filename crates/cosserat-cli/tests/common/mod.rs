@@ -1,6 +1,6 @@
-//! Shared helpers for the CLI's file I/O tests: the loader and writer modules compiled into the
-//! test binary (the CLI crate has no library target), a byte builder for binary PLY fixtures
-//! and a fixed-seed PRNG.
+//! Shared helpers for the CLI's integration tests: the loader and writer modules compiled into
+//! the test binary (the CLI crate has no library target), a byte builder for binary PLY
+//! fixtures, a fixed-seed PRNG and the built-in scene names.
 #![allow(dead_code)]
 
 #[path = "../../src/input/mod.rs"]
@@ -27,62 +27,9 @@ impl Bytes {
             be,
         }
     }
-    pub fn f64(mut self, x: f64) -> Self {
-        let b = if self.be {
-            x.to_be_bytes()
-        } else {
-            x.to_le_bytes()
-        };
-        self.buf.extend_from_slice(&b);
-        self
-    }
-    pub fn f32(mut self, x: f32) -> Self {
-        let b = if self.be {
-            x.to_be_bytes()
-        } else {
-            x.to_le_bytes()
-        };
-        self.buf.extend_from_slice(&b);
-        self
-    }
-    pub fn i32(mut self, x: i32) -> Self {
-        let b = if self.be {
-            x.to_be_bytes()
-        } else {
-            x.to_le_bytes()
-        };
-        self.buf.extend_from_slice(&b);
-        self
-    }
-    pub fn u32(mut self, x: u32) -> Self {
-        let b = if self.be {
-            x.to_be_bytes()
-        } else {
-            x.to_le_bytes()
-        };
-        self.buf.extend_from_slice(&b);
-        self
-    }
-    pub fn i16(mut self, x: i16) -> Self {
-        let b = if self.be {
-            x.to_be_bytes()
-        } else {
-            x.to_le_bytes()
-        };
-        self.buf.extend_from_slice(&b);
-        self
-    }
-    pub fn u16(mut self, x: u16) -> Self {
-        let b = if self.be {
-            x.to_be_bytes()
-        } else {
-            x.to_le_bytes()
-        };
-        self.buf.extend_from_slice(&b);
-        self
-    }
-    pub fn u8(mut self, x: u8) -> Self {
-        self.buf.push(x);
+    /// Appends `x` in the builder's byte order.
+    pub fn put<T: Endian>(mut self, x: T) -> Self {
+        x.append(&mut self.buf, self.be);
         self
     }
     pub fn raw(mut self, b: &[u8]) -> Self {
@@ -93,6 +40,45 @@ impl Bytes {
         self.buf
     }
 }
+
+/// A number that [`Bytes`] can append in either byte order.
+pub trait Endian: Copy {
+    /// Appends the little-endian (`be == false`) or big-endian bytes of `self` to `buf`.
+    fn append(self, buf: &mut Vec<u8>, be: bool);
+}
+
+/// Implements [`Endian`] for each number type and gives [`Bytes`] a method of the type's name
+/// (`.f64(x)`, `.i32(x)`, …) that appends one.
+macro_rules! endian {
+    ($($t:ident),*) => {$(
+        impl Endian for $t {
+            fn append(self, buf: &mut Vec<u8>, be: bool) {
+                let b = if be { self.to_be_bytes() } else { self.to_le_bytes() };
+                buf.extend_from_slice(&b);
+            }
+        }
+        impl Bytes {
+            pub fn $t(self, x: $t) -> Self {
+                self.put(x)
+            }
+        }
+    )*};
+}
+endian!(f64, f32, i32, u32, i16, u16, u8);
+
+/// The built-in scenes' names, in `cosserat scenes` order (numbers 1, 2, …).
+pub const BUILTIN_SCENES: [&str; 10] = [
+    "stretch-release",
+    "gravity-sag-a",
+    "gravity-sag-b",
+    "fig8",
+    "curtain",
+    "corner-hang",
+    "flag",
+    "free-fall",
+    "hole",
+    "shake",
+];
 
 /// SplitMix64: a tiny deterministic PRNG for reproducible mutation cases.
 pub struct Rng(pub u64);

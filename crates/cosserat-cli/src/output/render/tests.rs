@@ -27,6 +27,14 @@ fn top_unit() -> Camera {
     }
 }
 
+/// The test triangle around the origin: base at y = −0.4 from x = −0.5 to 0.5, apex (0, 0.6).
+const TRI: [[f64; 3]; 3] = [[-0.5, -0.4, 0.0], [0.5, -0.4, 0.0], [0.0, 0.6, 0.0]];
+
+/// [`TRI`] as face (0 1 2), seen by [`top_unit`] with `values` styled by `style`, and its stats.
+fn render_tri(values: &[f64], style: &FieldStyle, opts: &RenderOptions) -> (RgbImage, RenderStats) {
+    render_mesh_with_stats(&TRI, &[[0, 1, 2]], Some((values, style)), &top_unit(), opts)
+}
+
 /// A subdivided octahedron projected onto the unit sphere (`levels` midpoint subdivisions).
 fn icosphere(levels: u32) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     let mut pos: Vec<[f64; 3]> = vec![
@@ -129,7 +137,10 @@ fn field_style_normalization() {
         0.5,
         "degenerate range maps to 0.5"
     );
-    let sym = FieldStyle::signed("s");
+    let sym = FieldStyle {
+        symmetric: true,
+        ..FieldStyle::new("s", ColorMap::Coolwarm)
+    };
     assert_eq!(sym.resolved_range(&[-0.5, 2.0]), (-2.0, 2.0));
     let log = FieldStyle::new("l", ColorMap::Magma).with_log(true);
     assert_eq!(log.resolved_range(&[0.0, 1e-4, 1e-2, -5.0]), (1e-4, 1e-2));
@@ -157,17 +168,9 @@ fn tick_labels_use_short_scientific_notation_and_stay_distinct() {
 #[test]
 fn single_triangle_top_down_has_colormap_colour_at_centre() {
     // Triangle around the origin; 200×200 image, 100 px per world unit, origin at pixel (100, 100).
-    let pos = [[-0.5, -0.4, 0.0], [0.5, -0.4, 0.0], [0.0, 0.6, 0.0]];
-    let faces = [[0, 1, 2]];
     let values = [2.5; 3];
     let style = FieldStyle::new("const", ColorMap::Viridis);
-    let (img, stats) = render_mesh_with_stats(
-        &pos,
-        &faces,
-        Some((&values, &style)),
-        &top_unit(),
-        &flat(200, 200),
-    );
+    let (img, stats) = render_tri(&values, &style, &flat(200, 200));
     assert_eq!(stats.faces_drawn, 1);
     assert_eq!(stats.nonfinite_field_values, 0);
     // Constant field: degenerate auto range maps to t = 0.5.
@@ -186,20 +189,13 @@ fn single_triangle_top_down_has_colormap_colour_at_centre() {
 
 #[test]
 fn shading_keeps_colour_within_lighting_bounds() {
-    let pos = [[-0.5, -0.4, 0.0], [0.5, -0.4, 0.0], [0.0, 0.6, 0.0]];
     let values = [2.5; 3];
     let style = FieldStyle::new("const", ColorMap::Viridis);
     let opts = RenderOptions {
         legend: false,
         ..RenderOptions::sized(200, 200)
     };
-    let img = render_mesh(
-        &pos,
-        &[[0, 1, 2]],
-        Some((&values, &style)),
-        &top_unit(),
-        &opts,
-    );
+    let img = render_tri(&values, &style, &opts).0;
     let lit = px(&img, 100, 100);
     let unlit = ColorMap::Viridis.color(0.5);
     // Lambert + ambient only darkens: intensity ∈ [AMBIENT, 1].
@@ -266,10 +262,9 @@ fn nearer_triangle_occludes_farther_one_in_either_order() {
 
 #[test]
 fn back_faces_get_a_different_tint() {
-    let pos = [[-0.5, -0.4, 0.0], [0.5, -0.4, 0.0], [0.0, 0.6, 0.0]];
     let opts = RenderOptions::sized(200, 200);
-    let from_above = render_mesh(&pos, &[[0, 1, 2]], None, &top_unit(), &opts);
-    let from_below = render_mesh(&pos, &[[0, 2, 1]], None, &top_unit(), &opts);
+    let from_above = render_mesh(&TRI, &[[0, 1, 2]], None, &top_unit(), &opts);
+    let from_below = render_mesh(&TRI, &[[0, 2, 1]], None, &top_unit(), &opts);
     let (front, back) = (px(&from_above, 100, 100), px(&from_below, 100, 100));
     assert_ne!(front, WHITE);
     assert_ne!(back, WHITE);
@@ -283,17 +278,13 @@ fn back_faces_get_a_different_tint() {
 
 #[test]
 fn wireframe_darkens_edges_only() {
-    let pos = [[-0.5, -0.4, 0.0], [0.5, -0.4, 0.0], [0.0, 0.6, 0.0]];
     let values = [1.0; 3];
     let style = FieldStyle::new("c", ColorMap::Viridis);
-    let opts = flat(200, 200).with_wireframe(true);
-    let img = render_mesh(
-        &pos,
-        &[[0, 1, 2]],
-        Some((&values, &style)),
-        &top_unit(),
-        &opts,
-    );
+    let opts = RenderOptions {
+        wireframe: true,
+        ..flat(200, 200)
+    };
+    let img = render_tri(&values, &style, &opts).0;
     let fill = ColorMap::Viridis.color(0.5);
     assert_eq!(px(&img, 100, 100), fill, "interior untouched");
     // Bottom edge at world y = −0.4 → pixel row 140 (centre 140.5 is 0.5 px from the edge).
@@ -306,29 +297,15 @@ fn wireframe_darkens_edges_only() {
 
 #[test]
 fn non_finite_field_values_are_magenta_and_counted() {
-    let pos = [[-0.5, -0.4, 0.0], [0.5, -0.4, 0.0], [0.0, 0.6, 0.0]];
-    let faces = [[0, 1, 2]];
     let style = FieldStyle::new("bad", ColorMap::Viridis).with_range(0.0, 1.0);
     // All non-finite.
     let values = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
-    let (img, stats) = render_mesh_with_stats(
-        &pos,
-        &faces,
-        Some((&values, &style)),
-        &top_unit(),
-        &flat(200, 200),
-    );
+    let (img, stats) = render_tri(&values, &style, &flat(200, 200));
     assert_eq!(stats.nonfinite_field_values, 3);
     assert_eq!(px(&img, 100, 100), FLAG_COLOR);
     // One NaN vertex (the apex): magenta near it, the finite colour near the others.
     let values = [0.0, 0.0, f64::NAN];
-    let (img, stats) = render_mesh_with_stats(
-        &pos,
-        &faces,
-        Some((&values, &style)),
-        &top_unit(),
-        &flat(200, 200),
-    );
+    let (img, stats) = render_tri(&values, &style, &flat(200, 200));
     assert_eq!(stats.nonfinite_field_values, 1);
     assert_eq!(px(&img, 100, 50), FLAG_COLOR, "near the NaN apex");
     assert_eq!(
@@ -338,13 +315,7 @@ fn non_finite_field_values_are_magenta_and_counted() {
     );
     // A field shorter than the vertex list: the missing vertex is flagged, no panic.
     let short = [0.0, 0.0];
-    let (img, stats) = render_mesh_with_stats(
-        &pos,
-        &faces,
-        Some((&short, &style)),
-        &top_unit(),
-        &flat(200, 200),
-    );
+    let (img, stats) = render_tri(&short, &style, &flat(200, 200));
     assert!(stats.field_len_mismatch);
     assert_eq!(stats.nonfinite_field_values, 1);
     assert_eq!(px(&img, 100, 50), FLAG_COLOR);
@@ -353,7 +324,7 @@ fn non_finite_field_values_are_magenta_and_counted() {
         shading: false,
         ..RenderOptions::sized(300, 200)
     };
-    let img = render_mesh(&pos, &faces, Some((&values, &style)), &top_unit(), &opts);
+    let img = render_tri(&values, &style, &opts).0;
     let strip_x = 300 - 80;
     let magenta_in_legend = (0..200)
         .flat_map(|y| (strip_x..300).map(move |x| (x, y)))
@@ -391,20 +362,13 @@ fn text_renderer_draws_exactly_inside_its_box() {
 
 #[test]
 fn legend_draws_bar_and_labels_on_the_right() {
-    let pos = [[-0.5, -0.4, 0.0], [0.5, -0.4, 0.0], [0.0, 0.6, 0.0]];
     let values = [0.001, 0.0065, 0.004];
     let style = FieldStyle::new("metric error", ColorMap::Viridis);
     let opts = RenderOptions {
         shading: false,
         ..RenderOptions::sized(320, 240)
     };
-    let img = render_mesh(
-        &pos,
-        &[[0, 1, 2]],
-        Some((&values, &style)),
-        &top_unit(),
-        &opts,
-    );
+    let img = render_tri(&values, &style, &opts).0;
     // Re-derive the layout the renderer uses.
     let labels = format_ticks(&[0.001, 0.00375, 0.0065]);
     let legend = Legend {
@@ -595,42 +559,37 @@ fn gif_writer_frame_count_round_trips_and_is_atomic() {
     let dir = tempfile::tempdir().expect("tempdir");
     let (pos, faces) = icosphere(2);
     let cam = Camera::fit_default(&pos);
-    for (k, palette) in [GifPalette::default(), GifPalette::Fixed]
-        .into_iter()
-        .enumerate()
-    {
-        let path = dir.path().join(format!("anim-{k}.gif"));
-        let mut gw = GifWriter::new(&path, 7).with_palette(palette);
-        for k in 0..4 {
-            let moved: Vec<[f64; 3]> = pos
-                .iter()
-                .map(|p| [p[0] + 0.1 * f64::from(k), p[1], p[2]])
-                .collect();
-            let img = render_mesh(&moved, &faces, None, &cam, &RenderOptions::sized(80, 60));
-            gw.add_frame(&img).expect("frame");
-        }
-        assert_eq!(gw.frame_count(), 4);
-        // Size mismatch is a typed error, not a panic, and the writer stays usable.
-        assert!(gw.add_frame(&RgbImage::new(10, 10)).is_err());
-        assert!(!path.exists(), "nothing at the final path before finish");
-        let out = gw.finish().expect("finish");
-        assert_eq!(out, path);
-        assert!(tmp_files(dir.path()).is_empty());
-
-        let mut opts = gif::DecodeOptions::new();
-        opts.set_color_output(gif::ColorOutput::RGBA);
-        let mut dec = opts
-            .read_info(File::open(&path).expect("open"))
-            .expect("header");
-        assert_eq!((dec.width(), dec.height()), (80, 60));
-        assert_eq!(dec.repeat(), gif::Repeat::Infinite);
-        let mut n = 0;
-        while let Some(frame) = dec.read_next_frame().expect("frame") {
-            assert_eq!(frame.delay, 7);
-            n += 1;
-        }
-        assert_eq!(n, 4, "{palette:?}");
+    let path = dir.path().join("anim.gif");
+    let mut gw = GifWriter::new(&path, 7);
+    for k in 0..4 {
+        let moved: Vec<[f64; 3]> = pos
+            .iter()
+            .map(|p| [p[0] + 0.1 * f64::from(k), p[1], p[2]])
+            .collect();
+        let img = render_mesh(&moved, &faces, None, &cam, &RenderOptions::sized(80, 60));
+        gw.add_frame(&img).expect("frame");
     }
+    assert_eq!(gw.frame_count(), 4);
+    // Size mismatch is a typed error, not a panic, and the writer stays usable.
+    assert!(gw.add_frame(&RgbImage::new(10, 10)).is_err());
+    assert!(!path.exists(), "nothing at the final path before finish");
+    let out = gw.finish().expect("finish");
+    assert_eq!(out, path);
+    assert!(tmp_files(dir.path()).is_empty());
+
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::RGBA);
+    let mut dec = opts
+        .read_info(File::open(&path).expect("open"))
+        .expect("header");
+    assert_eq!((dec.width(), dec.height()), (80, 60));
+    assert_eq!(dec.repeat(), gif::Repeat::Infinite);
+    let mut n = 0;
+    while let Some(frame) = dec.read_next_frame().expect("frame") {
+        assert_eq!(frame.delay, 7);
+        n += 1;
+    }
+    assert_eq!(n, 4);
     // No frames: error, and nothing written. Dropping an unfinished writer removes its temp file.
     assert!(GifWriter::new(dir.path().join("none.gif"), 5)
         .finish()
@@ -641,30 +600,6 @@ fn gif_writer_frame_count_round_trips_and_is_atomic() {
     drop(gw);
     assert!(tmp_files(dir.path()).is_empty());
     assert!(!dir.path().join("dropped.gif").exists());
-}
-
-#[test]
-fn fixed_palette_indices_hit_exact_colours() {
-    let pal = fixed_palette();
-    assert_eq!(pal.len(), 256 * 3);
-    for c in [
-        [255, 255, 255],
-        [0, 0, 0],
-        [255, 0, 255],
-        [51, 102, 153],
-        [128, 128, 128],
-    ] {
-        let i = usize::from(fixed_index(c)) * 3;
-        let got = [pal[i], pal[i + 1], pal[i + 2]];
-        let err = (0..3)
-            .map(|k| (i32::from(got[k]) - i32::from(c[k])).abs())
-            .max()
-            .unwrap_or(0);
-        assert!(err <= 26, "{c:?} -> {got:?}");
-        if c == [128, 128, 128] {
-            assert!(err <= 4, "greys use the fine ramp: {got:?}");
-        }
-    }
 }
 
 /// Writes the figures under `<target>/render-figures/` for visual inspection, and times GIF encoding
@@ -686,9 +621,10 @@ fn write_inspection_figures() {
         .unwrap_or(0);
     field[facing] = f64::NAN;
     let style = FieldStyle::new("metric error |Δa|", ColorMap::Viridis);
-    let opts = RenderOptions::sized(480, 360)
-        .with_title("icosphere n=3: error field (viridis)")
-        .with_wireframe(true);
+    let opts = RenderOptions {
+        wireframe: true,
+        ..RenderOptions::sized(480, 360).with_title("icosphere n=3: error field (viridis)")
+    };
     let (img, stats) = render_mesh_with_stats(
         &pos,
         &faces,
@@ -699,7 +635,10 @@ fn write_inspection_figures() {
     assert_eq!(stats.nonfinite_field_values, 1);
     save_png(&img, dir.join("icosphere.png")).expect("save");
 
-    let sstyle = FieldStyle::signed("κ_11 − K");
+    let sstyle = FieldStyle {
+        symmetric: true,
+        ..FieldStyle::new("κ_11 − K", ColorMap::Coolwarm)
+    };
     let img2 = render_mesh(
         &pos,
         &faces,
