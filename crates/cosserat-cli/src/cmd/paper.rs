@@ -269,30 +269,26 @@ fn fig6(dir: &Path, md: &mut String) -> anyhow::Result<RunReport> {
         &[0.5, release, release + 0.5, num(s6, "time")],
         &strip,
     )?;
-    let points = displacement_history(&fig6);
-    let plot = dir.join("fig6_displacement.png");
-    save_line_plot(
-        &plot,
-        &[Series::new("max |r - R| (m)", &points, [31, 119, 180])],
-        &PlotOptions::new(
-            "Fig. 6: largest displacement from rest; release at t = 1.5 s",
-            "time (s)",
-            "displacement (m)",
-            (720, 420),
-        ),
-    )?;
-    let points_log = history(&fig6.rows, |r| r.max_displacement.max(1e-12));
-    let plot_log = dir.join("fig6_displacement_log.png");
-    save_line_plot(
-        &plot_log,
-        &[Series::new("max |r - R| (m)", &points_log, [31, 119, 180])],
-        &PlotOptions::new(
-            "Fig. 6: the return to rest after release (log scale)",
-            "time (s)",
-            "displacement (m)",
-            (720, 420),
+    let displacement_plot = |file: &str, points: &[(f64, f64)], title: &str, log_y: bool| {
+        let path = dir.join(file);
+        save_line_plot(
+            &path,
+            &[Series::new("max |r - R| (m)", points, [31, 119, 180])],
+            &PlotOptions::new(title, "time (s)", "displacement (m)", (720, 420)).with_log_y(log_y),
         )
-        .with_log_y(true),
+        .map(|()| path)
+    };
+    let plot = displacement_plot(
+        "fig6_displacement.png",
+        &displacement_history(&fig6),
+        "Fig. 6: largest displacement from rest; release at t = 1.5 s",
+        false,
+    )?;
+    let plot_log = displacement_plot(
+        "fig6_displacement_log.png",
+        &history(&fig6.rows, |r| r.max_displacement.max(1e-12)),
+        "Fig. 6: the return to rest after release (log scale)",
+        true,
     )?;
     let fmt_t = |t: Option<f64>| t.map_or("not reached".to_string(), |t| format!("{t:.2} s"));
     writeln!(md, "| quantity | value |\n|---|---|")?;

@@ -283,9 +283,9 @@ impl Fields {
             let k = principal_at(&g.frame.tangents, &g.metric, &g.curvature);
             f.k1.push(clean(k.k1, s));
             f.k2.push(clean(k.k2, s));
-            f.speed.push(clean(sim.state.velocities[i].norm(), s));
+            f.speed.push(clean(sim.state().velocities[i].norm(), s));
             f.displacement.push(clean(
-                (sim.state.positions[i] - sim.reference.rest_positions[i]).norm(),
+                (sim.state().positions[i] - sim.reference().rest_positions[i]).norm(),
                 s,
             ));
         }
@@ -321,8 +321,8 @@ fn metrics_row(index: usize, sim: &Simulation, e: &Energies, f: &Fields) -> Metr
     let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
     MetricsRow {
         frame: index,
-        step: sim.state.step,
-        time: sim.state.time,
+        step: sim.state().step,
+        time: sim.state().time,
         kinetic: e.kinetic,
         stretch: e.internal.stretch,
         bend: e.internal.bend,
@@ -353,7 +353,7 @@ impl<'a> Recorder<'a> {
             sanitized: 0,
             peak_kinetic: 0.0,
             curvature: CurvatureStats::default(),
-            edge: quality(&sim.topology, &sim.reference.rest_positions).mean_edge,
+            edge: quality(sim.topology(), &sim.reference().rest_positions).mean_edge,
             worst_crease: (0.0, 0, 0.0),
         }
     }
@@ -368,8 +368,8 @@ impl Recorder<'_> {
         if let Some(term) = non_finite_term(&e) {
             bail!(
                 "step {} (t = {:.6e}): non-finite {term} energy; the run blew up — lower dt or the loads",
-                sim.state.step,
-                sim.state.time
+                sim.state().step,
+                sim.state().time
             );
         }
         let f = Fields::of(sim, &mut self.sanitized);
@@ -380,9 +380,9 @@ impl Recorder<'_> {
         self.peak_kinetic = self.peak_kinetic.max(e.kinetic);
         if self.keep_snapshots {
             self.snapshots.push(Snapshot {
-                time: sim.state.time,
+                time: sim.state().time,
                 positions: sim
-                    .state
+                    .state()
                     .positions
                     .iter()
                     .map(|p| [p.x, p.y, p.z])
@@ -405,9 +405,12 @@ impl Recorder<'_> {
             }
             let k = f.k1[i].abs().max(f.k2[i].abs());
             if k * self.edge > self.worst_crease.0 {
-                self.worst_crease = (k * self.edge, i, sim.state.time);
+                self.worst_crease = (k * self.edge, i, sim.state().time);
             }
-            if sim.topology.is_boundary(cosserat::ids::VertexId(i as u32)) {
+            if sim
+                .topology()
+                .is_boundary(cosserat::ids::VertexId(i as u32))
+            {
                 bmax = bmax.max(k);
                 bsum += k;
                 bn += 1;
@@ -433,7 +436,7 @@ impl Recorder<'_> {
             FrameFormat::Obj => {
                 write_obj(
                     &self.folder.frame_path(index, "obj"),
-                    &sim.state.positions,
+                    &sim.state().positions,
                     self.faces,
                     None,
                 )?;
@@ -455,7 +458,7 @@ impl Recorder<'_> {
                 }
                 write_ply(
                     &self.folder.frame_path(index, "ply"),
-                    &sim.state.positions,
+                    &sim.state().positions,
                     self.faces,
                     &scalars,
                     &[("normal", &t.normals)],
@@ -611,6 +614,17 @@ struct StepLoop {
     max_degenerate: usize,
 }
 
+/// Sets each gust's load to its value at the current time ([`Simulation::set_load`], which
+/// validates it); the error names the time.
+fn set_gust_loads(sim: &mut Simulation, gusts: &[Gust]) -> std::result::Result<(), String> {
+    for g in gusts {
+        let time = sim.state().time;
+        sim.set_load(g.load, g.load_at(time))
+            .map_err(|e| format!("gust at t = {time:.6e}: {e}"))?;
+    }
+    Ok(())
+}
+
 /// The progress bar of a run of `steps` steps on stdout, or a hidden one without `progress`.
 fn progress_bar(progress: bool, steps: u64) -> ProgressBar {
     let pb = if progress {
@@ -647,8 +661,9 @@ fn step_loop(
         out.error = Some(format!("writing frame 0: {e:#}"));
     }
     while out.error.is_none() && out.done < steps {
-        for g in gusts {
-            sim.loads[g.load] = g.load_at(sim.state.time);
+        if let Err(e) = set_gust_loads(sim, gusts) {
+            out.error = Some(e);
+            break;
         }
         match sim.step() {
             Ok(rep) => {
@@ -656,7 +671,7 @@ fn step_loop(
                     out.error = Some(format!(
                         "step {} (t = {:.6e}): non-finite {term} energy; the run blew up — lower dt or the loads",
                         rep.step - 1,
-                        rep.time - sim.dt
+                        rep.time - sim.dt()
                     ));
                     break;
                 }
@@ -677,7 +692,7 @@ fn step_loop(
         }
         pb.inc(1);
         if out.done % 32 == 0 {
-            pb.set_message(format!("t = {:.3} s", sim.state.time));
+            pb.set_message(format!("t = {:.3} s", sim.state().time));
         }
     }
     out
@@ -762,13 +777,13 @@ impl Outcome<'_> {
             "source": self.origin,
             "steps": run.done,
             "requested_steps": self.requested_steps,
-            "time": sim.state.time,
-            "dt": sim.dt,
-            "substeps": sim.substeps,
-            "critical_dt": sim.critical_dt,
+            "time": sim.state().time,
+            "dt": sim.dt(),
+            "substeps": sim.substeps(),
+            "critical_dt": sim.critical_dt(),
             "vertices": sim.n_vertices(),
             "faces": self.faces,
-            "pinned_vertices": sim.pins.iter().map(|g| g.vertices.len()).sum::<usize>(),
+            "pinned_vertices": sim.pins().iter().map(|g| g.vertices.len()).sum::<usize>(),
             "frames": rec.rows.len(),
             "png_frames": self.pngs,
             "gif": self.gif,
@@ -811,9 +826,9 @@ impl Outcome<'_> {
             self.name,
             run.done,
             self.requested_steps,
-            sim.state.time,
-            sim.dt,
-            sim.critical_dt.map_or("unchecked".into(), |c| format!("{c:.3e}")),
+            sim.state().time,
+            sim.dt(),
+            sim.critical_dt().map_or("unchecked".into(), |c| format!("{c:.3e}")),
             run.done as f64 / wall.max(1e-9),
             sim.n_vertices(),
             run.peak_displacement,
@@ -866,12 +881,12 @@ pub fn execute(
     rec.peak_kinetic = rec.peak_kinetic.max(final_e.kinetic);
     let final_displacement = sim.max_displacement();
     let final_speed = sim
-        .state
+        .state()
         .velocities
         .iter()
         .map(|v| v.norm())
         .fold(0.0, f64::max);
-    let pngs = render_outputs(&name, &plan, sim.dt, &faces, &rec, &mut run.error);
+    let pngs = render_outputs(&name, &plan, sim.dt(), &faces, &rec, &mut run.error);
     let render_wall = start.elapsed().as_secs_f64() - wall;
     folder.write_text("metrics.csv", &metrics_csv(&rec.rows))?;
     let warnings = crease_warnings(&rec);
