@@ -29,6 +29,7 @@ pub mod material;
 pub mod math;
 pub mod mesh;
 mod parallel;
+pub mod rng;
 pub mod sim;
 mod simd;
 pub mod validation;

@@ -26,8 +26,9 @@ use crate::output::render::{
     render_mesh, save_png, Camera, ColorMap, FieldStyle, GifWriter, RenderOptions,
 };
 use crate::output::run_folder::{history, metrics_csv, MetricsRow, RunFolder};
+use crate::scenes::resolve::Gust;
 use crate::scenes::{
-    find_scene, parse_scene, Field, FrameFormat, Gust, OutputPlan, Overrides, Resolved, View,
+    find_scene, parse_scene, Field, FrameFormat, OutputPlan, Overrides, Resolved, View,
 };
 
 /// Arguments of `cosserat run`.
