@@ -13,6 +13,7 @@ use common::atomic::{tmp_path, write_atomic};
 use common::input::{self, obj, ply, LoadError, RawMesh, MAX_ELEMENTS};
 use common::meshio::{write_obj, write_ply, PlyEncoding, PlyFloat, PlyOptions, WriteError};
 use common::{bin_header, bin_triangle, variant, Bytes, Rng};
+use cosserat::rng::SplitMix64;
 use cosserat::{Point3, Vec2, Vec3};
 
 // ---------------------------------------------------------------------------------------
@@ -1177,7 +1178,7 @@ fn seeded_mutation_never_panics_and_accepts_only_valid_raw_meshes() {
     }
 
     let per_seed = 2000;
-    let mut rng = Rng(0x0C05_5E7A_7F11_E5A5);
+    let mut rng = Rng(SplitMix64(0x0C05_5E7A_7F11_E5A5));
     let (mut accepted, mut rejected, mut panics) = (0usize, 0usize, 0usize);
     let mut kinds = std::collections::BTreeMap::<&str, usize>::new();
     let mut failures = Vec::new();

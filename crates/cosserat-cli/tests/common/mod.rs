@@ -12,6 +12,7 @@ pub mod atomic;
 #[path = "../../src/output/meshio.rs"]
 pub mod meshio;
 
+use cosserat::rng::SplitMix64;
 use input::LoadError;
 
 /// Little- or big-endian byte builder for binary PLY bodies.
@@ -80,18 +81,17 @@ pub const BUILTIN_SCENES: [&str; 10] = [
     "shake",
 ];
 
-/// SplitMix64: a tiny deterministic PRNG for reproducible mutation cases.
-pub struct Rng(pub u64);
+/// The library's SplitMix64 stream ([`cosserat::rng::SplitMix64`]) for reproducible
+/// mutation cases, with [`Rng::below`] by remainder (the reduction the seeded cases were
+/// written with; the library's `below` multiply-shifts instead).
+pub struct Rng(pub SplitMix64);
 
 impl Rng {
+    /// The next 64 bits of the stream.
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
-    /// Uniform in `0..n` (`n > 0`).
+    /// Uniform in `0..n` (`n > 0`): `next_u64() % n`.
     pub fn below(&mut self, n: usize) -> usize {
         (self.next_u64() % n as u64) as usize
     }
