@@ -234,6 +234,16 @@ pub fn observed_order(coarse: Real, fine: Real) -> Real {
     }
 }
 
+/// The curved surfaces of the covariant-derivative comparison (paper §6.3, Fig. 5), by
+/// [`crate::analytic::surface_by_name`] name.
+pub const COVARIANT_SURFACES: [&str; 5] = [
+    "saddle",
+    "paraboloid",
+    "sphere",
+    "torus",
+    "flat-then-parabola",
+];
+
 /// The covariant derivative M^βα|_γ of the moment tensor on a sheet bent from flat onto a
 /// surface (paper §6.3, Fig. 5; spec §6.3), estimated on a mesh and compared with its closed form.
 #[derive(Debug, Clone)]

@@ -131,13 +131,7 @@ fn fig5(dir: &Path, md: &mut String) -> anyhow::Result<()> {
         md,
         "| surface | mesh | paper's estimators | jet (default) |\n|---|---|---|---|"
     )?;
-    for name in [
-        "saddle",
-        "paraboloid",
-        "sphere",
-        "torus",
-        "flat-then-parabola",
-    ] {
+    for name in cosserat::validation::COVARIANT_SURFACES {
         let s = surface_by_name(name).context("surface")?;
         for mesh in [MeshKind::Grid, MeshKind::Irregular] {
             let e = |kind| -> anyhow::Result<f64> {

@@ -417,13 +417,7 @@ fn covariant(name: &str, mesh: MeshKind, n: usize, kind: EstimatorKind) -> Real 
 /// (torus), 0.5% (flat-then-parabola); irregular 2.9%, 0.8%, 4.6%, 3.8%, 0.6%.
 #[test]
 fn covariant_derivative_within_ten_percent_at_40() {
-    for name in [
-        "saddle",
-        "paraboloid",
-        "sphere",
-        "torus",
-        "flat-then-parabola",
-    ] {
+    for name in cosserat::validation::COVARIANT_SURFACES {
         for mesh in [MeshKind::Grid, MeshKind::Irregular] {
             let e = covariant(name, mesh, 40, EstimatorKind::Jet);
             assert!(e < 0.06, "{name} {mesh:?}: {e}");

@@ -991,9 +991,16 @@ mod checker {
     }
 
     fn assert_one(v: &[String], needles: &[&str]) {
-        assert_eq!(v.len(), 1, "expected one violation, got {v:#?}");
-        for n in needles {
-            assert!(v[0].contains(n), "`{n}` not in {:?}", v[0]);
+        assert_each(v, &[needles]);
+    }
+
+    /// Exactly `expected.len()` violations, the k-th containing every needle of `expected[k]`.
+    fn assert_each(v: &[String], expected: &[&[&str]]) {
+        assert_eq!(v.len(), expected.len(), "{v:#?}");
+        for (got, needles) in v.iter().zip(expected) {
+            for n in *needles {
+                assert!(got.contains(n), "`{n}` not in {got:?}");
+            }
         }
     }
 
@@ -1079,21 +1086,13 @@ mod checker {
                 ("d.rs", ""),
             ],
         );
-        assert_eq!(v.len(), 3, "{v:#?}");
-        assert!(
-            v[0].contains("src/a.rs:4") && v[0].contains("crate::d::self"),
-            "{}",
-            v[0]
-        );
-        assert!(
-            v[1].contains("src/a.rs:5") && v[1].contains("crate::d::D"),
-            "{}",
-            v[1]
-        );
-        assert!(
-            v[2].contains("src/a.rs:7") && v[2].contains("crate::b"),
-            "{}",
-            v[2]
+        assert_each(
+            &v,
+            &[
+                &["src/a.rs:4", "crate::d::self"],
+                &["src/a.rs:5", "crate::d::D"],
+                &["src/a.rs:7", "crate::b"],
+            ],
         );
     }
 
@@ -1203,16 +1202,12 @@ mod checker {
                 ("c/mod.rs", ""),
             ],
         );
-        assert_eq!(v.len(), 2, "{v:#?}");
-        assert!(
-            v[0].contains("src/c/mod.rs") && v[0].contains("add `c` to the ```layers t``` block"),
-            "{}",
-            v[0]
-        );
-        assert!(
-            v[1].contains("ARCHITECTURE.md:5") && v[1].contains("`zz`"),
-            "{}",
-            v[1]
+        assert_each(
+            &v,
+            &[
+                &["src/c/mod.rs", "add `c` to the ```layers t``` block"],
+                &["ARCHITECTURE.md:5", "`zz`"],
+            ],
         );
     }
 

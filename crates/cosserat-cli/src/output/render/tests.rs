@@ -35,48 +35,13 @@ fn render_tri(values: &[f64], style: &FieldStyle, opts: &RenderOptions) -> (RgbI
     render_mesh_with_stats(&TRI, &[[0, 1, 2]], Some((values, style)), &top_unit(), opts)
 }
 
-/// A subdivided octahedron projected onto the unit sphere (`levels` midpoint subdivisions).
-fn icosphere(levels: u32) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-    let mut pos: Vec<[f64; 3]> = vec![
-        [1.0, 0.0, 0.0],
-        [-1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, -1.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.0, 0.0, -1.0],
-    ];
-    // Counter-clockwise seen from outside.
-    let mut faces: Vec<[u32; 3]> = vec![
-        [0, 2, 4],
-        [2, 1, 4],
-        [1, 3, 4],
-        [3, 0, 4],
-        [2, 0, 5],
-        [1, 2, 5],
-        [3, 1, 5],
-        [0, 3, 5],
-    ];
-    for _ in 0..levels {
-        let mut mid = std::collections::HashMap::new();
-        let mut midpoint = |a: u32, b: u32, pos: &mut Vec<[f64; 3]>| -> u32 {
-            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                let (p, q) = (pos[a as usize], pos[b as usize]);
-                let m = [p[0] + q[0], p[1] + q[1], p[2] + q[2]];
-                let l = norm(m);
-                pos.push([m[0] / l, m[1] / l, m[2] / l]);
-                (pos.len() - 1) as u32
-            })
-        };
-        let mut next = Vec::with_capacity(faces.len() * 4);
-        for [a, b, c] in faces {
-            let ab = midpoint(a, b, &mut pos);
-            let bc = midpoint(b, c, &mut pos);
-            let ca = midpoint(c, a, &mut pos);
-            next.extend_from_slice(&[[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        faces = next;
-    }
-    (pos, faces)
+/// The library's unit icosphere with `levels` subdivisions (outward, counter-clockwise faces).
+fn icosphere(levels: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let g = cosserat::mesh::build::icosphere(levels, 1.0);
+    (
+        g.positions.iter().map(|p| [p.x, p.y, p.z]).collect(),
+        g.faces,
+    )
 }
 
 /// `<target dir>/render-figures/`, derived from the test executable's location
