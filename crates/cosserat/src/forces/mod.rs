@@ -54,7 +54,7 @@ pub use crate::constitutive::{EnergyDensity, VertexStress};
 use paper::PaperBuffers;
 use threads::ThreadChoice;
 use variational::kernel::variational_stress;
-use variational::{ChunkSummary, MembraneFace, Source, Sweep, SweepData, CHUNK};
+use variational::{ChunkSummary, MembraneFace, Outputs, Source, Sweep, SweepData, CHUNK};
 
 /// How internal forces are assembled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -308,7 +308,12 @@ impl InternalForces {
             source,
             split: self.split_timing,
         };
-        let p = sweep.run(parts, &mut self.acc, forces, &mut self.summaries);
+        let out = Outputs {
+            acc: &mut self.acc,
+            forces,
+            sums: &mut self.summaries,
+        };
+        let p = sweep.run(parts, out);
         if let Some(start) = start {
             let wall = start.elapsed();
             let part0 = p.kernel + p.scatter + p.faces + p.finish;

@@ -94,18 +94,17 @@ fn assert_vec(what: &str, got: &Vec3, want: &Vec3, tol: Real) {
 #[test]
 fn registry_names_order_and_domains() {
     let names: Vec<&str> = all_surfaces().iter().map(|s| s.name()).collect();
-    assert_eq!(
-        names,
-        [
-            "plane",
-            "saddle",
-            "paraboloid",
-            "cylinder",
-            "sphere",
-            "torus",
-            "flat-then-parabola"
-        ]
-    );
+    // The registry's order, each name as its own type reports it.
+    let own: [&dyn ParametricSurface; 7] = [
+        &Plane::default(),
+        &Saddle::default(),
+        &Paraboloid::default(),
+        &Cylinder::default(),
+        &SphereCap::default(),
+        &Torus::default(),
+        &FlatThenParabola::default(),
+    ];
+    assert_eq!(names, own.map(|s| s.name()));
     assert_eq!(names, SURFACE_NAMES);
     for name in SURFACE_NAMES {
         assert_eq!(surface_by_name(name).map(|s| s.name()), Some(name));

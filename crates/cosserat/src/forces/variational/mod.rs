@@ -28,7 +28,7 @@ use crate::constitutive::law::Moduli;
 use crate::diagnostics::vec_bytes;
 use crate::geometry::stencil::{JetOperator, Lanes};
 use crate::geometry::{RestVertex, VertexGeometry};
-use crate::math::{Mat2, Point3, Real};
+use crate::math::{Mat2, Point3, Real, Vec3};
 use std::time::Duration;
 
 /// Vertices per energy partial sum and per unit of the parts' boundaries.
@@ -220,6 +220,35 @@ pub(crate) struct Sweep<'a> {
     /// Run the kernel and the scatter of each CHUNK of sources one after the other, timed
     /// apart (a diagnostic for the stage breakdown: the same results, a little slower).
     pub split: bool,
+}
+
+/// What a sweep (or one part of it) writes: per vertex the accumulators `acc` (four lanes, see
+/// above) and the forces (N), per [`CHUNK`] vertices the summaries `sums`.
+pub(crate) struct Outputs<'a> {
+    pub acc: &'a mut [Lanes],
+    pub forces: &'a mut [Vec3],
+    pub sums: &'a mut [ChunkSummary],
+}
+
+impl<'a> Outputs<'a> {
+    /// The outputs of the first `m` vertices (a multiple of [`CHUNK`]) and of the rest.
+    fn split_at(self, m: usize) -> (Self, Self) {
+        let (acc0, acc1) = self.acc.split_at_mut(m);
+        let (forces0, forces1) = self.forces.split_at_mut(m);
+        let (sums0, sums1) = self.sums.split_at_mut(m / CHUNK);
+        (
+            Outputs {
+                acc: acc0,
+                forces: forces0,
+                sums: sums0,
+            },
+            Outputs {
+                acc: acc1,
+                forces: forces1,
+                sums: sums1,
+            },
+        )
+    }
 }
 
 /// The wall time of a part's phases (the first part's, for the stage breakdown).

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use super::kernel::variational_stress;
 use super::membrane::faces_into;
 use super::ChunkSummary;
-use super::{PhaseTimes, Source, Sweep, BLOCK, CHUNK};
+use super::{Outputs, PhaseTimes, Source, Sweep, BLOCK, CHUNK};
 use crate::constitutive::law::RestV;
 use crate::geometry::jet::{jet_geometry, JetGeom};
 use crate::geometry::stencil::Lanes;
@@ -27,37 +27,21 @@ impl Sweep<'_> {
     /// Runs the sweep in `parts` parts (1: on the calling thread; more: in parallel tasks):
     /// `acc` (four lanes per vertex, see the module doc), `forces` (N) and the chunk summaries
     /// `sums` (one per [`CHUNK`] vertices) are overwritten. Returns the phase times of part 0.
-    pub(crate) fn run(
-        &self,
-        parts: usize,
-        acc: &mut [Lanes],
-        forces: &mut [Vec3],
-        sums: &mut [ChunkSummary],
-    ) -> PhaseTimes {
-        let n = acc.len();
-        debug_assert!(forces.len() == n && sums.len() == n.div_ceil(CHUNK));
+    pub(crate) fn run(&self, parts: usize, out: Outputs<'_>) -> PhaseTimes {
+        let n = out.acc.len();
+        debug_assert!(out.forces.len() == n && out.sums.len() == n.div_ceil(CHUNK));
         let mut t = PhaseTimes::default();
-        self.parts(0, parts.max(1), parts.max(1), acc, forces, sums, &mut t);
+        self.parts(0, parts.max(1), parts.max(1), out, &mut t);
         t
     }
 
-    /// Parts `k0..k1` of `parts`, whose vertices `acc`, `forces` and chunks `sums` are, split
-    /// in halves joined in parallel.
-    #[allow(clippy::too_many_arguments)]
-    fn parts(
-        &self,
-        k0: usize,
-        k1: usize,
-        parts: usize,
-        acc: &mut [Lanes],
-        forces: &mut [Vec3],
-        sums: &mut [ChunkSummary],
-        t: &mut PhaseTimes,
-    ) {
+    /// Parts `k0..k1` of `parts`, whose vertices' outputs are `out`, split in halves joined
+    /// in parallel.
+    fn parts(&self, k0: usize, k1: usize, parts: usize, out: Outputs<'_>, t: &mut PhaseTimes) {
         let n = self.positions.len();
         if k1 - k0 == 1 {
             let (a, b) = (Self::bound(n, k0, parts), Self::bound(n, k1, parts));
-            let times = self.part(a, b, acc, forces, sums);
+            let times = self.part(a, b, out);
             if k0 == 0 {
                 *t = times;
             }
@@ -65,50 +49,31 @@ impl Sweep<'_> {
         }
         let mid = (k0 + k1) / 2;
         let (a, m) = (Self::bound(n, k0, parts), Self::bound(n, mid, parts));
-        let (acc0, acc1) = acc.split_at_mut(m - a);
-        let (f0, f1) = forces.split_at_mut(m - a);
-        let (s0, s1) = sums.split_at_mut((m - a) / CHUNK);
+        let (out0, out1) = out.split_at(m - a);
         let mut t1 = PhaseTimes::default();
         crate::parallel::join(
-            || self.parts(k0, mid, parts, acc0, f0, s0, t),
-            || self.parts(mid, k1, parts, acc1, f1, s1, &mut t1),
+            || self.parts(k0, mid, parts, out0, t),
+            || self.parts(mid, k1, parts, out1, &mut t1),
         );
     }
 
-    /// One part: the vertices `a..b` it owns, whose accumulators, forces and chunk summaries
-    /// are `acc`, `forces`, `sums`.
-    fn part(
-        &self,
-        a: usize,
-        b: usize,
-        acc: &mut [Lanes],
-        forces: &mut [Vec3],
-        sums: &mut [ChunkSummary],
-    ) -> PhaseTimes {
+    /// One part: the vertices `a..b` it owns, whose outputs are `out`.
+    fn part(&self, a: usize, b: usize, out: Outputs<'_>) -> PhaseTimes {
         if a >= b {
             return PhaseTimes::default();
         }
         #[cfg(target_arch = "x86_64")]
         if crate::parallel::has_avx() {
             // SAFETY: AVX and FMA were detected at run time.
-            return unsafe { self.part_avx(a, b, acc, forces, sums) };
+            return unsafe { self.part_avx(a, b, out) };
         }
-        self.part_lanes::<P4>(a, b, acc, forces, sums, |p, i| {
-            self.jet.apply_padded_portable(p, i)
-        })
+        self.part_lanes::<P4>(a, b, out, |p, i| self.jet.apply_padded_portable(p, i))
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx,fma")]
-    unsafe fn part_avx(
-        &self,
-        a: usize,
-        b: usize,
-        acc: &mut [Lanes],
-        forces: &mut [Vec3],
-        sums: &mut [ChunkSummary],
-    ) -> PhaseTimes {
-        self.part_lanes::<crate::simd::A4>(a, b, acc, forces, sums, |p, i| {
+    unsafe fn part_avx(&self, a: usize, b: usize, out: Outputs<'_>) -> PhaseTimes {
+        self.part_lanes::<crate::simd::A4>(a, b, out, |p, i| {
             // SAFETY: this function runs only where AVX and FMA were detected.
             unsafe { self.jet.apply_padded_intrinsics(p, i) }
         })
@@ -122,12 +87,11 @@ impl Sweep<'_> {
         &self,
         a: usize,
         b: usize,
-        acc: &mut [Lanes],
-        forces: &mut [Vec3],
-        sums: &mut [ChunkSummary],
+        out: Outputs<'_>,
         stencil_sums: impl Fn(&[Lanes], usize) -> [Lanes; 5],
     ) -> PhaseTimes {
         let t0 = Instant::now();
+        let Outputs { acc, forces, sums } = out;
         let d = self.data;
         let len = b - a;
         for x in acc.iter_mut() {
