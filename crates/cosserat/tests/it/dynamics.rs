@@ -6,7 +6,7 @@ use cosserat::material::CosseratMaterial;
 use cosserat::math::{Point3, Real, Vec2, Vec3};
 use cosserat::mesh::build::paper_grid;
 use cosserat::mesh::{Mesh, MeshTopology};
-use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation, TimeStep};
+use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation, Subject, TimeStep};
 use cosserat::{SimError, VertexId};
 
 fn sheet(n: usize) -> (Mesh, MaterialChart) {
@@ -494,4 +494,178 @@ fn the_stable_step_is_renewed_as_the_sheet_stiffens() {
     );
     assert!(most >= 2, "sub-stepped: {most}");
     assert!(sim.max_displacement() > 0.99, "the right edge moved by 1 m");
+}
+
+/// The time step lives behind `set_dt`, which re-checks it as construction does: above 0.9 ×
+/// the estimate it is refused (and the step is unchanged), at or below it is taken; a
+/// non-positive dt is refused.
+#[test]
+fn set_dt_rechecks_the_stable_estimate() {
+    let (mesh, chart) = sheet(8);
+    let pins = boundary_pins(&mesh.topology);
+    let mut sim =
+        Simulation::try_new(mesh, material(0.0), pins, vec![], &options(chart, 1e-9)).unwrap();
+    let crit = sim.critical_dt().unwrap();
+    let err = sim.set_dt(0.95 * crit).unwrap_err();
+    assert!(
+        matches!(err, SimError::TimeStepTooLarge { critical, .. } if critical == crit),
+        "{err}"
+    );
+    assert_eq!(sim.dt(), 1e-9);
+    sim.set_dt(0.5 * crit).unwrap();
+    assert_eq!(sim.dt(), 0.5 * crit);
+    assert!(matches!(
+        sim.set_dt(-1.0),
+        Err(SimError::InvalidTimeStep { dt }) if dt == -1.0
+    ));
+    assert_eq!(sim.dt(), 0.5 * crit);
+}
+
+/// `TimeStep::Stable` takes the fraction of the estimate, rounded down to m × 10^k with m in
+/// `NICE_MANTISSAS`; without an estimate it is a typed error, not a placeholder.
+#[test]
+fn a_stable_time_step_is_a_round_fraction_of_the_estimate() {
+    let (mesh, chart) = sheet(8);
+    let pins = boundary_pins(&mesh.topology);
+    let stable = SimOptions {
+        dt: TimeStep::Stable { fraction: 0.5 },
+        ..options(chart, 1.0)
+    };
+    let sim =
+        Simulation::try_new(mesh.clone(), material(0.0), pins.clone(), vec![], &stable).unwrap();
+    let (dt, half) = (sim.dt(), 0.5 * sim.critical_dt().unwrap());
+    assert!(
+        dt <= half && dt > 0.5 * half,
+        "dt {dt} for half the estimate {half}"
+    );
+    let k = dt.log10().floor();
+    let m = dt / 10f64.powf(k);
+    assert!(
+        cosserat::sim::NICE_MANTISSAS
+            .iter()
+            .any(|n| (m - n).abs() < 1e-9),
+        "{dt} = {m} × 10^{k}"
+    );
+    let unchecked = SimOptions {
+        skip_stability_check: true,
+        ..stable.clone()
+    };
+    let err = Simulation::try_new(
+        mesh.clone(),
+        material(0.0),
+        pins.clone(),
+        vec![],
+        &unchecked,
+    )
+    .unwrap_err();
+    assert!(matches!(err, SimError::NoStableEstimate { .. }), "{err}");
+    let bad = SimOptions {
+        dt: TimeStep::Stable { fraction: 1.5 },
+        ..stable
+    };
+    let err = Simulation::try_new(mesh, material(0.0), pins, vec![], &bad).unwrap_err();
+    assert!(matches!(err, SimError::NoStableEstimate { .. }), "{err}");
+}
+
+/// Setup errors name their subject by type: the pin group (index and name) or the load index,
+/// and `set_load` checks a replacement load as construction does.
+#[test]
+fn setup_errors_name_their_pin_group_or_load_by_index() {
+    let (mesh, chart) = sheet(4);
+    let n = mesh.topology.n_vertices();
+    let pins = vec![PinGroup {
+        name: "far".into(),
+        vertices: vec![VertexId(n as u32)],
+        motion: PinMotion::Fixed,
+    }];
+    let err = Simulation::try_new(
+        mesh.clone(),
+        material(0.0),
+        pins,
+        vec![],
+        &options(chart.clone(), 1e-9),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&err, SimError::VertexOutOfRange { subject: Subject::PinGroup { index: 0, name }, .. } if name == "far"),
+        "{err}"
+    );
+    let gravity = Load::Gravity {
+        acceleration: Vec3::new(0.0, 0.0, -9.81),
+    };
+    let bad = Load::Gravity {
+        acceleration: Vec3::new(0.0, Real::NAN, 0.0),
+    };
+    let err = Simulation::try_new(
+        mesh.clone(),
+        material(0.0),
+        vec![],
+        vec![gravity.clone(), bad.clone()],
+        &options(chart.clone(), 1e-9),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            SimError::InvalidParameter {
+                subject: Subject::Load { index: 1 },
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let mut sim = Simulation::try_new(
+        mesh,
+        material(0.0),
+        vec![],
+        vec![gravity.clone()],
+        &options(chart, 1e-9),
+    )
+    .unwrap();
+    let err = sim.set_load(0, bad).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            SimError::InvalidParameter {
+                subject: Subject::Load { index: 0 },
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert_eq!(sim.loads()[0], gravity);
+}
+
+/// Stage timings are one opt-in hook: off, the report's timings are zero; on, the stages of
+/// the default scheme are recorded; the results are bitwise the same either way.
+#[test]
+fn stage_timings_are_opt_in_and_change_no_result() {
+    let run = |timing: bool| {
+        let (mesh, chart) = sheet(8);
+        let pins = boundary_pins(&mesh.topology);
+        let loads = vec![Load::Gravity {
+            acceleration: Vec3::new(0.0, 0.0, -9.81),
+        }];
+        let mut sim =
+            Simulation::try_new(mesh, material(0.01), pins, loads, &options(chart, 1e-3)).unwrap();
+        sim.set_timing(timing);
+        let reports: Vec<_> = (0..5).map(|_| sim.step().unwrap()).collect();
+        let bits: Vec<u64> = sim
+            .state()
+            .positions
+            .iter()
+            .flat_map(|p| p.iter().map(|c| c.to_bits()).collect::<Vec<_>>())
+            .collect();
+        (reports, bits)
+    };
+    let (off, bits_off) = run(false);
+    let (on, bits_on) = run(true);
+    assert_eq!(bits_off, bits_on);
+    assert!(off
+        .iter()
+        .all(|r| r.timings == cosserat::diagnostics::StageTimings::default()));
+    assert!(on
+        .iter()
+        .all(|r| r.timings.geometry > std::time::Duration::ZERO
+            && r.timings.total() >= r.timings.geometry));
 }
