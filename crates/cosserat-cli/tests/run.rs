@@ -549,7 +549,7 @@ fn scenes_lists_every_builtin() {
     let list: Value = serde_json::from_slice(&o.stdout).unwrap();
     let list = list.as_array().unwrap();
     let names: Vec<&str> = list.iter().map(|e| e["name"].as_str().unwrap()).collect();
-    assert_eq!(names, common::BUILTIN_SCENES);
+    assert_eq!(names, common::names::BUILTIN_SCENES);
     for (k, e) in list.iter().enumerate() {
         assert_eq!(e["number"].as_u64(), Some(k as u64 + 1));
         assert!(e["description"].as_str().unwrap().len() > 20, "{e}");

@@ -5,9 +5,10 @@
 //! is compiled into this test binary directly.
 #![allow(dead_code, unused_imports)]
 
-mod common;
 #[path = "../src/input/mod.rs"]
 mod input;
+#[path = "common/names.rs"]
+mod names;
 #[path = "../src/scenes/mod.rs"]
 mod scenes;
 
@@ -264,7 +265,7 @@ fn defaults_are_filled_in_and_steps_follow_duration_over_dt() {
 #[test]
 fn every_builtin_parses_resolves_and_round_trips() {
     let names: Vec<&str> = BUILTINS.iter().map(|b| b.name).collect();
-    assert_eq!(names, common::BUILTIN_SCENES);
+    assert_eq!(names, names::BUILTIN_SCENES);
     for b in BUILTINS {
         let s = parse_scene(b.toml).unwrap_or_else(|e| panic!("{}: {e}", b.name));
         assert_eq!(s.name.as_deref(), Some(b.name));

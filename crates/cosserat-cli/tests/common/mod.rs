@@ -67,19 +67,8 @@ macro_rules! endian {
 }
 endian!(f64, f32, i32, u32, i16, u16, u8);
 
-/// The built-in scenes' names, in `cosserat scenes` order (numbers 1, 2, …).
-pub const BUILTIN_SCENES: [&str; 10] = [
-    "stretch-release",
-    "gravity-sag-a",
-    "gravity-sag-b",
-    "fig8",
-    "curtain",
-    "corner-hang",
-    "flag",
-    "free-fall",
-    "hole",
-    "shake",
-];
+#[path = "names.rs"]
+pub mod names;
 
 /// The library's SplitMix64 stream ([`cosserat::rng::SplitMix64`]) for reproducible
 /// mutation cases, with [`Rng::below`] by remainder (the reduction the seeded cases were

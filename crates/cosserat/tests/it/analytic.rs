@@ -96,7 +96,7 @@ fn registry_names_order_and_domains() {
     let names: Vec<&str> = all_surfaces().iter().map(|s| s.name()).collect();
     // The registry's order, each name as its own type reports it.
     let own: [&dyn ParametricSurface; 7] = [
-        &Plane::default(),
+        &Plane,
         &Saddle::default(),
         &Paraboloid::default(),
         &Cylinder::default(),
