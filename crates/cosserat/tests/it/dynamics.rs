@@ -604,16 +604,7 @@ fn setup_errors_name_their_pin_group_or_load_by_index() {
         &options(chart.clone(), 1e-9),
     )
     .unwrap_err();
-    assert!(
-        matches!(
-            err,
-            SimError::InvalidParameter {
-                subject: Subject::Load { index: 1 },
-                ..
-            }
-        ),
-        "{err}"
-    );
+    assert_eq!(load_index(&err), Some(1), "{err}");
     let mut sim = Simulation::try_new(
         mesh,
         material(0.0),
@@ -623,17 +614,19 @@ fn setup_errors_name_their_pin_group_or_load_by_index() {
     )
     .unwrap();
     let err = sim.set_load(0, bad).unwrap_err();
-    assert!(
-        matches!(
-            err,
-            SimError::InvalidParameter {
-                subject: Subject::Load { index: 0 },
-                ..
-            }
-        ),
-        "{err}"
-    );
+    assert_eq!(load_index(&err), Some(0), "{err}");
     assert_eq!(sim.loads()[0], gravity);
+}
+
+/// The load index an `InvalidParameter` error names, if it names a load.
+fn load_index(e: &SimError) -> Option<usize> {
+    match e {
+        SimError::InvalidParameter {
+            subject: Subject::Load { index },
+            ..
+        } => Some(*index),
+        _ => None,
+    }
 }
 
 /// Stage timings are one opt-in hook: off, the report's timings are zero; on, the stages of
