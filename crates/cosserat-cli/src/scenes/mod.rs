@@ -11,7 +11,7 @@
 //!
 //! A scene file has the tables `[mesh]` (required), `[material]`, `[[pins]]`, `[[loads]]`,
 //! `[time]` and `[output]`; every table rejects unknown keys, and every value is checked, so
-//! a mistake is reported as a [`SceneError`] with its key path
+//! a mistake is reported as a [`SceneError`](error::SceneError) with its key path
 //! (`material.density: must be > 0, got -1`). The built-in scenes in `builtin/*.toml` are
 //! complete, commented examples of the schema; a resolved scene (all defaults filled in, as
 //! written to `scene.toml` in a run folder) parses back to the same simulation.
