@@ -49,7 +49,8 @@ use crate::material::CosseratMaterial;
 use crate::math::{Point3, Real, Vec3};
 use crate::mesh::MeshTopology;
 
-pub use crate::constitutive::{EnergyDensity, VertexStress};
+use crate::constitutive::EnergyDensity;
+pub use crate::constitutive::VertexStress;
 
 use paper::PaperBuffers;
 use threads::ThreadChoice;
