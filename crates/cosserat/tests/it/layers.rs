@@ -35,6 +35,14 @@
 //! Bare paths (`estimator::X` in `geometry/mod.rs`) can only name a child module, an imported
 //! name (already counted at its `use`) or another crate, so they add nothing and are not followed.
 //! `src/bin/` would hold other crates and is not scanned. All violations are listed at once.
+//!
+//! Why a small lexer of its own rather than `syn`: the rule needs only the `crate::`/`super::`/
+//! `self::` paths and their line numbers, and it must also see the paths inside macro bodies
+//! (`macro_rules!` definitions and invocations, which `syn` leaves as unparsed token streams), so
+//! a token scan that skips comments and literals is the whole job; `syn` would add its `full` and
+//! `visit` features and `proc-macro2`'s `span-locations` and still need a token walk for macros.
+//! The lexer's corner cases (nested block comments, raw strings, lifetimes against char
+//! literals, grouped multi-line `use`) are pinned by the self-tests below.
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::fmt::Write as _;
