@@ -22,12 +22,6 @@ pub enum TimeStep {
     },
 }
 
-impl From<Real> for TimeStep {
-    fn from(dt: Real) -> Self {
-        Self::Fixed(dt)
-    }
-}
-
 /// Mantissas of automatic time steps.
 pub const NICE_MANTISSAS: [Real; 9] = [1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0];
 
