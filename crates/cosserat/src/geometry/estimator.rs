@@ -25,6 +25,7 @@ use super::error::ReferenceError;
 use super::frame::{minimal_rotation, Frame};
 use super::metric::Metric;
 use super::stencil::{
+    HessianRule,
     build_gradient_operator, build_jet_operator, ChartIncrements, GradientOperator, JetOperator,
     JetStencil, Lanes,
 };
@@ -63,6 +64,10 @@ pub struct EstimatorOptions {
     /// Batagelo–Wu frame edge t (§5.2) and the first of the paper's two a_α edges (§5.1).
     /// Default 0. Invariants must not depend on it (tested).
     pub reference_shift: usize,
+    /// Rule for the second derivatives r_,αβ of the jet set (default
+    /// [`HessianRule::DualCell`], which passes the bending patch test); ignored by the
+    /// paper's set.
+    pub hessian: HessianRule,
 }
 
 /// Everything estimated at one vertex.
@@ -235,7 +240,7 @@ impl Estimator {
             EstimatorKind::Jet => Ok(Self {
                 options,
                 jet: Some(
-                    build_jet_operator(topo, chart, options.stencil)
+                    build_jet_operator(topo, chart, options.stencil, options.hessian)
                         .map_err(singular("quadratic jet"))?,
                 ),
                 gradient: Some(

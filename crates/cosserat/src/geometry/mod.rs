@@ -9,6 +9,7 @@
 pub mod chart;
 pub mod christoffel;
 pub mod curvature;
+mod dual;
 mod error;
 pub mod estimator;
 pub mod frame;
@@ -29,4 +30,4 @@ pub use estimator::{
 pub use frame::Frame;
 pub use metric::Metric;
 pub use reference::{ReferenceGeometry, RestGeometry, RestVertex};
-pub use stencil::JetStencil;
+pub use stencil::{HessianRule, JetStencil};

@@ -12,6 +12,8 @@ use crate::ids::VertexId;
 use crate::math::{Real, Vec2};
 use crate::mesh::MeshTopology;
 
+pub use super::dual::HessianRule;
+
 type Mat5 = SMatrix<Real, 5, 5>;
 type Vec5 = SVector<Real, 5>;
 
@@ -132,6 +134,32 @@ impl<const K: usize> Operator<K> {
                     .iter()
                     .zip(dx)
                     .all(|(a, b)| (a.x - b.x).abs() <= tol && (a.y - b.y).abs() <= tol)
+        })
+    }
+
+    /// A table built for increments within 2⁻⁴⁰ h of `dx` whose weights also agree with `w`
+    /// to within 2⁻⁴⁰ of the largest weight of each row, if any.
+    fn find_table_matching(&self, dx: &[Vec2], w: &[[Real; K]]) -> Option<u32> {
+        let key = StencilKey::new(dx)?;
+        let h = rms_length(dx);
+        let tol = h * Real::powi(2.0, -40);
+        let mut scale = [0.0 as Real; K];
+        for r in w {
+            for k in 0..K {
+                scale[k] = scale[k].max(r[k].abs());
+            }
+        }
+        self.index.get(&key)?.iter().copied().find(|&t| {
+            let other = &self.table_increments[t as usize];
+            let rows = self.table_rows(t as usize);
+            other.len() == dx.len()
+                && other
+                    .iter()
+                    .zip(dx)
+                    .all(|(a, b)| (a.x - b.x).abs() <= tol && (a.y - b.y).abs() <= tol)
+                && rows.iter().zip(w).all(|(a, b)| {
+                    (0..K).all(|k| (a[k] - b[k]).abs() <= scale[k] * Real::powi(2.0, -40))
+                })
         })
     }
 
@@ -417,6 +445,43 @@ pub fn gradient_weights(dx: &[Vec2]) -> Option<Vec<[Real; 2]>> {
 /// # Errors
 /// The first vertex whose four-ring fit is still singular, with its stencil size.
 pub fn build_jet_operator(
+    topo: &MeshTopology,
+    chart: &impl ChartIncrements,
+    stencil: JetStencil,
+    hessian: HessianRule,
+) -> Result<JetOperator, (VertexId, usize)> {
+    match hessian {
+        HessianRule::Jet => build_point_jet(topo, chart, stencil),
+        HessianRule::DualCell => build_dual_cell(topo, chart),
+    }
+}
+
+/// The dual-cell operator ([`super::dual`]): all five rows as cell averages of face fits,
+/// over each cell's stencil. Tables are shared between vertices whose increments and weights
+/// both agree (see [`Operator`]).
+///
+/// # Errors
+/// The first vertex whose cell has a singular face fit, with its valence.
+fn build_dual_cell(
+    topo: &MeshTopology,
+    chart: &impl ChartIncrements,
+) -> Result<JetOperator, (VertexId, usize)> {
+    let boundary = super::dual::boundary_edges(topo);
+    let n = topo.n_vertices();
+    let mut op = Operator::with_capacity(n);
+    for i in 0..n {
+        let v = VertexId(i as u32);
+        let (ids, rows, _) = super::dual::dual_hessian(topo, |a, b| chart.dx(a, b), &boundary, i)
+            .ok_or((v, topo.valence(v)))?;
+        let dx: Vec<Vec2> = ids.iter().map(|j| chart.dx(i, j.idx())).collect();
+        let table = op.find_table_matching(&dx, &rows);
+        op.push_vertex(ids, &dx, table, rows);
+    }
+    Ok(op.finish())
+}
+
+/// The point-jet operator (all five rows from the quadratic fit at the vertex).
+fn build_point_jet(
     topo: &MeshTopology,
     chart: &impl ChartIncrements,
     stencil: JetStencil,

@@ -34,6 +34,7 @@ impl Setup {
             kind,
             stencil,
             reference_shift: 0,
+            ..EstimatorOptions::default()
         };
         let reference = ReferenceGeometry::new(&topo, positions, &chart, options).unwrap();
         let forces = InternalForces::new(&topo, &reference, scheme).unwrap();
@@ -419,6 +420,19 @@ fn print_soft_mode() {
     let free: Vec<bool> = d.iter().map(|&x| x > 0).collect();
     let rest = s.rest();
     let k = stiffness(&mut s, &rest, &free);
+    let k = if std::env::var("ZBLOCK").is_ok() {
+        // Embed the z block back in 3×3 (x, y rows zero) for the printout below.
+        let zb = z_block(&k);
+        let mut e = nalgebra::DMatrix::<Real>::identity(k.nrows(), k.ncols()) * 1e6;
+        for a in 0..zb.nrows() {
+            for b in 0..zb.ncols() {
+                e[(3 * a + 2, 3 * b + 2)] = zb[(a, b)];
+            }
+        }
+        e
+    } else {
+        k
+    };
     let ks = (&k + k.transpose()) * 0.5;
     let eig = nalgebra::SymmetricEigen::new(ks);
     let mut idx: Vec<usize> = (0..eig.eigenvalues.len()).collect();
