@@ -15,7 +15,7 @@
 
 use crate::forces::{ForceScheme, InternalForces};
 use crate::geometry::{
-    EstimatorKind, EstimatorOptions, MaterialChart, ReferenceGeometry, StepGeometry,
+    EstimatorKind, EstimatorOptions, HessianRule, MaterialChart, ReferenceGeometry, StepGeometry,
 };
 use crate::material::CosseratMaterial;
 use crate::math::{Point3, Real, Vec2, Vec3};
@@ -126,6 +126,17 @@ fn solve_bending(
 /// the centre and compared with the Navier series there).
 #[must_use]
 pub fn simply_supported_plate(n: usize, irregular: bool) -> StaticResult {
+    simply_supported_plate_with(n, irregular, HessianRule::default())
+}
+
+/// [`simply_supported_plate`] with the second-derivative rule `hessian` (to compare the point
+/// jet with the default dual-cell operator).
+#[must_use]
+pub fn simply_supported_plate_with(
+    n: usize,
+    irregular: bool,
+    hessian: HessianRule,
+) -> StaticResult {
     let material = CosseratMaterial::try_new(1.0, 1.0, 0.0).expect("valid material");
     let (lo, hi) = (Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
     let mesh = if irregular {
@@ -135,8 +146,11 @@ pub fn simply_supported_plate(n: usize, irregular: bool) -> StaticResult {
     };
     let topo = MeshTopology::from_faces(mesh.positions.len(), &mesh.faces).expect("valid");
     let free: Vec<bool> = topo.boundary_distance().iter().map(|&d| d > 0).collect();
-    let (w, iterations, residual) =
-        solve_bending(&mesh, &material, &free, 1.0, EstimatorOptions::default());
+    let options = EstimatorOptions {
+        hessian,
+        ..EstimatorOptions::default()
+    };
+    let (w, iterations, residual) = solve_bending(&mesh, &material, &free, 1.0, options);
     let c = nearest_vertex(&mesh.positions, Point3::new(0.5, 0.5, 0.0));
     let d = material.bending_stiffness();
     let p = mesh.positions[c];

@@ -210,6 +210,7 @@ pub fn build_scene(
                 StencilArg::Adaptive => JetStencil::Adaptive,
             },
             reference_shift: 0,
+            ..EstimatorOptions::default()
         },
         scheme,
         dt: TimeStep::Fixed(dt),

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use cosserat::analytic::{all_surfaces, surface_by_name, ParametricSurface};
-use cosserat::geometry::{EstimatorKind, EstimatorOptions, JetStencil};
+use cosserat::geometry::{EstimatorKind, EstimatorOptions, HessianRule, JetStencil};
 use cosserat::validation::{
     covariant_case, observed_order, run_case, CaseResult, CovariantCase, MeshKind,
 };
@@ -172,6 +172,7 @@ pub fn run_all(args: &ValidateArgs) -> anyhow::Result<Vec<(CaseResult, CaseJson)
                             StencilArg::TwoRing => JetStencil::TwoRing,
                         },
                         reference_shift: 0,
+                        hessian: HessianRule::Jet,
                     };
                     let c = run_case(s.as_ref(), mesh, n, options).with_context(|| {
                         format!("case {} / {} / {} / {n}", s.name(), mesh.name(), est.name())

@@ -237,7 +237,8 @@ pub(crate) fn dual_hessian(
     let mut acc: HashMap<u32, [Real; 6]> = HashMap::new();
     let mut order: Vec<VertexId> = Vec::new();
     let mut area = 0.0;
-    let is_boundary_edge = |a: VertexId, b: VertexId| boundary.contains(&(a.0.min(b.0), a.0.max(b.0)));
+    let is_boundary_edge =
+        |a: VertexId, b: VertexId| boundary.contains(&(a.0.min(b.0), a.0.max(b.0)));
     for &f in topo.vertex_faces(v) {
         let corners = topo.faces()[f.idx()];
         // Rotate so that corners[0] = i.
@@ -276,8 +277,10 @@ pub(crate) fn dual_hessian(
         // The pieces of ∂C_i in f: start, end and a vector pointing out of the cell.
         // A mesh-boundary half edge's outside is away from the face's centroid g.
         let g = (pi + pj + pk) / 3.0;
-        let mut pieces: Vec<(Vec2, Vec2, Vec2)> =
-            vec![(mij, pf, pj - 0.5 * (mij + pf)), (pf, mik, pk - 0.5 * (pf + mik))];
+        let mut pieces: Vec<(Vec2, Vec2, Vec2)> = vec![
+            (mij, pf, pj - 0.5 * (mij + pf)),
+            (pf, mik, pk - 0.5 * (pf + mik)),
+        ];
         if is_boundary_edge(v, j) {
             pieces.push((pi, mij, 0.5 * mij - g));
         }

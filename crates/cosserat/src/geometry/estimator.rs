@@ -25,9 +25,8 @@ use super::error::ReferenceError;
 use super::frame::{minimal_rotation, Frame};
 use super::metric::Metric;
 use super::stencil::{
-    HessianRule,
-    build_gradient_operator, build_jet_operator, ChartIncrements, GradientOperator, JetOperator,
-    JetStencil, Lanes,
+    build_gradient_operator, build_jet_operator, ChartIncrements, GradientOperator, HessianRule,
+    JetOperator, JetStencil, Lanes,
 };
 use crate::diagnostics::{self, vec_bytes, Stage};
 use crate::parallel::par_for_each;

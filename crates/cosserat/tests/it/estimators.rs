@@ -3,8 +3,8 @@
 
 use cosserat::analytic::{surface_by_name, ParametricSurface};
 use cosserat::geometry::{
-    gaussian_curvature, mean_curvature, principal_at, EstimatorKind, EstimatorOptions, JetStencil,
-    MaterialChart, ReferenceGeometry,
+    gaussian_curvature, mean_curvature, principal_at, EstimatorKind, EstimatorOptions, HessianRule,
+    JetStencil, MaterialChart, ReferenceGeometry,
 };
 use cosserat::math::{Point3, Real, Vec3};
 use cosserat::mesh::build::{icosphere, torus};
@@ -22,6 +22,21 @@ fn case(name: &str, mesh: MeshKind, n: usize, est: EstimatorKind) -> CaseResult 
         n,
         EstimatorOptions {
             kind: est,
+            hessian: HessianRule::Jet,
+            ..EstimatorOptions::default()
+        },
+    )
+    .expect("case runs")
+}
+
+/// [`case`] with the dual-cell operator (the simulation's default).
+fn dual_case(name: &str, mesh: MeshKind, n: usize) -> CaseResult {
+    run_case(
+        surface(name).as_ref(),
+        mesh,
+        n,
+        EstimatorOptions {
+            hessian: HessianRule::DualCell,
             ..EstimatorOptions::default()
         },
     )
@@ -29,9 +44,9 @@ fn case(name: &str, mesh: MeshKind, n: usize, est: EstimatorKind) -> CaseResult 
 }
 
 /// The paper's 20×20 figures as a ceiling (Fig. 3: metric ≤ 0.0065, curvature ≤ 0.09) on the
-/// saddle z = u² − v², for the default estimator on the paper's grid, everywhere.
+/// saddle z = u² − v², for the point jet on the paper's grid, everywhere.
 #[test]
-fn saddle_20_meets_the_papers_figures_with_the_default_estimator() {
+fn saddle_20_meets_the_papers_figures_with_the_point_jet() {
     for mesh in [MeshKind::Grid, MeshKind::Irregular] {
         let c = case("saddle", mesh, 20, EstimatorKind::Jet);
         // The jet reproduces quadratics exactly, so the saddle is exact up to round-off.
@@ -131,6 +146,42 @@ fn total_curvature(positions: &[Point3], faces: &[[u32; 3]], shift: usize) -> Re
         .zip(&r.rest_areas)
         .map(|(g, a)| gaussian_curvature(&g.metric, &g.curvature) * a)
         .sum()
+}
+
+/// The dual-cell operator as a pointwise estimator (it is a cell average: exact for the second
+/// derivatives of a quadratic, but its tangents are the cell's mean, so a_αβ and b_αβ are O(h)
+/// at boundary vertices and on irregular meshes). Measured max errors (metric / curvature,
+/// interior), n = 20 → 40 → 80: grid sphere 4.2e-3 → 1.1e-3 → 2.6e-4 / 3.3e-3 → 8.3e-4 →
+/// 2.1e-4; irregular sphere 2.9e-2 → 1.7e-2 → 1.2e-2 / 2.4e-2 → 1.5e-2 → 9.6e-3; saddle
+/// interior on the grid exact (≤ 2e-13).
+#[test]
+fn dual_cell_orders() {
+    for mesh in [MeshKind::Grid, MeshKind::Irregular] {
+        let e = errs(&dual_case("saddle", mesh, 20));
+        if mesh == MeshKind::Grid {
+            // Symmetric cells: the cell mean of a linear gradient is its value at the vertex.
+            assert!(e[1] < 1e-12 && e[3] < 1e-12, "saddle grid interior {e:?}");
+        }
+    }
+    for name in ["sphere", "torus", "cylinder"] {
+        let fine = errs(&dual_case(name, MeshKind::Grid, 80));
+        let coarse = errs(&dual_case(name, MeshKind::Grid, 40));
+        let p: Vec<Real> = (0..6).map(|k| observed_order(coarse[k], fine[k])).collect();
+        assert!(
+            p[1] > 1.9 && p[3] > 1.9,
+            "{name} grid interior orders {p:?}"
+        );
+        assert!(
+            p[0] > 0.9 && p[2] > 0.9,
+            "{name} grid boundary orders {p:?}"
+        );
+        let fine = errs(&dual_case(name, MeshKind::Irregular, 80));
+        let coarse = errs(&dual_case(name, MeshKind::Irregular, 20));
+        let p: Vec<Real> = (0..6)
+            .map(|k| observed_order(coarse[k], fine[k]) / 2.0)
+            .collect();
+        assert!(p[1] > 0.5 && p[3] > 0.5, "{name} irregular orders {p:?}");
+    }
 }
 
 #[test]
@@ -406,6 +457,7 @@ fn print_gauss_bonnet() {
 fn covariant(name: &str, mesh: MeshKind, n: usize, kind: EstimatorKind) -> Real {
     let options = EstimatorOptions {
         kind,
+        hessian: HessianRule::Jet,
         ..EstimatorOptions::default()
     };
     covariant_case(surface(name).as_ref(), mesh, n, options)

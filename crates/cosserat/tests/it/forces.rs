@@ -161,13 +161,17 @@ fn variational_forces_are_the_exact_negative_energy_gradient() {
             let fd = (s.eval(&plus).0 - s.eval(&minus).0) / (2.0 * eps);
             errs.push(((fd - analytic) / analytic).abs());
         }
+        // Measured (dual-cell operator, grid): 1.35, 1.4e-2, 1.4e-4, 1.4e-6, 1.4e-8: the
+        // central difference's own O(ε²) error, falling 100× per decade down to ε = 1e-6, so
+        // the forces are the energy's gradient to well below that.
         let best = errs.iter().cloned().fold(Real::INFINITY, Real::min);
-        assert!(best < 1e-8, "grid={grid}: relative errors {errs:?}");
-        // O(ε²) regime: 1e-2 → 1e-3 drops the error by about 100×.
-        assert!(
-            errs[0] / errs[1] > 50.0,
-            "grid={grid}: no O(eps^2) drop: {errs:?}"
-        );
+        assert!(best < 1e-7, "grid={grid}: relative errors {errs:?}");
+        for k in 0..3 {
+            assert!(
+                errs[k] / errs[k + 1] > 50.0,
+                "grid={grid}: no O(eps^2) drop at {k}: {errs:?}"
+            );
+        }
     }
 }
 
@@ -313,8 +317,9 @@ pub fn spectrum(k: &nalgebra::DMatrix<Real>) -> (Real, Real, Real) {
 ///
 /// Measured (ζ = ξ = 1, φ = 0): the variational scheme's smallest eigenvalue is 0.258 (SS) and
 /// 0.370 (clamped) on the grid, 0.255 / 0.376 on the irregular mesh, all in-plane; its bending
-/// block's smallest is 7.3 (two-ring stencils) against the continuum 4π⁴D h² = 8.1; the
-/// asymmetry ‖K − Kᵀ‖/‖K‖ is at the finite-difference noise level (≤ 7e-11). The paper's
+/// block's smallest is 7.91 (grid) and 7.90 (irregular) with the dual-cell operator against the
+/// continuum 4π⁴D h² = 8.12 (the point jet: 7.3); the asymmetry ‖K − Kᵀ‖/‖K‖ is at the
+/// finite-difference noise level (≤ 4e-11). The paper's
 /// divergence scheme has eigenvalues with negative real part down to −35.8 (SS, grid) and −42.5
 /// (SS, irregular), i.e. modes that grow at any dt, and an asymmetry of 0.49 / 0.84.
 #[test]
@@ -344,8 +349,11 @@ fn plate_stiffness_spectrum() {
             if rings == 0 {
                 // Lowest SS bending eigenvalue against the continuum 4π⁴ D h² (D = 3ξ, h = 1/12).
                 let continuum = 4.0 * std::f64::consts::PI.powi(4) * 3.0 / 144.0;
+                // Measured: −2.6 % (grid), −2.7 % (irregular) with the dual-cell operator.
+                // (A plain least-squares face fit instead of the corner-interpolating one had a
+                // sub-lattice mode at −58 %: this bound is what caught it.)
                 assert!(
-                    (bend_min / continuum - 1.0).abs() < 0.15,
+                    (bend_min / continuum - 1.0).abs() < 0.05,
                     "bending {bend_min} vs {continuum}"
                 );
             }
