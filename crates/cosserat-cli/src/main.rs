@@ -23,6 +23,9 @@ enum Command {
     Bench(cmd::bench::BenchArgs),
     /// Estimator errors against exact surfaces (paper §6.1, Fig. 3).
     Validate(cmd::validate::ValidateArgs),
+    /// Verification cases (patch tests, plates, membranes, cantilever) with errors, observed
+    /// orders and gates.
+    Verify(cmd::verify::VerifyArgs),
     /// Regenerate the paper's results section (Figs 3–8, Table 1) into a Markdown report.
     Paper(cmd::paper::PaperArgs),
     /// List the built-in scenes.
@@ -36,6 +39,7 @@ fn main() -> anyhow::Result<()> {
     match cli.command {
         Command::Inspect(args) => cmd::inspect::run(&args),
         Command::Validate(a) => cmd::validate::run(&a),
+        Command::Verify(a) => cmd::verify::run(&a),
         Command::Paper(a) => cmd::paper::run(&a),
         Command::Scenes(a) => cmd::scenes::run(&a),
         Command::Run(a) => cmd::run::run(&a),

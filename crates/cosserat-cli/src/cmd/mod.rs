@@ -7,3 +7,4 @@ pub mod paper;
 pub mod run;
 pub mod scenes;
 pub mod validate;
+pub mod verify;

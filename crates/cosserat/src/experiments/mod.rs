@@ -12,13 +12,16 @@
 //! * [`cantilever_strip`]: a strip of span L clamped at its root by fixing the root row and a
 //!   ghost row at x = −h, all other edges free, under its own weight. Reference for cylindrical
 //!   bending w_tip = q L⁴/(8D); a narrow strip follows the beam value 9/8 of that (ν = 1/3).
+//! * [`verify`]: the cases of `cosserat verify` (patch tests, plates, membrane, cantilever) at
+//!   several resolutions, with errors, observed orders and gates.
 
-use crate::forces::{ForceScheme, InternalForces};
-use crate::geometry::{
-    EstimatorKind, EstimatorOptions, MaterialChart, ReferenceGeometry, StepGeometry,
-};
+mod solver;
+pub mod verify;
+
+use self::solver::Discretization;
+use crate::geometry::{EstimatorKind, EstimatorOptions};
 use crate::material::CosseratMaterial;
-use crate::math::{Point3, Real, Vec2, Vec3};
+use crate::math::{Point3, Real, Vec2};
 use crate::mesh::build::{irregular_square, paper_grid, GeneratedMesh};
 use crate::mesh::MeshTopology;
 
@@ -43,7 +46,8 @@ pub struct StaticResult {
     pub residual: Real,
 }
 
-/// Solves K w = q on the free z degrees of freedom by conjugate gradients with a matrix-free K.
+/// Solves K w = q on the free z degrees of freedom by conjugate gradients with a matrix-free K
+/// (see [`solver`]), for a uniform load `load_per_area` (N/m²) lumped as q A_i.
 fn solve_bending(
     mesh: &GeneratedMesh,
     material: &CosseratMaterial,
@@ -51,73 +55,15 @@ fn solve_bending(
     load_per_area: Real,
     options: EstimatorOptions,
 ) -> (Vec<Real>, usize, Real) {
-    let n = mesh.positions.len();
-    let topo = MeshTopology::from_faces(n, &mesh.faces).expect("generated mesh is valid");
-    let chart = MaterialChart::Global(mesh.material.clone().expect("flat generator has a chart"));
-    let reference = ReferenceGeometry::new(&topo, &mesh.positions, &chart, options)
-        .expect("estimators on a generated mesh");
-    let mut internal =
-        InternalForces::new(&topo, &reference, ForceScheme::Variational).expect("jet estimators");
-    let mut geom = StepGeometry::default();
-    let mut forces = vec![Vec3::zeros(); n];
-    let mut x = mesh.positions.clone();
-    let scale = reference.rest_areas.iter().map(|a| a.sqrt()).sum::<Real>() / n as Real;
-    let eps = 1e-4 * scale;
-    let mut apply = |v: &[Real], out: &mut [Real]| {
-        let mut fp = vec![0.0; n];
-        for sign in [1.0, -1.0] {
-            for i in 0..n {
-                x[i] = mesh.positions[i] + Vec3::z() * (sign * eps * v[i]);
-            }
-            reference.estimator.update(&topo, &x, &mut geom);
-            internal.compute(&reference, material, &geom, &x, &mut forces);
-            for i in 0..n {
-                if sign > 0.0 {
-                    fp[i] = forces[i].z;
-                } else {
-                    out[i] = if free[i] {
-                        -(fp[i] - forces[i].z) / (2.0 * eps)
-                    } else {
-                        0.0
-                    };
-                }
-            }
-        }
-    };
-    let b: Vec<Real> = (0..n)
-        .map(|i| {
-            if free[i] {
-                load_per_area * reference.rest_areas[i]
-            } else {
-                0.0
-            }
-        })
+    let mut disc = Discretization::new(mesh, options);
+    let b: Vec<Real> = disc
+        .reference
+        .rest_areas
+        .iter()
+        .map(|a| load_per_area * a)
         .collect();
-    let dot = |a: &[Real], b: &[Real]| a.iter().zip(b).map(|(x, y)| x * y).sum::<Real>();
-    let bnorm = dot(&b, &b).sqrt();
-    let mut w = vec![0.0; n];
-    let mut r = b.clone();
-    let mut p = r.clone();
-    let mut kp = vec![0.0; n];
-    let mut rr = dot(&r, &r);
-    let max_iter = 20 * n;
-    let mut it = 0;
-    while it < max_iter && rr.sqrt() > 1e-10 * bnorm {
-        apply(&p, &mut kp);
-        let alpha = rr / dot(&p, &kp);
-        for i in 0..n {
-            w[i] += alpha * p[i];
-            r[i] -= alpha * kp[i];
-        }
-        let rr_new = dot(&r, &r);
-        let beta = rr_new / rr;
-        rr = rr_new;
-        for i in 0..n {
-            p[i] = r[i] + beta * p[i];
-        }
-        it += 1;
-    }
-    (w, it, rr.sqrt() / bnorm)
+    let s = disc.solve_z(material, &mesh.positions, free, &b);
+    (s.w, s.iterations, s.residual)
 }
 
 /// A1: centre deflection of the simply supported unit square (a = 1) under a uniform load q = 1
