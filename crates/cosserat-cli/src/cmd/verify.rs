@@ -7,7 +7,7 @@
 //! `--json` prints the same as JSON (one object per case with its rows and gate); `--quick` runs
 //! the CI-sized levels. The exit status is 0 whatever the verdicts (the verdicts are the output).
 
-use cosserat::experiments::verify::{run_all, Case, Levels, Row};
+use cosserat::experiments::verify::{run_all_with, Case, ErrorKind, Levels, Row};
 use serde::Serialize;
 
 /// Arguments of `cosserat verify`.
@@ -55,6 +55,7 @@ pub struct CaseJson {
     error_kind: &'static str,
     gate: GateJson,
     pass: bool,
+    wall_s: f64,
     rows: Vec<RowJson>,
 }
 
@@ -76,6 +77,7 @@ impl CaseJson {
                 text: c.gate.describe(),
             },
             pass: c.pass,
+            wall_s: c.wall_s,
             rows: c
                 .rows
                 .iter()
@@ -106,15 +108,18 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     } else {
         Levels::full()
     };
-    let cases = run_all(&levels);
     if args.json {
+        let cases = run_all_with(&levels, |_| {});
         let list: Vec<CaseJson> = cases.iter().map(CaseJson::new).collect();
         println!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({ "cases": list }))?
         );
     } else {
-        print_table(&cases);
+        print_header();
+        let cases = run_all_with(&levels, print_case);
+        let passed = cases.iter().filter(|c| c.pass).count();
+        println!("{passed} of {} cases pass", cases.len());
     }
     Ok(())
 }
@@ -126,56 +131,57 @@ fn opt(x: Option<f64>, width: usize, prec: usize) -> String {
     }
 }
 
-fn print_table(cases: &[Case]) {
+fn print_header() {
     println!(
         "{:<11} {:<9} {:>4} {:>7} {:>12} {:>12} {:>10} {:>6} {:>8}  gate",
         "case", "mesh", "n", "verts", "reference", "measured", "error", "p", "resid"
     );
-    for c in cases {
+}
+
+/// Prints one case: a heading line, its rows and its verdict.
+fn print_case(c: &Case) {
+    println!(
+        "# {} — {}: {} [{}; {} error]  {}",
+        c.id,
+        c.title,
+        c.quantity,
+        c.note,
+        c.error_kind.name(),
+        c.gate.describe()
+    );
+    for r in &c.rows {
+        let err = match c.error_kind {
+            ErrorKind::Relative => {
+                format!("{:>+9.3}%", 100.0 * r.error)
+            }
+            ErrorKind::Absolute => {
+                format!("{:>10.2e}", r.error)
+            }
+        };
+        let verdict = match r.pass {
+            Some(true) => "PASS",
+            Some(false) => "FAIL",
+            None => "-",
+        };
         println!(
-            "# {} — {}: {} [{}; {} error]  {}",
+            "{:<11} {:<9} {:>4} {:>7} {:>12.5e} {:>12.5e} {} {} {}  {}",
             c.id,
-            c.title,
-            c.quantity,
-            c.note,
-            c.error_kind.name(),
-            c.gate.describe()
-        );
-        for r in &c.rows {
-            let err = match c.error_kind {
-                cosserat::experiments::verify::ErrorKind::Relative => {
-                    format!("{:>+9.3}%", 100.0 * r.error)
-                }
-                cosserat::experiments::verify::ErrorKind::Absolute => {
-                    format!("{:>10.2e}", r.error)
-                }
-            };
-            let verdict = match r.pass {
-                Some(true) => "PASS",
-                Some(false) => "FAIL",
-                None => "-",
-            };
-            println!(
-                "{:<11} {:<9} {:>4} {:>7} {:>12.5e} {:>12.5e} {} {} {}  {}",
-                c.id,
-                r.mesh,
-                r.n,
-                r.vertices,
-                r.reference,
-                r.measured,
-                err,
-                opt(r.order, 6, 2),
-                r.residual
-                    .map_or_else(|| format!("{:>8}", "-"), |x| format!("{x:>8.1e}")),
-                verdict
-            );
-        }
-        println!(
-            "{:<11} {}",
-            c.id,
-            if c.pass { "case PASS" } else { "case FAIL" }
+            r.mesh,
+            r.n,
+            r.vertices,
+            r.reference,
+            r.measured,
+            err,
+            opt(r.order, 6, 2),
+            r.residual
+                .map_or_else(|| format!("{:>8}", "-"), |x| format!("{x:>8.1e}")),
+            verdict
         );
     }
-    let passed = cases.iter().filter(|c| c.pass).count();
-    println!("{passed} of {} cases pass", cases.len());
+    println!(
+        "{:<11} {} ({:.1} s)",
+        c.id,
+        if c.pass { "case PASS" } else { "case FAIL" },
+        c.wall_s
+    );
 }

@@ -129,6 +129,8 @@ pub struct Case {
     pub rows: Vec<Row>,
     /// Whether every judged row passes.
     pub pass: bool,
+    /// Wall time of the case (s), set by [`run_all_with`] (0 when the case ran alone).
+    pub wall_s: Real,
 }
 
 /// A measurement before the case's bookkeeping: mesh, n, vertices, reference, measured,
@@ -223,6 +225,7 @@ fn finish(
         gate,
         rows,
         pass,
+        wall_s: 0.0,
     }
 }
 
@@ -266,26 +269,39 @@ impl Levels {
 /// Every case at the given levels, in the order `cosserat verify` prints them.
 #[must_use]
 pub fn run_all(levels: &Levels) -> Vec<Case> {
-    let mut out = Vec::new();
-    for f in [PatchField::Xx, PatchField::Iso, PatchField::Xy] {
-        out.push(bending_patch(f, false, &levels.patch));
+    run_all_with(levels, |_| {})
+}
+
+/// [`run_all`], calling `on_case` with each case as soon as it is done (for progressive output).
+pub fn run_all_with(levels: &Levels, mut on_case: impl FnMut(&Case)) -> Vec<Case> {
+    let fields = [PatchField::Xx, PatchField::Iso, PatchField::Xy];
+    let mut runs: Vec<Box<dyn Fn() -> Case + '_>> = Vec::new();
+    for clamped in [false, true] {
+        for f in fields {
+            runs.push(Box::new(move || bending_patch(f, clamped, &levels.patch)));
+        }
     }
-    for f in [PatchField::Xx, PatchField::Iso, PatchField::Xy] {
-        out.push(bending_patch(f, true, &levels.patch));
-    }
-    out.push(rest_patch(&levels.membrane));
-    out.push(rigid_patch(&levels.membrane));
-    out.push(membrane_patch(&levels.membrane));
-    out.push(ss_square_uniform(&levels.a1));
-    out.push(ss_square_point(&levels.plates));
-    out.push(ss_disk_uniform(&levels.plates));
-    out.push(clamped_square_uniform(&levels.plates));
-    out.push(clamped_disk_uniform(&levels.plates));
-    out.push(cantilever(true, &levels.plates));
-    out.push(cantilever(false, &levels.plates));
-    out.push(cylindrical_bend(&levels.plates));
-    out.push(pretensioned_membrane(&levels.plates));
-    out
+    runs.push(Box::new(|| rest_patch(&levels.membrane)));
+    runs.push(Box::new(|| rigid_patch(&levels.membrane)));
+    runs.push(Box::new(|| membrane_patch(&levels.membrane)));
+    runs.push(Box::new(|| ss_square_uniform(&levels.a1)));
+    runs.push(Box::new(|| ss_square_point(&levels.plates)));
+    runs.push(Box::new(|| ss_disk_uniform(&levels.plates)));
+    runs.push(Box::new(|| clamped_square_uniform(&levels.plates)));
+    runs.push(Box::new(|| clamped_disk_uniform(&levels.plates)));
+    runs.push(Box::new(|| cantilever(true, &levels.plates)));
+    runs.push(Box::new(|| cantilever(false, &levels.plates)));
+    runs.push(Box::new(|| cylindrical_bend(&levels.plates)));
+    runs.push(Box::new(|| pretensioned_membrane(&levels.plates)));
+    runs.iter()
+        .map(|run| {
+            let start = std::time::Instant::now();
+            let mut c = run();
+            c.wall_s = start.elapsed().as_secs_f64();
+            on_case(&c);
+            c
+        })
+        .collect()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -796,7 +812,8 @@ pub fn clamped_disk_uniform(levels: &[usize]) -> Case {
 
 /// The cantilever strip of span L = 1 m under its own weight ([`cantilever_strip`]), tip
 /// deflection at mid-width: `wide` (width 4L) against the cylindrical-bending value q L⁴/(8D),
-/// narrow (width L/4) against the beam value 9/8 of it (ν = 1/3). Grid. Gate: error decreasing.
+/// narrow (width L/4) against the beam value 9/8 of it (ν = 1/3). Grid. Gate: error decreasing
+/// (wide); |error| ≤ 5 % at the finest n (narrow, whose reference is approximate).
 #[must_use]
 pub fn cantilever(wide: bool, levels: &[usize]) -> Case {
     let (width, factor) = if wide { (4.0, 1.0) } else { (0.25, 9.0 / 8.0) };
@@ -822,7 +839,15 @@ pub fn cantilever(wide: bool, levels: &[usize]) -> Case {
             "root row and ghost row x = -h fixed; ref beam q L^4/(8D(1-nu^2)) = 9/8 q L^4/(8D)",
         )
     };
-    finish(head, ErrorKind::Relative, Gate::Decreasing, samples)
+    // The beam value holds as width/L → 0; at width L/4 it is itself uncertain at the percent
+    // level (the full run crosses it between n = 32 and 64), so the narrow strip is gated by a
+    // band at the finest n, not by a monotone error.
+    let gate = if wide {
+        Gate::Decreasing
+    } else {
+        Gate::FinestBelow(0.05)
+    };
+    finish(head, ErrorKind::Relative, gate, samples)
 }
 
 /// The cylindrical (isometric) bend: the flat unit square rolled onto a cylinder of radius

@@ -9,3 +9,4 @@ mod golden;
 mod layers;
 mod mesh;
 mod plates;
+mod verify;
