@@ -17,7 +17,8 @@
 //! the caller opts in.
 //!
 //! Files: `state` (r, v, t), `pins` and `loads` (what drives the sheet), `integrator` (the
-//! update of one sub-step), `guard` (blow-up detection), `stability` (dt estimate, [`TimeStep`]),
+//! update of one sub-step), `guard` (blow-up detection), `residual` (the static force balance,
+//! dynamic relaxation's stop test), `stability` (dt estimate, [`TimeStep`]),
 //! `error` ([`SimError`]); this file holds [`Simulation`] and the step that runs them in order.
 
 mod error;
@@ -25,6 +26,7 @@ mod guard;
 mod integrator;
 mod loads;
 mod pins;
+mod residual;
 mod stability;
 mod state;
 
@@ -44,6 +46,7 @@ use crate::mesh::MeshTopology;
 pub use error::{SimError, Subject};
 pub use loads::Load;
 pub use pins::{PinGroup, PinMotion};
+pub use residual::ForceResidual;
 pub use stability::{TimeStep, NICE_MANTISSAS, RECHECK_INTERVAL};
 pub use state::State;
 
