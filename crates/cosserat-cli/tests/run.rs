@@ -618,3 +618,177 @@ fn hanging_scenes_settle_without_creases() {
         assert_eq!(s["warnings"], serde_json::json!([]), "{name}");
     }
 }
+
+/// A small plate in the ss-plate family (4 × 4 grid, boundary pinned, uniform gravity load,
+/// about critically damped): it relaxes to rest in a few hundred steps. `{UNTIL}` is replaced by
+/// the `[time]` keys under test.
+const PLATE: &str = r#"name = "plate"
+[mesh]
+generator = "grid"
+segments = 4
+[material]
+stretch = 100.0
+bend = 1.0
+coupling = 0.0
+density = 1.0
+damping = 68.4
+[[pins]]
+select = "boundary"
+[[loads]]
+kind = "gravity"
+g = [0.0, 0.0, -0.01]
+[[probes]]
+name = "centre"
+point = [0.5, 0.5]
+[[probes]]
+name = "pinned_corner"
+vertex = 0
+[time]
+{UNTIL}
+[output]
+every = 5
+frames = "obj"
+png = false
+gif = false
+"#;
+
+fn plate(until: &str) -> String {
+    PLATE.replace("{UNTIL}", until)
+}
+
+/// The probes' columns come after the fixed ones; the pinned probe never moves; the centre
+/// probe's last row, the last OBJ frame and summary.json agree exactly, and its peak is at least
+/// its final |d|.
+#[test]
+fn probes_are_reported_per_frame_and_in_the_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let o = run_scene_text(
+        dir,
+        "plate.toml",
+        &plate("duration = 0.3"),
+        &["--out", "out"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.join("out");
+    let (header, rows) = metrics(&out);
+    let fixed =
+        "frame,step,time,kinetic,stretch,bend,coupling,gravity,total,max_displacement,max_speed";
+    let probe_cols = "probe_centre_x,probe_centre_y,probe_centre_z,probe_pinned_corner_x,probe_pinned_corner_y,probe_pinned_corner_z";
+    assert_eq!(header.join(","), format!("{fixed},{probe_cols}"));
+    let s = summary(&out);
+    assert_eq!(s["relaxed"], Value::Null, "no until_rest: {s}");
+    let probes = s["probes"].as_array().unwrap();
+    assert_eq!(probes.len(), 2);
+    let (centre, corner) = (&probes[0], &probes[1]);
+    assert_eq!(centre["name"], "centre");
+    assert_eq!(centre["rest_position"], serde_json::json!([0.5, 0.5, 0.0]));
+    assert_eq!(corner["vertex"], 0);
+    for row in &rows {
+        assert_eq!(
+            &row[14..17],
+            &[0.0, 0.0, 0.0],
+            "pinned probe moved: {row:?}"
+        );
+    }
+    assert_eq!(num(corner, "max_displacement"), 0.0);
+    let last = rows.last().unwrap();
+    let fin: Vec<f64> = (0..3)
+        .map(|c| centre["final_displacement"][c].as_f64().unwrap())
+        .collect();
+    assert_eq!(&last[11..14], fin.as_slice());
+    assert!(fin[2] < 0.0, "the load pushes −z: {fin:?}");
+    let norm = fin.iter().map(|x| x * x).sum::<f64>().sqrt();
+    assert!(num(centre, "max_displacement") >= norm);
+    // The last OBJ frame holds the same vertex position.
+    let frame = out.join(format!("frames/frame_{:05}.obj", rows.len() - 1));
+    let obj = std::fs::read_to_string(frame).unwrap();
+    let v = centre["vertex"].as_u64().unwrap() as usize;
+    let line = obj.lines().filter(|l| l.starts_with("v ")).nth(v).unwrap();
+    let p: Vec<f64> = line[2..]
+        .split_whitespace()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let rest = [0.5, 0.5, 0.0];
+    for c in 0..3 {
+        assert_eq!(p[c] - rest[c], fin[c], "component {c}: {line}");
+    }
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(text.contains("probe centre (vertex "), "{text}");
+}
+
+/// `time.until_rest` stops the damped plate early, at rest by both tests, with exactly the
+/// frames of the same run without the stop; too short a run is not at rest but still succeeds.
+#[test]
+fn until_rest_stops_a_damped_plate_early_with_unchanged_frames() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let until = "duration = 5.0\nuntil_rest = { residual = 1e-6, speed = 1e-8 }";
+    let o = run_scene_text(dir, "rest.toml", &plate(until), &["--out", "rest"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&dir.join("rest"));
+    assert_eq!(s["status"], "ok");
+    assert_eq!(s["relaxed"], true, "{s}");
+    let steps = s["steps"].as_u64().unwrap();
+    assert!(steps < s["requested_steps"].as_u64().unwrap(), "{s}");
+    assert!(
+        num(&s, "residual") < 1e-6 && num(&s, "residual_max_speed") < 1e-8,
+        "{s}"
+    );
+    assert_eq!(num(&s, "relaxed_time"), num(&s, "time"));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(text.contains("at rest at t = "), "{text}");
+    // The same scene without the stop, run for as many steps: bitwise the same frames.
+    let steps_arg = steps.to_string();
+    let o = run_scene_text(
+        dir,
+        "free.toml",
+        &plate("duration = 5.0"),
+        &["--out", "free", "--steps", &steps_arg],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let read = |d: &str| std::fs::read_to_string(dir.join(d).join("metrics.csv")).unwrap();
+    assert_eq!(read("rest"), read("free"));
+    let last = format!("frames/frame_{:05}.obj", s["frames"].as_u64().unwrap() - 1);
+    let frame = |d: &str| std::fs::read(dir.join(d).join(&last)).unwrap();
+    assert_eq!(frame("rest"), frame("free"));
+    // Not at rest by the duration: still a success, with the last residual.
+    let short = "duration = 0.05\nuntil_rest = { residual = 1e-6 }";
+    let o = run_scene_text(dir, "short.toml", &plate(short), &["--out", "short"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&dir.join("short"));
+    assert_eq!(
+        (s["status"].as_str(), s["relaxed"].as_bool()),
+        (Some("ok"), Some(false)),
+        "{s}"
+    );
+    assert!(
+        num(&s, "residual") > 1e-6 && s["relaxed_time"].is_null(),
+        "{s}"
+    );
+    assert_eq!(s["steps"], s["requested_steps"]);
+}
+
+/// The built-in ss-plate runs (a few steps of it): its centre probe sits at the plate's centre
+/// and the run says it is not at rest yet.
+#[test]
+fn ss_plate_builtin_runs_a_few_steps() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = cosserat(
+        tmp.path(),
+        &["run", "ss-plate", "--steps", "3", "-q", "--out", "out"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&tmp.path().join("out"));
+    assert_eq!(
+        (s["status"].as_str(), s["steps"].as_u64()),
+        (Some("ok"), Some(3))
+    );
+    assert_eq!(s["probes"][0]["name"], "centre");
+    assert_eq!(
+        s["probes"][0]["rest_position"],
+        serde_json::json!([0.5, 0.5, 0.0])
+    );
+    assert_eq!(s["relaxed"], false);
+    assert!(s["residual"].as_f64().unwrap() > 0.0, "{s}");
+}

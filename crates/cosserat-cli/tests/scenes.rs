@@ -318,3 +318,71 @@ fn syntax_errors_give_line_and_column() {
     assert_eq!(e.kind, SceneErrorKind::Syntax);
     assert!(e.message.contains("line 2"), "{e}");
 }
+
+/// `[[probes]]` on the 4 × 4 unit grid: `point` (u, v) and `position` (x, y, z) go to the
+/// nearest vertex, `vertex` to itself; the resolved scene keeps them as written and round-trips.
+#[test]
+fn probes_resolve_to_the_nearest_vertex() {
+    let text = format!(
+        "{GRID}[[probes]]\nname = \"centre\"\npoint = [0.49, 0.52]\n[[probes]]\nname = \"v-3\"\nvertex = 3\n[[probes]]\nname = \"far_corner\"\nposition = [1.2, 1.1, 0.3]\n[time]\nuntil_rest = {{ residual = 1e-5 }}\n"
+    );
+    let s = parse_scene(&text).unwrap();
+    let r = s
+        .resolve(Path::new("."), "t", &Overrides::default())
+        .unwrap();
+    let names: Vec<&str> = r.probes.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, ["centre", "v-3", "far_corner"]);
+    let rest = &r.sim.reference().rest_positions;
+    assert_eq!(r.probes[0].rest, cosserat::Point3::new(0.5, 0.5, 0.0));
+    assert_eq!(r.probes[1].vertex, 3);
+    assert_eq!(r.probes[1].rest, rest[3]);
+    assert_eq!(r.probes[2].rest, cosserat::Point3::new(1.0, 1.0, 0.0));
+    for p in &r.probes {
+        assert_eq!(rest[p.vertex], p.rest, "{}", p.name);
+    }
+    let until = r.until_rest.unwrap();
+    assert_eq!((until.residual, until.speed), (1e-5, 1e-8));
+    let again = parse_scene(&toml::to_string(&r.scene).unwrap()).unwrap();
+    assert_eq!(again, r.scene);
+    assert_eq!(again.probes, s.probes);
+    // Without either, neither is there.
+    let plain = parse_scene(GRID)
+        .unwrap()
+        .resolve(Path::new("."), "t", &Overrides::default())
+        .unwrap();
+    assert!(plain.probes.is_empty() && plain.until_rest.is_none());
+}
+
+#[test]
+fn bad_probes_and_until_rest_name_their_key() {
+    let probe = |body: &str| format!("{GRID}[[probes]]\n{body}\n");
+    let cases = [
+        (probe("name = \"a\"\nvertex = 999"), "probes[0].vertex: vertex 999 is not in the mesh (it has 25 vertices, 0..=24); use an index below 25"),
+        (probe("name = \"a\"\nvertex = 1\n[[probes]]\nname = \"a\"\nvertex = 2"), "probes[1].name: `a` is already the name of probes[0]"),
+        (probe("name = \"a\"\npoint = [0.5, 0.5]\nvertex = 2"), "probes[0]: give exactly one of `point = [u, v]`, `position = [x, y, z]` or `vertex = INDEX`; `point` and `vertex` are all given"),
+        (probe("name = \"a\""), "probes[0]: give exactly one of"),
+        (probe("name = \"a\"\npoint = [nan, 0.5]"), "probes[0].point[0]: must be a finite number, got NaN"),
+        (probe("name = \"a\"\nposition = [0, 0, inf]"), "probes[0].position[2]: must be a finite number, got inf"),
+        (probe("name = \"a,b\"\nvertex = 0"), "probes[0].name: `a,b` must be 1 to 64 letters, digits"),
+        (probe("name = \"\"\nvertex = 0"), "probes[0].name: `` must be"),
+        (probe("name = \"a\"\nvertex = -1"), "probes[0].vertex: invalid value: integer `-1`"),
+        (probe("vertex = 0"), "probes[0].name: required"),
+        (format!("{GRID}[time]\nuntil_rest = {{ residual = -1e-6 }}\n"), "time.until_rest.residual: must be > 0, got -0.000001"),
+        (format!("{GRID}[time]\nuntil_rest = {{ speed = nan }}\n"), "time.until_rest.speed: must be a finite number, got NaN"),
+    ];
+    expect_rejections(&cases);
+    for (text, path) in [
+        (probe("name = \"a\"\npont = [0.5, 0.5]"), "probes[0].pont"),
+        (
+            format!("{GRID}[time]\nuntil_rest = {{ resid = 1e-6 }}\n"),
+            "time.until_rest.resid",
+        ),
+    ] {
+        let (kind, p, msg) = reject(&text);
+        assert_eq!(
+            (kind, p.as_str()),
+            (SceneErrorKind::UnknownKey, path),
+            "{msg}"
+        );
+    }
+}

@@ -31,6 +31,10 @@ use crate::scenes::{
     find_scene, parse_scene, Field, FrameFormat, OutputPlan, Overrides, Resolved, View,
 };
 
+mod watch;
+
+use watch::{ProbeTracker, RestWatch};
+
 /// Arguments of `cosserat run`.
 #[derive(Args, Debug)]
 pub struct RunArgs {
@@ -178,6 +182,8 @@ struct Recorder<'a> {
     edge: f64,
     /// The largest |κ| h over the free vertices of all frames, with its vertex and time.
     worst_crease: (f64, usize, f64),
+    /// The probe points' displacements.
+    probes: ProbeTracker,
 }
 
 /// The first energy term that is not finite.
@@ -342,6 +348,7 @@ impl<'a> Recorder<'a> {
         faces: &'a [[u32; 3]],
         plan: &OutputPlan,
         sim: &Simulation,
+        probes: ProbeTracker,
     ) -> Self {
         Recorder {
             folder,
@@ -356,6 +363,7 @@ impl<'a> Recorder<'a> {
             curvature: CurvatureStats::default(),
             edge: quality(sim.topology(), &sim.reference().rest_positions).mean_edge,
             worst_crease: (0.0, 0, 0.0),
+            probes,
         }
     }
 }
@@ -378,6 +386,7 @@ impl Recorder<'_> {
         let index = self.rows.len();
         self.write_frame(sim, index, &f)?;
         self.rows.push(metrics_row(index, sim, &e, &f));
+        self.probes.record_frame(sim);
         self.peak_kinetic = self.peak_kinetic.max(e.kinetic);
         if self.keep_snapshots {
             self.snapshots.push(Snapshot {
@@ -643,13 +652,15 @@ fn progress_bar(progress: bool, steps: u64) -> ProgressBar {
 
 /// Captures frame 0, then runs up to `steps` steps (each after setting the gusts' loads for
 /// the current time), capturing a frame after every `every` steps and after the last one. Stops
-/// at the first failed step, non-finite step energy or failed capture.
+/// at the first failed step, non-finite step energy or failed capture, or, with `rest`, at the
+/// first captured frame after a step that passes its rest test (checked after the capture, so
+/// the frames up to there are those of the run without it).
 fn step_loop(
     sim: &mut Simulation,
     rec: &mut Recorder<'_>,
     gusts: &[Gust],
-    steps: u64,
-    every: u64,
+    (steps, every): (u64, u64),
+    mut rest: Option<&mut RestWatch>,
     pb: &ProgressBar,
 ) -> StepLoop {
     let mut out = StepLoop {
@@ -680,6 +691,7 @@ fn step_loop(
                 rec.peak_kinetic = rec.peak_kinetic.max(rep.energies.kinetic);
                 out.max_degenerate = out.max_degenerate.max(rep.degenerate_vertices);
                 out.peak_displacement = out.peak_displacement.max(sim.max_displacement());
+                rec.probes.track(sim);
             }
             Err(e) => {
                 out.error = Some(e.to_string());
@@ -689,6 +701,9 @@ fn step_loop(
         if out.done % every == 0 || out.done == steps {
             if let Err(e) = rec.capture(sim) {
                 out.error = Some(format!("frame {}: {e:#}", rec.rows.len()));
+            } else if rest.as_deref_mut().is_some_and(|r| r.check(sim)) {
+                pb.inc(1);
+                break;
             }
         }
         pb.inc(1);
@@ -764,6 +779,8 @@ struct Outcome<'r> {
     wall: f64,
     /// Wall time of the pictures and plots (s).
     render_wall: f64,
+    /// The rest test of `time.until_rest`, if set.
+    rest: Option<RestWatch>,
 }
 
 impl Outcome<'_> {
@@ -771,7 +788,7 @@ impl Outcome<'_> {
     fn summary(&self, sim: &Simulation, rec: &Recorder<'_>) -> serde_json::Value {
         let (run, final_e, wall) = (&self.run, &self.final_e, self.wall);
         let ratio = (rec.peak_kinetic > 0.0).then(|| final_e.kinetic / rec.peak_kinetic);
-        serde_json::json!({
+        let mut summary = serde_json::json!({
             "status": run.error.clone().unwrap_or_else(|| "ok".into()),
             "scene": self.name,
             "description": self.description,
@@ -815,7 +832,15 @@ impl Outcome<'_> {
             "wall_seconds": wall,
             "render_seconds": self.render_wall,
             "steps_per_second": if wall > 0.0 { run.done as f64 / wall } else { 0.0 },
-        })
+            "probes": rec.probes.summary(sim),
+            "relaxed": null,
+        });
+        if let (Some(rest), Some(obj)) = (&self.rest, summary.as_object_mut()) {
+            if let Some(keys) = rest.summary().as_object() {
+                obj.extend(keys.clone());
+            }
+        }
+        summary
     }
 
     /// The few human-readable lines of [`RunReport::text`].
@@ -839,6 +864,9 @@ impl Outcome<'_> {
             rec.folder.root.display(),
             rec.rows.len(),
         );
+        let text = text
+            + &self.rest.as_ref().map(RestWatch::text).unwrap_or_default()
+            + &rec.probes.text(sim);
         self.warnings
             .iter()
             .fold(text, |acc, w| acc + "\n  warning: " + w)
@@ -865,6 +893,8 @@ pub fn execute(
         steps,
         output: plan,
         gusts,
+        probes,
+        until_rest,
     } = resolved;
     let start = Instant::now();
     if plan.frames != FrameFormat::None {
@@ -873,9 +903,17 @@ pub fn execute(
     if plan.png {
         folder.subdir("png")?;
     }
-    let mut rec = Recorder::new(folder, &faces, &plan, &sim);
+    let mut rec = Recorder::new(folder, &faces, &plan, &sim, ProbeTracker::new(probes));
+    let mut rest = until_rest.map(RestWatch::new);
     let pb = progress_bar(progress, steps);
-    let mut run = step_loop(&mut sim, &mut rec, &gusts, steps, plan.every, &pb);
+    let mut run = step_loop(
+        &mut sim,
+        &mut rec,
+        &gusts,
+        (steps, plan.every),
+        rest.as_mut(),
+        &pb,
+    );
     pb.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let final_e = sim.energies();
@@ -889,7 +927,11 @@ pub fn execute(
         .fold(0.0, f64::max);
     let pngs = render_outputs(&name, &plan, sim.dt(), &faces, &rec, &mut run.error);
     let render_wall = start.elapsed().as_secs_f64() - wall;
-    folder.write_text("metrics.csv", &metrics_csv(&rec.rows))?;
+    let probe_columns = rec.probes.column_names();
+    folder.write_text(
+        "metrics.csv",
+        &metrics_csv(&rec.rows, &probe_columns, &rec.probes.frames),
+    )?;
     let warnings = crease_warnings(&rec);
     if progress {
         for w in &warnings {
@@ -911,6 +953,7 @@ pub fn execute(
         warnings,
         wall,
         render_wall,
+        rest,
     };
     let summary = outcome.summary(&sim, &rec);
     folder.write_text(

@@ -5,7 +5,7 @@
 //! DIR/frames/frame_00000.ply  mesh frames at the output interval (or .obj)
 //! DIR/png/frame_00000.png     rendered frames, coloured by the chosen field, with legend
 //! DIR/animation.gif           the PNG frames as a looping animation
-//! DIR/metrics.csv             one row per output frame (see [`MetricsRow`])
+//! DIR/metrics.csv             one row per output frame (see [`MetricsRow`]; probe columns last)
 //! DIR/summary.json            status and totals of the run
 //! ```
 //!
@@ -187,15 +187,26 @@ pub fn history(rows: &[MetricsRow], f: impl Fn(&MetricsRow) -> f64) -> Vec<(f64,
 pub const METRICS_HEADER: &str =
     "frame,step,time,kinetic,stretch,bend,coupling,gravity,total,max_displacement,max_speed";
 
-/// `metrics.csv`: [`METRICS_HEADER`] then one line per row, numbers in shortest round-trip
-/// form ([`format_real`]: exponent notation outside 1e-5 ≤ |x| < 1e16).
+/// `metrics.csv`: [`METRICS_HEADER`], then per probe the columns `NAME_x,NAME_y,NAME_z`
+/// (`probes`, e.g. `probe_centre`: its displacement from rest in m), then one line per row,
+/// numbers in shortest round-trip form ([`format_real`]: exponent notation outside
+/// 1e-5 ≤ |x| < 1e16). The probe columns come last, so readers of the fixed columns are
+/// unaffected. `probe_values[k][j]` is probe j's (x, y, z) in row k; a row without its probe
+/// values (fewer rows of values than rows) gets empty probe fields.
 #[must_use]
-pub fn metrics_csv(rows: &[MetricsRow]) -> String {
-    let mut s = String::with_capacity(64 * (rows.len() + 1));
+pub fn metrics_csv(
+    rows: &[MetricsRow],
+    probes: &[String],
+    probe_values: &[Vec<[f64; 3]>],
+) -> String {
+    let mut s = String::with_capacity((64 + 60 * probes.len()) * (rows.len() + 1));
     s.push_str(METRICS_HEADER);
+    for name in probes {
+        let _ = write!(s, ",{name}_x,{name}_y,{name}_z");
+    }
     s.push('\n');
-    for r in rows {
-        let _ = writeln!(
+    for (k, r) in rows.iter().enumerate() {
+        let _ = write!(
             s,
             "{},{},{}",
             r.frame,
@@ -214,6 +225,16 @@ pub fn metrics_csv(rows: &[MetricsRow]) -> String {
             .map(format_real)
             .join(",")
         );
+        let values = probe_values.get(k);
+        for j in 0..probes.len() {
+            match values.and_then(|v| v.get(j)) {
+                Some(d) => {
+                    let _ = write!(s, ",{}", d.map(format_real).join(","));
+                }
+                None => s.push_str(",,,"),
+            }
+        }
+        s.push('\n');
     }
     s
 }
@@ -258,7 +279,7 @@ mod tests {
                 ..MetricsRow::default()
             },
         ];
-        let csv = metrics_csv(&rows);
+        let csv = metrics_csv(&rows, &[], &[]);
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines.len(), 3);
         assert_eq!(lines[0], METRICS_HEADER);
@@ -268,6 +289,14 @@ mod tests {
             stretch: 1.25e-7,
             ..MetricsRow::default()
         };
-        assert!(metrics_csv(&[big]).ends_with("\n0,0,0,2.5e40,1.25e-7,0,0,0,0,0,0\n"));
+        assert!(metrics_csv(&[big], &[], &[]).ends_with("\n0,0,0,2.5e40,1.25e-7,0,0,0,0,0,0\n"));
+        let with_probe = metrics_csv(&rows, &["probe_c".into()], &[vec![[0.5, -1.0, 0.0]]]);
+        let lines: Vec<&str> = with_probe.lines().collect();
+        assert_eq!(
+            lines[0],
+            format!("{METRICS_HEADER},probe_c_x,probe_c_y,probe_c_z")
+        );
+        assert_eq!(lines[1], "0,0,0,0,0,0,0,0,0,0,0,0.5,-1,0");
+        assert_eq!(lines[2], "1,0,0.5,0,0,0,0,0,0,0,0,,,");
     }
 }

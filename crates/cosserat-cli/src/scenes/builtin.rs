@@ -45,6 +45,7 @@ pub const BUILTINS: &[Builtin] = &[
     builtin!("free-fall"),
     builtin!("hole"),
     builtin!("shake"),
+    builtin!("ss-plate"),
 ];
 
 /// Where a scene came from.

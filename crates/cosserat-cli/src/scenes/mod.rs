@@ -4,13 +4,13 @@
 //!
 //! ```text
 //! text ──parse──▶ SceneFile ──resolve──▶ Resolved { sim: Simulation, faces, steps, output, gusts,
-//!  ▲    (parse)   (schema: what a         (resolve; sheet: the mesh,   scene: SceneFile with
-//!  │              user writes)             select: vertex selections)   every default filled in }
-//! builtin (builtin/*.toml, or a file)
+//!  ▲    (parse)   (schema: what a         (resolve; sheet: the mesh,   probes, until_rest,
+//!  │              user writes)             select: vertex selections,   scene: SceneFile with
+//! builtin (builtin/*.toml, or a file)      probes: probe vertices)      every default filled in }
 //! ```
 //!
 //! A scene file has the tables `[mesh]` (required), `[material]`, `[[pins]]`, `[[loads]]`,
-//! `[time]` and `[output]`; every table rejects unknown keys, and every value is checked, so
+//! `[[probes]]`, `[time]` and `[output]`; every table rejects unknown keys, and every value is checked, so
 //! a mistake is reported as a [`SceneError`](error::SceneError) with its key path
 //! (`material.density: must be > 0, got -1`). The built-in scenes in `builtin/*.toml` are
 //! complete, commented examples of the schema; a resolved scene (all defaults filled in, as
@@ -31,6 +31,7 @@ pub mod builtin;
 pub mod error;
 pub mod parse;
 pub mod predicate;
+pub mod probes;
 pub mod resolve;
 pub mod schema;
 mod select;

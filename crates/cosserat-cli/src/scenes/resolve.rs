@@ -8,9 +8,11 @@ use cosserat::sim::{Load, PinGroup, PinMotion, SimOptions, Simulation, Subject, 
 use cosserat::{MaterialError, Point3, SimError, Vec3};
 
 use super::error::{finite, finite3, invalid, non_negative, positive, SceneError, SceneErrorKind};
+use super::probes::resolve_probes;
+pub use super::probes::Probe;
 use super::schema::{
     Field, FrameFormat, LoadSpec, MaterialSpec, MotionSpec, OutputSpec, PinSpec, Preset, SceneFile,
-    TimeSpec, View,
+    TimeSpec, UntilRestSpec, View,
 };
 use super::select::{pin_vertices, region_vertices};
 use super::sheet::{resolve_mesh, Sheet};
@@ -84,6 +86,15 @@ impl Gust {
     }
 }
 
+/// The rest test of `time.until_rest`, resolved ([`UntilRestSpec`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UntilRest {
+    /// Relative force residual threshold, > 0.
+    pub residual: f64,
+    /// Free-vertex speed threshold (m/s), > 0.
+    pub speed: f64,
+}
+
 /// A scene ready to run.
 #[derive(Debug, Clone)]
 pub struct Resolved {
@@ -101,6 +112,10 @@ pub struct Resolved {
     pub output: OutputPlan,
     /// Time-varying winds.
     pub gusts: Vec<Gust>,
+    /// Probe points, in scene order.
+    pub probes: Vec<Probe>,
+    /// Stop early at rest (`time.until_rest`), if set.
+    pub until_rest: Option<UntilRest>,
 }
 
 impl SceneFile {
@@ -125,12 +140,14 @@ impl SceneFile {
         let material = resolve_material(&mut out.material)?;
         let pins = resolve_pins(&mut out.pins, &sheet)?;
         let (loads, gusts) = resolve_loads(&mut out.loads, &sheet)?;
+        let probes = resolve_probes(&out.probes, &sheet)?;
         let Sheet {
             mesh, faces, chart, ..
         } = sheet;
         let t = &mut out.time;
         let stability_check = *t.stability_check.get_or_insert(true);
         let substep = *t.substep.get_or_insert(false);
+        let until_rest = t.until_rest.as_mut().map(resolve_until_rest).transpose()?;
         let dt = given_dt(t, overrides, stability_check)?;
         // Without a dt, the library picks half the stable estimate, rounded down.
         let options = SimOptions {
@@ -154,8 +171,17 @@ impl SceneFile {
             steps,
             output,
             gusts,
+            probes,
+            until_rest,
         })
     }
+}
+
+/// Checks `time.until_rest` and fills in its defaults (residual 1e-6, speed 1e-8 m/s).
+fn resolve_until_rest(u: &mut UntilRestSpec) -> Result<UntilRest, SceneError> {
+    let residual = positive("time.until_rest.residual", *u.residual.get_or_insert(1e-6))?;
+    let speed = positive("time.until_rest.speed", *u.speed.get_or_insert(1e-8))?;
+    Ok(UntilRest { residual, speed })
 }
 
 /// `name`, if it can name a run folder.

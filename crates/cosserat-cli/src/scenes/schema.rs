@@ -37,6 +37,9 @@ pub struct SceneFile {
     /// External loads (default: none).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub loads: Vec<LoadSpec>,
+    /// Probe points reported per frame in `metrics.csv` and in `summary.json` (default: none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub probes: Vec<ProbeSpec>,
     /// Time stepping.
     #[serde(default)]
     pub time: TimeSpec,
@@ -403,6 +406,39 @@ pub enum LoadSpec {
     },
 }
 
+/// `[[probes]]`: a named point of the sheet whose displacement a run reports.
+///
+/// Exactly one of `point`, `position` and `vertex` places it; it is resolved once, at rest, to
+/// one vertex (the nearest one for `point` and `position`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSpec {
+    /// Name, unique among the probes; letters, digits, `_` and `-` only (it is part of the
+    /// `metrics.csv` column names `probe_NAME_x`, `_y`, `_z`).
+    pub name: String,
+    /// Selection coordinates (u, v) (see [`super`], "Selection coordinates"): the nearest vertex.
+    pub point: Option<[f64; 2]>,
+    /// Rest position (x, y, z) in m: the nearest rest vertex.
+    pub position: Option<[f64; 3]>,
+    /// 0-based vertex index.
+    pub vertex: Option<u64>,
+}
+
+/// `time.until_rest`: stop the run early once the sheet is at rest (dynamic relaxation).
+///
+/// Checked at every output frame after the first step: the run stops when the relative force
+/// residual ‖F_int + F_ext‖ / ‖F_ext‖ over the free vertices is below `residual` **and** the
+/// largest free-vertex speed is below `speed`. `time.duration` stays the upper limit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UntilRestSpec {
+    /// Relative force residual threshold (dimensionless; the absolute ‖F_int‖ in N for an
+    /// unloaded sheet), > 0. Default 1e-6.
+    pub residual: Option<f64>,
+    /// Speed threshold (m/s), > 0. Default 1e-8.
+    pub speed: Option<f64>,
+}
+
 /// `[time]`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -417,6 +453,9 @@ pub struct TimeSpec {
     /// Check dt against the stable estimate. Default true. `false` is the documented override
     /// for reproducing unstable runs: the run then blows up, and says so in `summary.json`.
     pub stability_check: Option<bool>,
+    /// Stop early at rest, e.g. `until_rest = { residual = 1e-6, speed = 1e-8 }`
+    /// ([`UntilRestSpec`]). Default: off, the run lasts `duration`.
+    pub until_rest: Option<UntilRestSpec>,
 }
 
 /// Per-frame mesh file format (`output.frames`).

@@ -2,7 +2,7 @@
 //! checks the registry).
 
 /// The built-in scenes' names, in `cosserat scenes` order (numbers 1, 2, …).
-pub const BUILTIN_SCENES: [&str; 10] = [
+pub const BUILTIN_SCENES: [&str; 11] = [
     "stretch-release",
     "gravity-sag-a",
     "gravity-sag-b",
@@ -13,4 +13,5 @@ pub const BUILTIN_SCENES: [&str; 10] = [
     "free-fall",
     "hole",
     "shake",
+    "ss-plate",
 ];
