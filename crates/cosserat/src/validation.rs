@@ -113,6 +113,8 @@ pub struct CaseResult {
     pub mesh: MeshKind,
     /// Estimator set.
     pub estimator: EstimatorKind,
+    /// All estimator options of the case (jet degree and stencil included).
+    pub options: EstimatorOptions,
     /// Segments per side.
     pub segments: usize,
     /// Material coordinates (u, v) per vertex.
@@ -208,6 +210,7 @@ pub fn run_case(
         surface: surface.name(),
         mesh,
         estimator,
+        options,
         segments,
         metric: stats(&me),
         curvature: stats(&ce),
@@ -254,6 +257,8 @@ pub struct CovariantCase {
     pub mesh: MeshKind,
     /// Estimator set.
     pub estimator: EstimatorKind,
+    /// All estimator options of the case (jet degree and stencil included).
+    pub options: EstimatorOptions,
     /// Segments per side.
     pub segments: usize,
     /// Positions on the surface.
@@ -407,6 +412,7 @@ pub fn covariant_case(
         surface: surface.name(),
         mesh,
         estimator: options.kind,
+        options,
         segments,
         positions,
         faces,

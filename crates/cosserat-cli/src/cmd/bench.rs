@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use cosserat::diagnostics::{with_threads, StageTimings};
 use cosserat::forces::ForceScheme;
-use cosserat::geometry::{EstimatorKind, EstimatorOptions, JetStencil, MaterialChart};
+use cosserat::geometry::{EstimatorKind, EstimatorOptions, JetOrder, JetStencil, MaterialChart};
 use cosserat::material::CosseratMaterial;
 use cosserat::mesh::build::{irregular_square, paper_grid, GeneratedMesh};
 use cosserat::mesh::Mesh;
@@ -50,6 +50,10 @@ pub struct BenchArgs {
     /// Jet stencil rule (variational scheme only).
     #[arg(long, default_value = "two-ring")]
     pub stencil: StencilArg,
+    /// Jet degree (variational scheme only): `quadratic` (the default simulation options) or
+    /// `cubic` (three-ring cubic jets; `--stencil` is then ignored).
+    #[arg(long, default_value = "quadratic")]
+    pub jet: JetArg,
     /// Print JSON instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -71,6 +75,26 @@ pub enum StencilArg {
     TwoRing,
     /// One-ring where it has ≥ 6 neighbours, else two-ring.
     Adaptive,
+}
+
+/// The jet degree on the command line.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JetArg {
+    /// Quadratic jets (the default simulation options).
+    Quadratic,
+    /// Cubic jets over three rings.
+    Cubic,
+}
+
+impl JetArg {
+    /// The library's jet degree.
+    #[must_use]
+    pub fn order(self) -> JetOrder {
+        match self {
+            Self::Quadratic => JetOrder::Quadratic,
+            Self::Cubic => JetOrder::Cubic,
+        }
+    }
 }
 
 /// Per-stage cost, ns per vertex per step (medians over the timed steps).
@@ -104,6 +128,10 @@ pub struct CaseJson {
     pub mesh: &'static str,
     /// `"variational"` or `"paper"`.
     pub scheme: &'static str,
+    /// Jet degree, `"quadratic"` or `"cubic"` (variational scheme).
+    pub jet: &'static str,
+    /// Mean stencil entries per vertex of the jet operator (variational scheme; 0 otherwise).
+    pub stencil_per_vertex: f64,
     /// Vertices.
     pub vertices: usize,
     /// Rayon threads.
@@ -163,6 +191,7 @@ pub fn build_scene(
     g: GeneratedMesh,
     scheme: SchemeArg,
     stencil: StencilArg,
+    jet: JetArg,
     dt: Real,
 ) -> anyhow::Result<Simulation> {
     let chart = MaterialChart::Global(g.material.clone().context("flat mesh has a chart")?);
@@ -209,6 +238,7 @@ pub fn build_scene(
                 StencilArg::TwoRing => JetStencil::TwoRing,
                 StencilArg::Adaptive => JetStencil::Adaptive,
             },
+            order: jet.order(),
             reference_shift: 0,
         },
         scheme,
@@ -238,7 +268,13 @@ fn generate(mesh: &'static str, n: usize) -> GeneratedMesh {
 /// critical step estimated at 20 segments scaled by (20/n)² (bending, the stiffest term at fine
 /// resolution, scales with h²), whichever is smaller.
 fn pick_dt(args: &BenchArgs, mesh: &'static str, n: usize) -> anyhow::Result<Real> {
-    let mut probe = build_scene(generate(mesh, 20), args.scheme, args.stencil, 1e-6)?;
+    let mut probe = build_scene(
+        generate(mesh, 20),
+        args.scheme,
+        args.stencil,
+        args.jet,
+        1e-6,
+    )?;
     let crit = probe.estimate_critical_dt(40);
     let scale = (20.0 / n as Real).min(1.0).powi(2);
     Ok((0.5 * crit * scale).min(2e-4))
@@ -251,9 +287,15 @@ fn run_case(
     threads: &[usize],
 ) -> anyhow::Result<Vec<CaseJson>> {
     let dt = pick_dt(args, mesh, n)?;
-    let mut sim = build_scene(generate(mesh, n), args.scheme, args.stencil, dt)
+    let mut sim = build_scene(generate(mesh, n), args.scheme, args.stencil, args.jet, dt)
         .with_context(|| format!("{mesh} {n}"))?;
     let nv = sim.n_vertices();
+    let stencil_per_vertex = sim
+        .reference()
+        .estimator
+        .jet
+        .as_ref()
+        .map_or(0.0, |j| j.n_entries() as f64 / nv as f64);
     // The stage breakdown needs the step's timings (the library's timing hook, off by default).
     sim.set_timing(true);
     let mut out = Vec::new();
@@ -317,6 +359,8 @@ fn run_case(
                 SchemeArg::Variational => "variational",
                 SchemeArg::Paper => "paper",
             },
+            jet: args.jet.order().name(),
+            stencil_per_vertex,
             vertices: nv,
             threads: t,
             ms_per_step: ms,

@@ -1,6 +1,7 @@
 //! `cosserat validate`: estimator errors against exact surfaces (paper §6.1, Fig. 3).
 //!
-//! Runs every analytic surface × {paper grid, irregular} × segments × {paper, jet} and prints the
+//! Runs every analytic surface × {paper grid, irregular} × segments × {paper, jet, jet3 (cubic)}
+//! and prints the
 //! max/mean errors of a_αβ, b_αβ and Γ^γ_αβ with observed orders log2(e_n/e_2n), for all,
 //! interior (≥ 2 rings from the boundary) and boundary (rings 0–1) vertices.
 
@@ -8,7 +9,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use cosserat::analytic::{all_surfaces, surface_by_name, ParametricSurface};
-use cosserat::geometry::{EstimatorKind, EstimatorOptions, JetStencil};
+use cosserat::geometry::{EstimatorKind, EstimatorOptions, JetOrder, JetStencil};
 use cosserat::validation::{
     covariant_case, observed_order, run_case, CaseResult, CovariantCase, MeshKind,
 };
@@ -35,6 +36,39 @@ pub struct ValidateArgs {
     /// neighbours, else two-ring).
     #[arg(long, default_value = "two-ring")]
     pub stencil: StencilArg,
+    /// Estimator sets to compare, in table order: `paper` (the paper's §5.1–5.2), `jet` (the
+    /// default quadratic jet over the `--stencil` rule) and `jet3` (cubic jets over three
+    /// rings). Default: all three.
+    #[arg(long, value_delimiter = ',', default_value = "paper,jet,jet3")]
+    pub estimators: Vec<EstimatorArg>,
+}
+
+/// An estimator set of the comparison on the command line.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EstimatorArg {
+    /// The paper's estimators (§5.1–5.2).
+    Paper,
+    /// Quadratic jets (the default).
+    Jet,
+    /// Cubic jets over three rings.
+    Jet3,
+}
+
+impl EstimatorArg {
+    /// The library options of this set with the jet stencil rule `stencil`.
+    fn options(self, stencil: JetStencil) -> EstimatorOptions {
+        let (kind, order) = match self {
+            Self::Paper => (EstimatorKind::Paper, JetOrder::Quadratic),
+            Self::Jet => (EstimatorKind::Jet, JetOrder::Quadratic),
+            Self::Jet3 => (EstimatorKind::Jet, JetOrder::Cubic),
+        };
+        EstimatorOptions {
+            kind,
+            stencil,
+            order,
+            reference_shift: 0,
+        }
+    }
 }
 
 /// The jet stencil rule on the command line.
@@ -66,6 +100,7 @@ pub struct CaseJson {
     curvature_boundary_max_error: f64,
     curvature_order: Option<f64>,
     curvature_interior_order: Option<f64>,
+    curvature_boundary_order: Option<f64>,
     christoffel_max_error: f64,
     christoffel_mean_error: f64,
     christoffel_interior_max_error: f64,
@@ -104,7 +139,7 @@ impl CaseJson {
         Self {
             surface: c.surface,
             mesh: c.mesh.name(),
-            estimator: c.estimator.name(),
+            estimator: c.options.label(),
             segments: c.segments,
             vertices: c.positions.len(),
             excluded_vertices: c.excluded.iter().filter(|&&e| e).count(),
@@ -119,6 +154,7 @@ impl CaseJson {
             curvature_boundary_max_error: c.curvature.boundary.max,
             curvature_order: ord(|c| c.curvature.all.max),
             curvature_interior_order: ord(|c| c.curvature.interior.max),
+            curvature_boundary_order: ord(|c| c.curvature.boundary.max),
             christoffel_max_error: c.christoffel.all.max,
             christoffel_mean_error: c.christoffel.all.mean,
             christoffel_interior_max_error: c.christoffel.interior.max,
@@ -162,19 +198,20 @@ pub fn run_all(args: &ValidateArgs) -> anyhow::Result<Vec<(CaseResult, CaseJson)
     let mut out = Vec::new();
     for s in &surfaces {
         for mesh in [MeshKind::Grid, MeshKind::Irregular] {
-            for est in [EstimatorKind::Paper, EstimatorKind::Jet] {
+            for est in &args.estimators {
+                let options = est.options(match args.stencil {
+                    StencilArg::Adaptive => JetStencil::Adaptive,
+                    StencilArg::TwoRing => JetStencil::TwoRing,
+                });
                 let mut prev: Option<(CaseResult, CovariantCase)> = None;
                 for &n in &args.res {
-                    let options = EstimatorOptions {
-                        kind: est,
-                        stencil: match args.stencil {
-                            StencilArg::Adaptive => JetStencil::Adaptive,
-                            StencilArg::TwoRing => JetStencil::TwoRing,
-                        },
-                        reference_shift: 0,
-                    };
                     let c = run_case(s.as_ref(), mesh, n, options).with_context(|| {
-                        format!("case {} / {} / {} / {n}", s.name(), mesh.name(), est.name())
+                        format!(
+                            "case {} / {} / {} / {n}",
+                            s.name(),
+                            mesh.name(),
+                            options.label()
+                        )
                     })?;
                     let cov = covariant_case(s.as_ref(), mesh, n, options)?;
                     let j = CaseJson::new(
@@ -204,8 +241,8 @@ pub fn print_table(cases: &[(CaseResult, CaseJson)]) {
     println!("int = interior (>= 2 rings from the boundary), bnd = boundary ring and first interior ring; p = log2(e_n / e_2n).");
     println!("M|g rel = max error of the covariant derivative M^ba|_g (sheet bent from flat onto the surface, paper 6.3) over deep-interior vertices (>= 4 rings from the boundary) / max exact value.\n");
     println!(
-        "{:<19} {:<9} {:<5} {:>3} | {:>9} {:>4} {:>9} {:>9} | {:>9} {:>4} {:>9} {:>4} {:>9} | {:>9} {:>4} {:>9} {:>9} | {:>8} {:>4}",
-        "surface", "mesh", "est", "n", "a max", "p", "a int", "a bnd", "b max", "p", "b int", "p", "b bnd",
+        "{:<19} {:<9} {:<5} {:>3} | {:>9} {:>4} {:>9} {:>9} | {:>9} {:>4} {:>9} {:>4} {:>9} {:>4} | {:>9} {:>4} {:>9} {:>9} | {:>8} {:>4}",
+        "surface", "mesh", "est", "n", "a max", "p", "a int", "a bnd", "b max", "p", "b int", "p", "b bnd", "p",
         "G max", "p", "G int", "G bnd", "M|g rel", "p"
     );
     let mut last = ("", "", "");
@@ -216,11 +253,12 @@ pub fn print_table(cases: &[(CaseResult, CaseJson)]) {
         }
         last = key;
         println!(
-            "{:<19} {:<9} {:<5} {:>3} | {:>9.2e} {} {:>9.2e} {:>9.2e} | {:>9.2e} {} {:>9.2e} {} {:>9.2e} | {:>9.2e} {} {:>9.2e} {:>9.2e} | {:>8} {}",
+            "{:<19} {:<9} {:<5} {:>3} | {:>9.2e} {} {:>9.2e} {:>9.2e} | {:>9.2e} {} {:>9.2e} {} {:>9.2e} {} | {:>9.2e} {} {:>9.2e} {:>9.2e} | {:>8} {}",
             j.surface, j.mesh, j.estimator, j.segments,
             j.metric_max_error, fmt_order(j.metric_order), j.metric_interior_max_error, j.metric_boundary_max_error,
             j.curvature_max_error, fmt_order(j.curvature_order), j.curvature_interior_max_error,
             fmt_order(j.curvature_interior_order), j.curvature_boundary_max_error,
+            fmt_order(j.curvature_boundary_order),
             j.christoffel_max_error, fmt_order(j.christoffel_order), j.christoffel_interior_max_error,
             j.christoffel_boundary_max_error,
             j.covariant_max_relative_error.map_or_else(|| "-".to_string(), |v| format!("{:.1}%", 100.0 * v)),
@@ -275,7 +313,7 @@ fn write_maps(dir: &std::path::Path, cases: &[(CaseResult, CaseJson)]) -> anyhow
             o.surface == c.surface
                 && o.mesh == c.mesh
                 && o.segments == c.segments
-                && o.estimator == EstimatorKind::Jet
+                && o.options.label() == "jet"
         }) else {
             continue;
         };
@@ -336,7 +374,7 @@ fn write_case_ply(dir: &std::path::Path, c: &CaseResult) -> anyhow::Result<()> {
         "{}_{}_{}_{}.ply",
         c.surface,
         c.mesh.name(),
-        c.estimator.name(),
+        c.options.label(),
         c.segments
     ));
     let u: Vec<f64> = c.uv.iter().map(|x| x.x).collect();

@@ -4,7 +4,9 @@
 //!   coordinates (spec §3.2–3.6 R). One pass gives a_α = r_,α, r_,αβ, the normal
 //!   a_3 = a_0 × a_1/|a_0 × a_1| (eq 13), the metric, b_αβ = a_3 · r_,αβ (eq 10) and
 //!   Γ^γ_αβ = a^γ · r_,αβ. Exact on quadratic patches; O(h²) in regular interiors, O(h) at
-//!   boundaries and on irregular meshes.
+//!   boundaries and on irregular meshes. With [`EstimatorOptions::order`] =
+//!   [`JetOrder::Cubic`] the fit is cubic over three rings ([`super::cubic`]): the same outputs
+//!   and operator layout, b_αβ at O(h²) on irregular meshes too.
 //! * [`EstimatorKind::Paper`]: the paper as written (§5.1–5.2): a_α from two reference-neighbour
 //!   edges, Max-weighted vertex normal, a_α rotated into the plane normal to it, metric from the
 //!   rotated a_α, Christoffel symbols by LSQ-1 finite differences of the metric over the
@@ -18,6 +20,7 @@ use crate::math::{Contravariant2, Covariant2, Mat2, Mat3x2, Point3, Real, Vec2, 
 use crate::mesh::MeshTopology;
 
 use super::christoffel::Christoffel;
+use super::cubic::{build_cubic_jet_operator, JetOrder};
 use super::curvature::{
     batagelo_wu, ring_samples, shape_operator_to_covariant, vertex_normals_max, LocalFrame,
 };
@@ -57,12 +60,30 @@ impl EstimatorKind {
 pub struct EstimatorOptions {
     /// The estimator set (default [`EstimatorKind::Jet`]).
     pub kind: EstimatorKind,
-    /// Jet stencil rule (default [`JetStencil::Adaptive`]); ignored by the paper's set.
+    /// Jet stencil rule (default [`JetStencil::TwoRing`]); ignored by the paper's set and by
+    /// cubic jets.
     pub stencil: JetStencil,
+    /// Degree of the jet fit (default [`JetOrder::Quadratic`]; [`JetOrder::Cubic`]: three-ring
+    /// cubic fits, O(h²) curvature on irregular meshes, see [`super::cubic`]); ignored by the
+    /// paper's set.
+    pub order: JetOrder,
     /// Shifts every arbitrary "reference edge" choice by this many one-ring positions: the
     /// Batagelo–Wu frame edge t (§5.2) and the first of the paper's two a_α edges (§5.1).
     /// Default 0. Invariants must not depend on it (tested).
     pub reference_shift: usize,
+}
+
+impl EstimatorOptions {
+    /// Name of the estimator set and jet degree in tables and JSON: `"paper"`, `"jet"`
+    /// (quadratic) or `"jet3"` (cubic).
+    #[must_use]
+    pub fn label(&self) -> &'static str {
+        match (self.kind, self.order) {
+            (EstimatorKind::Paper, _) => "paper",
+            (EstimatorKind::Jet, JetOrder::Quadratic) => "jet",
+            (EstimatorKind::Jet, JetOrder::Cubic) => "jet3",
+        }
+    }
 }
 
 /// Everything estimated at one vertex.
@@ -234,10 +255,13 @@ impl Estimator {
         match options.kind {
             EstimatorKind::Jet => Ok(Self {
                 options,
-                jet: Some(
-                    build_jet_operator(topo, chart, options.stencil)
+                jet: Some(match options.order {
+                    JetOrder::Quadratic => build_jet_operator(topo, chart, options.stencil)
                         .map_err(singular("quadratic jet"))?,
-                ),
+                    JetOrder::Cubic => {
+                        build_cubic_jet_operator(topo, chart).map_err(singular("cubic jet"))?
+                    }
+                }),
                 gradient: Some(
                     build_gradient_operator(topo, chart).map_err(singular("linear gradient"))?,
                 ),

@@ -8,6 +8,7 @@
 
 pub mod chart;
 pub mod christoffel;
+pub mod cubic;
 pub mod curvature;
 mod error;
 pub mod estimator;
@@ -19,6 +20,7 @@ pub mod stencil;
 
 pub use chart::MaterialChart;
 pub use christoffel::Christoffel;
+pub use cubic::JetOrder;
 pub use curvature::{
     gaussian_curvature, mean_curvature, principal_at, LocalFrame, PrincipalCurvatures,
 };

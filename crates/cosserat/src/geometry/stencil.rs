@@ -452,7 +452,7 @@ pub fn build_gradient_operator(
 ///
 /// # Errors
 /// The first vertex without a fit up to `max_rings`, with the size of its largest stencil.
-fn build_operator<const K: usize>(
+pub(super) fn build_operator<const K: usize>(
     topo: &MeshTopology,
     chart: &impl ChartIncrements,
     first_rings: impl Fn(VertexId) -> usize,

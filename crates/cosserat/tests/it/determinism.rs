@@ -69,6 +69,7 @@ fn scene(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme) -> Simu
             kind,
             stencil: JetStencil::TwoRing,
             reference_shift: 0,
+            ..EstimatorOptions::default()
         },
         scheme,
         dt: TimeStep::Fixed(2e-3),

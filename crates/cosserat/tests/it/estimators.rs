@@ -114,6 +114,7 @@ fn total_curvature(positions: &[Point3], faces: &[[u32; 3]], shift: usize) -> Re
         kind: EstimatorKind::Jet,
         stencil: JetStencil::Adaptive,
         reference_shift: shift,
+        ..EstimatorOptions::default()
     };
     let r = ReferenceGeometry::new(
         &topo,
@@ -225,6 +226,7 @@ fn invariants(
         kind,
         stencil: JetStencil::Adaptive,
         reference_shift: shift,
+        ..EstimatorOptions::default()
     };
     let r = ReferenceGeometry::new(&topo, positions, &chart, options).unwrap();
     // The full rest estimate (the reference keeps A, B only).

@@ -29,12 +29,24 @@ impl Setup {
         scheme: ForceScheme,
         material: CosseratMaterial,
     ) -> Self {
-        let topo = MeshTopology::from_faces(positions.len(), faces).unwrap();
         let options = EstimatorOptions {
             kind,
             stencil,
-            reference_shift: 0,
+            ..EstimatorOptions::default()
         };
+        Self::with_options(positions, faces, chart, options, scheme, material)
+    }
+
+    /// As [`Self::new`] with every estimator option given.
+    pub fn with_options(
+        positions: &[Point3],
+        faces: &[[u32; 3]],
+        chart: MaterialChart,
+        options: EstimatorOptions,
+        scheme: ForceScheme,
+        material: CosseratMaterial,
+    ) -> Self {
+        let topo = MeshTopology::from_faces(positions.len(), faces).unwrap();
         let reference = ReferenceGeometry::new(&topo, positions, &chart, options).unwrap();
         let forces = InternalForces::new(&topo, &reference, scheme).unwrap();
         let geometry = StepGeometry::default();
