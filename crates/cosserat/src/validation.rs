@@ -8,9 +8,10 @@
 //!
 //! Vertices are split into *boundary* (graph distance ≤ 1 from the mesh boundary: the boundary
 //! ring and the first interior ring, where one-sided data enter the stencils) and *interior*
-//! (distance ≥ 2). Vertices where the surface is not C² (within 3h of the kink of
-//! flat-then-parabola, the reach of a two-ring stencil) are excluded from the statistics and
-//! counted.
+//! (distance ≥ 2). Vertices where the surface is not C² within their stencil (within 3h of the
+//! kink of flat-then-parabola, the reach of a two-ring grid stencil, or within the vertex's own
+//! jet stencil reach where that is larger: irregular two-rings, cubic three-rings) are excluded
+//! from the statistics and counted.
 
 use crate::analytic::ParametricSurface;
 use crate::geometry::ReferenceError;
@@ -179,6 +180,7 @@ pub fn run_case(
     // The full estimate at the rest positions (the rest state keeps only A, B and the frame).
     let mut rest = StepGeometry::default();
     reference.estimator.update(&topo, &positions, &mut rest);
+    let reach = stencil_reach(&reference, &uv);
     for i in 0..n {
         let g = &rest.vertices[i];
         let x = uv[i];
@@ -187,9 +189,9 @@ pub fn run_case(
         ge[i] = rest
             .christoffel(i)
             .max_abs_diff_second(&surface.christoffel_second(x));
-        // The band is widened to 3h (the reach of a two-ring stencil on an irregular mesh) so
-        // that no included vertex's stencil straddles the kink.
-        excluded[i] = surface.near_singularity(x, 1.5 * h);
+        // The band is at least 3h (the reach of a two-ring stencil on the grid), and at least
+        // the vertex's own stencil reach, so that no included vertex's stencil straddles the kink.
+        excluded[i] = surface.near_singularity(x, (1.5 * h).max(0.5 * reach[i]));
     }
     let dist = topo.boundary_distance();
     let stats = |e: &[Real]| {
@@ -224,6 +226,21 @@ pub fn run_case(
         boundary_distance: dist,
         excluded,
     })
+}
+
+/// Per vertex i, the reach of its jet stencil in the chart, max_j |x_j − x_i| (length units);
+/// zeros for the paper's set (whose one-ring reach the fixed bands cover).
+fn stencil_reach(reference: &ReferenceGeometry, uv: &[Vec2]) -> Vec<Real> {
+    (0..uv.len())
+        .map(|i| {
+            reference.estimator.jet.as_ref().map_or(0.0, |jet| {
+                let (nb, _) = jet.stencil(i);
+                nb.iter()
+                    .map(|j| (uv[j.idx()] - uv[i]).norm())
+                    .fold(0.0, Real::max)
+            })
+        })
+        .collect()
 }
 
 /// Observed order of convergence log2(e_n / e_2n) between two successive refinements; NaN when
@@ -341,6 +358,19 @@ pub fn covariant_case(
     let (lo, hi) = surface.domain();
     let h = ((hi.x - lo.x).max(hi.y - lo.y)) / segments as Real;
     let dist = topo.boundary_distance();
+    // Reach of the composed fits: vertex i's derivative stencil, plus each neighbour's
+    // curvature stencil.
+    let reach = stencil_reach(&reference, &uv);
+    let composed: Vec<Real> = (0..n)
+        .map(|i| {
+            reference.estimator.jet.as_ref().map_or(0.0, |jet| {
+                let (nb, _) = jet.stencil(i);
+                nb.iter()
+                    .map(|j| (uv[j.idx()] - uv[i]).norm() + reach[j.idx()])
+                    .fold(reach[i], Real::max)
+            })
+        })
+        .collect();
     let exact_moment = |x: Vec2| moment_from_curvature(&surface.curvature(x), 1.0);
     let mut est_sum = vec![0.0; n];
     let mut ex_sum = vec![0.0; n];
@@ -384,8 +414,9 @@ pub fn covariant_case(
         ex_sum[i] = ex[0].abs().sum() + ex[1].abs().sum();
         err[i] = (est[0] - ex[0]).amax().max((est[1] - ex[1]).amax());
         // Two fits are composed here (curvature, then its derivative), so the kink band and the
-        // boundary rings are twice as wide as for the estimators themselves.
-        if surface.near_singularity(x, 2.5 * h) {
+        // boundary rings are twice as wide as for the estimators themselves (at least 5h, and at
+        // least the composed stencils' reach).
+        if surface.near_singularity(x, (2.5 * h).max(0.5 * composed[i])) {
             continue;
         }
         let scale = ex[0].amax().max(ex[1].amax());

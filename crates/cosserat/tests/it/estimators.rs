@@ -3,8 +3,8 @@
 
 use cosserat::analytic::{surface_by_name, ParametricSurface};
 use cosserat::geometry::{
-    gaussian_curvature, mean_curvature, principal_at, EstimatorKind, EstimatorOptions, JetStencil,
-    MaterialChart, ReferenceGeometry,
+    gaussian_curvature, mean_curvature, principal_at, EstimatorKind, EstimatorOptions, JetOrder,
+    JetStencil, MaterialChart, ReferenceGeometry,
 };
 use cosserat::math::{Point3, Real, Vec3};
 use cosserat::mesh::build::{icosphere, torus};
@@ -450,4 +450,87 @@ fn covariant_derivative_orders() {
         e80 > e40 && e40 > 2.0,
         "paper set on the irregular mesh: {e40} → {e80}"
     );
+}
+
+/// Cubic jets (three rings, `JetOrder::Cubic`).
+fn cubic() -> EstimatorOptions {
+    EstimatorOptions {
+        order: JetOrder::Cubic,
+        ..EstimatorOptions::default()
+    }
+}
+
+fn cubic_case(name: &str, mesh: MeshKind, n: usize) -> CaseResult {
+    run_case(surface(name).as_ref(), mesh, n, cubic()).expect("case runs")
+}
+
+/// The cubic jet reproduces every quadratic surface exactly, as the quadratic jet does.
+#[test]
+fn cubic_jet_is_exact_on_quadratic_surfaces() {
+    for name in ["saddle", "paraboloid", "flat-then-parabola"] {
+        for mesh in [MeshKind::Grid, MeshKind::Irregular] {
+            let e = errs(&cubic_case(name, mesh, 20));
+            assert!(e.iter().all(|&x| x < 1e-10), "{name} {mesh:?}: {e:?}");
+        }
+    }
+}
+
+/// Issue #10 item 5: on the irregular meshes the quadratic jet's interior curvature converges
+/// at O(h) or less (sphere 3.3e-2, 1.9e-2, 1.3e-2 at n = 20, 40, 80: order 0.5 at the end), the
+/// cubic jet's at O(h²). Measured (`cosserat validate`, interior b_αβ max error, n = 20 → 80):
+/// sphere 1.84e-2 → 1.27e-3, torus 3.11e-2 → 2.52e-3, cylinder 9.8e-3 → 6.5e-4, i.e. orders per
+/// doubling 1.93, 1.81, 1.96; boundary b_αβ 2.6e-2 → 1.3e-3 (sphere, 2.0 per doubling), where the
+/// quadratic jet is O(h).
+#[test]
+fn cubic_jet_orders_on_irregular_meshes() {
+    for name in ["sphere", "torus", "cylinder"] {
+        let coarse = cubic_case(name, MeshKind::Irregular, 20);
+        let fine = cubic_case(name, MeshKind::Irregular, 80);
+        let order = |f: fn(&CaseResult) -> Real| observed_order(f(&coarse), f(&fine)) / 2.0;
+        let interior = order(|c| c.curvature.interior.max);
+        let boundary = order(|c| c.curvature.boundary.max);
+        assert!(
+            interior >= 1.5,
+            "{name}: interior curvature order {interior}"
+        );
+        // Measured 2.15, 1.58, 1.87 at the boundary.
+        assert!(
+            boundary >= 1.4,
+            "{name}: boundary curvature order {boundary}"
+        );
+        assert!(
+            fine.curvature.all.max < 5e-3,
+            "{name}: curvature at 80 {}",
+            fine.curvature.all.max
+        );
+        // The metric is a product of first derivatives, which the cubic fits at O(h³).
+        let metric = order(|c| c.metric.all.max);
+        assert!(metric > 2.5, "{name}: metric order {metric}");
+    }
+    // The quadratic jet on the same meshes, for the record of what is being fixed.
+    let q20 = case("sphere", MeshKind::Irregular, 20, EstimatorKind::Jet);
+    let q80 = case("sphere", MeshKind::Irregular, 80, EstimatorKind::Jet);
+    let q = observed_order(q20.curvature.interior.max, q80.curvature.interior.max) / 2.0;
+    assert!(
+        q < 1.0,
+        "quadratic jet interior order on the irregular sphere {q}"
+    );
+}
+
+/// The covariant derivative M^βα|_γ on the irregular meshes converges with cubic jets (measured
+/// interior relative error, n = 20 / 40 / 80: sphere 2.2 / 0.70 / 0.32 %, torus 2.5 / 0.72 /
+/// 0.42 %); with quadratic jets it stalls (sphere 7.9 / 4.6 / 5.7 %).
+#[test]
+fn cubic_jet_covariant_derivative_converges_on_irregular_meshes() {
+    for name in ["sphere", "torus"] {
+        let e = |n| {
+            covariant_case(surface(name).as_ref(), MeshKind::Irregular, n, cubic())
+                .unwrap()
+                .interior_relative_error
+        };
+        let (e20, e80) = (e(20), e(80));
+        let p = observed_order(e20, e80) / 2.0;
+        assert!(p > 1.0, "{name}: {e20} → {e80}, order {p}");
+        assert!(e80 < 6e-3, "{name}: {e80}");
+    }
 }

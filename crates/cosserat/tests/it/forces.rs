@@ -3,7 +3,8 @@
 
 use cosserat::forces::{ForceScheme, InternalForces};
 use cosserat::geometry::{
-    EstimatorKind, EstimatorOptions, JetStencil, MaterialChart, ReferenceGeometry, StepGeometry,
+    EstimatorKind, EstimatorOptions, JetOrder, JetStencil, MaterialChart, ReferenceGeometry,
+    StepGeometry,
 };
 use cosserat::material::CosseratMaterial;
 use cosserat::math::{Point3, Real, Vec2, Vec3};
@@ -378,6 +379,61 @@ fn plate_stiffness_spectrum() {
             "paper scheme grid={grid}: expected growing modes, min Re {min_re}"
         );
         assert!(asym > 0.3, "paper scheme asymmetry {asym}");
+    }
+}
+
+/// The plate stiffness with cubic jets (`JetOrder::Cubic`): symmetric, positive definite with the
+/// boundary fixed, and a lowest simply supported bending eigenvalue near the continuum's.
+/// Measured at 12×12: smallest eigenvalue 0.258 / 0.255 (grid / irregular, boundary ring
+/// fixed), against the quadratic jet's > 0.2 bound in `plate_stiffness_spectrum`.
+#[test]
+fn plate_stiffness_spectrum_cubic_jets() {
+    let m = CosseratMaterial::try_new(1.0, 1.0, 0.0).unwrap();
+    let continuum = 4.0 * std::f64::consts::PI.powi(4) * 3.0 / 144.0;
+    for grid in [true, false] {
+        for rings in [0u32, 1] {
+            let g = if grid {
+                paper_grid(12, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0))
+            } else {
+                irregular_square(12, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0), 7)
+            };
+            let options = EstimatorOptions {
+                order: JetOrder::Cubic,
+                ..EstimatorOptions::default()
+            };
+            let mut s = Setup::with_options(
+                &g.positions,
+                &g.faces,
+                MaterialChart::Global(g.material.clone().unwrap()),
+                options,
+                ForceScheme::Variational,
+                m,
+            );
+            let d = s.topo.boundary_distance();
+            let free: Vec<bool> = d.iter().map(|&x| x > rings).collect();
+            let rest = s.rest();
+            let k = stiffness(&mut s, &rest, &free);
+            let (min_re, asym, _) = spectrum(&k);
+            let (bend_min, _, _) = spectrum(&z_block(&k));
+            println!(
+                "cubic grid={grid} rings={rings}: min Re {min_re:.4}, asym {asym:.2e}, \
+                 lowest bending {bend_min:.4} ({:+.1}% of continuum)",
+                100.0 * (bend_min / continuum - 1.0)
+            );
+            assert!(
+                min_re > 0.2,
+                "cubic grid={grid} rings={rings}: min Re {min_re}"
+            );
+            assert!(asym < 1e-9, "cubic asymmetry {asym}");
+            if rings == 0 {
+                // Measured −19.2 % (grid) and −18.0 % (irregular); the quadratic jet: see
+                // `plate_stiffness_spectrum` (within 15 %).
+                assert!(
+                    (bend_min / continuum - 1.0).abs() < 0.25,
+                    "cubic bending {bend_min} vs {continuum}"
+                );
+            }
+        }
     }
 }
 
