@@ -15,9 +15,9 @@
 //! thin at the boundary, so the stencil starts at three rings ([`CUBIC_FIRST_RINGS`], about 36
 //! samples inside, 15 at a grid corner) and grows up to [`CUBIC_MAX_RINGS`] while the fit is
 //! ill-conditioned. Only the first five coefficients are kept: the operator is still
-//! `[r_,0, r_,1, r_,00, r_,01, r_,11](i) ≈ Σ_j C_ij (r_j − r_i)`, an [`Operator<5>`] with a
-//! longer stencil, so everything downstream (jet geometry, variational forces, SIMD sweep) is
-//! unchanged. Weights w_j = 1/|dx_j|² as for the quadratic jet (measured against w = 1 in
+//! `[r_,0, r_,1, r_,00, r_,01, r_,11](i) ≈ Σ_j C_ij (r_j − r_i)`, an
+//! [`Operator<5>`](super::stencil::Operator) with a longer stencil, so everything downstream
+//! (jet geometry, variational forces, SIMD sweep) is unchanged. Weights w_j = 1/|dx_j|² as for the quadratic jet (measured against w = 1 in
 //! `docs/method.md` §2).
 
 use nalgebra::{SMatrix, SVector};
