@@ -13,7 +13,9 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use cosserat::diagnostics::{with_threads, StageTimings};
 use cosserat::forces::ForceScheme;
-use cosserat::geometry::{EstimatorKind, EstimatorOptions, JetOrder, JetStencil, MaterialChart};
+use cosserat::geometry::{
+    EstimatorKind, EstimatorOptions, HessianRule, JetOrder, JetStencil, MaterialChart,
+};
 use cosserat::material::CosseratMaterial;
 use cosserat::mesh::build::{irregular_square, paper_grid, GeneratedMesh};
 use cosserat::mesh::Mesh;
@@ -50,9 +52,10 @@ pub struct BenchArgs {
     /// Jet stencil rule (variational scheme only).
     #[arg(long, default_value = "two-ring")]
     pub stencil: StencilArg,
-    /// Jet degree (variational scheme only): `quadratic` (the default simulation options) or
-    /// `cubic` (three-ring cubic jets; `--stencil` is then ignored).
-    #[arg(long, default_value = "quadratic")]
+    /// Operator (variational scheme only): `dual-cell` (the default simulation options),
+    /// `quadratic` (point jets) or `cubic` (three-ring cubic point jets; `--stencil` is then
+    /// ignored).
+    #[arg(long, default_value = "dual-cell")]
     pub jet: JetArg,
     /// Print JSON instead of the table.
     #[arg(long)]
@@ -77,22 +80,43 @@ pub enum StencilArg {
     Adaptive,
 }
 
-/// The jet degree on the command line.
+/// The jet set's operator on the command line.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JetArg {
-    /// Quadratic jets (the default simulation options).
+    /// The dual-cell operator (the default simulation options).
+    DualCell,
+    /// Quadratic point jets.
     Quadratic,
-    /// Cubic jets over three rings.
+    /// Cubic point jets over three rings.
     Cubic,
 }
 
 impl JetArg {
-    /// The library's jet degree.
+    /// The library's point-jet degree (quadratic for the dual-cell operator, which ignores it).
     #[must_use]
     pub fn order(self) -> JetOrder {
         match self {
-            Self::Quadratic => JetOrder::Quadratic,
+            Self::DualCell | Self::Quadratic => JetOrder::Quadratic,
             Self::Cubic => JetOrder::Cubic,
+        }
+    }
+
+    /// The library's operator rule.
+    #[must_use]
+    pub fn hessian(self) -> HessianRule {
+        match self {
+            Self::DualCell => HessianRule::DualCell,
+            Self::Quadratic | Self::Cubic => HessianRule::Jet,
+        }
+    }
+
+    /// Name in the table and JSON: `"dual-cell"`, `"quadratic"` or `"cubic"`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::DualCell => "dual-cell",
+            Self::Quadratic => "quadratic",
+            Self::Cubic => "cubic",
         }
     }
 }
@@ -240,7 +264,7 @@ pub fn build_scene(
             },
             order: jet.order(),
             reference_shift: 0,
-            ..EstimatorOptions::default()
+            hessian: jet.hessian(),
         },
         scheme,
         dt: TimeStep::Fixed(dt),
@@ -360,7 +384,7 @@ fn run_case(
                 SchemeArg::Variational => "variational",
                 SchemeArg::Paper => "paper",
             },
-            jet: args.jet.order().name(),
+            jet: args.jet.name(),
             stencil_per_vertex,
             vertices: nv,
             threads: t,

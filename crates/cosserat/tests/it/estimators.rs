@@ -508,6 +508,7 @@ fn covariant_derivative_orders() {
 fn cubic() -> EstimatorOptions {
     EstimatorOptions {
         order: JetOrder::Cubic,
+        hessian: HessianRule::Jet,
         ..EstimatorOptions::default()
     }
 }

@@ -3,8 +3,8 @@
 
 use cosserat::forces::{ForceScheme, InternalForces};
 use cosserat::geometry::{
-    EstimatorKind, EstimatorOptions, JetOrder, JetStencil, MaterialChart, ReferenceGeometry,
-    StepGeometry,
+    EstimatorKind, EstimatorOptions, HessianRule, JetOrder, JetStencil, MaterialChart,
+    ReferenceGeometry, StepGeometry,
 };
 use cosserat::material::CosseratMaterial;
 use cosserat::math::{Point3, Real, Vec2, Vec3};
@@ -408,6 +408,7 @@ fn plate_stiffness_spectrum_cubic_jets() {
             };
             let options = EstimatorOptions {
                 order: JetOrder::Cubic,
+                hessian: HessianRule::Jet,
                 ..EstimatorOptions::default()
             };
             let mut s = Setup::with_options(

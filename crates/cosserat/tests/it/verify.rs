@@ -120,7 +120,7 @@ fn quick_run_lists_every_case() {
         "A13-xx",
         "A13-iso",
         "A13-xy",
-        "A13c-xx",
+        "A13φ-xx",
         "A10-rest",
         "A10-rigid",
         "A11",
