@@ -5,7 +5,8 @@
 //! (relative, or absolute where the reference is 0), observed order p = log2(e_n/e_2n) against
 //! the previous resolution, the static solver's residual, and PASS/FAIL against the case's gate.
 //! `--json` prints the same as JSON (one object per case with its rows and gate); `--quick` runs
-//! the CI-sized levels. The exit status is 0 whatever the verdicts (the verdicts are the output).
+//! the CI-sized levels. The exit status is 1 when any case fails its gate (after printing
+//! everything), so that a script or CI job can use it directly.
 
 use cosserat::experiments::verify::{run_all_with, Case, ErrorKind, Levels, Row};
 use serde::Serialize;
@@ -101,25 +102,35 @@ impl CaseJson {
 /// Runs `cosserat verify`.
 ///
 /// # Errors
-/// Only when the JSON cannot be written.
+/// When the JSON cannot be written, or when a case fails its gate (naming the cases).
 pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     let levels = if args.quick {
         Levels::quick()
     } else {
         Levels::full()
     };
-    if args.json {
+    let cases = if args.json {
         let cases = run_all_with(&levels, |_| {});
         let list: Vec<CaseJson> = cases.iter().map(CaseJson::new).collect();
         println!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({ "cases": list }))?
         );
+        cases
     } else {
         print_header();
         let cases = run_all_with(&levels, print_case);
         let passed = cases.iter().filter(|c| c.pass).count();
         println!("{passed} of {} cases pass", cases.len());
+        cases
+    };
+    let failed: Vec<&str> = cases.iter().filter(|c| !c.pass).map(|c| c.id).collect();
+    if !failed.is_empty() {
+        anyhow::bail!(
+            "{} case(s) failed their gates: {}",
+            failed.len(),
+            failed.join(", ")
+        );
     }
     Ok(())
 }
