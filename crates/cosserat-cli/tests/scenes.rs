@@ -161,8 +161,26 @@ fn bad_pin_selections_name_the_selector() {
         (format!("{GRID}[[pins]]\nselect = \"indices\"\nindices = [0, 3, 99]\n"), "pins[0].indices[2]: vertex 99 is out of range (the mesh has 25 vertices"),
         (format!("{GRID}[[pins]]\nselect = \"boundary\"\n[[pins]]\nselect = \"corners\"\nwhich = [\"top-left\"]\n"), "pins[1]: vertex 20 (selected by `corners top-left`) is already pinned by pins[0]"),
         (format!("{GRID}[[pins]]\nselect = \"boundary\"\nmotion = {{ kind = \"rotation\", center = [0, 0, 0], axis = [0, 0, 0], angular_velocity = 1.0 }}\n"), "pins[0].motion.axis: must be non-zero"),
+        (format!("{GRID}[[pins]]\nselect = \"boundary\"\nclamp = true\nmotion = {{ kind = \"rotation\", center = [0, 0, 0], axis = [0, 0, 1], angular_velocity = 1.0 }}\n"), "pins[0].clamp: a clamped group holds its rest slope and cannot rotate"),
+        (format!("{GRID}[[pins]]\nselect = \"boundary\"\nclamp = 1\n"), "pins[0].clamp: invalid type"),
     ];
     expect_rejections(&cases);
+}
+
+/// `clamp = true` reaches the library's pin group; the default is false, written out in the
+/// resolved scene.
+#[test]
+fn clamp_is_resolved_onto_the_pin_group() {
+    let resolve = |extra: &str| {
+        parse_scene(&format!("{GRID}[[pins]]\nselect = \"boundary\"\n{extra}"))
+            .unwrap()
+            .resolve(Path::new("."), "t", &Overrides::default())
+            .unwrap()
+    };
+    assert!(resolve("clamp = true\n").sim.pins()[0].clamp);
+    let r = resolve("");
+    assert!(!r.sim.pins()[0].clamp);
+    assert_eq!(r.scene.pins[0].clamp, Some(false));
 }
 
 #[test]

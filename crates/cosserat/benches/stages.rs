@@ -197,6 +197,7 @@ fn simulation(n: usize) -> Simulation {
             name: "boundary".into(),
             vertices: boundary,
             motion: PinMotion::Fixed,
+            clamp: false,
         }],
         vec![Load::Gravity {
             acceleration: Vec3::new(0.0, 0.0, -9.81e-3),

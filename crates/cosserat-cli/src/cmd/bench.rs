@@ -249,6 +249,7 @@ pub fn build_scene(
         name: "boundary".into(),
         vertices: boundary,
         motion: PinMotion::Fixed,
+        clamp: false,
     }];
     let (kind, scheme) = match scheme {
         SchemeArg::Variational => (EstimatorKind::Jet, ForceScheme::Variational),

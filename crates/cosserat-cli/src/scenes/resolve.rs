@@ -329,10 +329,18 @@ fn resolve_pins(pins: &mut [PinSpec], sheet: &Sheet) -> Result<Vec<PinGroup>, Sc
         let motion = *pin.motion.get_or_insert(MotionSpec::Fixed);
         let motion = resolve_motion(&format!("{p}.motion"), motion)?;
         let name = pin.name.get_or_insert_with(|| format!("{p} ({label})"));
+        let clamp = *pin.clamp.get_or_insert(false);
+        if clamp && matches!(motion, PinMotion::Rotation { .. }) {
+            return Err(invalid(
+                &format!("{p}.clamp"),
+                "a clamped group holds its rest slope and cannot rotate; set `clamp = false` or use a fixed, linear or sinusoidal motion".to_string(),
+            ));
+        }
         groups.push(PinGroup {
             name: name.clone(),
             vertices,
             motion,
+            clamp,
         });
     }
     Ok(groups)

@@ -153,6 +153,10 @@ pub struct PinSpec {
     pub select: Selection,
     /// Motion. Default `{ kind = "fixed" }`.
     pub motion: Option<MotionSpec>,
+    /// Clamp: also hold the sheet's slope along the group's boundary edges (both ends in the
+    /// group), e.g. `select = "boundary"` with `clamp = true` for a clamped plate. Default
+    /// false (a pinned edge turns freely: simply supported). Not with a `rotation` motion.
+    pub clamp: Option<bool>,
 }
 
 /// How a pin group picks its vertices (`pins[].select` and the keys of that selector).
@@ -236,6 +240,7 @@ struct PinToml {
     indices: Option<Vec<u64>>,
     expr: Option<String>,
     motion: Option<MotionSpec>,
+    clamp: Option<bool>,
 }
 
 impl From<PinSpec> for PinToml {
@@ -248,6 +253,7 @@ impl From<PinSpec> for PinToml {
             indices: None,
             expr: None,
             motion: p.motion,
+            clamp: p.clamp,
         };
         t.select = match p.select {
             Selection::Boundary => Selector::Boundary,
@@ -304,7 +310,7 @@ impl<'de> FromTable<'de> for PinSpec {
         let takes: Vec<&str> = ["name", "select"]
             .into_iter()
             .chain(key)
-            .chain(["motion"])
+            .chain(["motion", "clamp"])
             .collect();
         only_keys(&kind, &takes, &given)?;
         let select = select.ok_or_else(|| required(key.unwrap_or_default(), &kind))?;
@@ -312,6 +318,7 @@ impl<'de> FromTable<'de> for PinSpec {
             name: t.name,
             select,
             motion: t.motion,
+            clamp: t.clamp,
         })
     }
 }

@@ -46,12 +46,22 @@ impl Discretization {
     /// # Panics
     /// When the mesh has no chart or the library rejects it (generated meshes are valid).
     pub fn new(mesh: &GeneratedMesh, options: EstimatorOptions) -> Self {
+        Self::with_clamp(mesh, options, &[])
+    }
+
+    /// [`Self::new`] with the vertices `clamped` (per vertex; empty: none) clamped
+    /// ([`ReferenceGeometry::with_clamp`]).
+    ///
+    /// # Panics
+    /// As [`Self::new`].
+    pub fn with_clamp(mesh: &GeneratedMesh, options: EstimatorOptions, clamped: &[bool]) -> Self {
         let n = mesh.positions.len();
         let topo = MeshTopology::from_faces(n, &mesh.faces).expect("generated mesh is valid");
         let chart =
             MaterialChart::Global(mesh.material.clone().expect("flat generator has a chart"));
-        let reference = ReferenceGeometry::new(&topo, &mesh.positions, &chart, options)
-            .expect("estimators on a generated mesh");
+        let reference =
+            ReferenceGeometry::with_clamp(&topo, &mesh.positions, &chart, options, clamped)
+                .expect("estimators on a generated mesh");
         let internal = InternalForces::new(&topo, &reference, ForceScheme::Variational)
             .expect("jet estimators");
         Self {

@@ -51,6 +51,8 @@ pub enum Gate {
     FinestBelow(Real),
     /// |error| falls strictly from each resolution to the next, per mesh kind.
     Decreasing,
+    /// The observed order against the previous resolution is at least p, per mesh kind.
+    OrderAtLeast(Real),
 }
 
 impl Gate {
@@ -61,6 +63,7 @@ impl Gate {
             Self::EveryRow(t) => format!("|error| <= {t:e} at every row"),
             Self::FinestBelow(t) => format!("|error| <= {t:e} at the finest n of each mesh"),
             Self::Decreasing => "|error| decreasing under refinement on each mesh".to_string(),
+            Self::OrderAtLeast(p) => format!("observed order >= {p} on each mesh"),
         }
     }
 
@@ -68,7 +71,7 @@ impl Gate {
     #[must_use]
     pub fn tolerance(&self) -> Option<Real> {
         match self {
-            Self::EveryRow(t) | Self::FinestBelow(t) => Some(*t),
+            Self::EveryRow(t) | Self::FinestBelow(t) | Self::OrderAtLeast(t) => Some(*t),
             Self::Decreasing => None,
         }
     }
@@ -80,6 +83,7 @@ impl Gate {
             Self::EveryRow(_) => "every_row",
             Self::FinestBelow(_) => "finest_below",
             Self::Decreasing => "decreasing",
+            Self::OrderAtLeast(_) => "order_at_least",
         }
     }
 }
@@ -187,6 +191,7 @@ fn finish(
             Gate::Decreasing => {
                 Some(error.is_finite() && prev.is_none_or(|p| error.abs() < p.error.abs()))
             }
+            Gate::OrderAtLeast(p) => order.map(|o| o >= p),
         };
         rows.push(Row {
             mesh: s.mesh,
@@ -290,6 +295,8 @@ pub fn run_all_with(levels: &Levels, mut on_case: impl FnMut(&Case)) -> Vec<Case
     runs.push(Box::new(|| ss_disk_uniform(&levels.plates)));
     runs.push(Box::new(|| clamped_square_uniform(&levels.plates)));
     runs.push(Box::new(|| clamped_disk_uniform(&levels.plates)));
+    runs.push(Box::new(|| clamped_square_feature(&levels.plates)));
+    runs.push(Box::new(|| clamped_disk_feature(&levels.plates)));
     runs.push(Box::new(|| cantilever(true, &levels.plates)));
     runs.push(Box::new(|| cantilever(false, &levels.plates)));
     runs.push(Box::new(|| cylindrical_bend(&levels.plates)));
@@ -774,6 +781,87 @@ pub fn clamped_square_uniform(levels: &[usize]) -> Case {
         Gate::Decreasing,
         samples,
     )
+}
+
+/// The clamped square plate through the clamp feature ([`crate::sim::PinGroup::clamp`]): the
+/// unit square with its boundary ring fixed and clamped (the boundary pieces of the dual cells
+/// hold the rest slope), uniform q = 1 N/m², centre deflection against Timoshenko's
+/// 0.00126532 q a⁴/D. Gate: observed order ≥ 1.
+#[must_use]
+pub fn clamped_square_feature(levels: &[usize]) -> Case {
+    let d = plate_material().bending_stiffness();
+    let mut samples = Vec::new();
+    for kind in [Kind::Grid, Kind::Irregular] {
+        for &n in levels {
+            let mesh = kind.unit(n);
+            let (v, w, res, it) = clamped_plate_solve(&mesh, Point3::new(0.5, 0.5, 0.0));
+            samples.push(Sample {
+                mesh: kind.name(),
+                n,
+                vertices: v,
+                reference: 0.001_265_32 / d,
+                measured: w,
+                solve: Some((res, it)),
+            });
+        }
+    }
+    finish(
+        (
+            "CLsquare-c",
+            "clamped square plate (clamp = true), uniform load",
+            "centre deflection (m), q = 1, D = 3, a = 1",
+            "boundary ring fixed and clamped (rest slope held); ref 0.00126532 q a^4/D",
+        ),
+        ErrorKind::Relative,
+        Gate::OrderAtLeast(1.0),
+        samples,
+    )
+}
+
+/// The clamped disk through the clamp feature: the unit disk with its boundary ring fixed and
+/// clamped, uniform q = 1 N/m², centre deflection against q a⁴/(64 D). Gate: order ≥ 1.
+#[must_use]
+pub fn clamped_disk_feature(levels: &[usize]) -> Case {
+    let d = plate_material().bending_stiffness();
+    let mut samples = Vec::new();
+    for &n in levels {
+        let mesh = disk(n, 1.0);
+        let (v, w, res, it) = clamped_plate_solve(&mesh, Point3::origin());
+        samples.push(Sample {
+            mesh: "disk",
+            n,
+            vertices: v,
+            reference: 1.0 / (64.0 * d),
+            measured: w,
+            solve: Some((res, it)),
+        });
+    }
+    finish(
+        (
+            "CLdisk-c",
+            "clamped disk (clamp = true), uniform load",
+            "centre deflection (m), q = 1, D = 3, a = 1",
+            "boundary ring fixed and clamped (rest slope held); ref q a^4/(64D)",
+        ),
+        ErrorKind::Relative,
+        Gate::OrderAtLeast(1.0),
+        samples,
+    )
+}
+
+/// The static solve of a plate whose boundary ring is fixed and clamped, uniform q = 1 N/m²:
+/// vertices, deflection at the vertex nearest `probe` (m), residual, iterations.
+fn clamped_plate_solve(mesh: &GeneratedMesh, probe: Point3) -> (usize, Real, Real, usize) {
+    let material = plate_material();
+    let n = mesh.positions.len();
+    let topo = crate::mesh::MeshTopology::from_faces(n, &mesh.faces).expect("generated mesh");
+    let boundary: Vec<bool> = topo.boundary_distance().iter().map(|&d| d == 0).collect();
+    let mut disc = Discretization::with_clamp(mesh, EstimatorOptions::default(), &boundary);
+    let free: Vec<bool> = boundary.iter().map(|b| !b).collect();
+    let c = nearest_vertex(&mesh.positions, probe);
+    let b: Vec<Real> = disc.reference.rest_areas.to_vec();
+    let s = disc.solve_z(&material, &mesh.positions, &free, &b);
+    (n, s.w[c], s.residual, s.iterations)
 }
 
 /// The clamped disk of radius a = 1 m under uniform q = 1 N/m², clamped by the ghost-ring trick:

@@ -218,6 +218,17 @@ fn perp(v: Vec2) -> Vec2 {
     Vec2::new(-v.y, v.x)
 }
 
+/// The dual-cell operator of one vertex: see [`dual_hessian`].
+pub(crate) struct Cell {
+    /// The stencil (excluding the vertex itself).
+    pub stencil: Vec<VertexId>,
+    /// Weights of `[∂_0, ∂_1, ∂_00, ∂_01, ∂_11]` per stencil vertex (acting on f_j − f_i).
+    pub rows: Vec<[Real; 5]>,
+    /// The part of the weights that comes from clamped boundary pieces, kept apart (the
+    /// operator evaluates it at the rest positions); zero without clamped edges.
+    pub clamped: Vec<[Real; 5]>,
+}
+
 /// The dual-cell operator of vertex `i` in its chart (`dx(i, j)`: the chart increment
 /// x_j − x_i in i's chart, as `ChartIncrements::dx`): the weights of
 /// `[∂_0, ∂_1, ∂_00, ∂_01, ∂_11]` (cell averages (1/A)∮ u ν_α ds and (1/A)∮ ∂_αu ν_β ds)
@@ -228,17 +239,20 @@ pub(crate) fn dual_hessian(
     topo: &MeshTopology,
     dx: impl Fn(usize, usize) -> Vec2,
     boundary: &HashSet<(u32, u32)>,
+    clamped: &HashSet<(u32, u32)>,
     i: usize,
-) -> Option<(Vec<VertexId>, Vec<[Real; 5]>, Real)> {
+) -> Option<Cell> {
     let v = VertexId(i as u32);
     let x = |j: VertexId| dx(i, j.idx());
     // Accumulated weights per vertex (including i) of ∮ u ν_α ds (α = 0, 1) and of
     // ∮ ∂_α u ν_β ds (αβ = 00, 01, 10, 11).
     let mut acc: HashMap<u32, [Real; 6]> = HashMap::new();
+    // The same for the pieces on clamped boundary edges.
+    let mut acc_clamped: HashMap<u32, [Real; 6]> = HashMap::new();
     let mut order: Vec<VertexId> = Vec::new();
     let mut area = 0.0;
-    let is_boundary_edge =
-        |a: VertexId, b: VertexId| boundary.contains(&(a.0.min(b.0), a.0.max(b.0)));
+    let key = |a: VertexId, b: VertexId| (a.0.min(b.0), a.0.max(b.0));
+    let is_boundary_edge = |a: VertexId, b: VertexId| boundary.contains(&key(a, b));
     for &f in topo.vertex_faces(v) {
         let corners = topo.faces()[f.idx()];
         // Rotate so that corners[0] = i.
@@ -277,17 +291,18 @@ pub(crate) fn dual_hessian(
         // The pieces of ∂C_i in f: start, end and a vector pointing out of the cell.
         // A mesh-boundary half edge's outside is away from the face's centroid g.
         let g = (pi + pj + pk) / 3.0;
-        let mut pieces: Vec<(Vec2, Vec2, Vec2)> = vec![
-            (mij, pf, pj - 0.5 * (mij + pf)),
-            (pf, mik, pk - 0.5 * (pf + mik)),
+        // The last entry: the piece lies on a clamped boundary edge.
+        let mut pieces: Vec<(Vec2, Vec2, Vec2, bool)> = vec![
+            (mij, pf, pj - 0.5 * (mij + pf), false),
+            (pf, mik, pk - 0.5 * (pf + mik), false),
         ];
         if is_boundary_edge(v, j) {
-            pieces.push((pi, mij, 0.5 * mij - g));
+            pieces.push((pi, mij, 0.5 * mij - g, clamped.contains(&key(v, j))));
         }
         if is_boundary_edge(v, k) {
-            pieces.push((pi, mik, 0.5 * mik - g));
+            pieces.push((pi, mik, 0.5 * mik - g, clamped.contains(&key(v, k))));
         }
-        for (s, t, out) in pieces {
+        for (s, t, out, held) in pieces {
             let mut n = perp(t - s);
             if n.dot(&out) < 0.0 {
                 n = -n;
@@ -304,10 +319,15 @@ pub(crate) fn dual_hessian(
                 .zip(fit.value_at(t))
                 .map(|((a, b), c)| (a + 4.0 * b + c) / 6.0);
             for ((&u, g), val) in pts.iter().zip(fit.gradient_at(mid)).zip(values) {
-                let e = acc.entry(u.0).or_insert_with(|| {
+                if !acc.contains_key(&u.0) {
                     order.push(u);
-                    [0.0; 6]
-                });
+                    acc.insert(u.0, [0.0; 6]);
+                }
+                let e = if held {
+                    acc_clamped.entry(u.0).or_insert([0.0; 6])
+                } else {
+                    acc.get_mut(&u.0).expect("inserted above")
+                };
                 e[0] += val * n.x;
                 e[1] += val * n.y;
                 e[2] += g[0] * n.x;
@@ -321,18 +341,23 @@ pub(crate) fn dual_hessian(
         return None;
     }
     let stencil: Vec<VertexId> = order.into_iter().filter(|&u| u != v).collect();
-    let weights = stencil
+    let rows_of = |e: [Real; 6]| {
+        [
+            e[0] / area,
+            e[1] / area,
+            e[2] / area,
+            0.5 * (e[3] + e[4]) / area,
+            e[5] / area,
+        ]
+    };
+    let rows = stencil.iter().map(|u| rows_of(acc[&u.0])).collect();
+    let clamped = stencil
         .iter()
-        .map(|u| {
-            let e = acc[&u.0];
-            [
-                e[0] / area,
-                e[1] / area,
-                e[2] / area,
-                0.5 * (e[3] + e[4]) / area,
-                e[5] / area,
-            ]
-        })
+        .map(|u| rows_of(acc_clamped.get(&u.0).copied().unwrap_or([0.0; 6])))
         .collect();
-    Some((stencil, weights, area))
+    Some(Cell {
+        stencil,
+        rows,
+        clamped,
+    })
 }

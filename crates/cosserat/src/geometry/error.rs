@@ -54,4 +54,15 @@ pub enum ReferenceError {
         /// det(A_αβ) found.
         det: Real,
     },
+    /// A clamped boundary was asked of an estimator set that cannot hold a slope: only the
+    /// dual-cell operator evaluates boundary pieces, which a clamp fixes at rest.
+    ///
+    /// # How to fix
+    /// Use the default estimator options (the dual-cell operator), or drop the clamp and fix a
+    /// second ring of vertices instead.
+    #[error("clamped edges need the dual-cell operator, not the `{estimator}` estimators; use the default estimator options or drop `clamp`")]
+    ClampUnsupported {
+        /// The estimator set's label.
+        estimator: &'static str,
+    },
 }

@@ -28,8 +28,8 @@ use super::error::ReferenceError;
 use super::frame::{minimal_rotation, Frame};
 use super::metric::Metric;
 use super::stencil::{
-    build_gradient_operator, build_jet_operator, ChartIncrements, GradientOperator, HessianRule,
-    JetOperator, JetStencil, Lanes,
+    build_dual_cell, build_gradient_operator, build_jet_operator, ChartIncrements, Clamp,
+    GradientOperator, HessianRule, JetOperator, JetStencil, Lanes,
 };
 use crate::diagnostics::{self, vec_bytes, Stage};
 use crate::parallel::par_for_each;
@@ -257,15 +257,21 @@ impl Estimator {
         topo: &MeshTopology,
         chart: &impl ChartIncrements,
         options: EstimatorOptions,
+        clamp: Option<Clamp<'_>>,
     ) -> Result<Self, ReferenceError> {
+        if clamp.is_some_and(|c| c.clamped.iter().any(|&x| x))
+            && !(options.kind == EstimatorKind::Jet && options.hessian == HessianRule::DualCell)
+        {
+            return Err(ReferenceError::ClampUnsupported {
+                estimator: options.label(),
+            });
+        }
         match options.kind {
             EstimatorKind::Jet => Ok(Self {
                 options,
                 jet: Some(match (options.hessian, options.order) {
-                    (HessianRule::DualCell, _) => {
-                        build_jet_operator(topo, chart, options.stencil, HessianRule::DualCell)
-                            .map_err(singular("dual-cell face fit"))?
-                    }
+                    (HessianRule::DualCell, _) => build_dual_cell(topo, chart, clamp)
+                        .map_err(singular("dual-cell face fit"))?,
                     (HessianRule::Jet, JetOrder::Quadratic) => {
                         build_jet_operator(topo, chart, options.stencil, HessianRule::Jet)
                             .map_err(singular("quadratic jet"))?
@@ -467,7 +473,12 @@ pub fn jet_at(jet: &JetOperator, positions: &[Point3], i: usize) -> VertexGeomet
             d[n & 1][k] += e * c[k];
         }
     }
-    let d: [Vec3; 5] = std::array::from_fn(|k| d[0][k] + d[1][k]);
+    let mut d: [Vec3; 5] = std::array::from_fn(|k| d[0][k] + d[1][k]);
+    if let Some(c) = jet.constant(i) {
+        for k in 0..5 {
+            d[k] += Vec3::new(c[k][0], c[k][1], c[k][2]);
+        }
+    }
     super::jet::jet_geometry::<Real>(&d.map(|v| [v.x, v.y, v.z])).to_vertex_geometry()
 }
 

@@ -11,6 +11,7 @@ use crate::mesh::MeshTopology;
 use super::chart::{MaterialChart, ResolvedChart};
 use super::estimator::{Estimator, EstimatorOptions, StepGeometry, VertexGeometry};
 use super::metric::Metric;
+use super::stencil::Clamp;
 
 /// The rest value of one vertex's geometry: the part of [`VertexGeometry`] the stresses read
 /// (104 bytes: no frame, no second derivatives; the full rest estimate is
@@ -82,6 +83,23 @@ impl ReferenceGeometry {
         chart: &MaterialChart,
         options: EstimatorOptions,
     ) -> Result<Self, ReferenceError> {
+        Self::with_clamp(topo, rest_positions, chart, options, &[])
+    }
+
+    /// [`Self::new`] with clamped boundary edges: `clamped[i]` marks the vertices of clamped
+    /// pin groups (empty: none). A boundary edge with both ends clamped holds the rest slope
+    /// (its boundary pieces are evaluated at the rest positions, docs/method.md §3).
+    ///
+    /// # Errors
+    /// As [`Self::new`], and [`ReferenceError::ClampUnsupported`] when a vertex is clamped
+    /// and the options are not the dual-cell operator.
+    pub fn with_clamp(
+        topo: &MeshTopology,
+        rest_positions: &[Point3],
+        chart: &MaterialChart,
+        options: EstimatorOptions,
+        clamped: &[bool],
+    ) -> Result<Self, ReferenceError> {
         if let MaterialChart::Global(x) = chart {
             if x.len() != topo.n_vertices() {
                 return Err(ReferenceError::ChartLength {
@@ -102,7 +120,11 @@ impl ReferenceGeometry {
                 stencil: topo.valence(vertex),
             }
         })?;
-        let estimator = Estimator::new(topo, &resolved, options)?;
+        let clamp = (!clamped.is_empty()).then_some(Clamp {
+            clamped,
+            rest: rest_positions,
+        });
+        let estimator = Estimator::new(topo, &resolved, options, clamp)?;
         let mut full = StepGeometry::default();
         estimator.update(topo, rest_positions, &mut full);
         let rest = RestGeometry {

@@ -65,6 +65,12 @@ pub struct Operator<const K: usize> {
     table_starts: Vec<u32>,
     /// All distinct tables, concatenated.
     weights: Vec<[Real; K]>,
+    /// Per vertex, the index of its constant term in `constants`, or `u32::MAX` for none;
+    /// empty when no vertex has one (the common case: no clamped edges).
+    constant_of: Vec<u32>,
+    /// Constant terms c_ik (four lanes per output k: x, y, z, 0) added to the weighted sums,
+    /// from the rest positions of a clamped boundary ([`super::dual`]).
+    constants: Vec<[Lanes; K]>,
     /// Build-time index of the tables by coarsely quantized increments, with each table's
     /// increments for the exact comparison (both emptied by `finish`).
     index: std::collections::HashMap<StencilKey, Vec<u32>>,
@@ -116,6 +122,8 @@ impl<const K: usize> Operator<K> {
             tables: Vec::with_capacity(n),
             table_starts: Vec::new(),
             weights: Vec::new(),
+            constant_of: Vec::new(),
+            constants: Vec::new(),
             index: std::collections::HashMap::new(),
             table_increments: Vec::new(),
         }
@@ -210,6 +218,26 @@ impl<const K: usize> Operator<K> {
         (&self.neighbours[a..b], &self.weights[t..t + (b - a)])
     }
 
+    /// The constant term of vertex `i` (per output k, lanes x, y, z, 0; the rest-state value
+    /// of a clamped boundary's pieces), if it has one.
+    #[must_use]
+    #[inline]
+    pub fn constant(&self, i: usize) -> Option<&[Lanes; K]> {
+        match self.constant_of.get(i) {
+            Some(&c) if c != u32::MAX => Some(&self.constants[c as usize]),
+            _ => None,
+        }
+    }
+
+    /// Sets the constant term of vertex `i`.
+    fn set_constant(&mut self, i: usize, c: [Lanes; K]) {
+        if self.constant_of.is_empty() {
+            self.constant_of = vec![u32::MAX; self.n_vertices()];
+        }
+        self.constant_of[i] = self.constants.len() as u32;
+        self.constants.push(c);
+    }
+
     /// The weight table of vertex `i` (an index below [`Self::n_tables`]).
     #[inline]
     pub(crate) fn table(&self, i: usize) -> usize {
@@ -246,6 +274,8 @@ impl<const K: usize> Operator<K> {
             + crate::diagnostics::vec_bytes(&self.tables)
             + crate::diagnostics::vec_bytes(&self.table_starts)
             + crate::diagnostics::vec_bytes(&self.weights)
+            + crate::diagnostics::vec_bytes(&self.constant_of)
+            + crate::diagnostics::vec_bytes(&self.constants)
     }
 
     /// Total number of stencil entries (for memory accounting).
@@ -325,7 +355,21 @@ impl Operator<5> {
         for k in 0..5 {
             _mm256_storeu_pd(out[k].as_mut_ptr(), _mm256_add_pd(a[k], b[k]));
         }
+        self.add_constant(i, &mut out);
         out
+    }
+
+    /// Adds vertex `i`'s constant term, if any, to its sums `out` (after the weighted sums,
+    /// in the same order on every path).
+    #[inline(always)]
+    pub(crate) fn add_constant(&self, i: usize, out: &mut [Lanes; 5]) {
+        if let Some(c) = self.constant(i) {
+            for k in 0..5 {
+                for l in 0..4 {
+                    out[k][l] += c[k][l];
+                }
+            }
+        }
     }
 
     #[inline(always)]
@@ -351,6 +395,7 @@ impl Operator<5> {
                 out[k][l] = d[0][k][l] + d[1][k][l];
             }
         }
+        self.add_constant(i, &mut out);
         out
     }
 }
@@ -452,8 +497,18 @@ pub fn build_jet_operator(
 ) -> Result<JetOperator, (VertexId, usize)> {
     match hessian {
         HessianRule::Jet => build_point_jet(topo, chart, stencil),
-        HessianRule::DualCell => build_dual_cell(topo, chart),
+        HessianRule::DualCell => build_dual_cell(topo, chart, None),
     }
+}
+
+/// A clamped boundary for the dual-cell operator: the vertices whose boundary edges are clamped
+/// (an edge is clamped when both its ends are) and the rest positions that hold the slope.
+#[derive(Debug, Clone, Copy)]
+pub struct Clamp<'a> {
+    /// Per vertex: in a clamped pin group.
+    pub clamped: &'a [bool],
+    /// Rest positions R_j (m).
+    pub rest: &'a [crate::math::Point3],
 }
 
 /// The dual-cell operator ([`super::dual`]): all five rows as cell averages of face fits,
@@ -462,20 +517,50 @@ pub fn build_jet_operator(
 ///
 /// # Errors
 /// The first vertex whose cell has a singular face fit, with its valence.
-fn build_dual_cell(
+pub(crate) fn build_dual_cell(
     topo: &MeshTopology,
     chart: &impl ChartIncrements,
+    clamp: Option<Clamp<'_>>,
 ) -> Result<JetOperator, (VertexId, usize)> {
     let boundary = super::dual::boundary_edges(topo);
+    let clamped_edges: std::collections::HashSet<(u32, u32)> = match clamp {
+        Some(c) => boundary
+            .iter()
+            .copied()
+            .filter(|&(a, b)| c.clamped[a as usize] && c.clamped[b as usize])
+            .collect(),
+        None => std::collections::HashSet::new(),
+    };
     let n = topo.n_vertices();
     let mut op = Operator::with_capacity(n);
+    let mut constants = Vec::new();
     for i in 0..n {
         let v = VertexId(i as u32);
-        let (ids, rows, _) = super::dual::dual_hessian(topo, |a, b| chart.dx(a, b), &boundary, i)
-            .ok_or((v, topo.valence(v)))?;
-        let dx: Vec<Vec2> = ids.iter().map(|j| chart.dx(i, j.idx())).collect();
-        let table = op.find_table_matching(&dx, &rows);
-        op.push_vertex(ids, &dx, table, rows);
+        let cell =
+            super::dual::dual_hessian(topo, |a, b| chart.dx(a, b), &boundary, &clamped_edges, i)
+                .ok_or((v, topo.valence(v)))?;
+        if let (Some(c), true) = (
+            clamp,
+            cell.clamped.iter().any(|r| r.iter().any(|&w| w != 0.0)),
+        ) {
+            // The clamped pieces at the rest positions: Σ_j w_jk (R_j − R_i).
+            let mut k5 = [[0.0; 4]; 5];
+            for (j, w) in cell.stencil.iter().zip(&cell.clamped) {
+                let d = c.rest[j.idx()] - c.rest[i];
+                for k in 0..5 {
+                    for l in 0..3 {
+                        k5[k][l] += w[k] * d[l];
+                    }
+                }
+            }
+            constants.push((i, k5));
+        }
+        let dx: Vec<Vec2> = cell.stencil.iter().map(|j| chart.dx(i, j.idx())).collect();
+        let table = op.find_table_matching(&dx, &cell.rows);
+        op.push_vertex(cell.stencil, &dx, table, cell.rows);
+    }
+    for (i, c) in constants {
+        op.set_constant(i, c);
     }
     Ok(op.finish())
 }

@@ -54,6 +54,16 @@ pub enum SimError {
     /// The force scheme does not fit the estimators.
     #[error(transparent)]
     ForceSetup(#[from] ForceSetupError),
+    /// A clamped pin group was given a rotation: a clamp holds the rest slope, which a rotating
+    /// group would not keep.
+    ///
+    /// # How to fix
+    /// Use `clamp = false` for a rotating group, or a fixed or translating motion.
+    #[error("{subject} is clamped and rotates: a clamp holds the rest slope; use clamp = false for a rotating group, or a fixed or translating motion")]
+    ClampRotates {
+        /// The pin group.
+        subject: Subject,
+    },
     /// The time step is not a positive finite number.
     ///
     /// # How to fix

@@ -193,15 +193,20 @@ impl Simulation {
             topology,
         } = mesh;
         let n = topology.n_vertices();
-        let mut reference =
-            ReferenceGeometry::new(&topology, &positions, &options.chart, options.estimator)?;
+        let pinned = pins::pin_map(&pins, n)?;
+        let mut reference = ReferenceGeometry::with_clamp(
+            &topology,
+            &positions,
+            &options.chart,
+            options.estimator,
+            &pins::clamp_map(&pins, n),
+        )?;
         if options.scheme == ForceScheme::Variational && reference.estimator.jet.is_some() {
             // Jets with variational forces never read the LSQ-1 operator (the paper's
             // Christoffel symbols and divergence): drop it.
             reference.estimator.gradient = None;
         }
         let internal = InternalForces::new(&topology, &reference, options.scheme)?;
-        let pinned = pins::pin_map(&pins, n)?;
         for (index, load) in loads.iter().enumerate() {
             loads::validate_load(load, index, n)?;
         }

@@ -98,10 +98,16 @@ pub struct PinGroup {
     pub vertices: Vec<VertexId>,
     /// Their motion.
     pub motion: PinMotion,
+    /// Clamp the group's boundary edges: besides the positions, hold the sheet's slope there
+    /// (the dual-cell operator evaluates the boundary pieces of edges with both ends in the
+    /// group at the rest positions, docs/method.md §3). A clamped group may translate but not
+    /// rotate ([`PinMotion::Rotation`] is refused).
+    pub clamp: bool,
 }
 
 /// The pin group of every vertex (`None`: free), after checking the groups: motion parameters
-/// finite, vertex indices in range for `n` vertices, no vertex in two groups.
+/// finite, vertex indices in range for `n` vertices, no vertex in two groups, no rotating
+/// clamp.
 pub(super) fn pin_map(pins: &[PinGroup], n: usize) -> Result<Vec<Option<u32>>, SimError> {
     let mut pinned = vec![None; n];
     for (g, group) in pins.iter().enumerate() {
@@ -110,6 +116,9 @@ pub(super) fn pin_map(pins: &[PinGroup], n: usize) -> Result<Vec<Option<u32>>, S
             name: group.name.clone(),
         };
         group.motion.validate(subject())?;
+        if group.clamp && matches!(group.motion, PinMotion::Rotation { .. }) {
+            return Err(SimError::ClampRotates { subject: subject() });
+        }
         for v in &group.vertices {
             if v.idx() >= n {
                 return Err(SimError::VertexOutOfRange {
@@ -129,4 +138,20 @@ pub(super) fn pin_map(pins: &[PinGroup], n: usize) -> Result<Vec<Option<u32>>, S
         }
     }
     Ok(pinned)
+}
+
+/// Per vertex: in a clamped pin group (empty when no group clamps).
+pub(super) fn clamp_map(pins: &[PinGroup], n: usize) -> Vec<bool> {
+    if !pins.iter().any(|g| g.clamp) {
+        return Vec::new();
+    }
+    let mut clamped = vec![false; n];
+    for g in pins.iter().filter(|g| g.clamp) {
+        for v in &g.vertices {
+            if let Some(c) = clamped.get_mut(v.idx()) {
+                *c = true;
+            }
+        }
+    }
+    clamped
 }

@@ -34,6 +34,7 @@ fn scene(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme) -> Simu
             name: "bottom".into(),
             vertices: select(&|_, y| y < 1e-9),
             motion: PinMotion::Fixed,
+            clamp: false,
         },
         PinGroup {
             name: "top".into(),
@@ -41,6 +42,7 @@ fn scene(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme) -> Simu
             motion: PinMotion::Linear {
                 velocity: Vec3::new(0.0, 0.0, 1e-3),
             },
+            clamp: false,
         },
     ];
     let loads = vec![

@@ -23,6 +23,7 @@ fn boundary_pins(topo: &MeshTopology) -> Vec<PinGroup> {
             .map(|i| VertexId(i as u32))
             .collect(),
         motion: PinMotion::Fixed,
+        clamp: false,
     }]
 }
 
@@ -338,6 +339,7 @@ fn bad_pins_and_loads_are_refused_with_the_element() {
         name: "corner".into(),
         vertices: vec![VertexId(999)],
         motion: PinMotion::Fixed,
+        clamp: false,
     }];
     let e = refuse(pins, vec![]);
     assert!(
@@ -350,11 +352,13 @@ fn bad_pins_and_loads_are_refused_with_the_element() {
             name: "a".into(),
             vertices: vec![VertexId(1)],
             motion: PinMotion::Fixed,
+            clamp: false,
         },
         PinGroup {
             name: "b".into(),
             vertices: vec![VertexId(1)],
             motion: PinMotion::Fixed,
+            clamp: false,
         },
     ];
     let e = refuse(twice, vec![]);
@@ -432,6 +436,7 @@ fn the_stable_step_is_renewed_as_the_sheet_stiffens() {
             name: "left".into(),
             vertices: edge(&|x| x < 1e-9),
             motion: PinMotion::Fixed,
+            clamp: false,
         },
         PinGroup {
             name: "right".into(),
@@ -439,6 +444,7 @@ fn the_stable_step_is_renewed_as_the_sheet_stiffens() {
             motion: PinMotion::Linear {
                 velocity: Vec3::new(0.5, 0.0, 0.0),
             },
+            clamp: false,
         },
     ];
     // Light (μ = 0.01 kg/m²), so that the stretch takes many critical steps.
@@ -577,6 +583,7 @@ fn setup_errors_name_their_pin_group_or_load_by_index() {
         name: "far".into(),
         vertices: vec![VertexId(n as u32)],
         motion: PinMotion::Fixed,
+        clamp: false,
     }];
     let err = Simulation::try_new(
         mesh.clone(),
@@ -661,4 +668,94 @@ fn stage_timings_are_opt_in_and_change_no_result() {
         .iter()
         .all(|r| r.timings.geometry > std::time::Duration::ZERO
             && r.timings.total() >= r.timings.geometry));
+}
+
+/// A clamp is refused with a typed error where it cannot hold: on a rotating group, and with
+/// the paper's estimators (only the dual-cell operator has boundary pieces to hold).
+#[test]
+fn clamps_that_cannot_hold_are_refused() {
+    let (mesh, chart) = sheet(6);
+    let mut pins = boundary_pins(&mesh.topology);
+    pins[0].clamp = true;
+    pins[0].motion = PinMotion::Rotation {
+        center: Point3::origin(),
+        axis: Vec3::z(),
+        angular_velocity: 1.0,
+    };
+    let err = Simulation::try_new(
+        mesh.clone(),
+        material(0.0),
+        pins.clone(),
+        vec![],
+        &options(chart.clone(), 1e-9),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            &err,
+            SimError::ClampRotates {
+                subject: Subject::PinGroup { index: 0, .. }
+            }
+        ),
+        "{err}"
+    );
+    pins[0].motion = PinMotion::Fixed;
+    let mut paper = options(chart, 1e-9);
+    paper.scheme = cosserat::forces::ForceScheme::PaperDivergence;
+    paper.estimator.kind = cosserat::geometry::EstimatorKind::Paper;
+    let err = Simulation::try_new(mesh, material(0.0), pins, vec![], &paper).unwrap_err();
+    assert!(
+        matches!(
+            &err,
+            SimError::Reference(cosserat::geometry::ReferenceError::ClampUnsupported {
+                estimator: "paper"
+            })
+        ),
+        "{err}"
+    );
+}
+
+/// A clamped edge holds its slope under a load: the same plate sags less clamped than simply
+/// supported, and the rest state is still free of force.
+#[test]
+fn a_clamped_boundary_holds_its_slope() {
+    let run = |clamp: bool| {
+        let (mesh, chart) = sheet(8);
+        let mut pins = boundary_pins(&mesh.topology);
+        pins[0].clamp = clamp;
+        let gravity = Load::Gravity {
+            acceleration: Vec3::new(0.0, 0.0, -0.01),
+        };
+        let mut sim = Simulation::try_new(
+            mesh,
+            CosseratMaterial::try_new(100.0, 1.0, 0.0)
+                .unwrap()
+                .with_damping(20.0)
+                .unwrap(),
+            pins,
+            vec![gravity],
+            &SimOptions {
+                chart,
+                dt: TimeStep::Stable { fraction: 0.5 },
+                ..SimOptions::default()
+            },
+        )
+        .unwrap();
+        for _ in 0..4000 {
+            sim.step().unwrap();
+        }
+        sim.state()
+            .positions
+            .iter()
+            .map(|p| -p.z)
+            .fold(0.0, Real::max)
+    };
+    let (ss, clamped) = (run(false), run(true));
+    // Plate theory: the clamped centre deflection is 0.00126532/0.00406235 = 0.311 of the
+    // simply supported one; at 8 segments the discrete ratio is within 25 % of that.
+    let ratio = clamped / ss;
+    assert!(
+        (ratio / 0.3115 - 1.0).abs() < 0.25,
+        "{clamped} / {ss} = {ratio}"
+    );
 }

@@ -32,6 +32,7 @@ fn run() -> Vec<(String, Real)> {
         name: "border".into(),
         vertices: border,
         motion: PinMotion::Fixed,
+        clamp: false,
     }];
     let loads = vec![Load::Gravity {
         acceleration: Vec3::new(0.0, 0.0, -9.81),

@@ -178,3 +178,13 @@ fn ss_square_within_half_a_percent_at_64() {
         );
     }
 }
+
+/// The clamp feature (`PinGroup::clamp`) converges at order ≥ 1 on the square (grid and
+/// irregular) and the disk (measured 1.8–1.95 from 8 to 16).
+#[test]
+fn clamp_feature_converges_at_order_one() {
+    assert_pass(&cosserat::experiments::verify::clamped_square_feature(
+        &QUICK,
+    ));
+    assert_pass(&cosserat::experiments::verify::clamped_disk_feature(&QUICK));
+}
