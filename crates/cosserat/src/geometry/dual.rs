@@ -275,7 +275,14 @@ pub(crate) fn dual_hessian(
             let mut seen = HashSet::new();
             pts.clear();
             for c in corners {
-                for u in std::iter::once(c).chain(topo.k_ring(c, rings)) {
+                // The one-ring is a slice of the topology; the two-ring (rare: a fit that is
+                // singular over the one-rings) is collected.
+                let ring: std::borrow::Cow<'_, [VertexId]> = if rings == 1 {
+                    topo.one_ring(c).into()
+                } else {
+                    topo.k_ring(c, rings).into()
+                };
+                for &u in std::iter::once(&c).chain(ring.iter()) {
                     if seen.insert(u) {
                         pts.push(u);
                     }

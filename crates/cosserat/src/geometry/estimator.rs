@@ -255,7 +255,7 @@ impl Estimator {
     /// Builds the operators for `options` from the topology and the chart increments.
     pub(crate) fn new(
         topo: &MeshTopology,
-        chart: &impl ChartIncrements,
+        chart: &(impl ChartIncrements + Sync),
         options: EstimatorOptions,
         clamp: Option<Clamp<'_>>,
     ) -> Result<Self, ReferenceError> {

@@ -491,7 +491,7 @@ pub fn gradient_weights(dx: &[Vec2]) -> Option<Vec<[Real; 2]>> {
 /// The first vertex whose four-ring fit is still singular, with its stencil size.
 pub fn build_jet_operator(
     topo: &MeshTopology,
-    chart: &impl ChartIncrements,
+    chart: &(impl ChartIncrements + Sync),
     stencil: JetStencil,
     hessian: HessianRule,
 ) -> Result<JetOperator, (VertexId, usize)> {
@@ -519,7 +519,7 @@ pub struct Clamp<'a> {
 /// The first vertex whose cell has a singular face fit, with its valence.
 pub(crate) fn build_dual_cell(
     topo: &MeshTopology,
-    chart: &impl ChartIncrements,
+    chart: &(impl ChartIncrements + Sync),
     clamp: Option<Clamp<'_>>,
 ) -> Result<JetOperator, (VertexId, usize)> {
     let boundary = super::dual::boundary_edges(topo);
@@ -532,13 +532,18 @@ pub(crate) fn build_dual_cell(
         None => std::collections::HashSet::new(),
     };
     let n = topo.n_vertices();
+    // The cells are independent: computed in parallel (each into its own slot, so the result
+    // does not depend on the threads), then pushed in vertex order.
+    let mut cells: Vec<Option<super::dual::Cell>> = (0..n).map(|_| None).collect();
+    crate::parallel::par_for_each(&mut cells, |i, cell| {
+        *cell =
+            super::dual::dual_hessian(topo, |a, b| chart.dx(a, b), &boundary, &clamped_edges, i);
+    });
     let mut op = Operator::with_capacity(n);
     let mut constants = Vec::new();
-    for i in 0..n {
+    for (i, cell) in cells.into_iter().enumerate() {
         let v = VertexId(i as u32);
-        let cell =
-            super::dual::dual_hessian(topo, |a, b| chart.dx(a, b), &boundary, &clamped_edges, i)
-                .ok_or((v, topo.valence(v)))?;
+        let cell = cell.ok_or((v, topo.valence(v)))?;
         if let (Some(c), true) = (
             clamp,
             cell.clamped.iter().any(|r| r.iter().any(|&w| w != 0.0)),
