@@ -332,7 +332,7 @@ fn resolve_pins(pins: &mut [PinSpec], sheet: &Sheet) -> Result<Vec<PinGroup>, Sc
         let clamp = *pin.clamp.get_or_insert(false);
         if clamp && matches!(motion, PinMotion::Rotation { .. }) {
             return Err(invalid(
-                &format!("{p}.clamp"),
+                format!("{p}.clamp"),
                 "a clamped group holds its rest slope and cannot rotate; set `clamp = false` or use a fixed, linear or sinusoidal motion".to_string(),
             ));
         }

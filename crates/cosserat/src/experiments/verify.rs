@@ -408,7 +408,7 @@ const PATCH_ANGLES: [Real; 2] = [0.0, std::f64::consts::PI / 6.0];
 ///
 /// * `coupling = false`: ζ = 1e-6 N/m (membrane off), ξ = 1 N·m, φ = 0.
 /// * `coupling = true`: ζ = 1 N/m, ξ = 1 N·m, φ = 0.5 N (stretch–bend coupling on: the uniform
-///   curvature gives the uniform in-plane stress N′ = φ C[κ], whose divergence is zero too).
+///   curvature gives the uniform in-plane stress N′ = φ C(κ), whose divergence is zero too).
 ///
 /// Gate ≤ 1e-8 on every row. Meshes: grid, irregular, disk.
 #[must_use]

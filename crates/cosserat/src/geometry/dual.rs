@@ -326,9 +326,9 @@ pub(crate) fn dual_hessian(
                 .zip(fit.value_at(t))
                 .map(|((a, b), c)| (a + 4.0 * b + c) / 6.0);
             for ((&u, g), val) in pts.iter().zip(fit.gradient_at(mid)).zip(values) {
-                if !acc.contains_key(&u.0) {
+                if let std::collections::hash_map::Entry::Vacant(e) = acc.entry(u.0) {
                     order.push(u);
-                    acc.insert(u.0, [0.0; 6]);
+                    e.insert([0.0; 6]);
                 }
                 let e = if held {
                     acc_clamped.entry(u.0).or_insert([0.0; 6])
