@@ -292,6 +292,7 @@ pub fn run_all_with(levels: &Levels, mut on_case: impl FnMut(&Case)) -> Vec<Case
     runs.push(Box::new(|| membrane_patch(&levels.membrane)));
     runs.push(Box::new(|| ss_square_uniform(&levels.a1)));
     runs.push(Box::new(|| ss_square_point(&levels.plates)));
+    runs.push(Box::new(|| ss_square_frequency(&levels.a1)));
     runs.push(Box::new(|| ss_disk_uniform(&levels.plates)));
     runs.push(Box::new(|| clamped_square_uniform(&levels.plates)));
     runs.push(Box::new(|| clamped_disk_uniform(&levels.plates)));
@@ -779,6 +780,64 @@ pub fn clamped_square_uniform(levels: &[usize]) -> Case {
         ),
         ErrorKind::Relative,
         Gate::Decreasing,
+        samples,
+    )
+}
+
+/// Plate vibration: the fundamental angular frequency of the simply supported unit square
+/// (boundary ring fixed, μ = 1 kg/m², lumped masses μ A_i) against ω₁ = 2π² √(D/(μ a⁴))
+/// (Leissa; D = 3ξ, ξ = 1: 34.19 rad/s), grid and irregular. ω₁² is the smallest eigenvalue of
+/// M⁻¹K, found by six steps of inverse iteration x ← K⁻¹ M x (each a static solve; the next
+/// symmetric mode is 6.25× higher, so six steps leave ≈ 2e-5 of it in x and ≈ 1e-9 in λ) with the Rayleigh quotient
+/// yᵀ M x / yᵀ M y. Gate: ≤ 0.5 % at the finest n.
+#[must_use]
+pub fn ss_square_frequency(levels: &[usize]) -> Case {
+    let material = plate_material();
+    let d = material.bending_stiffness();
+    let reference = 2.0 * std::f64::consts::PI.powi(2) * d.sqrt();
+    let mut samples = Vec::new();
+    for kind in [Kind::Grid, Kind::Irregular] {
+        for &n in levels {
+            let mesh = kind.unit(n);
+            let mut disc = Discretization::new(&mesh, EstimatorOptions::default());
+            let free: Vec<bool> = disc
+                .topo
+                .boundary_distance()
+                .iter()
+                .map(|&d| d > 0)
+                .collect();
+            let m: Vec<Real> = disc.reference.rest_areas.to_vec();
+            let mut x: Vec<Real> = free.iter().map(|&f| if f { 1.0 } else { 0.0 }).collect();
+            let (mut lambda, mut last) = (0.0, (0.0, 0));
+            for _ in 0..6 {
+                let b: Vec<Real> = x.iter().zip(&m).map(|(x, m)| x * m).collect();
+                let s = disc.solve_z(&material, &mesh.positions, &free, &b);
+                let ymx: Real = s.w.iter().zip(&b).map(|(y, b)| y * b).sum();
+                let ymy: Real = s.w.iter().zip(&m).map(|(y, m)| y * y * m).sum();
+                lambda = ymx / ymy;
+                let norm = ymy.sqrt();
+                x = s.w.iter().map(|y| y / norm).collect();
+                last = (s.residual, s.iterations);
+            }
+            samples.push(Sample {
+                mesh: kind.name(),
+                n,
+                vertices: mesh.positions.len(),
+                reference,
+                measured: lambda.sqrt(),
+                solve: Some(last),
+            });
+        }
+    }
+    finish(
+        (
+            "VIBss",
+            "SS square plate, fundamental frequency",
+            "omega_1 (rad/s), D = 3, mu = 1, a = 1",
+            "boundary ring fixed, lumped masses; inverse iteration; ref 2 pi^2 sqrt(D/(mu a^4))",
+        ),
+        ErrorKind::Relative,
+        Gate::FinestBelow(5e-3),
         samples,
     )
 }

@@ -188,3 +188,15 @@ fn clamp_feature_converges_at_order_one() {
     ));
     assert_pass(&cosserat::experiments::verify::clamped_disk_feature(&QUICK));
 }
+
+/// Plate vibration: the SS square's fundamental frequency within 0.5 % of 2π²√(D/μ) at n = 32
+/// on grid and irregular meshes (measured −0.215 % / −0.195 %, order ≈ 1.8 from 16).
+#[test]
+fn plate_fundamental_frequency_converges() {
+    let c = cosserat::experiments::verify::ss_square_frequency(&[16, 32]);
+    assert_pass(&c);
+    for mesh in ["grid", "irregular"] {
+        let e = errors(&c, mesh);
+        assert!(e[1].abs() < e[0].abs() / 3.0, "{mesh}: {e:?}");
+    }
+}
