@@ -245,6 +245,8 @@ pub struct Levels {
     pub plates: Vec<usize>,
     /// The simply supported square A1 (the finest level is its gate's).
     pub a1: Vec<usize>,
+    /// The plate's fundamental frequency (six static solves per level).
+    pub vibration: Vec<usize>,
 }
 
 impl Levels {
@@ -256,6 +258,7 @@ impl Levels {
             membrane: vec![8, 16, 32],
             plates: vec![8, 16, 32, 64],
             a1: vec![8, 16, 32, 64, 128],
+            vibration: vec![8, 16, 32, 64],
         }
     }
 
@@ -268,6 +271,7 @@ impl Levels {
             membrane: vec![8, 16],
             plates: vec![8, 16],
             a1: vec![16, 32],
+            vibration: vec![16, 32],
         }
     }
 }
@@ -292,7 +296,7 @@ pub fn run_all_with(levels: &Levels, mut on_case: impl FnMut(&Case)) -> Vec<Case
     runs.push(Box::new(|| membrane_patch(&levels.membrane)));
     runs.push(Box::new(|| ss_square_uniform(&levels.a1)));
     runs.push(Box::new(|| ss_square_point(&levels.plates)));
-    runs.push(Box::new(|| ss_square_frequency(&levels.a1)));
+    runs.push(Box::new(|| ss_square_frequency(&levels.vibration)));
     runs.push(Box::new(|| ss_disk_uniform(&levels.plates)));
     runs.push(Box::new(|| clamped_square_uniform(&levels.plates)));
     runs.push(Box::new(|| clamped_disk_uniform(&levels.plates)));
