@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use cosserat::analytic::surface_by_name;
-use cosserat::geometry::{EstimatorKind, EstimatorOptions};
+use cosserat::geometry::{EstimatorKind, EstimatorOptions, HessianRule};
 use cosserat::validation::{covariant_case, run_case, MeshKind};
 
 use clap::Parser as _;
@@ -59,8 +59,11 @@ fn fig3(dir: &Path, md: &mut String) -> anyhow::Result<()> {
     )?;
     let mut panels = Vec::new();
     for est in [EstimatorKind::Paper, EstimatorKind::Jet] {
+        // Pointwise estimates: the point jet (the simulation's dual-cell operator is a cell
+        // average, compared in `cosserat validate`).
         let options = EstimatorOptions {
             kind: est,
+            hessian: HessianRule::Jet,
             ..EstimatorOptions::default()
         };
         let c = run_case(s.as_ref(), MeshKind::Grid, 20, options)?;
@@ -129,7 +132,7 @@ fn fig5(dir: &Path, md: &mut String) -> anyhow::Result<()> {
     writeln!(md, "Largest error of M^βα|_γ over the deep interior divided by the largest exact value (the paper: within 10% at 40×40):\n")?;
     writeln!(
         md,
-        "| surface | mesh | paper's estimators | jet (default) |\n|---|---|---|---|"
+        "| surface | mesh | paper's estimators | point jet |\n|---|---|---|---|"
     )?;
     for name in cosserat::validation::COVARIANT_SURFACES {
         let s = surface_by_name(name).context("surface")?;
@@ -137,6 +140,7 @@ fn fig5(dir: &Path, md: &mut String) -> anyhow::Result<()> {
             let e = |kind| -> anyhow::Result<f64> {
                 let options = EstimatorOptions {
                     kind,
+                    hessian: HessianRule::Jet,
                     ..EstimatorOptions::default()
                 };
                 Ok(covariant_case(s.as_ref(), mesh, 40, options)?.interior_relative_error)

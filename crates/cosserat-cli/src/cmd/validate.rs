@@ -354,7 +354,7 @@ fn write_maps(dir: &std::path::Path, cases: &[(CaseResult, CaseJson)]) -> anyhow
                     render_mesh(&pos, &case.faces, Some((values, &style)), &camera, &opts)
                 })
                 .collect();
-            let img = side_by_side(&panels, &["paper estimators", "jet (default)"]);
+            let img = side_by_side(&panels, &["paper estimators", "point jet"]);
             let name = format!(
                 "{}_{}_{}_{}.png",
                 c.surface,

@@ -4,7 +4,8 @@
 //! Data flow: [`ReferenceGeometry::new`] builds the fitting operators once from the rest state
 //! in a [`MaterialChart`] and evaluates the rest geometry with them; every step,
 //! [`Estimator::update`] refills a preallocated [`StepGeometry`]. Two estimator sets are
-//! selectable through [`EstimatorKind`]: the quadratic jet (default) and the paper's.
+//! selectable through [`EstimatorKind`]: the jet set (the dual-cell operator by default, or point
+//! jets: [`HessianRule`], [`estimator::EstimatorOptions::order`]) and the paper's.
 
 pub mod chart;
 pub mod christoffel;
