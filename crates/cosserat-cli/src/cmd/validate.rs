@@ -254,7 +254,7 @@ pub fn print_table(cases: &[(CaseResult, CaseJson)]) {
     println!("int = interior (>= 2 rings from the boundary), bnd = boundary ring and first interior ring; p = log2(e_n / e_2n).");
     println!("M|g rel = max error of the covariant derivative M^ba|_g (sheet bent from flat onto the surface, paper 6.3) over deep-interior vertices (>= 4 rings from the boundary) / max exact value.\n");
     println!(
-        "{:<19} {:<9} {:<5} {:>3} | {:>9} {:>4} {:>9} {:>9} | {:>9} {:>4} {:>9} {:>4} {:>9} {:>4} | {:>9} {:>4} {:>9} {:>9} | {:>8} {:>4}",
+        "{:<19} {:<9} {:<9} {:>3} | {:>9} {:>4} {:>9} {:>9} | {:>9} {:>4} {:>9} {:>4} {:>9} {:>4} | {:>9} {:>4} {:>9} {:>9} | {:>8} {:>4}",
         "surface", "mesh", "est", "n", "a max", "p", "a int", "a bnd", "b max", "p", "b int", "p", "b bnd", "p",
         "G max", "p", "G int", "G bnd", "M|g rel", "p"
     );
@@ -266,7 +266,7 @@ pub fn print_table(cases: &[(CaseResult, CaseJson)]) {
         }
         last = key;
         println!(
-            "{:<19} {:<9} {:<5} {:>3} | {:>9.2e} {} {:>9.2e} {:>9.2e} | {:>9.2e} {} {:>9.2e} {} {:>9.2e} {} | {:>9.2e} {} {:>9.2e} {:>9.2e} | {:>8} {}",
+            "{:<19} {:<9} {:<9} {:>3} | {:>9.2e} {} {:>9.2e} {:>9.2e} | {:>9.2e} {} {:>9.2e} {} {:>9.2e} {} | {:>9.2e} {} {:>9.2e} {:>9.2e} | {:>8} {}",
             j.surface, j.mesh, j.estimator, j.segments,
             j.metric_max_error, fmt_order(j.metric_order), j.metric_interior_max_error, j.metric_boundary_max_error,
             j.curvature_max_error, fmt_order(j.curvature_order), j.curvature_interior_max_error,
