@@ -407,7 +407,7 @@ const PATCH_ANGLES: [Real; 2] = [0.0, std::f64::consts::PI / 6.0];
 ///
 /// F is the **linear** response, the odd part ½(F(w) − F(−w)) of the forces at the fields ±w:
 /// it removes the O(κ²) remainder of the geometrically nonlinear model (an in-plane force of
-/// order D κ² from the rotation of the normal, about 1e-2 D κ² on irregular meshes, which is a
+/// order D κ² from the rotation of the normal, a few 1e-2 D κ² on irregular meshes, which is a
 /// consistent O(h) quadrature error of that term, not an inconsistency) and leaves the linear
 /// operator applied to the field up to O(κ³).
 ///
