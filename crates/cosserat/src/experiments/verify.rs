@@ -622,37 +622,37 @@ enum Load {
 }
 
 /// Solves the linear plate problem on `mesh` with the vertices at boundary distance
-/// `< fixed_rings` fixed, under `load`, and reads the deflection (m) at the vertex nearest
-/// `probe`: (vertices, deflection, residual, iterations, probe vertex position).
+/// `< fixed_rings` fixed (and clamped, holding the rest slope on their boundary edges, when
+/// `clamp`), under `load`, and reads the deflection (m) at the vertex nearest `probe`:
+/// (vertices, deflection, residual, iterations, probe vertex position).
 fn plate_solve(
     mesh: &GeneratedMesh,
     fixed_rings: u32,
+    clamp: bool,
     load: Load,
     probe: Point3,
 ) -> (usize, Real, Real, usize, Point3) {
     let material = plate_material();
-    let mut disc = Discretization::new(mesh, EstimatorOptions::default());
-    let free: Vec<bool> = disc
-        .topo
+    let n = mesh.positions.len();
+    let topo = crate::mesh::MeshTopology::from_faces(n, &mesh.faces).expect("generated mesh");
+    let free: Vec<bool> = topo
         .boundary_distance()
         .iter()
         .map(|&d| d >= fixed_rings)
         .collect();
+    let clamped: Vec<bool> = if clamp {
+        free.iter().map(|f| !f).collect()
+    } else {
+        Vec::new()
+    };
+    let mut disc = Discretization::with_clamp(mesh, EstimatorOptions::default(), &clamped);
     let c = nearest_vertex(&mesh.positions, probe);
     let b: Vec<Real> = match load {
         Load::Uniform(q) => disc.reference.rest_areas.iter().map(|a| q * a).collect(),
-        Load::Point(p) => (0..mesh.positions.len())
-            .map(|i| if i == c { p } else { 0.0 })
-            .collect(),
+        Load::Point(p) => (0..n).map(|i| if i == c { p } else { 0.0 }).collect(),
     };
     let s = disc.solve_z(&material, &mesh.positions, &free, &b);
-    (
-        mesh.positions.len(),
-        s.w[c],
-        s.residual,
-        s.iterations,
-        mesh.positions[c],
-    )
+    (n, s.w[c], s.residual, s.iterations, mesh.positions[c])
 }
 
 /// A1: the simply supported unit square under uniform load q = 1 N/m² (boundary ring fixed),
@@ -692,8 +692,13 @@ pub fn ss_square_point(levels: &[usize]) -> Case {
         for &n in levels {
             let n = n + n % 2;
             let mesh = kind.unit(n);
-            let (v, w, res, it, _) =
-                plate_solve(&mesh, 1, Load::Point(1.0), Point3::new(0.5, 0.5, 0.0));
+            let (v, w, res, it, _) = plate_solve(
+                &mesh,
+                1,
+                false,
+                Load::Point(1.0),
+                Point3::new(0.5, 0.5, 0.0),
+            );
             samples.push(Sample {
                 mesh: kind.name(),
                 n,
@@ -728,7 +733,7 @@ pub fn ss_disk_uniform(levels: &[usize]) -> Case {
     let mut samples = Vec::new();
     for &n in levels {
         let mesh = Kind::Disk.unit(n);
-        let (v, w, res, it, _) = plate_solve(&mesh, 1, Load::Uniform(1.0), Point3::origin());
+        let (v, w, res, it, _) = plate_solve(&mesh, 1, false, Load::Uniform(1.0), Point3::origin());
         samples.push(Sample {
             mesh: "disk",
             n,
@@ -751,6 +756,10 @@ pub fn ss_disk_uniform(levels: &[usize]) -> Case {
     )
 }
 
+/// Centre deflection coefficient of the clamped square plate under uniform load,
+/// w₀ = α q a⁴/D (Timoshenko & Woinowsky-Krieger, Table 35).
+const CLAMPED_SQUARE_ALPHA: Real = 0.001_265_32;
+
 /// The clamped unit square under uniform q = 1 N/m², clamped by the ghost-ring trick: the mesh
 /// spans [−h, 1 + h]² with n + 2 segments and its outer two rings (x = −h, 0 and 1, 1 + h) are
 /// fixed. Centre deflection against w₀ = 0.00126532 q a⁴/D (Timoshenko & Woinowsky-Krieger,
@@ -763,13 +772,18 @@ pub fn clamped_square_uniform(levels: &[usize]) -> Case {
         for &n in levels {
             let h = 1.0 / n as Real;
             let mesh = kind.square(n + 2, Vec2::new(-h, -h), Vec2::new(1.0 + h, 1.0 + h));
-            let (v, w, res, it, _) =
-                plate_solve(&mesh, 2, Load::Uniform(1.0), Point3::new(0.5, 0.5, 0.0));
+            let (v, w, res, it, _) = plate_solve(
+                &mesh,
+                2,
+                false,
+                Load::Uniform(1.0),
+                Point3::new(0.5, 0.5, 0.0),
+            );
             samples.push(Sample {
                 mesh: kind.name(),
                 n,
                 vertices: v,
-                reference: 0.001_265_32 / d,
+                reference: CLAMPED_SQUARE_ALPHA / d,
                 measured: w,
                 solve: Some((res, it)),
             });
@@ -857,12 +871,18 @@ pub fn clamped_square_feature(levels: &[usize]) -> Case {
     for kind in [Kind::Grid, Kind::Irregular] {
         for &n in levels {
             let mesh = kind.unit(n);
-            let (v, w, res, it) = clamped_plate_solve(&mesh, Point3::new(0.5, 0.5, 0.0));
+            let (v, w, res, it, _) = plate_solve(
+                &mesh,
+                1,
+                true,
+                Load::Uniform(1.0),
+                Point3::new(0.5, 0.5, 0.0),
+            );
             samples.push(Sample {
                 mesh: kind.name(),
                 n,
                 vertices: v,
-                reference: 0.001_265_32 / d,
+                reference: CLAMPED_SQUARE_ALPHA / d,
                 measured: w,
                 solve: Some((res, it)),
             });
@@ -889,7 +909,7 @@ pub fn clamped_disk_feature(levels: &[usize]) -> Case {
     let mut samples = Vec::new();
     for &n in levels {
         let mesh = disk(n, 1.0);
-        let (v, w, res, it) = clamped_plate_solve(&mesh, Point3::origin());
+        let (v, w, res, it, _) = plate_solve(&mesh, 1, true, Load::Uniform(1.0), Point3::origin());
         samples.push(Sample {
             mesh: "disk",
             n,
@@ -912,21 +932,6 @@ pub fn clamped_disk_feature(levels: &[usize]) -> Case {
     )
 }
 
-/// The static solve of a plate whose boundary ring is fixed and clamped, uniform q = 1 N/m²:
-/// vertices, deflection at the vertex nearest `probe` (m), residual, iterations.
-fn clamped_plate_solve(mesh: &GeneratedMesh, probe: Point3) -> (usize, Real, Real, usize) {
-    let material = plate_material();
-    let n = mesh.positions.len();
-    let topo = crate::mesh::MeshTopology::from_faces(n, &mesh.faces).expect("generated mesh");
-    let boundary: Vec<bool> = topo.boundary_distance().iter().map(|&d| d == 0).collect();
-    let mut disc = Discretization::with_clamp(mesh, EstimatorOptions::default(), &boundary);
-    let free: Vec<bool> = boundary.iter().map(|b| !b).collect();
-    let c = nearest_vertex(&mesh.positions, probe);
-    let b: Vec<Real> = disc.reference.rest_areas.to_vec();
-    let s = disc.solve_z(&material, &mesh.positions, &free, &b);
-    (n, s.w[c], s.residual, s.iterations)
-}
-
 /// The clamped disk of radius a = 1 m under uniform q = 1 N/m², clamped by the ghost-ring trick:
 /// a disk of radius a + h with n + 1 rings (spacing h = 1/n), its outer two rings fixed. Centre
 /// deflection against w₀ = q a⁴/(64 D). Gate: error decreasing.
@@ -936,7 +941,7 @@ pub fn clamped_disk_uniform(levels: &[usize]) -> Case {
     let mut samples = Vec::new();
     for &n in levels {
         let mesh = disk(n + 1, 1.0 + 1.0 / n as Real);
-        let (v, w, res, it, _) = plate_solve(&mesh, 2, Load::Uniform(1.0), Point3::origin());
+        let (v, w, res, it, _) = plate_solve(&mesh, 2, false, Load::Uniform(1.0), Point3::origin());
         samples.push(Sample {
             mesh: "disk",
             n,

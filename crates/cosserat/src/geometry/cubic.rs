@@ -22,7 +22,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use super::stencil::{build_operator, ChartIncrements, JetOperator, MAX_JET_CONDITION};
+use super::stencil::{build_operator, rms_length, ChartIncrements, JetOperator, MAX_JET_CONDITION};
 use crate::ids::VertexId;
 use crate::math::{Real, Vec2};
 use crate::mesh::MeshTopology;
@@ -101,15 +101,10 @@ fn basis(x: Real, y: Real) -> Vec9 {
 /// conic samples); the caller grows the stencil.
 #[must_use]
 pub fn cubic_jet_weights(dx: &[Vec2]) -> Option<Vec<[Real; 5]>> {
-    cubic_jet_weights_with(dx, |r2| 1.0 / r2)
-}
-
-/// [`cubic_jet_weights`] with the sample weight `weight(|dx/h|²)` (dimensionless argument).
-fn cubic_jet_weights_with(dx: &[Vec2], weight: impl Fn(Real) -> Real) -> Option<Vec<[Real; 5]>> {
     if dx.len() < 9 {
         return None;
     }
-    let h = (dx.iter().map(|d| d.norm_squared()).sum::<Real>() / dx.len() as Real).sqrt();
+    let h = rms_length(dx);
     if !(h.is_finite() && h > 0.0) {
         return None;
     }
@@ -117,7 +112,7 @@ fn cubic_jet_weights_with(dx: &[Vec2], weight: impl Fn(Real) -> Real) -> Option<
         .iter()
         .map(|d| {
             let (x, y) = (d.x / h, d.y / h);
-            (basis(x, y), weight(x * x + y * y))
+            (basis(x, y), 1.0 / (x * x + y * y))
         })
         .collect();
     let mut g = Mat9::zeros();

@@ -19,7 +19,7 @@ type Vec5 = SVector<Real, 5>;
 
 /// The RMS length h = √(Σ_j |dx_j|² / n) of the `n` increments `dx` (length units; NaN for an
 /// empty slice).
-fn rms_length(dx: &[Vec2]) -> Real {
+pub(super) fn rms_length(dx: &[Vec2]) -> Real {
     (dx.iter().map(|d| d.norm_squared()).sum::<Real>() / dx.len() as Real).sqrt()
 }
 
