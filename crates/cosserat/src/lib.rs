@@ -19,6 +19,7 @@
 
 pub mod analytic;
 pub mod constitutive;
+pub mod contact;
 pub mod diagnostics;
 pub mod error;
 pub mod experiments;

@@ -85,6 +85,8 @@ pub struct SimOptions {
     /// static integrators have no stability limit: no estimate is made for them, and dt must be
     /// given ([`TimeStep::Fixed`]).
     pub integrator: Integrator,
+    /// Colliders and self-contact (default: none).
+    pub contact: crate::contact::ContactOptions,
 }
 
 impl Default for SimOptions {
@@ -100,6 +102,7 @@ impl Default for SimOptions {
             substep: false,
             skip_stability_check: false,
             integrator: Integrator::Explicit,
+            contact: crate::contact::ContactOptions::default(),
         }
     }
 }

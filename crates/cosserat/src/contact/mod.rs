@@ -1,0 +1,67 @@
+//! Contact: the cloth against rigid colliders and against itself.
+//!
+//! Data (this file): [`ContactOptions`] (in [`crate::sim::SimOptions::contact`]), the colliders
+//! ([`collider`]: shapes, poses, motion, signed distance), friction coefficients and the
+//! self-contact thickness. The solver side — distances between mesh primitives, the barrier, the
+//! broad phase, continuous collision detection — lives in the sibling files and is used by the
+//! integrators in [`crate::sim`]. [`audit`] holds the checks that are independent of the contact
+//! code (exact triangle–triangle intersection, clearance to colliders) used to verify it.
+//!
+//! Units: lengths in m, times in s, velocities in m/s; friction coefficients are dimensionless.
+
+pub mod audit;
+pub mod collider;
+
+pub use collider::{Collider, ColliderError, Keyframe, Motion, Proximity, Shape};
+
+use crate::math::Real;
+
+/// Coulomb friction coefficients (dimensionless, ≥ 0): μ_s while sticking, μ_k while sliding
+/// (μ_k ≤ μ_s expected, not required).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Friction {
+    /// Static coefficient μ_s.
+    pub static_coefficient: Real,
+    /// Kinetic coefficient μ_k.
+    pub kinetic_coefficient: Real,
+}
+
+impl Friction {
+    /// No friction (μ_s = μ_k = 0).
+    pub const NONE: Friction = Friction {
+        static_coefficient: 0.0,
+        kinetic_coefficient: 0.0,
+    };
+}
+
+impl Default for Friction {
+    fn default() -> Self {
+        Self::NONE
+    }
+}
+
+/// Self-contact of the cloth: a thickness and friction between cloth primitives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SelfContact {
+    /// Minimum separation between non-adjacent cloth primitives (m, > 0): point–triangle and
+    /// edge–edge distances stay above it.
+    pub thickness: Real,
+    /// Friction between the cloth's own layers.
+    pub friction: Friction,
+}
+
+/// Everything about contact in a simulation (default: none).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ContactOptions {
+    /// Rigid bodies the cloth meets (ground planes, spheres, boxes, …, meshes).
+    pub colliders: Vec<Collider>,
+    /// Contact of the cloth with itself (off when `None`).
+    pub self_contact: Option<SelfContact>,
+}
+
+impl ContactOptions {
+    /// True when there is nothing to collide with.
+    pub fn is_empty(&self) -> bool {
+        self.colliders.is_empty() && self.self_contact.is_none()
+    }
+}
