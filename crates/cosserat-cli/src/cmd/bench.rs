@@ -308,6 +308,7 @@ pub fn build_scene(
         substep: false,
         skip_stability_check: true,
         integrator: Default::default(),
+        contact: Default::default(),
     };
     let a = CosseratMaterial::paper_set_a();
     let material = if general_law {

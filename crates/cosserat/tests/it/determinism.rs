@@ -80,6 +80,7 @@ fn scene(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme) -> Simu
         substep: true,
         skip_stability_check: false,
         integrator: Default::default(),
+        contact: Default::default(),
     };
     Simulation::try_new(mesh, material, pins, loads, &options).unwrap()
 }
