@@ -10,9 +10,15 @@
 //! Units: lengths in m, times in s, velocities in m/s; friction coefficients are dimensionless.
 
 pub mod audit;
+pub mod barrier;
+pub mod broad;
+pub mod ccd;
 pub mod collider;
+pub mod distance;
+pub mod solve;
 
 pub use collider::{Collider, ColliderError, Keyframe, Motion, Proximity, Shape};
+pub use solve::{ContactModel, ContactStats, Violation};
 
 use crate::math::Real;
 

@@ -153,6 +153,43 @@ pub enum SimError {
         /// What stopped it.
         reason: &'static str,
     },
+    /// A cloth vertex starts inside a collider or within its contact thickness.
+    ///
+    /// # How to fix
+    /// Move the collider or the cloth apart (the gap must be positive at t = 0), or lower the
+    /// collider's thickness.
+    #[error("contact: vertex {vertex} starts {gap:.3e} m from collider {collider}'s thickness layer (inside it); move the collider or the cloth apart, or lower the thickness")]
+    StartsInCollider {
+        /// The vertex.
+        vertex: VertexId,
+        /// The collider's index.
+        collider: usize,
+        /// Its gap d − t (m, ≤ 0).
+        gap: Real,
+    },
+    /// Two non-adjacent parts of the cloth start closer than the self-contact thickness.
+    ///
+    /// # How to fix
+    /// Lower `self_contact.thickness` below the closest non-adjacent distance given, or start
+    /// the cloth untangled.
+    #[error("contact: cloth {first} and {second} start {distance:.3e} m apart, within the self-contact thickness {thickness:.3e} m; lower the thickness below that distance, or start the cloth untangled")]
+    StartsInSelfContact {
+        /// The first primitive, e.g. "vertex 12" or "edge 3–4".
+        first: String,
+        /// The second, e.g. "triangle (5, 6, 7)".
+        second: String,
+        /// Their distance (m).
+        distance: Real,
+        /// The thickness (m).
+        thickness: Real,
+    },
+    /// Self-contact needs the implicit or static integrator (its barrier lives in their
+    /// incremental potential); the explicit integrator handles colliders only.
+    ///
+    /// # How to fix
+    /// Use `integrator = "implicit"`, or turn self-contact off.
+    #[error("self-contact needs the implicit or static integrator (the explicit one handles colliders only); set integrator = \"implicit\" or turn self-contact off")]
+    SelfContactNeedsImplicit,
     /// The implicit and static integrators need the variational scheme's energy.
     ///
     /// # How to fix

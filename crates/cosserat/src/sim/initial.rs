@@ -101,13 +101,17 @@ impl Simulation {
                 self.state.velocities[i] = v;
             }
         }
-        if let Err(e) = self.renew_dt_at_state() {
+        if let Err(e) = self
+            .check_contact_start()
+            .and_then(|()| self.renew_dt_at_state())
+        {
             self.state.positions = old.0;
             self.state.velocities = old.1;
             // dt, sub-steps, estimate and renewal buffers are only written on success.
             self.evaluate_internal();
             return Err(e);
         }
+        self.contact_barrier_now();
         self.evaluate_internal();
         Ok(())
     }

@@ -21,6 +21,7 @@
 //! dynamic relaxation's stop test), `stability` (dt estimate, [`TimeStep`]),
 //! `error` ([`SimError`]); this file holds [`Simulation`] and the step that runs them in order.
 
+mod contact;
 mod error;
 mod guard;
 mod initial;
@@ -145,6 +146,8 @@ pub struct StepReport {
     pub timings: StageTimings,
     /// The Newton solves of the step (implicit and static integrators; zero for explicit).
     pub solve: SolveStats,
+    /// Contact activity at the step's end (`None` without contact).
+    pub contact: Option<crate::contact::ContactStats>,
 }
 
 /// A running simulation: the mesh, its rest state, the material, the state, the pins and
@@ -198,6 +201,8 @@ pub struct Simulation {
     /// evaluation was made there (its buffers then hold that evaluation; the next step skips
     /// re-evaluating them). Cleared by anything that moves the state.
     evaluated: Option<InternalEnergy>,
+    /// Colliders and self-contact (`None`: no contact).
+    contact: Option<Box<crate::contact::ContactModel>>,
 }
 
 impl Simulation {
@@ -292,6 +297,7 @@ impl Simulation {
             newton: None,
             history: integrator::implicit::History::default(),
             evaluated: None,
+            contact: None,
         };
         // Targeted pins start at their t = 0 position, and the estimate is taken there.
         sim.place_targeted_pins();
@@ -331,6 +337,29 @@ impl Simulation {
             }
         };
         sim.apply_dt(dt, critical, options.substep)?;
+        if !options.contact.is_empty() {
+            if options.contact.self_contact.is_some() && options.integrator == Integrator::Explicit
+            {
+                return Err(SimError::SelfContactNeedsImplicit);
+            }
+            let faces: Vec<[u32; 3]> = sim
+                .topology
+                .faces()
+                .iter()
+                .map(|f| f.map(|v| v.0))
+                .collect();
+            sim.contact = Some(Box::new(crate::contact::ContactModel::new(
+                &options.contact,
+                &sim.reference.rest_positions,
+                &faces,
+            )));
+            let kappa = sim.contact_kappa();
+            if let Some(c) = sim.contact.as_mut() {
+                c.set_stiffness(kappa);
+            }
+            sim.check_contact_start()?;
+            sim.contact_barrier_now();
+        }
         sim.evaluate_internal();
         Ok(sim)
     }
@@ -559,6 +588,10 @@ impl Simulation {
             degenerate_vertices: degenerate,
             timings,
             solve,
+            contact: self
+                .contact
+                .as_ref()
+                .map(|c| c.stats(&self.state.positions)),
         })
     }
 
@@ -654,6 +687,13 @@ impl Simulation {
             }
             speed2 = speed2.max(v.norm_squared());
         }
+        // Moving colliders work on the cloth: through the barrier, C(x, t₁) − C(x, t₀) at the
+        // new positions, and through friction, F · h v_c.
+        if let Some(c) = self.contact.as_ref().filter(|c| c.has_moving_colliders()) {
+            let x = &self.state.positions;
+            work += c.collider_energy_at(x, t1) - c.collider_energy_at(x, t0)
+                + c.friction_drag_work(x);
+        }
         if let Some(b) = self.guard.budget.as_mut() {
             *b += work - pin_dot;
         }
@@ -684,7 +724,12 @@ impl Simulation {
             // (first sub-step), and the update to (r_n+1, v_n+1). The checks of r_n run after
             // it; if they fail, `fail` restores the backup, so the state is left at the last
             // good step exactly as if they had run first.
+            let x_old = self.contact.is_some().then(|| self.state.positions.clone());
             let pass = self.explicit_pass(h, t1, gravity, s == 0);
+            let response = match x_old {
+                Some(x_old) => self.collider_response(&x_old, t1, gravity),
+                None => 0.0,
+            };
             let energies = Energies {
                 kinetic: pass.measured.kinetic,
                 internal,
@@ -704,7 +749,7 @@ impl Simulation {
                 }));
             }
             if let Some(b) = self.guard.budget.as_mut() {
-                *b += pass.work;
+                *b += pass.work + response;
             }
             self.guard.pending_pin_work =
                 self.pins

@@ -247,9 +247,19 @@ impl Simulation {
         let force: Vec<Vec3> = (0..n)
             .map(|i| g * self.masses[i] + self.external.get(i).copied().unwrap_or_else(Vec3::zeros))
             .collect();
-        // Initial guess x̂; pins at their end-of-step positions.
-        for i in 0..n {
-            self.state.positions[i] = self.pin_position(i, t1).unwrap_or(anchor[i]);
+        // Initial guess x̂; pins at their end-of-step positions. With contact: the CCD-safe
+        // fraction of the way from x_n to x̂, and the friction lagged at x_n.
+        let guess: Vec<Point3> = (0..n)
+            .map(|i| self.pin_position(i, t1).unwrap_or(anchor[i]))
+            .collect();
+        if self.contact.is_some() {
+            self.contact_start(t1, &guess);
+            let fixed: Vec<bool> = self.pinned.iter().map(Option::is_some).collect();
+            if let Some(c) = self.contact.as_mut() {
+                c.lag_friction(&x_n, &v_n, h, &fixed);
+            }
+        } else {
+            self.state.positions.copy_from_slice(&guess);
         }
         let potential = Potential {
             inertia: &inertia,
@@ -307,6 +317,13 @@ impl Simulation {
                 for i in 0..n {
                     if let Some(target) = targets[i] {
                         self.state.positions[i] = x0[i] + (target - x0[i]) * lambda;
+                    }
+                }
+                let anchor = self.state.positions.clone();
+                if self.contact.is_some() {
+                    self.contact_start(t, &anchor);
+                    if let Some(c) = self.contact.as_mut() {
+                        c.clear_friction();
                     }
                 }
                 let anchor = self.state.positions.clone();

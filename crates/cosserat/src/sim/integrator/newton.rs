@@ -241,7 +241,7 @@ impl Simulation {
     /// forces there (E_h and F_int = −∇E_h in the step's buffers). Returns (E_h + the rest of
     /// G); the gradient goes to `gradient` (zero at pinned vertices).
     fn potential_at(
-        &self,
+        &mut self,
         p: &Potential<'_>,
         fixed: &[bool],
         internal: Real,
@@ -262,7 +262,11 @@ impl Simulation {
             gradient[i] =
                 dx * p.inertia[i] + dd * p.damping[i] - p.force[i] - self.internal_forces[i];
         }
-        internal + g_rest
+        let contact = match self.contact.as_mut() {
+            Some(c) => c.energy_gradient(&self.state.positions, fixed, gradient),
+            None => 0.0,
+        };
+        internal + g_rest + contact
     }
 
     /// Minimizes the potential `p` by Newton's method from the current positions (pinned
@@ -351,7 +355,14 @@ impl Simulation {
                 .map(|(g, d)| g.dot(d))
                 .sum();
             state.start.copy_from_slice(&self.state.positions);
-            let mut alpha = 1.0;
+            // Contact: start from the fraction of the direction that CCD finds safe.
+            let mut alpha = match self.contact.as_mut() {
+                Some(c) => c.max_step(&state.start, &state.direction),
+                None => 1.0,
+            };
+            if !(alpha > 0.0) {
+                return Err("continuous collision detection allows no step along the direction");
+            }
             let mut accepted = false;
             for _ in 0..=MAX_HALVINGS {
                 for i in 0..self.state.positions.len() {
@@ -454,6 +465,16 @@ impl Simulation {
                 BendingBlocks::Diagonal
             };
             state.hessian.assemble_add(jet, pattern, bending, m);
+            if let Some(c) = self.contact.as_deref() {
+                c.diagonal_blocks(&self.state.positions, |i, b| {
+                    let block = &mut m.blocks[pattern.diagonal_slot(i)];
+                    for r in 0..3 {
+                        for k in 0..3 {
+                            block[r][k] += b[(r, k)];
+                        }
+                    }
+                });
+            }
             state.shift = if jacobi {
                 add_diagonal(pattern, m, fixed, &diag, n);
                 0.0
@@ -465,7 +486,8 @@ impl Simulation {
             state.refactorizations += 1;
         }
         let shift = state.shift;
-        if kind == LinearSolver::Direct {
+        let contact = self.contact.as_deref();
+        if kind == LinearSolver::Direct && contact.is_none() {
             state.direction.copy_from_slice(&neg);
             chol.solve_in_place(&mut state.direction);
             for (d, f) in state.direction.iter_mut().zip(fixed) {
@@ -476,6 +498,7 @@ impl Simulation {
             return Ok(1);
         }
         let jacobi = jacobi.then(|| m.inverse_diagonal(pattern));
+        let positions = &self.state.positions;
         let hessian = &state.hessian;
         let mut out = std::mem::take(&mut state.direction);
         let rep = pcg(
@@ -492,6 +515,9 @@ impl Simulation {
                     };
                 }
                 hessian.apply_add(jet, x, y);
+                if let Some(c) = contact {
+                    c.hessian_apply(positions, x, fixed, y);
+                }
                 for i in 0..n {
                     if fixed[i] {
                         y[i] = Vec3::zeros();
