@@ -35,6 +35,24 @@ struct Active {
     direction: Vec3,
     /// κ b″(g) (N/m).
     stiffness: Real,
+    /// Collider terms: the PSD projection of κ (b″ n nᵀ + b′ ∇²d) (N/m), the exact Hessian of
+    /// the term (∇²d by central differences of the normal); `None` for self pairs (their
+    /// model is Gauss–Newton).
+    block: Option<Mat3>,
+}
+
+/// The projection of a symmetric 3×3 matrix onto the PSD cone (negative eigenvalues → 0).
+fn psd(m: Mat3) -> Mat3 {
+    let eig = m.symmetric_eigen();
+    let mut out = Mat3::zeros();
+    for k in 0..3 {
+        let l = eig.eigenvalues[k];
+        if l > 0.0 {
+            let v = eig.eigenvectors.column(k);
+            out += v * v.transpose() * l;
+        }
+    }
+    out
 }
 
 /// The edge–edge mollifier of IPC (Li et al. 2020, §4.3): m(c) = (2 − c/ε_×) c/ε_× for
@@ -384,6 +402,7 @@ impl ContactModel {
                 count,
                 direction: u,
                 stiffness: kappa * barrier::second(g, g_hat),
+                block: None,
             });
             e
         };
@@ -401,6 +420,26 @@ impl ContactModel {
                         q.normal,
                         g,
                     );
+                    if g > 0.0 {
+                        // ∇²d by central differences of the normal over a step well below
+                        // the gap and the body's features.
+                        let e = 1e-3 * g.max(1e-9);
+                        let mut hd = Mat3::zeros();
+                        for k in 0..3 {
+                            let mut dp = Vec3::zeros();
+                            dp[k] = e;
+                            let np = col.proximity(&(p + dp), self.time).normal;
+                            let nm = col.proximity(&(p - dp), self.time).normal;
+                            hd.set_column(k, &((np - nm) / (2.0 * e)));
+                        }
+                        let hd = (hd + hd.transpose()) * 0.5;
+                        let n = q.normal;
+                        let exact = n * n.transpose() * (kappa * barrier::second(g, g_hat))
+                            + hd * (kappa * barrier::first(g, g_hat));
+                        if let Some(a) = self.active.last_mut() {
+                            a.block = Some(psd(exact));
+                        }
+                    }
                 }
             }
         }
@@ -470,6 +509,7 @@ impl ContactModel {
                                 count: 4,
                                 direction: c.direction,
                                 stiffness: kappa * barrier::second(g, g_hat),
+                                block: None,
                             });
                             energy += m.value * b;
                         }
@@ -562,6 +602,13 @@ impl ContactModel {
     /// evaluation's iterate `x`); fixed vertices untouched.
     pub fn hessian_apply(&self, x: &[Point3], v: &[Vec3], fixed: &[bool], y: &mut [Vec3]) {
         for a in &self.active {
+            if let Some(b) = &a.block {
+                let i = a.vertices[0] as usize;
+                if !fixed[i] {
+                    y[i] += b * v[i];
+                }
+                continue;
+            }
             let mut s = 0.0;
             for k in 0..a.count {
                 let i = a.vertices[k] as usize;
@@ -609,6 +656,10 @@ impl ContactModel {
     /// The diagonal 3×3 blocks of ∇²C (for preconditioners): `add(i, block)` per term.
     pub fn diagonal_blocks(&self, x: &[Point3], mut add: impl FnMut(usize, Mat3)) {
         for a in &self.active {
+            if let Some(b) = a.block {
+                add(a.vertices[0] as usize, b);
+                continue;
+            }
             let uu = a.direction * a.direction.transpose();
             for k in 0..a.count {
                 add(
