@@ -48,8 +48,14 @@ mod tests {
             let e = 1e-9 * g;
             let fd1 = (value(g + e, gh) - value(g - e, gh)) / (2.0 * e);
             let fd2 = (first(g + e, gh) - first(g - e, gh)) / (2.0 * e);
-            assert!((fd1 - first(g, gh)).abs() <= 1e-5 * first(g, gh).abs(), "{g}");
-            assert!((fd2 - second(g, gh)).abs() <= 1e-5 * second(g, gh).abs(), "{g}");
+            assert!(
+                (fd1 - first(g, gh)).abs() <= 1e-5 * first(g, gh).abs(),
+                "{g}"
+            );
+            assert!(
+                (fd2 - second(g, gh)).abs() <= 1e-5 * second(g, gh).abs(),
+                "{g}"
+            );
             assert!(first(g, gh) < 0.0 && second(g, gh) > 0.0);
         }
         assert_eq!(value(gh, gh), 0.0);

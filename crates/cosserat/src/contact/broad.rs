@@ -60,7 +60,9 @@ pub struct Grid {
 const MAX_CELLS: i64 = 4096;
 
 fn cells(lo: &[i64; 3], hi: &[i64; 3]) -> i64 {
-    (0..3).map(|k| (hi[k] - lo[k] + 1).max(1)).fold(1i64, i64::saturating_mul)
+    (0..3)
+        .map(|k| (hi[k] - lo[k] + 1).max(1))
+        .fold(1i64, i64::saturating_mul)
 }
 
 impl Grid {

@@ -115,7 +115,12 @@ mod tests {
             Point3::new(0.0, 1.0, 0.0),
         ];
         let x = [Point3::new(0.2, 0.2, 0.5), tri[0], tri[1], tri[2]];
-        let dx = [Vec3::new(0.0, 0.0, -10.0), Vec3::zeros(), Vec3::zeros(), Vec3::zeros()];
+        let dx = [
+            Vec3::new(0.0, 0.0, -10.0),
+            Vec3::zeros(),
+            Vec3::zeros(),
+            Vec3::zeros(),
+        ];
         let t = 1e-3;
         let a = pair_toi(PairKind::PointTriangle, &x, &dx, t);
         // The gap at α is positive and below the start; exact crossing at α = 0.05.
@@ -123,7 +128,12 @@ mod tests {
         assert!(z > t && z - t >= SEPARATION * (0.5 - t) * 0.999, "z = {z}");
         assert!(a < 0.05 && a > 0.04, "α = {a}");
         // Moving away: the whole step.
-        let away = [Vec3::new(0.0, 0.0, 1.0), Vec3::zeros(), Vec3::zeros(), Vec3::zeros()];
+        let away = [
+            Vec3::new(0.0, 0.0, 1.0),
+            Vec3::zeros(),
+            Vec3::zeros(),
+            Vec3::zeros(),
+        ];
         assert_eq!(pair_toi(PairKind::PointTriangle, &x, &away, t), 1.0);
     }
 

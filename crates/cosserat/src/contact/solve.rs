@@ -453,7 +453,8 @@ impl ContactModel {
                 let mollifier = if kind == PairKind::EdgeEdge {
                     let (a, b) = pair_edges[ee];
                     ee += 1;
-                    let eps = 1e-3 * self.rest_lengths2[a as usize] * self.rest_lengths2[b as usize];
+                    let eps =
+                        1e-3 * self.rest_lengths2[a as usize] * self.rest_lengths2[b as usize];
                     Some(Mollifier::new(&verts.map(|v| x[v as usize]), eps))
                 } else {
                     None
@@ -499,8 +500,8 @@ impl ContactModel {
                             for k in 0..4 {
                                 let v = verts[k] as usize;
                                 if !fixed[v] {
-                                    gradient[v] += c.direction * (d1 * c.weights[k])
-                                        + m.gradient[k] * b;
+                                    gradient[v] +=
+                                        c.direction * (d1 * c.weights[k]) + m.gradient[k] * b;
                                 }
                             }
                             self.active.push(Active {
@@ -646,7 +647,10 @@ impl ContactModel {
         let uh = ut / y;
         let uu = uh * uh.transpose();
         let (f1y, df1) = if y < eps {
-            (2.0 / eps - y / (eps * eps), 2.0 / eps - 2.0 * y / (eps * eps))
+            (
+                2.0 / eps - y / (eps * eps),
+                2.0 / eps - 2.0 * y / (eps * eps),
+            )
         } else {
             (1.0 / y, 0.0)
         };

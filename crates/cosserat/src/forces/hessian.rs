@@ -9,11 +9,14 @@
 //!   tension (S ⪰ 0) this is the exact face Hessian; under compression it drops the negative part
 //!   (the wrinkling instability), which keeps K̃ ⪰ 0.
 //! - **Bending** (vertex energy A_i ½ξ C(κ, κ), κ_αβ = −(a_3 · r_,αβ − B_αβ), r_,αβ = Σ_j w^αβ_ij
-//!   r_j the dual-cell rows): the Gauss–Newton term with the normal held fixed,
-//!   K̃_jk = A_i ξ Σ_ab Q_ab w^a_ij w^b_ik a_3 a_3ᵀ, Q_ab = C(E_a, E_b) on the unit symmetric
+//!   r_j the dual-cell rows): the Gauss–Newton term J_iᵀ Q J_i with the exact Jacobian of κ,
+//!   δκ_a = −a_3 · Σ_j w̃^a_ij δr_j, w̃^a_ij = w^a_ij − Γ^γ_a w^γ_ij (the second term is the
+//!   rotation of the normal, δa_3 = −a^γ (a_3 · δa_γ), through the Christoffel symbols
+//!   Γ^γ_a = a^γ · r_,a of the current jet; w^γ the first-derivative rows):
+//!   K̃_jk = A_i ξ Σ_ab Q_ab w̃^a_ij w̃^b_ik a_3 a_3ᵀ, Q_ab = C(E_a, E_b) on the unit symmetric
 //!   tensors E_0 = e⁰⊗e⁰, E_1 = e⁰⊗e¹ + e¹⊗e⁰, E_2 = e¹⊗e¹ (so that C(κ,κ) = κ_vᵀ Q κ_v with
-//!   κ_v = [κ_00, κ_01, κ_11]). Exact for small deflections of a flat plate; it omits the terms
-//!   through the rotation of a_3 and the bending moment's geometric term.
+//!   κ_v = [κ_00, κ_01, κ_11]). It omits only the bending moment's geometric term
+//!   (M : ∂²κ, second order in the deflection).
 //! - **Coupling** φ C(ε, κ): not modelled (the Newton iteration on the exact energy and
 //!   gradient stays correct; it converges linearly in that part).
 //!
@@ -59,6 +62,11 @@ pub struct Hessian {
     centre: Vec<[Real; 3]>,
     /// Per vertex: a_3 at the last update (zero where it is undefined).
     normals: Vec<Vec3>,
+    /// Per vertex: −Σ_j w^γ_ij, the centre's first-derivative weights (γ = 0, 1).
+    centre1: Vec<[Real; 2]>,
+    /// Per vertex: Γ^γ_a = a^γ · r_,a at the last update (a = 00, 01, 11), the rotation of a_3
+    /// in the linearised curvature (zero where undefined).
+    gamma: Vec<[[Real; 3]; 2]>,
 }
 
 impl Hessian {
@@ -138,6 +146,17 @@ impl Hessian {
                 c
             })
             .collect();
+        let centre1 = (0..n)
+            .map(|i| {
+                let (_, w) = jet.stencil(i);
+                let mut c = [0.0; 2];
+                for row in w {
+                    c[0] -= row[0];
+                    c[1] -= row[1];
+                }
+                c
+            })
+            .collect();
         Self {
             faces: faces.to_vec(),
             voigt,
@@ -145,6 +164,8 @@ impl Hessian {
             bend,
             centre,
             normals: vec![Vec3::zeros(); n],
+            centre1,
+            gamma: vec![[[0.0; 3]; 2]; n],
         }
     }
 
@@ -194,12 +215,50 @@ impl Hessian {
         for (i, n) in self.normals.iter_mut().enumerate() {
             let g = jet_at(jet, positions, i);
             let a3 = g.frame.normal;
-            *n = if a3.iter().all(|c| c.is_finite()) {
-                a3
-            } else {
-                Vec3::zeros()
-            };
+            let t = g.frame.tangents;
+            let dual = (t.transpose() * t)
+                .try_inverse()
+                .map(|inv| t * inv)
+                .filter(|d| d.iter().all(|c| c.is_finite()));
+            match (a3.iter().all(|c| c.is_finite()), dual) {
+                (true, Some(dual)) => {
+                    *n = a3;
+                    self.gamma[i] = std::array::from_fn(|c| {
+                        std::array::from_fn(|a| dual.column(c).dot(&g.hessian[a]))
+                    });
+                }
+                _ => {
+                    *n = Vec3::zeros();
+                    self.gamma[i] = [[0.0; 3]; 2];
+                }
+            }
         }
+    }
+
+    /// The linearised curvature weights of vertex i's stencil, the centre first:
+    /// δκ_a = −a_3 · Σ_j (w^a_ij − Γ^γ_a w^γ_ij) δr_j (the second term is the rotation of a_3,
+    /// δa_3 = −a^γ (a_3 · δa_γ)).
+    fn curvature_weights<'a>(
+        &'a self,
+        jet: &'a JetOperator,
+        i: usize,
+    ) -> impl Iterator<Item = (u32, [Real; 3])> + 'a {
+        let (nb, w) = jet.stencil(i);
+        let gm = &self.gamma[i];
+        let c1 = self.centre1[i];
+        let c2 = self.centre[i];
+        std::iter::once((i as u32, c2, c1))
+            .chain(
+                nb.iter()
+                    .zip(w)
+                    .map(|(j, r)| (j.0, [r[2], r[3], r[4]], [r[0], r[1]])),
+            )
+            .map(move |(j, second, first)| {
+                (
+                    j,
+                    std::array::from_fn(|a| second[a] - gm[0][a] * first[0] - gm[1][a] * first[1]),
+                )
+            })
     }
 
     /// out += K̃ x (matrix-free: per face and per vertex stencil).
@@ -223,26 +282,18 @@ impl Hessian {
         }
         for i in 0..self.normals.len() {
             let n = self.normals[i];
-            let (nb, w) = jet.stencil(i);
-            let xi = n.dot(&x[i]);
-            let mut u = [
-                self.centre[i][0] * xi,
-                self.centre[i][1] * xi,
-                self.centre[i][2] * xi,
-            ];
-            for (j, row) in nb.iter().zip(w) {
-                let s = n.dot(&x[j.idx()]);
+            let mut u = [0.0; 3];
+            for (j, wj) in self.curvature_weights(jet, i) {
+                let s = n.dot(&x[j as usize]);
                 for a in 0..3 {
-                    u[a] += row[2 + a] * s;
+                    u[a] += wj[a] * s;
                 }
             }
             let q = &self.bend[i];
             let t: [Real; 3] =
                 std::array::from_fn(|a| q[a][0] * u[0] + q[a][1] * u[1] + q[a][2] * u[2]);
-            out[i] += n
-                * (self.centre[i][0] * t[0] + self.centre[i][1] * t[1] + self.centre[i][2] * t[2]);
-            for (j, row) in nb.iter().zip(w) {
-                out[j.idx()] += n * (row[2] * t[0] + row[3] * t[1] + row[4] * t[2]);
+            for (j, wj) in self.curvature_weights(jet, i) {
+                out[j as usize] += n * (wj[0] * t[0] + wj[1] * t[1] + wj[2] * t[2]);
             }
         }
     }
@@ -268,12 +319,9 @@ impl Hessian {
         for i in 0..self.normals.len() {
             let n = self.normals[i];
             let nn: [[Real; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|s| n[r] * n[s]));
-            let (nb, w) = jet.stencil(i);
             let q = &self.bend[i];
-            // Second-derivative weights of the stencil, the centre first.
-            let weights = std::iter::once((i as u32, self.centre[i]))
-                .chain(nb.iter().zip(w).map(|(j, r)| (j.0, [r[2], r[3], r[4]])));
-            let entries: Vec<(u32, [Real; 3])> = weights.collect();
+            // The linearised curvature weights of the stencil, the centre first.
+            let entries: Vec<(u32, [Real; 3])> = self.curvature_weights(jet, i).collect();
             let qw: Vec<[Real; 3]> = entries
                 .iter()
                 .map(|(_, a)| {
@@ -401,6 +449,84 @@ mod tests {
             positive_part(&Mat2::new(-1.0, 0.2, 0.2, -3.0)),
             Mat2::zeros()
         );
+    }
+
+    /// At rest (ε = κ = 0, so no stress and no bending moment) the model is the exact Hessian of
+    /// E_h: with the curvature's exact Jacobian (the rotation of a_3 through Γ) it matches
+    /// finite differences of the sweep's forces on a flat sheet whose chart is distorted
+    /// (u = x + 0.3x², v = y + 0.2xy, so Γ ≠ 0), for out-of-plane and in-plane perturbations.
+    #[test]
+    fn model_is_the_exact_hessian_at_rest_on_a_distorted_chart() {
+        use crate::forces::{ForceScheme, InternalForces};
+        use crate::geometry::{EstimatorOptions, MaterialChart, StepGeometry};
+        use crate::math::Vec2;
+        use crate::mesh::MeshTopology;
+        let g = crate::mesh::build::paper_grid(6, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
+        let topo = MeshTopology::from_faces(g.positions.len(), &g.faces).unwrap();
+        let x: Vec<Point3> = g
+            .positions
+            .iter()
+            .map(|p| Point3::new(p.x, p.y, 0.0))
+            .collect();
+        let uv: Vec<Vec2> = x
+            .iter()
+            .map(|p| Vec2::new(p.x + 0.3 * p.x * p.x, p.y + 0.2 * p.x * p.y))
+            .collect();
+        let reference = ReferenceGeometry::new(
+            &topo,
+            &x,
+            &MaterialChart::Global(uv),
+            EstimatorOptions::default(),
+        )
+        .unwrap();
+        let material = CosseratMaterial::try_new(1.0, 1e-2, 0.0).unwrap();
+        let mut forces = InternalForces::new(&topo, &reference, ForceScheme::Variational).unwrap();
+        forces.set_material(&topo, &reference, &material).unwrap();
+        let jet = reference.estimator.jet.clone().unwrap();
+        let mut model = Hessian::new(&reference, &material, &forces);
+        model.update(&jet, &x);
+        assert!(model
+            .gamma
+            .iter()
+            .any(|g| g.iter().flatten().any(|v| v.abs() > 0.1)));
+        let mut rng = crate::rng::SplitMix64(7);
+        let n = x.len();
+        let v: Vec<Vec3> = (0..n)
+            .map(|_| {
+                Vec3::new(
+                    0.1 * rng.symmetric(),
+                    0.1 * rng.symmetric(),
+                    rng.symmetric(),
+                )
+            })
+            .collect();
+        let mut kv = vec![Vec3::zeros(); n];
+        model.apply_add(&jet, &v, &mut kv);
+        let mut geometry = StepGeometry::default();
+        let mut f = [vec![Vec3::zeros(); n], vec![Vec3::zeros(); n]];
+        let h = 1e-6;
+        for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
+            let xs: Vec<Point3> = x.iter().zip(&v).map(|(p, d)| p + d * (sign * h)).collect();
+            forces
+                .evaluate_fused(
+                    &reference.estimator,
+                    &reference,
+                    &material,
+                    &xs,
+                    &mut geometry,
+                    &mut f[k],
+                )
+                .unwrap();
+        }
+        let scale = kv.iter().map(|y| y.norm()).fold(0.0, Real::max);
+        for i in 0..n {
+            let fd = -(f[0][i] - f[1][i]) / (2.0 * h);
+            assert!(
+                (fd - kv[i]).norm() <= 1e-6 * scale,
+                "vertex {i}: finite differences {fd:?} vs model {:?}",
+                kv[i]
+            );
+        }
     }
 
     /// Under tension the face model is the exact Hessian of the face energy: finite differences

@@ -691,8 +691,8 @@ impl Simulation {
         // new positions, and through friction, F · h v_c.
         if let Some(c) = self.contact.as_ref().filter(|c| c.has_moving_colliders()) {
             let x = &self.state.positions;
-            work += c.collider_energy_at(x, t1) - c.collider_energy_at(x, t0)
-                + c.friction_drag_work(x);
+            work +=
+                c.collider_energy_at(x, t1) - c.collider_energy_at(x, t0) + c.friction_drag_work(x);
         }
         if let Some(b) = self.guard.budget.as_mut() {
             *b += work - pin_dot;

@@ -20,7 +20,11 @@ const DT: Real = 1.0 / 60.0;
 fn sheet(n: usize, size: Real, z: Real) -> (Vec<Point3>, Vec<[u32; 3]>) {
     let h = 0.5 * size;
     let g = paper_grid(n, Vec2::new(-h, -h), Vec2::new(h, h));
-    let p = g.positions.iter().map(|p| Point3::new(p.x, p.y, z)).collect();
+    let p = g
+        .positions
+        .iter()
+        .map(|p| Point3::new(p.x, p.y, z))
+        .collect();
     (p, g.faces)
 }
 
@@ -127,7 +131,11 @@ fn a_sheet_dropped_on_the_ground_comes_to_rest_on_its_thickness_layer() {
     .unwrap();
     for _ in 0..60 {
         sim.step().unwrap();
-        assert!(collider_gap(&sim, &contact) > 0.0, "t = {}", sim.state().time);
+        assert!(
+            collider_gap(&sim, &contact) > 0.0,
+            "t = {}",
+            sim.state().time
+        );
     }
     // At rest on the layer: every vertex between t and t + ĝ (ĝ = t), no speed left.
     for p in &sim.state().positions {
