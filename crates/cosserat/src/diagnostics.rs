@@ -25,6 +25,8 @@ pub(crate) enum Stage {
     Membrane,
     /// [`StageTimings::divergence`].
     Divergence,
+    /// [`StageTimings::contact`].
+    Contact,
 }
 
 thread_local! {
@@ -104,6 +106,10 @@ pub struct StageTimings {
     /// Everything else in the step: energy sums, checks, external loads, the symplectic Euler
     /// update with pins, and the end-of-step finiteness scan.
     pub integration: Duration,
+    /// Contact ([`crate::contact`]): barrier and friction terms with their broad phase, the
+    /// contact Hessian products, continuous collision detection, and the explicit collider
+    /// response.
+    pub contact: Duration,
 }
 
 impl StageTimings {
@@ -115,14 +121,20 @@ impl StageTimings {
             Stage::Stress => &mut self.stress,
             Stage::Membrane => &mut self.membrane,
             Stage::Divergence => &mut self.divergence,
+            Stage::Contact => &mut self.contact,
         }
     }
 
-    /// The whole step: geometry + stress + membrane + divergence + integration (the parts of
-    /// the geometry are inside [`Self::geometry`] and not added again).
+    /// The whole step: geometry + stress + membrane + divergence + contact + integration (the
+    /// parts of the geometry are inside [`Self::geometry`] and not added again).
     #[must_use]
     pub fn total(&self) -> Duration {
-        self.geometry + self.stress + self.membrane + self.divergence + self.integration
+        self.geometry
+            + self.stress
+            + self.membrane
+            + self.divergence
+            + self.contact
+            + self.integration
     }
 
     /// Adds `other` field by field (to accumulate sub-steps).
@@ -134,6 +146,7 @@ impl StageTimings {
         self.membrane += other.membrane;
         self.divergence += other.divergence;
         self.integration += other.integration;
+        self.contact += other.contact;
     }
 }
 

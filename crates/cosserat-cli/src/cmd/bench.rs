@@ -26,6 +26,7 @@ use serde::Serialize;
 /// The paper's Table 1: single-threaded step time (ms) on an Intel i5-2500K, by segments.
 pub const PAPER_TABLE_1: [(usize, f64); 3] = [(20, 7.52), (40, 24.97), (80, 70.87)];
 
+mod contact;
 mod implicit;
 
 pub use implicit::ImplicitCase;
@@ -94,6 +95,8 @@ pub enum BenchIntegrator {
     Explicit,
     /// The implicit integrator on a hanging curtain, beside the explicit one.
     Implicit,
+    /// Contact on vs off: a sheet dropped on a sphere and the ground (implicit, 1/60 s).
+    Contact,
 }
 
 /// Estimator set and force scheme on the command line.
@@ -554,6 +557,21 @@ pub fn print_table(cases: &[CaseJson]) {
 /// # Errors
 /// See [`run_all`].
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    if args.integrator == BenchIntegrator::Contact {
+        let default: &[usize] = if args.quick { &[10] } else { &[30, 60] };
+        let sizes = sizes(args, default)?;
+        let threads = thread_counts(args)?;
+        let cases = contact::run_contact(args, &sizes, &threads)?;
+        if args.json {
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&serde_json::json!({ "contact": cases }))?
+            );
+        } else {
+            contact::print_contact(&cases);
+        }
+        return Ok(());
+    }
     if args.integrator == BenchIntegrator::Implicit {
         let cases = run_implicit_all(args)?;
         if args.json {

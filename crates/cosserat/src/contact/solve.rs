@@ -15,6 +15,7 @@
 //! (∂d/∂x_k = w_k u); Hessians Gauss–Newton (κ b″ ∇d ∇dᵀ, PSD; the curvature term of d is
 //! dropped) plus the exact, PSD friction Hessian.
 
+use crate::diagnostics::{clock, record, Stage};
 use crate::math::{Mat3, Point3, Real, Vec3};
 
 use super::barrier;
@@ -374,6 +375,18 @@ impl ContactModel {
     /// C(x) (J), adding ∇C to `gradient` at free vertices, and records the active terms for
     /// [`Self::hessian_apply`]. +∞ when any gap is ≤ 0.
     pub fn energy_gradient(&mut self, x: &[Point3], fixed: &[bool], gradient: &mut [Vec3]) -> Real {
+        let start = clock();
+        let e = self.energy_gradient_untimed(x, fixed, gradient);
+        record(Stage::Contact, start);
+        e
+    }
+
+    fn energy_gradient_untimed(
+        &mut self,
+        x: &[Point3],
+        fixed: &[bool],
+        gradient: &mut [Vec3],
+    ) -> Real {
         self.active.clear();
         let (kappa, g_hat) = (self.kappa, self.g_hat);
         let mut energy = 0.0;
@@ -602,6 +615,12 @@ impl ContactModel {
     /// y += ∇²C · v (Gauss–Newton barrier terms and the friction Hessian at the last
     /// evaluation's iterate `x`); fixed vertices untouched.
     pub fn hessian_apply(&self, x: &[Point3], v: &[Vec3], fixed: &[bool], y: &mut [Vec3]) {
+        let start = clock();
+        self.hessian_apply_untimed(x, v, fixed, y);
+        record(Stage::Contact, start);
+    }
+
+    fn hessian_apply_untimed(&self, x: &[Point3], v: &[Vec3], fixed: &[bool], y: &mut [Vec3]) {
         for a in &self.active {
             if let Some(b) = &a.block {
                 let i = a.vertices[0] as usize;
@@ -680,6 +699,13 @@ impl ContactModel {
     /// The largest safe fraction α ∈ (0, 1] of the motion x → x + dx: no collider gap and no
     /// self-contact gap closes (continuous collision detection).
     pub fn max_step(&mut self, x: &[Point3], dx: &[Vec3]) -> Real {
+        let start = clock();
+        let alpha = self.max_step_untimed(x, dx);
+        record(Stage::Contact, start);
+        alpha
+    }
+
+    fn max_step_untimed(&mut self, x: &[Point3], dx: &[Vec3]) -> Real {
         let mut alpha: Real = 1.0;
         for col in &self.options.colliders {
             let t = self.time;

@@ -149,6 +149,7 @@ impl Simulation {
         let Some(model) = self.contact.as_ref() else {
             return 0.0;
         };
+        let start = crate::diagnostics::clock();
         let mut work = 0.0;
         for col in &model.options().colliders {
             for i in 0..self.state.positions.len() {
@@ -197,6 +198,7 @@ impl Simulation {
                     - m * gravity.dot(&(x_after - x_before));
             }
         }
+        crate::diagnostics::record(crate::diagnostics::Stage::Contact, start);
         work
     }
 }

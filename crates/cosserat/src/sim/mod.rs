@@ -576,7 +576,11 @@ impl Simulation {
         let (energies, max_speed, degenerate) = advanced?;
         self.state.step += 1;
         if let Some(start) = step_start {
-            let inner = timings.geometry + timings.stress + timings.membrane + timings.divergence;
+            let inner = timings.geometry
+                + timings.stress
+                + timings.membrane
+                + timings.divergence
+                + timings.contact;
             timings.integration = start.elapsed().saturating_sub(inner);
         }
         Ok(StepReport {
