@@ -10,8 +10,8 @@
 //! - per-vertex field values Gouraud-interpolated *as scalars* and then colour-mapped (so a diverging
 //!   map never goes muddy across a triangle);
 //! - optional hidden-line wireframe, a colour legend on the right (min / mid / max ticks, field name,
-//!   count of non-finite values) and an optional title line at the top, drawn with an embedded
-//!   5×7 bitmap font (`render/font.rs`).
+//!   count of non-finite values) and an optional title line at the top, in DejaVu Sans
+//!   (`render/text.rs`: the `dejavu` crate's TTF, anti-aliased by ab_glyph through plotters).
 //!
 //! Bad data never panics: non-finite field values are drawn in [`FLAG_COLOR`] (magenta) and counted in
 //! [`RenderStats`]; faces with out-of-range indices or non-finite positions are skipped and counted;
@@ -24,7 +24,7 @@
 //! Coordinates: world space is right-handed; [`Camera::fit`]'s default view and [`Camera::top`] treat
 //! +z as up. Image pixel (0, 0) is the top-left corner, x grows right, y grows down.
 
-mod font;
+pub mod text;
 
 use std::fs::File;
 use std::io::{self, BufWriter};
@@ -33,7 +33,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use image::{Rgb, RgbImage};
 
-pub use font::text_width;
+pub use text::{draw_text, line_height, text_width};
 
 use super::atomic::{persist, tmp_path, write_atomic};
 
@@ -432,6 +432,32 @@ pub fn format_ticks(values: &[f64]) -> Vec<String> {
 }
 
 // ---------------------------------------------------------------------------------------------------
+// Scene decor: the ground and rigid bodies (colliders)
+
+/// A rigid body drawn beside the sheet (a collider): a triangle mesh in one pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// Name (the glTF node name).
+    pub name: String,
+    /// Vertex positions, world space (m, +z up).
+    pub positions: Vec<[f64; 3]>,
+    /// Triangles as vertex indices, counter-clockwise seen from outside.
+    pub triangles: Vec<[u32; 3]>,
+    /// Surface colour (sRGB).
+    pub color: [u8; 3],
+}
+
+/// What is drawn around the sheet: a horizontal ground plane and rigid bodies.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Decor {
+    /// Height z₀ (m) of a horizontal ground plane z = z₀ (+z up, gravity along −z), drawn under
+    /// the scene with the soft shadow of the sheet and the bodies; `None`: no ground.
+    pub ground: Option<f64>,
+    /// Rigid bodies, drawn shaded in their own colours and casting shadows on the ground.
+    pub bodies: Vec<Body>,
+}
+
+// ---------------------------------------------------------------------------------------------------
 // Options and statistics
 
 /// Image-level options for [`render_mesh`].
@@ -452,8 +478,10 @@ pub struct RenderOptions {
     pub shading: bool,
     /// Draw the colour legend on the right when a field is given (it reserves a strip of the width).
     pub legend: bool,
-    /// Integer text scale (1 = 5×7-pixel glyphs); `None` picks max(1, round(min(width, height)/400)).
+    /// Integer text scale (1 = 13-px text); `None` picks max(1, round(min(width, height)/400)).
     pub font_scale: Option<u32>,
+    /// The ground plane and rigid bodies drawn with the sheet (default: none).
+    pub decor: Decor,
 }
 
 impl Default for RenderOptions {
@@ -468,6 +496,7 @@ impl Default for RenderOptions {
             shading: true,
             legend: true,
             font_scale: None,
+            decor: Decor::default(),
         }
     }
 }
@@ -513,8 +542,10 @@ pub struct RenderStats {
     pub nonfinite_field_values: usize,
     /// Whether the field's length differed from the vertex count (missing entries count as non-finite).
     pub field_len_mismatch: bool,
-    /// Pixels covered by the mesh.
+    /// Pixels covered by the mesh (and the decor's bodies).
     pub pixels_covered: usize,
+    /// Pixels of the decor's ground plane left visible (not covered by the mesh or a body).
+    pub ground_pixels: usize,
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -532,36 +563,6 @@ fn fill_rect(img: &mut RgbImage, x0: i64, y0: i64, w: i64, h: i64, c: [u8; 3]) {
             put(img, x, y, c);
         }
     }
-}
-
-/// Draws `text` with its top-left corner at pixel (`x`, `y`), glyphs scaled by the integer `scale`
-/// (≥ 1), in colour `color`. Pixels outside the image are clipped; characters without a glyph are drawn
-/// as a hollow box. Returns the x just after the last character (x + [`text_width`] + spacing).
-pub fn draw_text(
-    img: &mut RgbImage,
-    x: i64,
-    y: i64,
-    text: &str,
-    scale: u32,
-    color: [u8; 3],
-) -> i64 {
-    let s = i64::from(scale.max(1));
-    let mut cx = x;
-    for ch in text.chars() {
-        for (row, bits) in font::glyph(ch).iter().enumerate() {
-            for (col, b) in bits.bytes().enumerate() {
-                if b == b'#' {
-                    fill_rect(img, cx + col as i64 * s, y + row as i64 * s, s, s, color);
-                }
-            }
-        }
-        cx += i64::from(font::ADVANCE) * s;
-    }
-    cx
-}
-
-fn line_height(scale: u32) -> u32 {
-    font::LINE_HEIGHT * scale.max(1)
 }
 
 /// Truncates `text` with a trailing `..` so it fits in `max_width` pixels at `scale`.
@@ -656,7 +657,7 @@ impl Legend {
         fill_rect(img, bar_x - 1, bar_y - 1, 1, bar_h + 2, frame);
         fill_rect(img, bar_x + bw, bar_y - 1, 1, bar_h + 2, frame);
         // Ticks and labels: max at the top, mid, min at the bottom.
-        let glyph_h = i64::from(7 * s);
+        let glyph_h = i64::from(line_height(s)) - i64::from(3 * s);
         let tick_x = bar_x + bw + 1;
         let label_x = tick_x + i64::from(3 * s + 4 * s);
         for (k, label) in self.labels.iter().enumerate() {
@@ -759,9 +760,13 @@ pub fn render_mesh_with_stats(
         return (img, stats);
     }
 
+    // The decor's bodies join the mesh as extra faces with a solid colour each (appended, so
+    // the sheet's vertex and face indices are unchanged).
+    let decor = &opts.decor;
+    let (all_pos, all_faces, solids) = with_bodies(positions, faces, &decor.bodies);
     let raster = Rasterizer::new(
-        positions,
-        faces,
+        &all_pos,
+        &all_faces,
         &vertex_t,
         field.map(|(_, style)| style.map),
         camera,
@@ -769,8 +774,13 @@ pub fn render_mesh_with_stats(
         opts,
     );
     let mut zbuf = vec![f64::INFINITY; (opts.width as usize) * (opts.height as usize)];
-    for f in faces {
-        match raster.setup(f) {
+    let mut ground_depth = Vec::new();
+    if let Some(g) = decor.ground.filter(|g| g.is_finite()) {
+        ground_depth = draw_ground(g, &all_pos, &all_faces, &raster.proj, area, &mut img, &mut zbuf);
+    }
+    for (k, f) in all_faces.iter().enumerate() {
+        let solid = solids.get(k).copied().flatten();
+        match raster.setup(f, solid) {
             Ok(face) => {
                 stats.faces_drawn += 1;
                 raster.fill(&face, &mut img, &mut zbuf);
@@ -781,8 +791,239 @@ pub fn render_mesh_with_stats(
             Err(Skip::OutsidePlot) => {}
         }
     }
-    stats.pixels_covered = zbuf.iter().filter(|z| z.is_finite()).count();
+    // A pixel still at its ground depth shows the ground; any other finite depth, a face.
+    let on_ground = |k: usize| ground_depth.get(k).is_some_and(|g| zbuf[k] == *g);
+    stats.ground_pixels = (0..zbuf.len()).filter(|&k| on_ground(k)).count();
+    stats.pixels_covered = (0..zbuf.len())
+        .filter(|&k| zbuf[k].is_finite() && !on_ground(k))
+        .count();
     (img, stats)
+}
+
+/// The sheet with the `bodies` appended: positions, faces (body indices shifted past the
+/// sheet's vertices; a body face with an index outside its body is made invalid) and the
+/// per-face solid colour (linear [0, 1]; `None` for the sheet's faces; empty without bodies).
+#[allow(clippy::type_complexity)]
+fn with_bodies<'p>(
+    positions: &'p [[f64; 3]],
+    faces: &'p [[u32; 3]],
+    bodies: &[Body],
+) -> (
+    std::borrow::Cow<'p, [[f64; 3]]>,
+    std::borrow::Cow<'p, [[u32; 3]]>,
+    Vec<Option<[f64; 3]>>,
+) {
+    use std::borrow::Cow;
+    if bodies.is_empty() {
+        return (Cow::Borrowed(positions), Cow::Borrowed(faces), Vec::new());
+    }
+    let mut pos = positions.to_vec();
+    let mut tris = faces.to_vec();
+    let mut solid = vec![None; faces.len()];
+    for b in bodies {
+        let base = pos.len() as u64;
+        let n = b.positions.len() as u64;
+        pos.extend_from_slice(&b.positions);
+        let color = srgb_to_unit(b.color);
+        for t in &b.triangles {
+            // An index outside the body points past every vertex: counted as invalid.
+            tris.push(t.map(|i| {
+                if u64::from(i) < n {
+                    u32::try_from(base + u64::from(i)).unwrap_or(u32::MAX)
+                } else {
+                    u32::MAX
+                }
+            }));
+            solid.push(Some(color));
+        }
+    }
+    (Cow::Owned(pos), Cow::Owned(tris), solid)
+}
+
+/// An sRGB byte triple as the renderer's unit colour c/255 per channel.
+fn srgb_to_unit(c: [u8; 3]) -> [f64; 3] {
+    c.map(|x| f64::from(x) / 255.0)
+}
+
+/// Ground colour (unit sRGB) and the two shades of its checker (multipliers).
+const GROUND_COLOR: [f64; 3] = [0.90, 0.89, 0.86];
+const GROUND_CHECKER: [f64; 2] = [1.0, 0.955];
+/// Darkest shadow: the ground's colour is multiplied by 1 − this where a face lies on it.
+const SHADOW_STRENGTH: f64 = 0.55;
+/// Direction towards the shadow's light (unnormalized, +z up): overhead, a little from +x +y.
+const SHADOW_LIGHT: V3 = [0.25, 0.35, 1.0];
+/// Shadow-map cells across the ground square, and the box-blur radius in cells (two passes).
+const SHADOW_CELLS: usize = 160;
+const SHADOW_BLUR: usize = 3;
+
+/// The ground square: centre (x, y) and half side (m), about the xy bounding box of the finite
+/// points, 1.6 × the larger of its half sides and its height (at least 10⁻⁶ m), so the shadow
+/// lies on it for any pose.
+fn ground_square(points: &[[f64; 3]], g: f64) -> Option<([f64; 2], f64)> {
+    let (lo, hi) = bounding_box(points)?;
+    let half = (0.5 * (hi[0] - lo[0]))
+        .max(0.5 * (hi[1] - lo[1]))
+        .max(hi[2] - g)
+        .max(1e-6);
+    Some(([0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])], 1.6 * half))
+}
+
+/// The soft shadow of `faces` on the ground z = `g` inside the square (`centre`, `half`):
+/// darkness ∈ [0, [`SHADOW_STRENGTH`]] per cell of a [`SHADOW_CELLS`]² map (row-major, x fast).
+///
+/// Each face with a corner above the ground is projected along [`SHADOW_LIGHT`] onto the ground
+/// (p′ = p − ((p_z − g)/l_z) l) and fills the cells whose centres it covers with darkness
+/// S (0.35 + 0.65 e^(−h/H)), h its centroid's height above the ground, H = half/2: contact
+/// shadows are darkest, high ones faint. The map is then box-blurred twice (radius
+/// [`SHADOW_BLUR`] cells) for a soft edge.
+fn shadow_map(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    g: f64,
+    centre: [f64; 2],
+    half: f64,
+) -> Vec<f64> {
+    let n = SHADOW_CELLS;
+    let mut map = vec![0.0f64; n * n];
+    let l = try_normalize(SHADOW_LIGHT).unwrap_or([0.0, 0.0, 1.0]);
+    let cell = 2.0 * half / n as f64;
+    // Ground (x, y) → continuous cell coordinates.
+    let to_cell = |p: V3| -> [f64; 2] {
+        let t = (p[2] - g) / l[2];
+        [
+            (p[0] - t * l[0] - (centre[0] - half)) / cell,
+            (p[1] - t * l[1] - (centre[1] - half)) / cell,
+        ]
+    };
+    for f in faces {
+        let Some(p) = valid_corners(positions, f) else {
+            continue;
+        };
+        if p.iter().all(|q| q[2] < g) {
+            continue;
+        }
+        let h = ((p[0][2] + p[1][2] + p[2][2]) / 3.0 - g).max(0.0);
+        let dark = SHADOW_STRENGTH * (0.35 + 0.65 * (-h / (0.5 * half)).exp());
+        let c = p.map(to_cell);
+        let area = (c[1][0] - c[0][0]) * (c[2][1] - c[0][1]) - (c[1][1] - c[0][1]) * (c[2][0] - c[0][0]);
+        if !(area.is_finite() && area.abs() > 1e-12) {
+            continue;
+        }
+        let lo = |k: usize| c.iter().map(|v| v[k]).fold(f64::INFINITY, f64::min);
+        let hi = |k: usize| c.iter().map(|v| v[k]).fold(f64::NEG_INFINITY, f64::max);
+        let (x0, x1) = ((lo(0) - 0.5).ceil().max(0.0), (hi(0) - 0.5).floor().min(n as f64 - 1.0));
+        let (y0, y1) = ((lo(1) - 0.5).ceil().max(0.0), (hi(1) - 0.5).floor().min(n as f64 - 1.0));
+        if x0 > x1 || y0 > y1 {
+            continue;
+        }
+        for j in y0 as usize..=y1 as usize {
+            for i in x0 as usize..=x1 as usize {
+                let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
+                let e = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
+                let b = [e(c[1], c[2]), e(c[2], c[0]), e(c[0], c[1])].map(|v| v / area);
+                if b.iter().all(|&v| v >= 0.0) {
+                    let m = &mut map[j * n + i];
+                    *m = m.max(dark);
+                }
+            }
+        }
+    }
+    for _ in 0..2 {
+        map = box_blur(&map, n, SHADOW_BLUR);
+    }
+    map
+}
+
+/// Separable box blur of the n × n row-major `map` with radius `r` cells (the mean over the
+/// (2r + 1)² cells around each, clipped at the edges and averaged over those inside).
+fn box_blur(map: &[f64], n: usize, r: usize) -> Vec<f64> {
+    let pass = |src: &[f64], horizontal: bool| -> Vec<f64> {
+        let mut out = vec![0.0; n * n];
+        for a in 0..n {
+            for b in 0..n {
+                let (lo, hi) = (b.saturating_sub(r), (b + r).min(n - 1));
+                let sum: f64 = (lo..=hi)
+                    .map(|k| if horizontal { src[a * n + k] } else { src[k * n + a] })
+                    .sum();
+                let v = sum / (hi - lo + 1) as f64;
+                if horizontal {
+                    out[a * n + b] = v;
+                } else {
+                    out[b * n + a] = v;
+                }
+            }
+        }
+        out
+    };
+    pass(&pass(map, true), false)
+}
+
+/// Draws the ground plane z = `g` into the plot area behind everything: per pixel the ray
+/// through its centre meets the plane at view depth t (perspective: eye + t (f + x r + y u);
+/// orthographic: the pixel's point on the view plane + t f), and inside the ground square
+/// ([`ground_square`] of `positions`) the pixel gets [`GROUND_COLOR`] × checker × (1 − shadow)
+/// and depth t in `zbuf`. Nothing is drawn when the eye is not above the ground. Returns the
+/// ground depth per pixel (∞ where there is no ground).
+fn draw_ground(
+    g: f64,
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    proj: &Projector,
+    area: PlotArea,
+    img: &mut RgbImage,
+    zbuf: &mut [f64],
+) -> Vec<f64> {
+    let width = img.width() as usize;
+    let mut depth = vec![f64::INFINITY; zbuf.len()];
+    let b = &proj.basis;
+    let above = if proj.perspective {
+        b.eye[2] > g
+    } else {
+        b.forward[2] < 0.0
+    };
+    let Some((centre, half)) = ground_square(positions, g).filter(|_| above) else {
+        return depth;
+    };
+    let shadow = shadow_map(positions, faces, g, centre, half);
+    let n = SHADOW_CELLS;
+    let checker = half / 4.0;
+    let (cx, cy, s) = (proj.centre.0, proj.centre.1, proj.scale);
+    for py in area.y..area.y + area.h {
+        for px in area.x..area.x + area.w {
+            let xv = (f64::from(px) + 0.5 - cx) / s;
+            let yv = -(f64::from(py) + 0.5 - cy) / s;
+            let side = add(scale(b.right, xv), scale(b.up, yv));
+            let (origin, dir) = if proj.perspective {
+                (b.eye, add(b.forward, side))
+            } else {
+                (add(b.eye, side), b.forward)
+            };
+            if dir[2].abs() < 1e-12 {
+                continue;
+            }
+            let t = (g - origin[2]) / dir[2];
+            if !(t.is_finite() && t > 0.0) {
+                continue;
+            }
+            let hit = add(origin, scale(dir, t));
+            let (u, v) = (
+                (hit[0] - centre[0] + half) / (2.0 * half),
+                (hit[1] - centre[1] + half) / (2.0 * half),
+            );
+            if !((0.0..1.0).contains(&u) && (0.0..1.0).contains(&v)) {
+                continue;
+            }
+            let cell = ((v * n as f64) as usize).min(n - 1) * n + ((u * n as f64) as usize).min(n - 1);
+            let parity = ((hit[0] / checker).floor() + (hit[1] / checker).floor()).rem_euclid(2.0);
+            let shade = GROUND_CHECKER[usize::from(parity >= 1.0)] * (1.0 - shadow[cell]);
+            let k = py as usize * width + px as usize;
+            depth[k] = t;
+            zbuf[k] = t;
+            let c = GROUND_COLOR.map(|x| (x * shade * 255.0).round().clamp(0.0, 255.0) as u8);
+            img.put_pixel(px, py, Rgb(c));
+        }
+    }
+    depth
 }
 
 /// The field step of [`render_mesh_with_stats`]: the per-vertex parameter t ∈ [0, 1] of
@@ -934,6 +1175,8 @@ struct FaceSetup {
     tv: [Option<f64>; 3],
     /// Area-weighted vertex normals at the corners (zero without shading).
     nv: [V3; 3],
+    /// A body's unlit colour (linear in [0, 1]); `None` for the sheet's faces.
+    solid: Option<[f64; 3]>,
 }
 
 /// The edge function of the pixel-space segment a → b at (x, y): positive on its left, zero on
@@ -1009,8 +1252,9 @@ impl<'a> Rasterizer<'a> {
         }
     }
 
-    /// Validates and projects face `f`, or says why it is skipped.
-    fn setup(&self, f: &[u32; 3]) -> Result<FaceSetup, Skip> {
+    /// Validates and projects face `f` (drawn in the unlit colour `solid` when given: a body),
+    /// or says why it is skipped.
+    fn setup(&self, f: &[u32; 3], solid: Option<[f64; 3]>) -> Result<FaceSetup, Skip> {
         let p = valid_corners(self.positions, f).ok_or(Skip::Invalid)?;
         let (Some(q0), Some(q1), Some(q2)) = (
             self.proj.project(p[0]),
@@ -1045,6 +1289,7 @@ impl<'a> Rasterizer<'a> {
             bbox,
             tv: f.map(|i| self.vertex_t.get(i as usize).copied()),
             nv: f.map(|i| self.normals[i as usize]),
+            solid,
         })
     }
 
@@ -1114,10 +1359,11 @@ impl<'a> Rasterizer<'a> {
     /// round(255 c), clamped.
     fn pixel_color(&self, face: &FaceSetup, lam: [f64; 3], e: [f64; 3]) -> [u8; 3] {
         let front = face.front;
-        let mut color = match self.map {
-            Some(map) => field_color(face.tv, lam, map),
-            None if front || !self.shading => Some(BASE_COLOR),
-            None => Some(self.base_back),
+        let mut color = match (face.solid, self.map) {
+            (Some(c), _) => Some(c),
+            (None, Some(map)) => field_color(face.tv, lam, map),
+            (None, None) if front || !self.shading => Some(BASE_COLOR),
+            (None, None) => Some(self.base_back),
         };
         if let (Some(c), true) = (&mut color, self.shading) {
             let nv = &face.nv;
@@ -1129,7 +1375,7 @@ impl<'a> Rasterizer<'a> {
                 .filter(|m| dot(*m, face.face_unit) > 0.0)
                 .unwrap_or(face.face_unit);
             let intensity = AMBIENT + (1.0 - AMBIENT) * dot(nrm, self.light).max(0.0);
-            let tint = if front || self.map.is_none() {
+            let tint = if front || self.map.is_none() || face.solid.is_some() {
                 [1.0; 3]
             } else {
                 BACK_TINT
@@ -1137,7 +1383,7 @@ impl<'a> Rasterizer<'a> {
             *c = std::array::from_fn(|ch| c[ch] * intensity * tint[ch]);
         }
         let mut rgb = color.unwrap_or(FLAG_COLOR.map(|x| f64::from(x) / 255.0));
-        if self.wireframe {
+        if self.wireframe && face.solid.is_none() {
             let d = (0..3)
                 .map(|i| e[i].abs() / face.edge_len[i].max(1e-12))
                 .fold(f64::INFINITY, f64::min);

@@ -302,27 +302,33 @@ fn non_finite_field_values_are_magenta_and_counted() {
 }
 
 #[test]
-fn text_renderer_draws_exactly_inside_its_box() {
-    let mut img = RgbImage::from_pixel(100, 30, Rgb(WHITE));
-    let end = draw_text(&mut img, 10, 5, "1.2e-3", 2, [0, 0, 0]);
-    assert_eq!(end, 10 + 6 * 6 * 2);
+fn text_renderer_draws_inside_its_line_box() {
+    let mut img = RgbImage::from_pixel(140, 50, Rgb(WHITE));
+    let w = text_width("1.2e-3 Δα", 2);
+    let end = draw_text(&mut img, 10, 5, "1.2e-3 Δα", 2, [0, 0, 0]);
+    assert_eq!(end, 10 + i64::from(w));
+    // DejaVu Sans at 26 px: digits are about 0.55 em wide, so 9 glyphs are 100–150 px.
+    assert!((100..150).contains(&w), "width {w}");
     let inked: Vec<(u32, u32)> = img
         .enumerate_pixels()
         .filter(|(_, _, p)| p.0 != WHITE)
         .map(|(x, y, _)| (x, y))
         .collect();
-    assert!(inked.len() > 60, "inked {}", inked.len());
-    let w = text_width("1.2e-3", 2);
+    assert!(inked.len() > 200, "inked {}", inked.len());
+    let lh = line_height(2);
     for &(x, y) in &inked {
         assert!(
-            (10..10 + w).contains(&x) && (5..5 + 7 * 2).contains(&y),
-            "({x}, {y})"
+            (10..=10 + w).contains(&x) && (5..5 + lh).contains(&y),
+            "({x}, {y}) outside {w}×{lh}"
         );
     }
-    // Both the leftmost and the rightmost columns of the box are used ('1' starts at column 1, '3' ends
-    // at column 4 of its cell): text_width is tight up to one glyph column.
+    // The ink spans most of the box: it starts within 3 px of x = 10 and ends within 4 px of
+    // the advance width.
+    let min_x = inked.iter().map(|p| p.0).min().unwrap_or(0);
     let max_x = inked.iter().map(|p| p.0).max().unwrap_or(0);
-    assert!(max_x >= 10 + w - 2 * 2, "max x {max_x}");
+    assert!(min_x <= 13 && max_x + 4 >= 10 + w, "ink x {min_x}..{max_x}, width {w}");
+    // Anti-aliased: some pixels are neither white nor black.
+    assert!(img.pixels().any(|p| p.0[0] > 40 && p.0[0] < 215));
 }
 
 #[test]
@@ -479,7 +485,7 @@ fn side_by_side_composes_panels_with_labels() {
     let a = RgbImage::from_pixel(50, 40, Rgb(WHITE));
     let b = RgbImage::from_pixel(30, 60, Rgb([10, 200, 10]));
     let out = side_by_side(&[a, b], &["paper", "ours"]);
-    let strip = font::LINE_HEIGHT + 4;
+    let strip = text::LINE_HEIGHT + 4;
     assert_eq!(out.dimensions(), (8 + 50 + 8 + 30 + 8, 60 + strip + 8));
     assert_eq!(px(&out, 8 + 50 + 8 + 15, strip + 30), [10, 200, 10]);
     let label_ink = (0..strip)

@@ -1,0 +1,257 @@
+//! The GLB read back by the `gltf` crate's reader: frame k's positions (base + target k − 1)
+//! equal the run's frame k to f32, the animation's key times are the frame times, the decor's
+//! body and ground are there.
+
+use super::*;
+use crate::output::render::ColorMap;
+
+/// A 3 × 3-vertex sheet (8 triangles) in the xy-plane, and `frames` poses of it: frame k lifted
+/// by z = 0.1 k x y and moved by 0.05 k along x.
+fn sheet(frames: usize) -> (Vec<[u32; 3]>, Vec<Vec<[f64; 3]>>) {
+    let mut tris = Vec::new();
+    for j in 0..2u32 {
+        for i in 0..2u32 {
+            let a = j * 3 + i;
+            tris.push([a, a + 1, a + 4]);
+            tris.push([a, a + 4, a + 3]);
+        }
+    }
+    let poses = (0..frames)
+        .map(|k| {
+            let k = k as f64;
+            (0..9)
+                .map(|v| {
+                    let (x, y) = (f64::from(v % 3) * 0.5, f64::from(v / 3) * 0.5);
+                    [x + 0.05 * k, y, 0.1 * k * x * y]
+                })
+                .collect()
+        })
+        .collect();
+    (tris, poses)
+}
+
+/// A unit octahedron (8 outward faces) centred at `c`, radius `r`: the test's sphere body.
+fn octahedron(c: [f64; 3], r: f64) -> Body {
+    let positions = vec![
+        [c[0] + r, c[1], c[2]],
+        [c[0] - r, c[1], c[2]],
+        [c[0], c[1] + r, c[2]],
+        [c[0], c[1] - r, c[2]],
+        [c[0], c[1], c[2] + r],
+        [c[0], c[1], c[2] - r],
+    ];
+    let triangles = vec![
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ];
+    Body {
+        name: "ball".into(),
+        positions,
+        triangles,
+        color: [200, 60, 40],
+    }
+}
+
+/// The positions of every morph "frame" of the first primitive of `mesh`: base, then base +
+/// each target's delta, in glTF axes.
+fn frames_of(mesh: &::gltf::Mesh<'_>, blob: &[u8]) -> Vec<Vec<[f32; 3]>> {
+    let prim = mesh.primitives().next().expect("a primitive");
+    let reader = prim.reader(|_| Some(blob));
+    let base: Vec<[f32; 3]> = reader.read_positions().expect("POSITION").collect();
+    let mut out = vec![base.clone()];
+    for (p, _, _) in reader.read_morph_targets() {
+        let d: Vec<[f32; 3]> = p.expect("POSITION deltas").collect();
+        out.push(
+            base.iter()
+                .zip(&d)
+                .map(|(b, d)| [b[0] + d[0], b[1] + d[1], b[2] + d[2]])
+                .collect(),
+        );
+    }
+    out
+}
+
+#[test]
+fn frames_read_back_equal_the_run_to_f32() {
+    let (tris, poses) = sheet(4);
+    let field: Vec<Vec<f64>> = (0..4).map(|k| (0..9).map(|v| f64::from(v) * k as f64).collect()).collect();
+    let frames: Vec<Frame<'_>> = poses
+        .iter()
+        .zip(&field)
+        .enumerate()
+        .map(|(k, (p, f))| Frame {
+            time: 0.25 * k as f64,
+            positions: p,
+            field: Some(f),
+        })
+        .collect();
+    let style = FieldStyle::new("f", ColorMap::Viridis).with_range(0.0, 24.0);
+    let decor = Decor::default();
+    let bytes = glb_bytes(&Animation {
+        name: "sheet",
+        faces: &tris,
+        frames: &frames,
+        style: Some(&style),
+        decor: &decor,
+        body_frames: &[],
+    })
+    .unwrap();
+    assert_eq!(&bytes[0..4], b"glTF");
+    assert_eq!(bytes.len() % 4, 0);
+    let g = ::gltf::Gltf::from_slice(&bytes).expect("the gltf crate reads it");
+    let blob = g.blob.as_deref().expect("BIN chunk");
+    let mesh = g.meshes().next().unwrap();
+    let got = frames_of(&mesh, blob);
+    assert_eq!(got.len(), 4);
+    for (k, pose) in poses.iter().enumerate() {
+        for (v, p) in pose.iter().enumerate() {
+            let want = to_gltf_axes(*p);
+            for c in 0..3 {
+                // base + delta in f32: within one rounding of the f32 sum.
+                let tol = 2.0 * f32::EPSILON * want[c].abs().max(1.0);
+                assert!(
+                    (got[k][v][c] - want[c]).abs() <= tol,
+                    "frame {k} vertex {v} axis {c}: {} vs {}",
+                    got[k][v][c],
+                    want[c]
+                );
+            }
+        }
+    }
+    // Frame 0 is the base exactly, and y-up: the project's z is glTF's y.
+    assert_eq!(got[0][8], [1.0, 0.0, -1.0]);
+    assert_eq!(got[3][8][1], (0.1 * 3.0 * 1.0 * 1.0) as f32);
+    // Normals: unit, +y (the project's +z) for the flat frame 0.
+    let prim = mesh.primitives().next().unwrap();
+    let reader = prim.reader(|_| Some(blob));
+    for n in reader.read_normals().unwrap() {
+        assert_eq!(n, [0.0, 1.0, 0.0]);
+    }
+    // COLOR_0: the last frame's field (0..24 over 0..24 = the whole map): vertex 0 is the
+    // first viridis stop, vertex 8 the last, in linear RGB.
+    let colors: Vec<[f32; 4]> = reader.read_colors(0).unwrap().into_rgba_f32().collect();
+    assert_eq!(colors[0][..3], ColorMap::Viridis.color(0.0).map(srgb_to_linear));
+    assert_eq!(colors[8][..3], ColorMap::Viridis.color(1.0).map(srgb_to_linear));
+    // The animation: key times = frame times, weights one-hot at frame k (k ≥ 1).
+    let anim = g.animations().next().expect("an animation");
+    let ch = anim.channels().next().unwrap();
+    assert_eq!(ch.target().node().index(), 0);
+    let r = ch.reader(|_| Some(blob));
+    let times: Vec<f32> = r.read_inputs().unwrap().collect();
+    assert_eq!(times, vec![0.0, 0.25, 0.5, 0.75]);
+    let ::gltf::animation::util::ReadOutputs::MorphTargetWeights(w) = r.read_outputs().unwrap() else {
+        panic!("weights channel")
+    };
+    let w: Vec<f32> = w.into_f32().collect();
+    assert_eq!(w, vec![0., 0., 0., 1., 0., 0., 0., 1., 0., 0., 0., 1.]);
+}
+
+#[test]
+fn decor_body_and_ground_are_written() {
+    let (tris, poses) = sheet(3);
+    let frames: Vec<Frame<'_>> = poses
+        .iter()
+        .enumerate()
+        .map(|(k, p)| Frame {
+            time: 0.1 * k as f64,
+            positions: p,
+            field: None,
+        })
+        .collect();
+    let ball = octahedron([0.5, 0.5, -0.3], 0.25);
+    // The ball rises by 0.1 per frame.
+    let moving: Vec<Vec<[f64; 3]>> = (0..3)
+        .map(|k| ball.positions.iter().map(|p| [p[0], p[1], p[2] + 0.1 * k as f64]).collect())
+        .collect();
+    let decor = Decor {
+        ground: Some(-0.6),
+        bodies: vec![ball.clone()],
+    };
+    let bytes = glb_bytes(&Animation {
+        name: "sheet",
+        faces: &tris,
+        frames: &frames,
+        style: None,
+        decor: &decor,
+        body_frames: &[moving.clone()],
+    })
+    .unwrap();
+    let g = ::gltf::Gltf::from_slice(&bytes).unwrap();
+    let blob = g.blob.as_deref().unwrap();
+    let names: Vec<&str> = g.nodes().filter_map(|n| n.name()).collect();
+    assert_eq!(names, ["sheet", "ball", "ground"]);
+    let ball_mesh = g.nodes().nth(1).unwrap().mesh().unwrap();
+    let got = frames_of(&ball_mesh, blob);
+    for (k, pose) in moving.iter().enumerate() {
+        for (v, p) in pose.iter().enumerate() {
+            let want = to_gltf_axes(*p);
+            for c in 0..3 {
+                assert!((got[k][v][c] - want[c]).abs() <= 4.0 * f32::EPSILON, "{k} {v} {c}");
+            }
+        }
+    }
+    // Two channels (sheet, ball) on one input; the ground is flat at glTF y = −0.6.
+    assert_eq!(g.animations().next().unwrap().channels().count(), 2);
+    let ground = g.nodes().nth(2).unwrap().mesh().unwrap();
+    let gp = &frames_of(&ground, blob)[0];
+    assert_eq!(gp.len(), 4);
+    assert!(gp.iter().all(|p| p[1] == -0.6f32));
+    // Colour: the ball's material is its sRGB colour in linear RGB.
+    let m = ball_mesh.primitives().next().unwrap().material();
+    let f = m.pbr_metallic_roughness().base_color_factor();
+    assert_eq!(f[..3], [200u8, 60, 40].map(srgb_to_linear));
+    assert!(m.double_sided());
+
+    // A constant body is written once, without morph targets or a channel.
+    let bytes = glb_bytes(&Animation {
+        name: "sheet",
+        faces: &tris,
+        frames: &frames,
+        style: None,
+        decor: &decor,
+        body_frames: &[],
+    })
+    .unwrap();
+    let g = ::gltf::Gltf::from_slice(&bytes).unwrap();
+    let ball_mesh = g.nodes().nth(1).unwrap().mesh().unwrap();
+    assert_eq!(frames_of(&ball_mesh, g.blob.as_deref().unwrap()).len(), 1);
+    assert_eq!(g.animations().next().unwrap().channels().count(), 1);
+}
+
+#[test]
+fn bad_input_is_a_typed_error() {
+    let (tris, mut poses) = sheet(2);
+    poses[1][4][2] = f64::NAN;
+    let frames: Vec<Frame<'_>> = poses
+        .iter()
+        .enumerate()
+        .map(|(k, p)| Frame {
+            time: k as f64,
+            positions: p,
+            field: None,
+        })
+        .collect();
+    let decor = Decor::default();
+    let anim = |frames: &[Frame<'_>]| {
+        glb_bytes(&Animation {
+            name: "s",
+            faces: &tris,
+            frames,
+            style: None,
+            decor: &decor,
+            body_frames: &[],
+        })
+    };
+    let e = anim(&frames).unwrap_err();
+    assert!(matches!(e, GltfError::NonFinite { vertex: 4, .. }), "{e}");
+    assert!(e.to_string().contains("frame 1"), "{e}");
+    let same_time = [frames[0], Frame { time: 0.0, ..frames[0] }];
+    assert!(matches!(anim(&same_time).unwrap_err(), GltfError::TimeOrder { frame: 1, .. }));
+    assert!(matches!(anim(&[]).unwrap_err(), GltfError::NoFrames));
+}
