@@ -21,10 +21,11 @@ use cosserat::mesh::quality::quality;
 use cosserat::sim::{Energies, Integrator, NewtonOptions, Simulation};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use crate::output::gltf;
 use crate::output::meshio::{write_obj, write_ply, PlyOptions};
 use crate::output::plot::{save_line_plot, PlotOptions, Series};
 use crate::output::render::{
-    render_mesh, save_png, Camera, ColorMap, FieldStyle, GifWriter, RenderOptions,
+    render_mesh, save_png, Camera, ColorMap, Decor, FieldStyle, GifWriter, RenderOptions,
 };
 use crate::output::run_folder::{history, metrics_csv, MetricsRow, RunFolder, SolverRow};
 use crate::scenes::resolve::Gust;
@@ -461,7 +462,7 @@ impl<'a> Recorder<'a> {
             faces,
             frames: plan.frames,
             field: plan.field,
-            keep_snapshots: plan.png || plan.gif,
+            keep_snapshots: plan.png || plan.gif || plan.gltf,
             rows: Vec::new(),
             snapshots: Vec::new(),
             sanitized: 0,
@@ -699,14 +700,23 @@ fn render_all(
     let delay = ((100.0 * plan.every as f64 * dt).round() as u16).clamp(3, 50);
     let mut gif = plan.gif.then(|| GifWriter::new(folder.gif_path(), delay));
     let mut pngs = 0;
+    // A floor under the lowest point of the run (not a collider: for depth), except seen from
+    // straight above.
+    let decor = if plan.view == View::Top && plan.view_dir.is_none() {
+        Decor::default()
+    } else {
+        Decor::floor_under(&fixed_points)
+    };
     for (k, s) in snaps.iter().enumerate() {
         let cam = if plan.follow {
             camera(plan.view, plan.view_dir, &s.positions)
         } else {
             fixed_cam
         };
-        let opts = RenderOptions::sized(plan.width, plan.height)
+        let mut opts = RenderOptions::sized(plan.width, plan.height)
             .with_title(format!("{resolved_name}   t = {:.3} s", s.time));
+        opts.wireframe = plan.wireframe;
+        opts.decor.clone_from(&decor);
         let field = style.as_ref().map(|st| (s.field.as_slice(), st));
         let img = render_mesh(&s.positions, faces, field, &cam, &opts);
         if plan.png {
@@ -863,6 +873,41 @@ fn render_outputs(
         error.get_or_insert_with(|| format!("plotting metrics: {e:#}"));
     }
     pngs
+}
+
+/// `animation.glb` of the recorded frames when `plan.gltf` (colour: the PNGs' field style);
+/// the first failure goes to `error` unless it already holds one.
+fn write_gltf(
+    name: &str,
+    plan: &OutputPlan,
+    faces: &[[u32; 3]],
+    rec: &Recorder<'_>,
+    error: &mut Option<String>,
+) {
+    if !plan.gltf || rec.snapshots.is_empty() {
+        return;
+    }
+    let style = field_style(plan.field, &rec.snapshots, plan.range);
+    let frames: Vec<gltf::Frame<'_>> = rec
+        .snapshots
+        .iter()
+        .map(|s| gltf::Frame {
+            time: s.time,
+            positions: &s.positions,
+            field: style.is_some().then_some(s.field.as_slice()),
+        })
+        .collect();
+    let anim = gltf::Animation {
+        name,
+        faces,
+        frames: &frames,
+        style: style.as_ref(),
+        decor: &Decor::default(),
+        body_frames: &[],
+    };
+    if let Err(e) = gltf::write_glb(&rec.folder.root.join("animation.glb"), &anim) {
+        error.get_or_insert_with(|| format!("{e:#}"));
+    }
 }
 
 /// The warnings of a run: a radius of curvature below a tenth of the mean edge length h
@@ -1067,6 +1112,7 @@ pub fn execute(
         .map(|v| v.norm())
         .fold(0.0, f64::max);
     let pngs = render_outputs(&name, &plan, sim.dt(), &faces, &rec, &mut run.error);
+    write_gltf(&name, &plan, &faces, &rec, &mut run.error);
     let render_wall = start.elapsed().as_secs_f64() - wall;
     let probe_columns = rec.probes.column_names();
     folder.write_text(

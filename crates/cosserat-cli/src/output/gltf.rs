@@ -9,7 +9,7 @@
 //!   plays the run at its simulated speed and blends linearly between output frames;
 //! - `COLOR_0` (linear RGB) is the field's colour map at the *last* frame (core glTF morphs only
 //!   positions, normals and tangents, so a per-frame colour cannot be animated);
-//! - each [`Body`] of the [`Decor`]: a mesh of its own, animated the same way when it has a pose
+//! - each [`Body`](super::render::Body) of the [`Decor`]: a mesh of its own, animated the same way when it has a pose
 //!   per frame, written once otherwise; the ground (`Decor::ground`) as a square under the scene;
 //! - double-sided materials (metallic 0, roughness 0.9).
 //!
@@ -25,13 +25,13 @@ use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::Context;
 use ::gltf::json;
+use anyhow::Context;
 use json::validation::{Checked::Valid, USize64};
 use thiserror::Error;
 
 use super::atomic::write_atomic_bytes;
-use super::render::{Body, Decor, FieldStyle};
+use super::render::{Decor, FieldStyle};
 
 /// One output frame of the sheet.
 #[derive(Clone, Copy, Debug)]
@@ -210,7 +210,11 @@ struct Builder {
 
 impl Builder {
     /// Appends `bytes` as a buffer view (at a 4-byte aligned offset) for `target`.
-    fn view(&mut self, bytes: &[u8], target: Option<json::buffer::Target>) -> json::Index<json::buffer::View> {
+    fn view(
+        &mut self,
+        bytes: &[u8],
+        target: Option<json::buffer::Target>,
+    ) -> json::Index<json::buffer::View> {
         while self.bin.len() % 4 != 0 {
             self.bin.push(0);
         }
@@ -278,7 +282,11 @@ impl Builder {
     }
 
     fn indices(&mut self, tris: &[[u32; 3]]) -> json::Index<json::Accessor> {
-        let bytes: Vec<u8> = tris.iter().flatten().flat_map(|i| i.to_le_bytes()).collect();
+        let bytes: Vec<u8> = tris
+            .iter()
+            .flatten()
+            .flat_map(|i| i.to_le_bytes())
+            .collect();
         let view = self.view(&bytes, Some(json::buffer::Target::ElementArrayBuffer));
         self.root.push(json::Accessor {
             buffer_view: Some(view),
@@ -304,7 +312,9 @@ impl Builder {
             name: Some(name.to_string()),
             double_sided: true,
             pbr_metallic_roughness: json::material::PbrMetallicRoughness {
-                base_color_factor: json::material::PbrBaseColorFactor([rgb[0], rgb[1], rgb[2], 1.0]),
+                base_color_factor: json::material::PbrBaseColorFactor([
+                    rgb[0], rgb[1], rgb[2], 1.0,
+                ]),
                 metallic_factor: json::material::StrengthFactor(0.0),
                 roughness_factor: json::material::StrengthFactor(0.9),
                 ..Default::default()
@@ -403,7 +413,11 @@ pub fn glb_bytes(anim: &Animation<'_>) -> Result<Vec<u8>, GltfError> {
         .enumerate()
         .map(|(k, f)| checked(&format!("frame {k}"), f.positions, n))
         .collect::<Result<_, _>>()?;
-    let times: Vec<f32> = anim.frames.iter().map(|f| (f.time - first.time) as f32).collect();
+    let times: Vec<f32> = anim
+        .frames
+        .iter()
+        .map(|f| (f.time - first.time) as f32)
+        .collect();
     for k in 1..times.len() {
         if !(times[k] > times[k - 1]) {
             return Err(GltfError::TimeOrder {
@@ -441,11 +455,21 @@ pub fn glb_bytes(anim: &Animation<'_>) -> Result<Vec<u8>, GltfError> {
         [199, 204, 219].map(srgb_to_linear)
     };
     let cloth_material = b.material("cloth", cloth_color);
-    let (cloth, targets) = b.morphing_mesh(anim.name, anim.faces, &poses, colors.as_deref(), cloth_material);
+    let (cloth, targets) = b.morphing_mesh(
+        anim.name,
+        anim.faces,
+        &poses,
+        colors.as_deref(),
+        cloth_material,
+    );
     let mut nodes = vec![cloth];
     let mut animated = vec![(cloth, targets)];
     // Every point of every frame, for the ground square.
-    let mut extent: Vec<[f64; 3]> = anim.frames.iter().flat_map(|f| f.positions.iter().copied()).collect();
+    let mut extent: Vec<[f64; 3]> = anim
+        .frames
+        .iter()
+        .flat_map(|f| f.positions.iter().copied())
+        .collect();
     for (i, body) in anim.decor.bodies.iter().enumerate() {
         let m = body.positions.len();
         checked_tris(&format!("body `{}`", body.name), &body.triangles, m)?;
@@ -531,7 +555,10 @@ pub fn glb_bytes(anim: &Animation<'_>) -> Result<Vec<u8>, GltfError> {
         extensions: None,
         extras: Default::default(),
     });
-    let text = b.root.to_vec().map_err(|e| GltfError::Encode(e.to_string()))?;
+    let text = b
+        .root
+        .to_vec()
+        .map_err(|e| GltfError::Encode(e.to_string()))?;
     let glb = ::gltf::binary::Glb {
         header: ::gltf::binary::Header {
             magic: *b"glTF",
@@ -548,8 +575,15 @@ pub fn glb_bytes(anim: &Animation<'_>) -> Result<Vec<u8>, GltfError> {
 /// The ground z = `g` as a grey square node under the finite points of `extent` (the sheet and
 /// bodies at every frame): centred on their xy bounding box, half side 1.6 × the larger of its
 /// half sides and the height above the ground (at least 1 mm); normal +z.
-fn ground(b: &mut Builder, g: f64, extent: &[[f64; 3]]) -> Result<json::Index<json::Node>, GltfError> {
-    let finite: Vec<&[f64; 3]> = extent.iter().filter(|p| p.iter().all(|c| c.is_finite())).collect();
+fn ground(
+    b: &mut Builder,
+    g: f64,
+    extent: &[[f64; 3]],
+) -> Result<json::Index<json::Node>, GltfError> {
+    let finite: Vec<&[f64; 3]> = extent
+        .iter()
+        .filter(|p| p.iter().all(|c| c.is_finite()))
+        .collect();
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for p in &finite {
         for k in 0..3 {
@@ -570,7 +604,10 @@ fn ground(b: &mut Builder, g: f64, extent: &[[f64; 3]]) -> Result<json::Index<js
         .map(|[u, v]| [c[0] + u * half, c[1] + v * half, g]);
     let pose = checked("the ground", &corners, 4)?;
     let material = b.material("ground", [0.62, 0.60, 0.57]);
-    Ok(b.morphing_mesh("ground", &[[0, 1, 2], [0, 2, 3]], &[pose], None, material).0)
+    Ok(
+        b.morphing_mesh("ground", &[[0, 1, 2], [0, 2, 3]], &[pose], None, material)
+            .0,
+    )
 }
 
 /// Writes [`glb_bytes`]`(anim)` to `path` atomically.
@@ -579,8 +616,7 @@ fn ground(b: &mut Builder, g: f64, extent: &[[f64; 3]]) -> Result<json::Index<js
 /// The animation cannot be encoded ([`GltfError`]) or the file cannot be written.
 pub fn write_glb(path: &Path, anim: &Animation<'_>) -> anyhow::Result<()> {
     let bytes = glb_bytes(anim).with_context(|| format!("writing {}", path.display()))?;
-    write_atomic_bytes(path, &bytes)
-        .with_context(|| format!("writing {}", path.display()))
+    write_atomic_bytes(path, &bytes).with_context(|| format!("writing {}", path.display()))
 }
 
 #[cfg(test)]

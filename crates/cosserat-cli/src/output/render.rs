@@ -457,6 +457,26 @@ pub struct Decor {
     pub bodies: Vec<Body>,
 }
 
+impl Decor {
+    /// A display floor, no bodies: the ground at z_min − 0.02 · max(extent), just under the
+    /// lowest finite point of `points` (extent: the larger side of their bounding box; at
+    /// least 10⁻⁶ m). No ground without finite points.
+    #[must_use]
+    pub fn floor_under(points: &[[f64; 3]]) -> Self {
+        let ground = bounding_box(points).map(|(lo, hi)| {
+            let extent = (hi[0] - lo[0])
+                .max(hi[1] - lo[1])
+                .max(hi[2] - lo[2])
+                .max(1e-6);
+            lo[2] - 0.02 * extent
+        });
+        Self {
+            ground,
+            bodies: Vec::new(),
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------------
 // Options and statistics
 
@@ -776,7 +796,15 @@ pub fn render_mesh_with_stats(
     let mut zbuf = vec![f64::INFINITY; (opts.width as usize) * (opts.height as usize)];
     let mut ground_depth = Vec::new();
     if let Some(g) = decor.ground.filter(|g| g.is_finite()) {
-        ground_depth = draw_ground(g, &all_pos, &all_faces, &raster.proj, area, &mut img, &mut zbuf);
+        ground_depth = draw_ground(
+            g,
+            &all_pos,
+            &all_faces,
+            &raster.proj,
+            area,
+            &mut img,
+            &mut zbuf,
+        );
     }
     for (k, f) in all_faces.iter().enumerate() {
         let solid = solids.get(k).copied().flatten();
@@ -792,7 +820,11 @@ pub fn render_mesh_with_stats(
         }
     }
     // A pixel still at its ground depth shows the ground; any other finite depth, a face.
-    let on_ground = |k: usize| ground_depth.get(k).is_some_and(|g| zbuf[k] == *g);
+    let on_ground = |k: usize| {
+        ground_depth
+            .get(k)
+            .is_some_and(|g| g.is_finite() && zbuf[k] == *g)
+    };
     stats.ground_pixels = (0..zbuf.len()).filter(|&k| on_ground(k)).count();
     stats.pixels_covered = (0..zbuf.len())
         .filter(|&k| zbuf[k].is_finite() && !on_ground(k))
@@ -905,21 +937,30 @@ fn shadow_map(
         let h = ((p[0][2] + p[1][2] + p[2][2]) / 3.0 - g).max(0.0);
         let dark = SHADOW_STRENGTH * (0.35 + 0.65 * (-h / (0.5 * half)).exp());
         let c = p.map(to_cell);
-        let area = (c[1][0] - c[0][0]) * (c[2][1] - c[0][1]) - (c[1][1] - c[0][1]) * (c[2][0] - c[0][0]);
+        let area =
+            (c[1][0] - c[0][0]) * (c[2][1] - c[0][1]) - (c[1][1] - c[0][1]) * (c[2][0] - c[0][0]);
         if !(area.is_finite() && area.abs() > 1e-12) {
             continue;
         }
         let lo = |k: usize| c.iter().map(|v| v[k]).fold(f64::INFINITY, f64::min);
         let hi = |k: usize| c.iter().map(|v| v[k]).fold(f64::NEG_INFINITY, f64::max);
-        let (x0, x1) = ((lo(0) - 0.5).ceil().max(0.0), (hi(0) - 0.5).floor().min(n as f64 - 1.0));
-        let (y0, y1) = ((lo(1) - 0.5).ceil().max(0.0), (hi(1) - 0.5).floor().min(n as f64 - 1.0));
+        let (x0, x1) = (
+            (lo(0) - 0.5).ceil().max(0.0),
+            (hi(0) - 0.5).floor().min(n as f64 - 1.0),
+        );
+        let (y0, y1) = (
+            (lo(1) - 0.5).ceil().max(0.0),
+            (hi(1) - 0.5).floor().min(n as f64 - 1.0),
+        );
         if x0 > x1 || y0 > y1 {
             continue;
         }
         for j in y0 as usize..=y1 as usize {
             for i in x0 as usize..=x1 as usize {
                 let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
-                let e = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
+                let e = |a: [f64; 2], b: [f64; 2]| {
+                    (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])
+                };
                 let b = [e(c[1], c[2]), e(c[2], c[0]), e(c[0], c[1])].map(|v| v / area);
                 if b.iter().all(|&v| v >= 0.0) {
                     let m = &mut map[j * n + i];
@@ -943,7 +984,13 @@ fn box_blur(map: &[f64], n: usize, r: usize) -> Vec<f64> {
             for b in 0..n {
                 let (lo, hi) = (b.saturating_sub(r), (b + r).min(n - 1));
                 let sum: f64 = (lo..=hi)
-                    .map(|k| if horizontal { src[a * n + k] } else { src[k * n + a] })
+                    .map(|k| {
+                        if horizontal {
+                            src[a * n + k]
+                        } else {
+                            src[k * n + a]
+                        }
+                    })
                     .sum();
                 let v = sum / (hi - lo + 1) as f64;
                 if horizontal {
@@ -1013,7 +1060,8 @@ fn draw_ground(
             if !((0.0..1.0).contains(&u) && (0.0..1.0).contains(&v)) {
                 continue;
             }
-            let cell = ((v * n as f64) as usize).min(n - 1) * n + ((u * n as f64) as usize).min(n - 1);
+            let cell =
+                ((v * n as f64) as usize).min(n - 1) * n + ((u * n as f64) as usize).min(n - 1);
             let parity = ((hit[0] / checker).floor() + (hit[1] / checker).floor()).rem_euclid(2.0);
             let shade = GROUND_CHECKER[usize::from(parity >= 1.0)] * (1.0 - shadow[cell]);
             let k = py as usize * width + px as usize;

@@ -47,6 +47,10 @@ pub struct OutputPlan {
     pub png: bool,
     /// Animated GIF.
     pub gif: bool,
+    /// `animation.glb` (glTF 2.0).
+    pub gltf: bool,
+    /// Triangle edges over the PNG frames and the GIF.
+    pub wireframe: bool,
     /// Colour field.
     pub field: Field,
     /// Fixed colour range.
@@ -828,6 +832,8 @@ fn resolve_output(o: &mut OutputSpec, dt: f64, duration: f64) -> Result<OutputPl
         frames: *o.frames.get_or_insert(FrameFormat::Ply),
         png: *o.png.get_or_insert(true),
         gif: *o.gif.get_or_insert(true),
+        gltf: *o.gltf.get_or_insert(true),
+        wireframe: *o.wireframe.get_or_insert(false),
         field: *o.field.get_or_insert(Field::Energy),
         range: o.range,
         width,

@@ -744,6 +744,11 @@ pub struct OutputSpec {
     pub png: Option<bool>,
     /// Animated GIF. Default true.
     pub gif: Option<bool>,
+    /// `animation.glb`: the run as glTF 2.0 (the sheet with one morph target per frame, a
+    /// weights animation, `COLOR_0` of `field`; +z up written as glTF's +y up). Default true.
+    pub gltf: Option<bool>,
+    /// Draw the triangle edges over the PNG frames and the GIF. Default false.
+    pub wireframe: Option<bool>,
     /// Colour field. Default `energy`.
     pub field: Option<Field>,
     /// Fixed colour range [low, high]; default: 0 (or −m) to the 99th percentile m of the

@@ -3,7 +3,7 @@
 //! body and ground are there.
 
 use super::*;
-use crate::output::render::ColorMap;
+use crate::output::render::{Body, ColorMap};
 
 /// A 3 × 3-vertex sheet (8 triangles) in the xy-plane, and `frames` poses of it: frame k lifted
 /// by z = 0.1 k x y and moved by 0.05 k along x.
@@ -80,7 +80,9 @@ fn frames_of(mesh: &::gltf::Mesh<'_>, blob: &[u8]) -> Vec<Vec<[f32; 3]>> {
 #[test]
 fn frames_read_back_equal_the_run_to_f32() {
     let (tris, poses) = sheet(4);
-    let field: Vec<Vec<f64>> = (0..4).map(|k| (0..9).map(|v| f64::from(v) * k as f64).collect()).collect();
+    let field: Vec<Vec<f64>> = (0..4)
+        .map(|k| (0..9).map(|v| f64::from(v) * k as f64).collect())
+        .collect();
     let frames: Vec<Frame<'_>> = poses
         .iter()
         .zip(&field)
@@ -136,8 +138,14 @@ fn frames_read_back_equal_the_run_to_f32() {
     // COLOR_0: the last frame's field (0..24 over 0..24 = the whole map): vertex 0 is the
     // first viridis stop, vertex 8 the last, in linear RGB.
     let colors: Vec<[f32; 4]> = reader.read_colors(0).unwrap().into_rgba_f32().collect();
-    assert_eq!(colors[0][..3], ColorMap::Viridis.color(0.0).map(srgb_to_linear));
-    assert_eq!(colors[8][..3], ColorMap::Viridis.color(1.0).map(srgb_to_linear));
+    assert_eq!(
+        colors[0][..3],
+        ColorMap::Viridis.color(0.0).map(srgb_to_linear)
+    );
+    assert_eq!(
+        colors[8][..3],
+        ColorMap::Viridis.color(1.0).map(srgb_to_linear)
+    );
     // The animation: key times = frame times, weights one-hot at frame k (k ≥ 1).
     let anim = g.animations().next().expect("an animation");
     let ch = anim.channels().next().unwrap();
@@ -145,7 +153,8 @@ fn frames_read_back_equal_the_run_to_f32() {
     let r = ch.reader(|_| Some(blob));
     let times: Vec<f32> = r.read_inputs().unwrap().collect();
     assert_eq!(times, vec![0.0, 0.25, 0.5, 0.75]);
-    let ::gltf::animation::util::ReadOutputs::MorphTargetWeights(w) = r.read_outputs().unwrap() else {
+    let ::gltf::animation::util::ReadOutputs::MorphTargetWeights(w) = r.read_outputs().unwrap()
+    else {
         panic!("weights channel")
     };
     let w: Vec<f32> = w.into_f32().collect();
@@ -167,7 +176,12 @@ fn decor_body_and_ground_are_written() {
     let ball = octahedron([0.5, 0.5, -0.3], 0.25);
     // The ball rises by 0.1 per frame.
     let moving: Vec<Vec<[f64; 3]>> = (0..3)
-        .map(|k| ball.positions.iter().map(|p| [p[0], p[1], p[2] + 0.1 * k as f64]).collect())
+        .map(|k| {
+            ball.positions
+                .iter()
+                .map(|p| [p[0], p[1], p[2] + 0.1 * k as f64])
+                .collect()
+        })
         .collect();
     let decor = Decor {
         ground: Some(-0.6),
@@ -192,7 +206,10 @@ fn decor_body_and_ground_are_written() {
         for (v, p) in pose.iter().enumerate() {
             let want = to_gltf_axes(*p);
             for c in 0..3 {
-                assert!((got[k][v][c] - want[c]).abs() <= 4.0 * f32::EPSILON, "{k} {v} {c}");
+                assert!(
+                    (got[k][v][c] - want[c]).abs() <= 4.0 * f32::EPSILON,
+                    "{k} {v} {c}"
+                );
             }
         }
     }
@@ -251,7 +268,16 @@ fn bad_input_is_a_typed_error() {
     let e = anim(&frames).unwrap_err();
     assert!(matches!(e, GltfError::NonFinite { vertex: 4, .. }), "{e}");
     assert!(e.to_string().contains("frame 1"), "{e}");
-    let same_time = [frames[0], Frame { time: 0.0, ..frames[0] }];
-    assert!(matches!(anim(&same_time).unwrap_err(), GltfError::TimeOrder { frame: 1, .. }));
+    let same_time = [
+        frames[0],
+        Frame {
+            time: 0.0,
+            ..frames[0]
+        },
+    ];
+    assert!(matches!(
+        anim(&same_time).unwrap_err(),
+        GltfError::TimeOrder { frame: 1, .. }
+    ));
     assert!(matches!(anim(&[]).unwrap_err(), GltfError::NoFrames));
 }

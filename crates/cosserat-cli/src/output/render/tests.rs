@@ -284,7 +284,8 @@ fn non_finite_field_values_are_magenta_and_counted() {
     assert!(stats.field_len_mismatch);
     assert_eq!(stats.nonfinite_field_values, 1);
     assert_eq!(px(&img, 100, 50), FLAG_COLOR);
-    // With the legend on, the count is printed in magenta in the legend strip.
+    // With the legend on, the count is printed in magenta in the legend strip (anti-aliased
+    // text: magenta blended into white keeps red and blue at 255 and lowers green).
     let opts = RenderOptions {
         shading: false,
         ..RenderOptions::sized(300, 200)
@@ -293,7 +294,10 @@ fn non_finite_field_values_are_magenta_and_counted() {
     let strip_x = 300 - 80;
     let magenta_in_legend = (0..200)
         .flat_map(|y| (strip_x..300).map(move |x| (x, y)))
-        .filter(|&(x, y)| px(&img, x, y) == FLAG_COLOR)
+        .filter(|&(x, y)| {
+            let p = px(&img, x, y);
+            p[0] == 255 && p[2] == 255 && p[1] < 160
+        })
         .count();
     assert!(
         magenta_in_legend > 20,
@@ -326,7 +330,10 @@ fn text_renderer_draws_inside_its_line_box() {
     // the advance width.
     let min_x = inked.iter().map(|p| p.0).min().unwrap_or(0);
     let max_x = inked.iter().map(|p| p.0).max().unwrap_or(0);
-    assert!(min_x <= 13 && max_x + 4 >= 10 + w, "ink x {min_x}..{max_x}, width {w}");
+    assert!(
+        min_x <= 13 && max_x + 4 >= 10 + w,
+        "ink x {min_x}..{max_x}, width {w}"
+    );
     // Anti-aliased: some pixels are neither white nor black.
     assert!(img.pixels().any(|p| p.0[0] > 40 && p.0[0] < 215));
 }
@@ -706,4 +713,135 @@ fn write_inspection_figures() {
         dir.display()
     );
     assert!(per_encode < 1.0, "GIF encode {per_encode} s/frame");
+}
+
+/// The sphere body of the decor tests: the icosphere (level 2) of radius `r` centred at `c`.
+fn ball(c: [f64; 3], r: f64) -> Body {
+    let (pos, faces) = icosphere(2);
+    Body {
+        name: "ball".into(),
+        positions: pos
+            .iter()
+            .map(|p| [c[0] + r * p[0], c[1] + r * p[1], c[2] + r * p[2]])
+            .collect(),
+        triangles: faces,
+        color: [200, 60, 40],
+    }
+}
+
+#[test]
+fn decor_draws_the_body_the_ground_and_its_shadow() {
+    // A ball resting on the ground z = 0, seen from straight above (orthographic), unlit; a
+    // small sheet triangle off to the side.
+    let body = ball([0.0, 0.0, 0.3], 0.3);
+    let sheet: Vec<[f64; 3]> = TRI
+        .iter()
+        .map(|p| [p[0] * 0.2 + 0.7, p[1] * 0.2 + 0.7, 0.05])
+        .collect();
+    let mut all = sheet.clone();
+    all.extend_from_slice(&body.positions);
+    let cam = Camera::top(&all);
+    let opts = RenderOptions {
+        decor: Decor {
+            ground: Some(0.0),
+            bodies: vec![body.clone()],
+        },
+        ..flat(240, 240)
+    };
+    let (img, stats) = render_mesh_with_stats(&sheet, &[[0, 1, 2]], None, &cam, &opts);
+    // Seen from straight above, the faces on the equator are edge-on (degenerate).
+    assert_eq!(
+        stats.faces_drawn + stats.faces_degenerate,
+        1 + body.triangles.len()
+    );
+    assert_eq!(stats.faces_invalid, 0);
+    assert!(
+        stats.ground_pixels > 10_000,
+        "ground pixels {}",
+        stats.ground_pixels
+    );
+    let proj = Projector::new(
+        &cam,
+        PlotArea {
+            x: 0,
+            y: 0,
+            w: 240,
+            h: 240,
+        },
+    );
+    let at = |p: [f64; 3]| {
+        let q = proj.project(p).unwrap();
+        px(&img, q[0] as u32, q[1] as u32)
+    };
+    // The ball's top is its own colour exactly (unlit).
+    assert_eq!(at([0.0, 0.0, 0.6]), body.color);
+    // Its shadow falls away from the light (towards −x −y): a ground point there, outside the
+    // ball's silhouette (0.39 from its axis > 0.3), is darker than the far ground by more than
+    // the checker's 4.5 %.
+    let shadow = at([-0.34, -0.2, 0.0]);
+    let far = at([-0.8, 0.8, 0.0]);
+    let luma = |c: [u8; 3]| f64::from(c[0]) + f64::from(c[1]) + f64::from(c[2]);
+    assert!(
+        luma(shadow) < 0.85 * luma(far),
+        "shadow {shadow:?} vs ground {far:?}"
+    );
+    // The lit side (+x +y) has no shadow there: within the checker's contrast of the far ground.
+    let lit = at([0.34, 0.2, 0.0]);
+    assert!(
+        luma(lit) > 0.95 * luma(far),
+        "lit side {lit:?} vs ground {far:?}"
+    );
+
+    // Seen from below the ground, no ground is drawn.
+    let below = Camera::fit(&all, [0.3, 0.2, -1.0]);
+    let stats = render_mesh_with_stats(&sheet, &[[0, 1, 2]], None, &below, &opts).1;
+    assert_eq!(stats.ground_pixels, 0);
+    // A body face indexing outside its body is invalid, not a panic.
+    let mut broken = body;
+    broken.triangles[0][1] = 10_000;
+    let opts = RenderOptions {
+        decor: Decor {
+            ground: None,
+            bodies: vec![broken],
+        },
+        ..flat(64, 64)
+    };
+    let stats = render_mesh_with_stats(&sheet, &[[0, 1, 2]], None, &cam, &opts).1;
+    assert_eq!(stats.faces_invalid, 1);
+}
+
+#[test]
+fn write_decor_figure() {
+    // A draped sheet over a ball on the ground, shaded, with the wireframe: for the eye.
+    let n = 24u32;
+    let mut pos = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (
+                f64::from(i) / f64::from(n) - 0.5,
+                f64::from(j) / f64::from(n) - 0.5,
+            );
+            let r2 = x * x + y * y;
+            pos.push([x * 1.2, y * 1.2, 0.05 + 0.55 * (-r2 / 0.05).exp()]);
+        }
+    }
+    let mut faces = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * (n + 1) + i;
+            faces.push([a, a + 1, a + n + 2]);
+            faces.push([a, a + n + 2, a + n + 1]);
+        }
+    }
+    let body = ball([0.0, 0.0, 0.3], 0.28);
+    let opts = RenderOptions {
+        wireframe: true,
+        decor: Decor {
+            ground: Some(0.0),
+            bodies: vec![body],
+        },
+        ..RenderOptions::sized(480, 360).with_title("decor: ground, soft shadow, a body")
+    };
+    let img = render_mesh(&pos, &faces, None, &Camera::fit_default(&pos), &opts);
+    save_png(&img, figure_dir().join("decor.png")).expect("save");
 }

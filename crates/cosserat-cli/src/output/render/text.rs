@@ -103,7 +103,10 @@ pub fn draw_text(
         };
         let b = outline.px_bounds();
         outline.draw(|gx, gy, cov| {
-            let (qx, qy) = (b.min.x as i64 + i64::from(gx), b.min.y as i64 + i64::from(gy));
+            let (qx, qy) = (
+                b.min.x as i64 + i64::from(gx),
+                b.min.y as i64 + i64::from(gy),
+            );
             if (0..w).contains(&qx) && (0..h).contains(&qy) {
                 let p = img.get_pixel_mut(qx as u32, qy as u32);
                 let a = f64::from(cov.clamp(0.0, 1.0));
