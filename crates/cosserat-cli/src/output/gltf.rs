@@ -419,7 +419,7 @@ pub fn glb_bytes(anim: &Animation<'_>) -> Result<Vec<u8>, GltfError> {
         .map(|f| (f.time - first.time) as f32)
         .collect();
     for k in 1..times.len() {
-        if !(times[k] > times[k - 1]) {
+        if times[k] <= times[k - 1] {
             return Err(GltfError::TimeOrder {
                 frame: k,
                 time: anim.frames[k].time,

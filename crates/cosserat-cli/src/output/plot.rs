@@ -214,7 +214,9 @@ fn draw(
         for &(x, y) in s.points {
             if x.is_finite() && y.is_finite() && (!log || y > 0.0) {
                 let y = if log { y.log10().max(y0) } else { y };
-                runs.last_mut().map(|r| r.push((x, y)));
+                if let Some(r) = runs.last_mut() {
+                    r.push((x, y));
+                }
             } else if runs.last().is_some_and(|r| !r.is_empty()) {
                 runs.push(Vec::new());
             }

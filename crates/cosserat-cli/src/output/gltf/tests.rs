@@ -193,7 +193,7 @@ fn decor_body_and_ground_are_written() {
         frames: &frames,
         style: None,
         decor: &decor,
-        body_frames: &[moving.clone()],
+        body_frames: std::slice::from_ref(&moving),
     })
     .unwrap();
     let g = ::gltf::Gltf::from_slice(&bytes).unwrap();
@@ -280,4 +280,90 @@ fn bad_input_is_a_typed_error() {
         GltfError::TimeOrder { frame: 1, .. }
     ));
     assert!(matches!(anim(&[]).unwrap_err(), GltfError::NoFrames));
+}
+
+/// Every frame of the first mesh of a GLB, read by the `gltf` crate and turned back to the
+/// project's +z-up axes ((x, y, z)_glTF → (x, −z, y)), with its triangles.
+pub(crate) fn read_back(bytes: &[u8]) -> (Vec<Vec<[f64; 3]>>, Vec<[u32; 3]>) {
+    let g = ::gltf::Gltf::from_slice(bytes).expect("a GLB");
+    let blob = g.blob.as_deref().expect("BIN chunk");
+    let mesh = g.meshes().next().expect("a mesh");
+    let frames = frames_of(&mesh, blob)
+        .into_iter()
+        .map(|f| {
+            f.iter()
+                .map(|p| [f64::from(p[0]), -f64::from(p[2]), f64::from(p[1])])
+                .collect()
+        })
+        .collect();
+    let prim = mesh.primitives().next().unwrap();
+    let idx: Vec<u32> = prim
+        .reader(|_| Some(blob))
+        .read_indices()
+        .unwrap()
+        .into_u32()
+        .collect();
+    (frames, idx.chunks(3).map(|t| [t[0], t[1], t[2]]).collect())
+}
+
+#[test]
+fn a_frame_read_back_renders_like_the_original() {
+    use crate::output::render::{render_mesh_with_stats, Camera, RenderOptions};
+    // A 13 × 13 sheet with a bump that grows over 3 frames.
+    let n = 12u32;
+    let mut tris = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * (n + 1) + i;
+            tris.push([a, a + 1, a + n + 2]);
+            tris.push([a, a + n + 2, a + n + 1]);
+        }
+    }
+    let poses: Vec<Vec<[f64; 3]>> = (0..3)
+        .map(|k| {
+            (0..(n + 1) * (n + 1))
+                .map(|v| {
+                    let (x, y) = (
+                        f64::from(v % (n + 1)) / f64::from(n),
+                        f64::from(v / (n + 1)) / f64::from(n),
+                    );
+                    let r2 = (x - 0.5).powi(2) + (y - 0.5).powi(2);
+                    [x, y, 0.2 * k as f64 * (-r2 / 0.04).exp()]
+                })
+                .collect()
+        })
+        .collect();
+    let frames: Vec<Frame<'_>> = poses
+        .iter()
+        .enumerate()
+        .map(|(k, p)| Frame {
+            time: 0.5 * k as f64,
+            positions: p,
+            field: None,
+        })
+        .collect();
+    let decor = Decor::default();
+    let bytes = glb_bytes(&Animation {
+        name: "bump",
+        faces: &tris,
+        frames: &frames,
+        style: None,
+        decor: &decor,
+        body_frames: &[],
+    })
+    .unwrap();
+    let (back, back_tris) = read_back(&bytes);
+    assert_eq!(back_tris, tris);
+    let cam = Camera::fit_default(&poses[2]);
+    let opts = RenderOptions::sized(240, 180);
+    let (a, sa) = render_mesh_with_stats(&poses[2], &tris, None, &cam, &opts);
+    let (b, sb) = render_mesh_with_stats(&back[2], &back_tris, None, &cam, &opts);
+    assert_eq!(sa.faces_drawn, sb.faces_drawn);
+    // f32 rounding may move an edge pixel or shift a shade by one level, no more.
+    let differ = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(x, y)| x.abs_diff(y) > 1))
+        .count();
+    assert!(differ * 1000 <= a.len() / 3, "{differ} pixels differ");
 }

@@ -110,9 +110,9 @@ pub fn draw_text(
             if (0..w).contains(&qx) && (0..h).contains(&qy) {
                 let p = img.get_pixel_mut(qx as u32, qy as u32);
                 let a = f64::from(cov.clamp(0.0, 1.0));
-                for ch in 0..3 {
-                    let v = f64::from(p.0[ch]);
-                    p.0[ch] = (v + a * (f64::from(color[ch]) - v)).round() as u8;
+                for (q, c) in p.0.iter_mut().zip(color) {
+                    let v = f64::from(*q);
+                    *q = (v + a * (f64::from(c) - v)).round() as u8;
                 }
             }
         });
