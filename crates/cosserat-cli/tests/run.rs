@@ -124,6 +124,7 @@ fn tiny_run_writes_every_file_consistently() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = dir.join("out");
     check_tiny_files(&out);
+    check_tiny_glb(&out);
     let s = summary(&out);
     check_tiny_summary(&s);
     check_tiny_metrics(&out, &s);
@@ -195,6 +196,50 @@ fn check_tiny_files(out: &Path) {
             assert!(!name.ends_with(".tmp"), "{name}");
         }
     }
+}
+
+/// The tiny run's `animation.glb`, read back by the `gltf` crate: frame k (base + morph target
+/// k − 1) is the PLY frame k to f32 in glTF's +y-up axes ((x, y, z) → (x, z, −y)), and the
+/// animation's key times are the frame times of `metrics.csv`.
+fn check_tiny_glb(out: &Path) {
+    let bytes = std::fs::read(out.join("animation.glb")).unwrap();
+    let g = gltf::Gltf::from_slice(&bytes).expect("a valid GLB");
+    let blob = g.blob.as_deref().expect("a BIN chunk");
+    let prim = g.meshes().next().unwrap().primitives().next().unwrap();
+    let reader = prim.reader(|_| Some(blob));
+    let base: Vec<[f32; 3]> = reader.read_positions().unwrap().collect();
+    let deltas: Vec<Vec<[f32; 3]>> = reader
+        .read_morph_targets()
+        .map(|(p, _, _)| p.unwrap().collect())
+        .collect();
+    assert_eq!(deltas.len(), 5);
+    for k in 0..6 {
+        let ply = std::fs::read(out.join(format!("frames/frame_{k:05}.ply"))).unwrap();
+        let v = ply_vertex_doubles(&ply);
+        for i in 0..25 {
+            let want = [v["x"][i] as f32, v["z"][i] as f32, -v["y"][i] as f32];
+            let got: [f32; 3] = std::array::from_fn(|c| {
+                base[i][c] + if k == 0 { 0.0 } else { deltas[k - 1][i][c] }
+            });
+            for c in 0..3 {
+                let tol = 2.0 * f32::EPSILON * want[c].abs().max(1.0);
+                assert!(
+                    (got[c] - want[c]).abs() <= tol,
+                    "frame {k} vertex {i}: {got:?} vs {want:?}"
+                );
+            }
+        }
+    }
+    let (header, rows) = metrics(out);
+    let t = header.iter().position(|h| h == "time").unwrap();
+    let channel = g.animations().next().unwrap().channels().next().unwrap();
+    let times: Vec<f32> = channel
+        .reader(|_| Some(blob))
+        .read_inputs()
+        .unwrap()
+        .collect();
+    let want: Vec<f32> = rows.iter().map(|r| (r[t] - rows[0][t]) as f32).collect();
+    assert_eq!(times, want);
 }
 
 /// The tiny run's `summary.json`: counts, time step, and energies that add up.
