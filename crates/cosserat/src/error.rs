@@ -8,5 +8,5 @@ pub use crate::forces::ForceSetupError;
 pub use crate::geometry::ReferenceError;
 pub use crate::material::{MaterialError, Parameter};
 pub use crate::mesh::MeshError;
-pub use crate::sim::{SimError, Subject};
+pub use crate::sim::{CheckpointError, SimError, Subject};
 pub use crate::validation::ValidationError;

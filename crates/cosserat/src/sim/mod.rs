@@ -21,6 +21,7 @@
 //! dynamic relaxation's stop test), `stability` (dt estimate, [`TimeStep`]),
 //! `error` ([`SimError`]); this file holds [`Simulation`] and the step that runs them in order.
 
+mod checkpoint;
 mod error;
 mod guard;
 mod initial;
@@ -44,6 +45,7 @@ use crate::math::{Point3, Real, Vec3};
 use crate::mesh::Mesh;
 use crate::mesh::MeshTopology;
 
+pub use checkpoint::{Checkpoint, CheckpointError};
 pub use error::{SimError, Subject};
 pub use integrator::implicit::{
     ImplicitOptions, ImplicitScheme, Integrator, SolveStats, StaticReport, MAX_STEP_HALVINGS,

@@ -56,7 +56,7 @@ pub(super) const SAFETY: Real = 0.9;
 #[derive(Debug, Clone)]
 pub(super) struct Renewal {
     /// The last dominant mode of M⁻¹K (warm start of the next renewal).
-    mode: Vec<Vec3>,
+    pub(super) mode: Vec<Vec3>,
     base: Vec<Point3>,
     plus: Vec<Vec3>,
     image: Vec<Vec3>,

@@ -18,6 +18,7 @@ use crate::geometry::stencil::JetOperator;
 use crate::linalg::{pcg, BlockMatrix, BlockPattern, Cholesky, FactorError};
 use crate::math::{Point3, Real, Vec3};
 
+use super::super::checkpoint::NewtonRecord;
 use super::super::Simulation;
 
 /// Backtracking halvings of the line search before it gives up.
@@ -176,6 +177,21 @@ pub(in crate::sim) struct NewtonState {
     direction: Vec<Vec3>,
     start: Vec<Point3>,
     work: Vec<Vec3>,
+    /// What the lagged factorizations of `full` and `membrane` were made from (for
+    /// checkpoints: [`Simulation::restore`] rebuilds them bitwise).
+    full_source: Option<FactorSource>,
+    membrane_source: Option<FactorSource>,
+}
+
+/// What a lagged factorization was made from: the positions its stiffness model K̃ was
+/// assembled at (m) and the diagonal s_i = inertia + damping per vertex (kg/s²) added to it.
+/// Assembling and factoring again from these gives the same factor bit for bit.
+#[derive(Debug, Clone, PartialEq)]
+pub(in crate::sim) struct FactorSource {
+    /// Positions of the assembly (m), one per vertex.
+    pub positions: Vec<Point3>,
+    /// s_i (kg/s²), one per vertex.
+    pub diagonal: Vec<Real>,
 }
 
 /// A pattern with its matrix and sparse factorization, made on first use. A clone is empty (the
@@ -223,6 +239,25 @@ impl NewtonState {
             direction: vec![Vec3::zeros(); n],
             start: vec![Point3::origin(); n],
             work: vec![Vec3::zeros(); n],
+            full_source: None,
+            membrane_source: None,
+        }
+    }
+
+    /// The state the next steps depend on (for [`Simulation::checkpoint`]): the refactor flag,
+    /// the factored signature, the count, and the sources of the factorizations held.
+    pub(in crate::sim) fn record(&self) -> NewtonRecord {
+        let held = |f: &Factor, s: &Option<FactorSource>| {
+            f.0.as_ref()
+                .filter(|(_, _, c)| c.is_factored())
+                .and(s.clone())
+        };
+        NewtonRecord {
+            refresh: self.refresh,
+            factored_for: self.factored_for,
+            refactorizations: self.refactorizations,
+            full: held(&self.full, &self.full_source),
+            membrane: held(&self.membrane, &self.membrane_source),
         }
     }
 }
@@ -447,6 +482,17 @@ impl Simulation {
         let refresh =
             !lagged || !chol.is_factored() || state.refresh || state.factored_for != signature;
         if refresh {
+            if lagged {
+                let source = FactorSource {
+                    positions: self.state.positions.clone(),
+                    diagonal: (0..n).map(diag).collect(),
+                };
+                if full {
+                    state.full_source = Some(source);
+                } else {
+                    state.membrane_source = Some(source);
+                }
+            }
             m.clear();
             let bending = if full {
                 BendingBlocks::Full
@@ -524,6 +570,55 @@ impl Simulation {
             state.refresh = true;
         }
         Ok(rep.iterations as u32)
+    }
+}
+
+impl Simulation {
+    /// Puts the checkpointed solver state `record` into the fresh `state` (made by
+    /// [`NewtonState::new`] for this simulation): the flags and counts, and each lagged
+    /// factorization assembled at its source positions with its source diagonal and factored,
+    /// exactly as [`Self::direction`] made it.
+    pub(in crate::sim) fn rebuild_factors(&self, state: &mut NewtonState, record: &NewtonRecord) {
+        let n = self.n_vertices();
+        let jet = std::mem::take(&mut state.jet);
+        for (full, source) in [(true, &record.full), (false, &record.membrane)] {
+            let Some(source) = source else { continue };
+            let pattern = if full {
+                state.hessian.full_pattern(&jet)
+            } else {
+                state.hessian.membrane_pattern(n)
+            };
+            let mut m = BlockMatrix::zeros(&pattern);
+            let Ok(mut chol) = Cholesky::analyse(&pattern) else {
+                // The stopped run's analysis of the same pattern succeeded; if this one does
+                // not, the factor is remade at the next direction (as after a clone).
+                continue;
+            };
+            state.hessian.update(&jet, &source.positions);
+            let bending = if full {
+                BendingBlocks::Full
+            } else {
+                BendingBlocks::Diagonal
+            };
+            state.hessian.assemble_add(&jet, &pattern, bending, &mut m);
+            let diag = |i: usize| source.diagonal[i];
+            if let Ok(shift) =
+                factor_regularized(&pattern, &mut m, &mut chol, &state.fixed, &diag, n)
+            {
+                state.shift = shift;
+            }
+            if full {
+                state.full = Factor(Some((pattern, m, chol)));
+                state.full_source = Some(source.clone());
+            } else {
+                state.membrane = Factor(Some((pattern, m, chol)));
+                state.membrane_source = Some(source.clone());
+            }
+        }
+        state.jet = jet;
+        state.refresh = record.refresh;
+        state.factored_for = record.factored_for;
+        state.refactorizations = record.refactorizations;
     }
 }
 

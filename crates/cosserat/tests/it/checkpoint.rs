@@ -1,0 +1,151 @@
+//! Checkpoints: a simulation restored from a checkpoint (encoded to words and decoded, as a
+//! file would carry it) continues bitwise as the one that was never stopped — explicit with
+//! sub-stepping (the renewal's warm start) and moving pins (the pending pin work), and
+//! implicit BDF2 with the lagged membrane Cholesky (the factor rebuilt where it was made).
+
+use cosserat::material::CosseratMaterial;
+use cosserat::math::{Point3, Real, Vec2, Vec3};
+use cosserat::mesh::build::paper_grid;
+use cosserat::mesh::Mesh;
+use cosserat::sim::{
+    Checkpoint, CheckpointError, ImplicitOptions, ImplicitScheme, Integrator, Load, PinGroup,
+    PinMotion, SimOptions, Simulation, TimeStep,
+};
+use cosserat::VertexId;
+
+/// A 6×6 sheet held at y = 1 (that edge moving sinusoidally in z), under gravity.
+fn sheet(integrator: Integrator, dt: Real, substep: bool) -> Simulation {
+    sheet_of(2.0, integrator, dt, substep)
+}
+
+/// [`sheet`] with stretch modulus ζ = `stretch` (N/m).
+fn sheet_of(stretch: Real, integrator: Integrator, dt: Real, substep: bool) -> Simulation {
+    let g = paper_grid(6, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
+    let mesh = Mesh::try_new(g.positions, &g.faces).unwrap();
+    let top: Vec<VertexId> = (0..mesh.positions.len())
+        .filter(|&i| (mesh.positions[i].y - 1.0).abs() < 1e-12)
+        .map(|i| VertexId(i as u32))
+        .collect();
+    let material = CosseratMaterial::try_new(stretch, 1e-3, 0.0)
+        .unwrap()
+        .with_damping(0.05)
+        .unwrap();
+    let pins = vec![PinGroup {
+        name: "top".into(),
+        vertices: top,
+        motion: PinMotion::Sinusoidal {
+            amplitude: Vec3::new(0.0, 0.0, 0.05),
+            frequency: 2.0,
+        },
+        clamp: false,
+        ..PinGroup::default()
+    }];
+    let loads = vec![Load::Gravity {
+        acceleration: Vec3::new(0.0, -3.0, -6.0),
+    }];
+    let options = SimOptions {
+        dt: TimeStep::Fixed(dt),
+        integrator,
+        substep,
+        ..SimOptions::default()
+    };
+    Simulation::try_new(mesh, material, pins, loads, &options).unwrap()
+}
+
+fn bits(sim: &Simulation) -> Vec<u64> {
+    let s = sim.state();
+    s.positions
+        .iter()
+        .map(|p: &Point3| p.coords)
+        .chain(s.velocities.iter().copied())
+        .flat_map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+        .chain([s.time.to_bits(), s.step])
+        .collect()
+}
+
+/// Runs `total` steps straight, and again stopping at each of `stops` (checkpoint → words →
+/// a fresh simulation → restore); the final states must agree bit for bit.
+fn resumes_bitwise(make: impl Fn() -> Simulation, total: u64, stops: &[u64]) {
+    let mut straight = make();
+    for _ in 0..total {
+        straight.step().unwrap();
+    }
+    let mut sim = make();
+    for &stop in stops {
+        while sim.state().step < stop {
+            sim.step().unwrap();
+        }
+        let words = sim.checkpoint().encode();
+        let c = Checkpoint::decode(&words).unwrap();
+        assert_eq!(c.step(), stop);
+        sim = make();
+        sim.restore(&c).unwrap();
+    }
+    while sim.state().step < total {
+        sim.step().unwrap();
+    }
+    let (a, b) = (bits(&sim), bits(&straight));
+    let differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+    assert_eq!((a.len(), differ), (b.len(), 0), "words that differ");
+    assert_eq!(sim.substeps(), straight.substeps());
+    assert_eq!(
+        sim.critical_dt().map(f64::to_bits),
+        straight.critical_dt().map(f64::to_bits)
+    );
+}
+
+#[test]
+fn explicit_substepped_run_resumes_bitwise() {
+    // dt 1.5× the stable step: sub-stepped, the estimate renewed at steps 100 and 200.
+    // A stiff membrane (ζ = 2000 N/m): small strains, so the estimate at rest stays valid.
+    let probe = sheet_of(2000.0, Integrator::Explicit, 1e-6, true);
+    let dt = 1.5 * probe.critical_dt().unwrap();
+    let make = || sheet_of(2000.0, Integrator::Explicit, dt, true);
+    assert!(make().substeps() >= 2);
+    resumes_bitwise(make, 230, &[37, 100, 181]);
+}
+
+#[test]
+fn implicit_bdf2_run_resumes_bitwise_with_the_lagged_factor() {
+    let make = || {
+        sheet(
+            Integrator::Implicit(ImplicitOptions {
+                scheme: ImplicitScheme::Bdf2,
+                ..ImplicitOptions::default()
+            }),
+            4e-3,
+            false,
+        )
+    };
+    resumes_bitwise(make, 40, &[1, 9, 23]);
+}
+
+#[test]
+fn checkpoint_of_another_simulation_or_damaged_words_is_refused() {
+    let mut explicit = sheet(Integrator::Explicit, 1e-4, false);
+    explicit.step().unwrap();
+    let words = explicit.checkpoint().encode();
+    let mut implicit = sheet(
+        Integrator::Implicit(ImplicitOptions::default()),
+        1e-3,
+        false,
+    );
+    let c = Checkpoint::decode(&words).unwrap();
+    assert!(matches!(
+        implicit.restore(&c),
+        Err(CheckpointError::Mismatch { .. })
+    ));
+    assert_eq!(implicit.state().step, 0);
+    for cut in [0, 1, words.len() / 2, words.len() - 1] {
+        assert!(matches!(
+            Checkpoint::decode(&words[..cut]),
+            Err(CheckpointError::Malformed { .. })
+        ));
+    }
+    let mut extra = words.clone();
+    extra.push(0);
+    assert!(Checkpoint::decode(&extra).is_err());
+    let mut bad = words;
+    bad[0] ^= 1;
+    assert!(Checkpoint::decode(&bad).is_err());
+}
