@@ -9,9 +9,17 @@
 //! implicit or static integrator that did not converge), the library keeps the
 //! last good state; the run stops there, writes no frame of the failed step, still writes the
 //! PNGs, GIF, `metrics.csv` and `summary.json` (status = the error text), and exits non-zero.
+//!
+//! Results are streamed: `metrics.csv` and `summary.json` (status `"running"`) are rewritten
+//! (atomically) at every frame, so a killed run keeps its history up to the last frame; both
+//! are final before the pictures are rendered (status `"rendering"`). Every
+//! `output.checkpoint_interval` steps (default: at every frame) the run writes
+//! `checkpoint.bin` ([`resume`]); `cosserat run --resume DIR` continues from it and ends
+//! bitwise as the run that was never stopped. The folder is locked while a run writes it
+//! ([`crate::output::run_folder::FolderLock`]).
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{anyhow, bail, Context, Result};
@@ -26,22 +34,31 @@ use crate::output::plot::{save_line_plot, PlotOptions, Series};
 use crate::output::render::{
     render_mesh, save_png, Camera, ColorMap, FieldStyle, GifWriter, RenderOptions,
 };
-use crate::output::run_folder::{history, metrics_csv, MetricsRow, RunFolder, SolverRow};
+use crate::output::run_folder::{
+    history, metrics_csv, MetricsRow, RunFolder, SolverRow, CHECKPOINT_FILE, SNAPSHOT_FILE,
+};
 use crate::scenes::resolve::Gust;
 use crate::scenes::{
     find_scene, parse_scene, Field, FrameFormat, OutputPlan, Overrides, Resolved, View,
 };
 
+mod resume;
 pub mod solve;
 mod watch;
 
+use resume::{RunWords, SnapshotLog, WordReader};
 use watch::{ProbeTracker, RestWatch};
 
 /// Arguments of `cosserat run`.
 #[derive(Args, Debug)]
 pub struct RunArgs {
     /// Built-in scene name or number (see `cosserat scenes`), or a scene file (.toml).
-    pub scene: String,
+    #[arg(required_unless_present = "resume")]
+    pub scene: Option<String>,
+    /// Continue the interrupted run in DIR from its last checkpoint (`checkpoint.bin`): it ends
+    /// bitwise as the run that was never interrupted.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "out", "force", "steps", "duration", "dt"])]
+    pub resume: Option<PathBuf>,
     /// Run folder [default: `runs/SCENE-NAME`].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -75,8 +92,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
         dt: args.dt,
     };
     let show = !args.quiet && std::io::stdout().is_terminal();
-    let (report, folder, origin) =
-        run_scene(&args.scene, args.out.clone(), args.force, &overrides, show)?;
+    let (report, folder, origin) = match (&args.resume, &args.scene) {
+        (Some(dir), _) => resume_run(dir, show)?,
+        (None, Some(scene)) => run_scene(scene, args.out.clone(), args.force, &overrides, show)?,
+        (None, None) => bail!("give a scene, or --resume DIR"),
+    };
     if !args.quiet {
         println!("{}", report.text);
     }
@@ -118,9 +138,92 @@ pub fn run_scene(
         folder.root.join("scene.toml").display()
     );
     let body = toml::to_string(&resolved.scene).context("serializing the resolved scene")?;
-    folder.write_text("scene.toml", &(header + &body))?;
-    let report = execute(resolved, &folder, &src.origin, progress)?;
+    let scene_text = header + &body;
+    folder.write_text("scene.toml", &scene_text)?;
+    let context = RunContext {
+        scene_text: &scene_text,
+        base_dir: &src.base_dir,
+        default_name: &src.default_name,
+    };
+    let report = execute(resolved, &folder, &src.origin, progress, &context, None)?;
     Ok((report, folder, src.origin))
+}
+
+/// What a checkpoint needs besides the state to be resumed: the `scene.toml` text (its
+/// fingerprint), and the folder mesh files are read from and the default name, which the
+/// resumed run resolves `scene.toml` with.
+pub struct RunContext<'a> {
+    /// The text of the folder's `scene.toml`.
+    pub scene_text: &'a str,
+    /// The folder relative mesh and shape files are read from.
+    pub base_dir: &'a Path,
+    /// The scene's name when it sets none.
+    pub default_name: &'a str,
+}
+
+/// `cosserat run --resume DIR`: reopens the folder (its lock), reads `scene.toml` and
+/// `checkpoint.bin`, resolves the scene as the stopped run did, restores the simulation and
+/// the recorder, and runs on ([`execute`]).
+///
+/// # Errors
+/// No such run folder, one another run holds, one without a checkpoint (with why: finished,
+/// checkpoints off, killed before the first), a damaged checkpoint or one of another scene.
+pub fn resume_run(dir: &Path, progress: bool) -> Result<(RunReport, RunFolder, String)> {
+    let (folder, stale) = RunFolder::reopen(dir)?;
+    if let (Some(s), true) = (&stale, progress) {
+        eprintln!(
+            "resuming {}: the stopped run ({s}) left a stale lock, taken over",
+            dir.display()
+        );
+    }
+    let scene_path = dir.join("scene.toml");
+    let scene_text = std::fs::read_to_string(&scene_path).with_context(|| {
+        format!(
+            "{} is not a run folder: cannot read {}",
+            dir.display(),
+            scene_path.display()
+        )
+    })?;
+    let ckpt = dir.join(CHECKPOINT_FILE);
+    if !ckpt.is_file() {
+        let status = std::fs::read_to_string(dir.join("summary.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v.get("status").and_then(|s| s.as_str()).map(String::from));
+        match status.as_deref() {
+            Some(s) if s != "running" && s != "rendering" => bail!(
+                "the run in {} has finished (status: {s}); there is nothing to resume",
+                dir.display()
+            ),
+            _ => bail!(
+                "{} holds no {CHECKPOINT_FILE}: the run was stopped before its first checkpoint, or ran with output.checkpoint_interval = 0; rerun the scene with --force",
+                dir.display()
+            ),
+        }
+    }
+    let (run_words, sim_words) = resume::decode_file(&ckpt, &scene_text)?;
+    let mut r = WordReader::new(&run_words);
+    let base_dir = PathBuf::from(r.text()?);
+    let default_name = r.text()?;
+    let origin = r.text()?;
+    let parsed = parse_scene(&scene_text).map_err(|e| anyhow!("{}: {e}", scene_path.display()))?;
+    let mut resolved = parsed
+        .resolve(&base_dir, &default_name, &Overrides::default())
+        .map_err(|e| anyhow!("{}: {e}", scene_path.display()))?;
+    let checkpoint = cosserat::sim::Checkpoint::decode(&sim_words)
+        .map_err(|e| anyhow!("{}: {e}", ckpt.display()))?;
+    resolved
+        .sim
+        .restore(&checkpoint)
+        .map_err(|e| anyhow!("{}: {e}", ckpt.display()))?;
+    let context = RunContext {
+        scene_text: &scene_text,
+        base_dir: &base_dir,
+        default_name: &default_name,
+    };
+    let rest: Vec<u64> = run_words[r.position()..].to_vec();
+    let report = execute(resolved, &folder, &origin, progress, &context, Some(&rest))?;
+    Ok((report, folder, origin))
 }
 
 /// What [`execute`] did.
@@ -189,6 +292,8 @@ struct Recorder<'a> {
     /// Implicit and static runs: the Newton solves since the last row and the totals of the
     /// rows written.
     solver: Option<SolverTrack>,
+    /// The snapshots appended to `snapshots.bin` (runs with checkpoints and pictures).
+    log: Option<SnapshotLog>,
 }
 
 /// The Newton solves of an implicit or static run ([`Recorder::solver`]).
@@ -471,7 +576,193 @@ impl<'a> Recorder<'a> {
             worst_crease: (0.0, 0, 0.0),
             probes,
             solver: (*sim.integrator() != Integrator::Explicit).then(SolverTrack::default),
+            log: None,
         }
+    }
+}
+
+fn save_solver_row(w: &mut RunWords, r: &SolverRow) {
+    for x in [
+        r.steps,
+        r.newton_iterations,
+        r.linear_iterations,
+        r.evaluations,
+        r.halvings,
+        r.load_steps,
+    ] {
+        w.word(x);
+    }
+    w.real(r.max_residual);
+}
+
+fn load_solver_row(r: &mut WordReader<'_>) -> Result<SolverRow> {
+    Ok(SolverRow {
+        steps: r.word()?,
+        newton_iterations: r.word()?,
+        linear_iterations: r.word()?,
+        evaluations: r.word()?,
+        halvings: r.word()?,
+        load_steps: r.word()?,
+        max_residual: r.real()?,
+    })
+}
+
+impl Recorder<'_> {
+    /// The recorder's history as words (rows, peaks, curvature, probes, solver totals, the
+    /// snapshot log's extent), for a checkpoint.
+    fn save(&self, w: &mut RunWords) {
+        w.word(self.rows.len() as u64);
+        for row in &self.rows {
+            w.word(row.frame as u64);
+            w.word(row.step);
+            for x in [
+                row.time,
+                row.kinetic,
+                row.stretch,
+                row.bend,
+                row.coupling,
+                row.gravity,
+                row.total,
+                row.max_displacement,
+                row.max_speed,
+            ] {
+                w.real(x);
+            }
+            w.flag(row.solver.is_some());
+            if let Some(sr) = &row.solver {
+                save_solver_row(w, sr);
+            }
+        }
+        w.word(self.sanitized as u64);
+        w.real(self.peak_kinetic);
+        let c = &self.curvature;
+        for x in [
+            c.boundary_max,
+            c.boundary_mean,
+            c.interior_max,
+            c.interior_mean,
+        ] {
+            w.real(x);
+        }
+        w.real(self.worst_crease.0);
+        w.word(self.worst_crease.1 as u64);
+        w.real(self.worst_crease.2);
+        w.word(self.probes.frames.len() as u64);
+        for f in &self.probes.frames {
+            w.word(f.len() as u64);
+            for d in f {
+                d.iter().for_each(|x| w.real(*x));
+            }
+        }
+        w.word(self.probes.peak.len() as u64);
+        for (a, b) in &self.probes.peak {
+            w.real(*a);
+            w.real(*b);
+        }
+        w.flag(self.solver.is_some());
+        if let Some(t) = &self.solver {
+            save_solver_row(w, &t.since);
+            save_solver_row(w, &t.total);
+            w.word(t.step_criterion_steps);
+        }
+        w.word(self.log.as_ref().map_or(0, |l| l.count));
+        w.word(self.log.as_ref().map_or(0, |l| l.bytes));
+        w.word(self.snapshots.len() as u64);
+    }
+
+    /// Reads [`Self::save`]'s words into a fresh recorder; reopens the snapshot log (when
+    /// this run keeps one) and reads its frames back.
+    fn load(&mut self, r: &mut WordReader<'_>, logged: bool) -> Result<()> {
+        let n = r.count()?;
+        self.rows.clear();
+        for _ in 0..n {
+            let frame = usize::try_from(r.word()?)?;
+            let step = r.word()?;
+            let mut v = [0.0; 9];
+            for x in &mut v {
+                *x = r.real()?;
+            }
+            let solver = if r.flag()? {
+                Some(load_solver_row(r)?)
+            } else {
+                None
+            };
+            self.rows.push(MetricsRow {
+                frame,
+                step,
+                time: v[0],
+                kinetic: v[1],
+                stretch: v[2],
+                bend: v[3],
+                coupling: v[4],
+                gravity: v[5],
+                total: v[6],
+                max_displacement: v[7],
+                max_speed: v[8],
+                solver,
+            });
+        }
+        self.sanitized = usize::try_from(r.word()?)?;
+        self.peak_kinetic = r.real()?;
+        self.curvature = CurvatureStats {
+            boundary_max: r.real()?,
+            boundary_mean: r.real()?,
+            interior_max: r.real()?,
+            interior_mean: r.real()?,
+        };
+        self.worst_crease = (r.real()?, usize::try_from(r.word()?)?, r.real()?);
+        let frames = r.count()?;
+        self.probes.frames.clear();
+        for _ in 0..frames {
+            let k = r.count()?;
+            let mut f = Vec::with_capacity(k);
+            for _ in 0..k {
+                f.push([r.real()?, r.real()?, r.real()?]);
+            }
+            self.probes.frames.push(f);
+        }
+        let peaks = r.count()?;
+        if peaks != self.probes.peak.len() {
+            bail!(
+                "the checkpoint has {peaks} probes, the scene {}",
+                self.probes.peak.len()
+            );
+        }
+        for p in &mut self.probes.peak {
+            *p = (r.real()?, r.real()?);
+        }
+        if r.flag()? != self.solver.is_some() {
+            bail!("the checkpoint's integrator is not the scene's");
+        }
+        if let Some(t) = self.solver.as_mut() {
+            t.since = load_solver_row(r)?;
+            t.total = load_solver_row(r)?;
+            t.step_criterion_steps = r.word()?;
+        }
+        let (count, bytes, kept) = (r.word()?, r.word()?, r.word()?);
+        if self.keep_snapshots && logged {
+            let path = self.folder.root.join(SNAPSHOT_FILE);
+            let (log, frames) = SnapshotLog::reopen(&path, count, bytes)?;
+            if frames.len() as u64 != kept {
+                bail!(
+                    "{} holds {} frames, its checkpoint {kept}",
+                    path.display(),
+                    frames.len()
+                );
+            }
+            self.snapshots = frames
+                .into_iter()
+                .map(|(time, positions, field)| Snapshot {
+                    time,
+                    positions,
+                    field,
+                })
+                .collect();
+            self.log = Some(log);
+        } else if self.keep_snapshots && kept > 0 {
+            bail!("the checkpoint's snapshots were not logged; rerun the scene with --force");
+        }
+        Ok(())
     }
 }
 
@@ -502,7 +793,7 @@ impl Recorder<'_> {
         self.probes.record_frame(sim);
         self.peak_kinetic = self.peak_kinetic.max(e.kinetic);
         if self.keep_snapshots {
-            self.snapshots.push(Snapshot {
+            let snap = Snapshot {
                 time: sim.state().time,
                 positions: sim
                     .state()
@@ -511,7 +802,11 @@ impl Recorder<'_> {
                     .map(|p| [p.x, p.y, p.z])
                     .collect(),
                 field: f.into_field(self.field),
-            });
+            };
+            if let Some(log) = self.log.as_mut() {
+                log.append(snap.time, &snap.positions, &snap.field)?;
+            }
+            self.snapshots.push(snap);
         }
         Ok(e)
     }
@@ -726,6 +1021,7 @@ fn render_all(
 }
 
 /// How the step loop of [`execute`] ended.
+#[derive(Debug, Clone, Default)]
 struct StepLoop {
     /// The failure that stopped it, if any.
     error: Option<String>,
@@ -735,6 +1031,167 @@ struct StepLoop {
     peak_displacement: f64,
     /// Most degenerate vertices reported by one step.
     max_degenerate: usize,
+    /// The loop has ended (all steps, a failure, or the rest test): a resumed run only renders.
+    ended: bool,
+}
+
+impl StepLoop {
+    fn save(&self, w: &mut RunWords) {
+        w.flag(self.error.is_some());
+        if let Some(e) = &self.error {
+            w.text(e);
+        }
+        w.word(self.done);
+        w.real(self.peak_displacement);
+        w.word(self.max_degenerate as u64);
+        w.flag(self.ended);
+    }
+
+    fn load(r: &mut WordReader<'_>) -> Result<Self> {
+        let error = if r.flag()? { Some(r.text()?) } else { None };
+        Ok(Self {
+            error,
+            done: r.word()?,
+            peak_displacement: r.real()?,
+            max_degenerate: usize::try_from(r.word()?)?,
+            ended: r.flag()?,
+        })
+    }
+}
+
+fn save_rest(rest: Option<&RestWatch>, w: &mut RunWords) {
+    w.flag(rest.is_some());
+    if let Some(rw) = rest {
+        w.flag(rw.last.is_some());
+        if let Some((a, b, c)) = rw.last {
+            w.real(a);
+            w.real(b);
+            w.real(c);
+        }
+        w.flag(rw.relaxed);
+    }
+}
+
+fn load_rest(rest: Option<&mut RestWatch>, r: &mut WordReader<'_>) -> Result<()> {
+    if r.flag()? != rest.is_some() {
+        bail!("the checkpoint's time.until_rest is not the scene's");
+    }
+    if let Some(rw) = rest {
+        rw.last = if r.flag()? {
+            Some((r.real()?, r.real()?, r.real()?))
+        } else {
+            None
+        };
+        rw.relaxed = r.flag()?;
+    }
+    Ok(())
+}
+
+/// The fixed facts of a run and what its streamed files need: names for `summary.json`, the
+/// clock, the checkpoint interval and the resume context.
+struct Live<'r> {
+    name: &'r str,
+    description: Option<&'r str>,
+    origin: &'r str,
+    steps: u64,
+    faces: usize,
+    start: Instant,
+    /// Step-loop wall time (s) of the sessions before a resume.
+    wall_before: f64,
+    checkpoint_interval: u64,
+    context: &'r RunContext<'r>,
+}
+
+impl Live<'_> {
+    fn wall(&self) -> f64 {
+        self.wall_before + self.start.elapsed().as_secs_f64()
+    }
+
+    /// Rewrites `metrics.csv` (atomically) from the rows so far.
+    fn write_metrics(&self, rec: &Recorder<'_>) -> Result<()> {
+        let probe_columns = rec.probes.column_names();
+        rec.folder.write_text(
+            "metrics.csv",
+            &metrics_csv(&rec.rows, &probe_columns, &rec.probes.frames),
+        )?;
+        Ok(())
+    }
+
+    /// Rewrites `metrics.csv` and `summary.json` (atomically) for the current state, with
+    /// `status` (`running`, `rendering`); `e` holds the current state's energies.
+    fn write_progress(
+        &self,
+        sim: &Simulation,
+        rec: &Recorder<'_>,
+        run: &StepLoop,
+        rest: Option<&RestWatch>,
+        e: &Energies,
+        status: &str,
+    ) -> Result<()> {
+        self.write_metrics(rec)?;
+        let outcome = Outcome {
+            name: self.name,
+            description: self.description,
+            origin: self.origin,
+            requested_steps: self.steps,
+            faces: self.faces,
+            run: run.clone(),
+            final_e: *e,
+            final_displacement: sim.max_displacement(),
+            final_speed: max_speed(sim),
+            pngs: 0,
+            gif: false,
+            warnings: crease_warnings(rec),
+            wall: self.wall(),
+            render_wall: 0.0,
+            rest,
+        };
+        let mut summary = outcome.summary(sim, rec);
+        if let Some(obj) = summary.as_object_mut() {
+            obj.insert("status".into(), status.into());
+            obj.insert("error".into(), run.error.clone().into());
+        }
+        rec.folder.write_text(
+            "summary.json",
+            &(serde_json::to_string_pretty(&summary)? + "\n"),
+        )?;
+        Ok(())
+    }
+
+    /// Writes `checkpoint.bin` (atomically) after syncing the snapshot log.
+    fn write_checkpoint(
+        &self,
+        sim: &Simulation,
+        rec: &mut Recorder<'_>,
+        run: &StepLoop,
+        rest: Option<&RestWatch>,
+    ) -> Result<()> {
+        if let Some(log) = rec.log.as_mut() {
+            log.sync()?;
+        }
+        let mut w = RunWords::default();
+        let base = std::fs::canonicalize(self.context.base_dir)
+            .unwrap_or_else(|_| self.context.base_dir.to_path_buf());
+        w.text(&base.to_string_lossy());
+        w.text(self.context.default_name);
+        w.text(self.origin);
+        run.save(&mut w);
+        save_rest(rest, &mut w);
+        w.real(self.wall());
+        rec.save(&mut w);
+        let bytes = resume::encode_file(self.context.scene_text, &w.0, &sim.checkpoint().encode());
+        rec.folder.write_bytes(CHECKPOINT_FILE, &bytes)?;
+        Ok(())
+    }
+}
+
+/// The largest vertex speed (m/s) of the current state.
+fn max_speed(sim: &Simulation) -> f64 {
+    sim.state()
+        .velocities
+        .iter()
+        .map(|v| v.norm())
+        .fold(0.0, f64::max)
 }
 
 /// Sets each gust's load to its value at the current time ([`Simulation::set_load`], which
@@ -763,11 +1220,16 @@ fn progress_bar(progress: bool, steps: u64) -> ProgressBar {
     pb
 }
 
-/// Captures frame 0, then runs up to `steps` steps (each after setting the gusts' loads for
-/// the current time), capturing a frame after every `every` steps and after the last one. Stops
-/// at the first failed step, non-finite step energy or failed capture, or, with `rest`, at the
-/// first captured frame after a step that passes its rest test (checked after the capture, so
-/// the frames up to there are those of the run without it).
+/// Captures frame 0 (unless resumed), then runs up to `steps` steps (each after setting the
+/// gusts' loads for the current time), capturing a frame after every `every` steps and after the
+/// last one; after each capture `metrics.csv` and `summary.json` (status `running`) are
+/// rewritten, and every `live.checkpoint_interval` steps `checkpoint.bin`. Stops at the first
+/// failed step, non-finite step energy or failed capture (a state whose energy overflows is
+/// rejected: the simulation returns to the step's start, [`Simulation::reject_step`]), or, with
+/// `rest`, at the first captured frame after a step that passes its rest test (checked after
+/// the capture, so the frames up to there are those of the run without it). `out` is the loop
+/// so far (a fresh one, or a resumed run's).
+#[allow(clippy::too_many_arguments)]
 fn step_loop(
     sim: &mut Simulation,
     rec: &mut Recorder<'_>,
@@ -775,21 +1237,47 @@ fn step_loop(
     (steps, every): (u64, u64),
     mut rest: Option<&mut RestWatch>,
     pb: &ProgressBar,
+    live: &Live<'_>,
+    mut out: StepLoop,
 ) -> StepLoop {
-    let mut out = StepLoop {
-        error: None,
-        done: 0,
-        peak_displacement: 0.0,
-        max_degenerate: 0,
-    };
-    if let Err(e) = rec.capture(sim) {
-        out.error = Some(format!("writing frame 0: {e:#}"));
+    let checkpoints = live.checkpoint_interval;
+    if out.ended {
+        return out;
     }
+    if rec.rows.is_empty() {
+        match rec.capture(sim) {
+            Ok(e) => {
+                let r = live
+                    .write_progress(sim, rec, &out, rest.as_deref(), &e, "running")
+                    .and_then(|()| {
+                        if checkpoints > 0 {
+                            live.write_checkpoint(sim, rec, &out, rest.as_deref())
+                        } else {
+                            Ok(())
+                        }
+                    });
+                if let Err(e) = r {
+                    out.error = Some(format!("writing the run folder: {e:#}"));
+                }
+            }
+            Err(e) => out.error = Some(format!("writing frame 0: {e:#}")),
+        }
+    } else if let Err(e) = live.write_metrics(rec) {
+        // Resumed: the rows after the checkpoint are dropped (they are made again).
+        out.error = Some(format!("writing the run folder: {e:#}"));
+    }
+    pb.set_position(out.done);
     while out.error.is_none() && out.done < steps {
         if let Err(e) = set_gust_loads(sim, gusts) {
             out.error = Some(e);
             break;
         }
+        let before = (
+            out.clone(),
+            rec.peak_kinetic,
+            rec.probes.peak.clone(),
+            rec.solver,
+        );
         match sim.step() {
             Ok(rep) => {
                 if let Some(term) = non_finite_term(&rep.energies) {
@@ -823,16 +1311,53 @@ fn step_loop(
             }
         }
         if out.done % every == 0 || out.done == steps {
-            if let Err(e) = rec.capture(sim) {
-                out.error = Some(format!("frame {}: {e:#}", rec.rows.len()));
-            } else if rest.as_deref_mut().is_some_and(|r| r.check(sim)) {
-                pb.inc(1);
-                break;
+            match rec.capture(sim) {
+                Err(e) => {
+                    if sim
+                        .state()
+                        .positions
+                        .iter()
+                        .all(|p| p.iter().all(|c| c.is_finite()))
+                        && e.to_string().contains("non-finite")
+                    {
+                        // The step's state is not usable: back to its start, and the peaks
+                        // and counts of before it.
+                        sim.reject_step();
+                        let (run, kinetic, peaks, solver) = before;
+                        out = run;
+                        rec.peak_kinetic = kinetic;
+                        rec.probes.peak = peaks;
+                        rec.solver = solver;
+                    }
+                    out.error = Some(format!("frame {}: {e:#}", rec.rows.len()));
+                }
+                Ok(e) => {
+                    if let Err(e) =
+                        live.write_progress(sim, rec, &out, rest.as_deref(), &e, "running")
+                    {
+                        out.error = Some(format!("writing the run folder: {e:#}"));
+                    } else if rest.as_deref_mut().is_some_and(|r| r.check(sim)) {
+                        pb.inc(1);
+                        break;
+                    }
+                }
+            }
+        }
+        if out.error.is_none() && checkpoints > 0 && out.done % checkpoints == 0 {
+            if let Err(e) = live.write_checkpoint(sim, rec, &out, rest.as_deref()) {
+                out.error = Some(format!("writing the checkpoint: {e:#}"));
             }
         }
         pb.inc(1);
         if out.done % 32 == 0 {
             pb.set_message(format!("t = {:.3} s", sim.state().time));
+        }
+    }
+    out.ended = true;
+    if checkpoints > 0 {
+        if let Err(e) = live.write_checkpoint(sim, rec, &out, rest.as_deref()) {
+            out.error
+                .get_or_insert_with(|| format!("writing the checkpoint: {e:#}"));
         }
     }
     out
@@ -904,7 +1429,7 @@ struct Outcome<'r> {
     /// Wall time of the pictures and plots (s).
     render_wall: f64,
     /// The rest test of `time.until_rest`, if set.
-    rest: Option<RestWatch>,
+    rest: Option<&'r RestWatch>,
 }
 
 impl Outcome<'_> {
@@ -1006,7 +1531,7 @@ impl Outcome<'_> {
                 .as_ref()
                 .map(|t| solver_text(sim, t))
                 .unwrap_or_default()
-            + &self.rest.as_ref().map(RestWatch::text).unwrap_or_default()
+            + &self.rest.map(RestWatch::text).unwrap_or_default()
             + &rec.probes.text(sim);
         self.warnings
             .iter()
@@ -1014,17 +1539,22 @@ impl Outcome<'_> {
     }
 }
 
-/// Runs a resolved scene into `folder` (scene.toml already written): frames, PNGs, GIF,
-/// metrics.csv and summary.json. Returns `Err` only when the run folder itself cannot be
-/// written at the end; a failed step is reported in [`RunReport::error`].
+/// Runs a resolved scene into `folder` (scene.toml already written, its text in `context`):
+/// frames, PNGs, GIF, metrics.csv and summary.json, streamed and checkpointed as the module
+/// docs say. `resume` holds the run words of a checkpoint ([`resume_run`], the simulation
+/// already restored): the recorder and the loop continue from them. Returns `Err` only when
+/// the run folder itself cannot be written at the end; a failed step is reported in
+/// [`RunReport::error`]. At the end `checkpoint.bin` and `snapshots.bin` are removed.
 ///
 /// # Errors
-/// Writing `metrics.csv` or `summary.json` failed.
+/// Writing `metrics.csv` or `summary.json` failed, or the resume words do not fit the scene.
 pub fn execute(
     resolved: Resolved,
     folder: &RunFolder,
     origin: &str,
     progress: bool,
+    context: &RunContext<'_>,
+    resume: Option<&[u64]>,
 ) -> Result<RunReport> {
     let Resolved {
         scene,
@@ -1037,7 +1567,6 @@ pub fn execute(
         probes,
         until_rest,
     } = resolved;
-    let start = Instant::now();
     if plan.frames != FrameFormat::None {
         folder.subdir("frames")?;
     }
@@ -1045,7 +1574,31 @@ pub fn execute(
         folder.subdir("png")?;
     }
     let mut rec = Recorder::new(folder, &faces, &plan, &sim, ProbeTracker::new(probes));
+    let logged = plan.checkpoint_interval > 0 && rec.keep_snapshots;
     let mut rest = until_rest.map(RestWatch::new);
+    let mut run = StepLoop::default();
+    let mut wall_before = 0.0;
+    if let Some(words) = resume {
+        let mut r = WordReader::new(words);
+        run = StepLoop::load(&mut r)?;
+        load_rest(rest.as_mut(), &mut r)?;
+        wall_before = r.real()?;
+        rec.load(&mut r, logged)?;
+        r.finish()?;
+    } else if logged {
+        rec.log = Some(SnapshotLog::create(&folder.root.join(SNAPSHOT_FILE))?);
+    }
+    let live = Live {
+        name: &name,
+        description: scene.description.as_deref(),
+        origin,
+        steps,
+        faces: faces.len(),
+        start: Instant::now(),
+        wall_before,
+        checkpoint_interval: plan.checkpoint_interval,
+        context,
+    };
     let pb = progress_bar(progress, steps);
     let mut run = step_loop(
         &mut sim,
@@ -1054,25 +1607,21 @@ pub fn execute(
         (steps, plan.every),
         rest.as_mut(),
         &pb,
+        &live,
+        run,
     );
     pb.finish_and_clear();
-    let wall = start.elapsed().as_secs_f64();
+    let wall = live.wall();
     let final_e = sim.energies();
     rec.peak_kinetic = rec.peak_kinetic.max(final_e.kinetic);
+    // The results are final before the pictures: a kill while rendering loses none of them.
+    live.write_progress(&sim, &rec, &run, rest.as_ref(), &final_e, "rendering")?;
     let final_displacement = sim.max_displacement();
-    let final_speed = sim
-        .state()
-        .velocities
-        .iter()
-        .map(|v| v.norm())
-        .fold(0.0, f64::max);
+    let final_speed = max_speed(&sim);
+    let render_start = Instant::now();
     let pngs = render_outputs(&name, &plan, sim.dt(), &faces, &rec, &mut run.error);
-    let render_wall = start.elapsed().as_secs_f64() - wall;
-    let probe_columns = rec.probes.column_names();
-    folder.write_text(
-        "metrics.csv",
-        &metrics_csv(&rec.rows, &probe_columns, &rec.probes.frames),
-    )?;
+    let render_wall = render_start.elapsed().as_secs_f64();
+    live.write_metrics(&rec)?;
     let warnings = crease_warnings(&rec);
     if progress {
         for w in &warnings {
@@ -1094,13 +1643,20 @@ pub fn execute(
         warnings,
         wall,
         render_wall,
-        rest,
+        rest: rest.as_ref(),
     };
     let summary = outcome.summary(&sim, &rec);
     folder.write_text(
         "summary.json",
         &(serde_json::to_string_pretty(&summary)? + "\n"),
     )?;
+    drop(rec.log.take());
+    for f in [CHECKPOINT_FILE, SNAPSHOT_FILE] {
+        let p = folder.root.join(f);
+        if p.is_file() {
+            std::fs::remove_file(&p).with_context(|| format!("removing {}", p.display()))?;
+        }
+    }
     let text = outcome.text(&sim, &rec);
     Ok(RunReport {
         error: outcome.run.error,

@@ -7,7 +7,10 @@
 //! DIR/animation.gif           the PNG frames as a looping animation
 //! DIR/metrics.csv             one row per output frame (see [`MetricsRow`]; solver columns of
 //!                             implicit and static runs after the fixed ones; probe columns last)
-//! DIR/summary.json            status and totals of the run
+//! DIR/summary.json            status and totals of the run (status "running" while it runs)
+//! DIR/checkpoint.bin          the last checkpoint (`cosserat run --resume DIR`)
+//! DIR/snapshots.bin           the frames kept for the PNGs/GIF, for a resumed run
+//! DIR/run.lock                held while a run writes the folder ([`FolderLock`])
 //! ```
 //!
 //! Every file is written atomically ([`super::atomic`]): a reader sees the previous complete
@@ -15,8 +18,10 @@
 //! describe the same state.
 
 use std::fmt::Write as _;
-use std::fs;
+use std::fs::{self, File, OpenOptions};
+use std::io::{Read as _, Seek as _, Write as _};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::{bail, Context, Result};
 
@@ -24,61 +29,269 @@ use super::atomic::write_atomic_bytes;
 use super::meshio::format_real;
 
 /// Names of the files the run writes at the top of the folder.
-pub const TOP_FILES: [&str; 4] = ["scene.toml", "metrics.csv", "summary.json", "animation.gif"];
+pub const TOP_FILES: [&str; 6] = [
+    "scene.toml",
+    "metrics.csv",
+    "summary.json",
+    "animation.gif",
+    CHECKPOINT_FILE,
+    SNAPSHOT_FILE,
+];
 
-/// A prepared run folder.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// The checkpoint of a run ([`crate::cmd::run`]).
+pub const CHECKPOINT_FILE: &str = "checkpoint.bin";
+
+/// The frames kept for rendering, appended as the run goes (read back by a resumed run).
+pub const SNAPSHOT_FILE: &str = "snapshots.bin";
+
+/// The lock file of a run folder ([`FolderLock`]).
+pub const LOCK_FILE: &str = "run.lock";
+
+/// A prepared run folder, locked for this process while any clone of it lives.
+#[derive(Debug, Clone)]
 pub struct RunFolder {
     /// The folder.
     pub root: PathBuf,
+    /// The folder's lock (see [`FolderLock`]), released when the last clone is dropped.
+    _lock: Option<Arc<FolderLock>>,
 }
 
+impl PartialEq for RunFolder {
+    fn eq(&self, other: &Self) -> bool {
+        self.root == other.root
+    }
+}
+
+impl Eq for RunFolder {}
+
+/// The exclusive lock of a run folder: `run.lock`, holding the writer's process id, locked with
+/// `flock` (released by the kernel when the process ends, however it ends) and removed when the
+/// run finishes. A second writer finds it locked and is refused; a `run.lock` that exists but
+/// is not locked was left by a run that was killed (a stale lock) and is reported. (Own code
+/// over a crate: the few lines of `flock` through `libc`, which the workspace already builds.)
+#[derive(Debug)]
+pub struct FolderLock {
+    file: File,
+    path: PathBuf,
+    /// The text of a stale lock found when this one was taken (the killed run's), if any.
+    pub stale: Option<String>,
+}
+
+impl Drop for FolderLock {
+    fn drop(&mut self) {
+        // Remove while still holding the lock; a waiter that opened the old file sees that its
+        // file is no longer the folder's and retries (see `FolderLock::acquire`).
+        let _ = fs::remove_file(&self.path);
+        let _ = &self.file;
+    }
+}
+
+#[cfg(unix)]
+fn try_flock(file: &File) -> std::io::Result<bool> {
+    use std::os::unix::io::AsRawFd;
+    // SAFETY: flock on a file descriptor this `File` owns; no memory is passed.
+    let rc = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) };
+    if rc == 0 {
+        return Ok(true);
+    }
+    let e = std::io::Error::last_os_error();
+    if e.raw_os_error() == Some(libc::EWOULDBLOCK) {
+        Ok(false)
+    } else {
+        Err(e)
+    }
+}
+
+#[cfg(unix)]
+fn same_file(file: &File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (file.metadata(), fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+/// Without `flock`, the lock is the file's exclusive creation: a file left by a killed run
+/// cannot be told from a live one and is reported as held.
+#[cfg(not(unix))]
+fn try_flock(_file: &File) -> std::io::Result<bool> {
+    Ok(true)
+}
+
+#[cfg(not(unix))]
+fn same_file(_file: &File, path: &Path) -> bool {
+    path.exists()
+}
+
+impl FolderLock {
+    /// Takes the lock of folder `root` (which must exist).
+    ///
+    /// # Errors
+    /// Another process holds it (its text, e.g. its pid, is named), or an I/O error.
+    pub fn acquire(root: &Path) -> Result<Self> {
+        let path = root.join(LOCK_FILE);
+        for _ in 0..8 {
+            #[cfg(unix)]
+            let (file, created) = match OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create_new(true)
+                .open(&path)
+            {
+                Ok(f) => (f, true),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    match OpenOptions::new().read(true).write(true).open(&path) {
+                        Ok(f) => (f, false),
+                        Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+                        Err(e) => {
+                            return Err(e).with_context(|| format!("opening {}", path.display()))
+                        }
+                    }
+                }
+                Err(e) => return Err(e).with_context(|| format!("creating {}", path.display())),
+            };
+            #[cfg(not(unix))]
+            let (file, created) = match OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create_new(true)
+                .open(&path)
+            {
+                Ok(f) => (f, true),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    bail!(
+                        "run folder {} is locked by another run ({} exists); if no run is writing there, delete it",
+                        root.display(),
+                        path.display()
+                    )
+                }
+                Err(e) => return Err(e).with_context(|| format!("creating {}", path.display())),
+            };
+            let mut file = file;
+            let held = try_flock(&file).with_context(|| format!("locking {}", path.display()))?;
+            let mut text = String::new();
+            let _ = file.read_to_string(&mut text);
+            let text = text.trim().to_string();
+            if !held {
+                bail!(
+                    "run folder {} is in use: another run ({}) is writing it; wait for it to finish or choose another --out",
+                    root.display(),
+                    if text.is_empty() { "pid unknown".into() } else { text }
+                );
+            }
+            if !same_file(&file, &path) {
+                // The holder finished and removed its file between our open and our lock.
+                continue;
+            }
+            let stale = (!created).then(|| {
+                if text.is_empty() {
+                    "a run of unknown pid".to_string()
+                } else {
+                    text
+                }
+            });
+            file.set_len(0)?;
+            file.rewind()?;
+            write!(file, "pid {}", std::process::id())?;
+            file.sync_all()?;
+            return Ok(Self { file, path, stale });
+        }
+        bail!(
+            "run folder {}: could not take {} (it keeps changing); is another run starting there?",
+            root.display(),
+            path.display()
+        )
+    }
+}
+
+/// True for `PREFIX_DIGITS.EXT` (at least five digits, as [`RunFolder::frame_path`] writes
+/// them: more past frame 99 999) and its `.tmp` sibling.
 fn is_ours(name: &str, prefix: &str, exts: &[&str]) -> bool {
     let base = name.strip_suffix(".tmp").unwrap_or(name);
     base.strip_prefix(prefix).is_some_and(|rest| {
         exts.iter().any(|e| {
             rest.strip_suffix(e).is_some_and(|d| {
-                d.len() == 6 && d.starts_with('_') && d[1..].bytes().all(|b| b.is_ascii_digit())
+                d.len() >= 6 && d.starts_with('_') && d[1..].bytes().all(|b| b.is_ascii_digit())
             })
         })
     })
 }
 
 impl RunFolder {
-    /// Creates `root` (and its parents), or reuses it when it is empty. A non-empty folder is
+    /// Creates `root` (and its parents), or reuses it when it is empty, and takes its lock
+    /// ([`FolderLock`]: a folder another run is writing is refused). A non-empty folder is
     /// refused unless `force`; with `force`, the files a previous run wrote there (the
     /// [`TOP_FILES`], `frames/frame_NNNNN.{obj,ply}`, `png/frame_NNNNN.png`, and their `.tmp`
-    /// leftovers) are deleted first and anything else is left alone.
+    /// leftovers) are deleted first and anything else is left alone. A stale lock (a killed
+    /// run's) is named in the refusal, and reported on stderr when `force` takes it over.
     ///
     /// # Errors
-    /// `root` is a file, is non-empty without `force`, or cannot be created or cleaned.
+    /// `root` is a file, is locked by another run, is non-empty without `force`, or cannot be
+    /// created or cleaned.
     pub fn prepare(root: &Path, force: bool) -> Result<Self> {
-        if root.exists() {
-            if !root.is_dir() {
-                bail!(
-                    "run folder {} exists and is not a folder; choose another --out",
-                    root.display()
-                );
-            }
-            let non_empty = fs::read_dir(root)
-                .with_context(|| format!("reading run folder {}", root.display()))?
-                .next()
-                .is_some();
-            if non_empty && !force {
-                bail!(
-                    "run folder {} exists and is not empty; pass --force to overwrite it, or choose another --out",
-                    root.display()
-                );
-            }
-            if non_empty {
-                Self::clean(root)?;
-            }
+        if root.exists() && !root.is_dir() {
+            bail!(
+                "run folder {} exists and is not a folder; choose another --out",
+                root.display()
+            );
         }
         fs::create_dir_all(root)
             .with_context(|| format!("creating run folder {}", root.display()))?;
+        let lock = FolderLock::acquire(root)?;
+        let non_empty = fs::read_dir(root)
+            .with_context(|| format!("reading run folder {}", root.display()))?
+            .filter_map(std::result::Result::ok)
+            .any(|e| e.file_name() != LOCK_FILE);
+        if non_empty && !force {
+            if let Some(stale) = &lock.stale {
+                bail!(
+                    "run folder {} holds a run that was killed ({stale} left its lock); continue it with `cosserat run --resume {}`, or pass --force to overwrite it",
+                    root.display(),
+                    root.display()
+                );
+            }
+            bail!(
+                "run folder {} exists and is not empty; pass --force to overwrite it, or choose another --out",
+                root.display()
+            );
+        }
+        if let Some(stale) = &lock.stale {
+            eprintln!(
+                "warning: run folder {}: a stale lock of a killed run ({stale}) was found and taken over",
+                root.display()
+            );
+        }
+        if non_empty {
+            Self::clean(root)?;
+        }
         Ok(Self {
             root: root.to_path_buf(),
+            _lock: Some(Arc::new(lock)),
         })
+    }
+
+    /// Opens the folder of an interrupted run to continue it: takes its lock (refused while
+    /// another run writes it; a stale lock of the killed run is expected and taken over) and
+    /// cleans nothing. Returns the folder and the stale lock's text, if there was one.
+    ///
+    /// # Errors
+    /// `root` is not a folder, is locked by another run, or an I/O error.
+    pub fn reopen(root: &Path) -> Result<(Self, Option<String>)> {
+        if !root.is_dir() {
+            bail!(
+                "{} is not a run folder (no such folder); give the --out folder of the run to resume",
+                root.display()
+            );
+        }
+        let lock = FolderLock::acquire(root)?;
+        let stale = lock.stale.clone();
+        Ok((
+            Self {
+                root: root.to_path_buf(),
+                _lock: Some(Arc::new(lock)),
+            },
+            stale,
+        ))
     }
 
     fn clean(root: &Path) -> Result<()> {
@@ -137,6 +350,16 @@ impl RunFolder {
     #[must_use]
     pub fn gif_path(&self) -> PathBuf {
         self.root.join("animation.gif")
+    }
+
+    /// Writes a top-level binary file atomically.
+    ///
+    /// # Errors
+    /// Any I/O error, naming the file.
+    pub fn write_bytes(&self, name: &str, bytes: &[u8]) -> Result<PathBuf> {
+        let p = self.root.join(name);
+        write_atomic_bytes(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
+        Ok(p)
     }
 
     /// Writes a top-level text file atomically.

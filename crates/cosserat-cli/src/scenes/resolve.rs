@@ -61,6 +61,8 @@ pub struct OutputPlan {
     pub view_dir: Option<[f64; 3]>,
     /// Refit the camera every frame.
     pub follow: bool,
+    /// Steps between two checkpoints (0: none).
+    pub checkpoint_interval: u64,
 }
 
 /// A gusting wind: `loads[load]` gets velocity `base + amplitude sin(2π frequency t)`.
@@ -823,7 +825,9 @@ fn resolve_output(o: &mut OutputSpec, dt: f64, duration: f64) -> Result<OutputPl
             return Err(invalid("output.view_dir", "must be non-zero"));
         }
     }
+    let checkpoint_interval = *o.checkpoint_interval.get_or_insert(every);
     Ok(OutputPlan {
+        checkpoint_interval,
         every,
         frames: *o.frames.get_or_insert(FrameFormat::Ply),
         png: *o.png.get_or_insert(true),

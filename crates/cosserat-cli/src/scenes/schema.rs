@@ -760,6 +760,10 @@ pub struct OutputSpec {
     /// Refit the camera to every frame (for sheets that travel) instead of framing the whole
     /// run once. Default false.
     pub follow: Option<bool>,
+    /// Write `checkpoint.bin` (what `cosserat run --resume DIR` continues from) after every
+    /// this many steps; 0 turns checkpoints off. Default: `every` (a checkpoint at every
+    /// output frame).
+    pub checkpoint_interval: Option<u64>,
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -201,6 +201,25 @@ impl Simulation {
         dominant_term(self.vertex_stresses()).unwrap_or((VertexId(0), "stretch"))
     }
 
+    /// Undoes the last successful step, whose result the caller found unusable (e.g. an energy
+    /// that overflows at the new positions, which the step's checks of its start state could
+    /// not see): positions, velocities, time and step count return to that step's start, the
+    /// buffers are re-evaluated there, and further steps are refused ([`SimError::Stopped`]).
+    /// The state is then the last good one, as after a failed step. Does nothing before the
+    /// first step.
+    pub fn reject_step(&mut self) {
+        if self.state.step == 0 {
+            return;
+        }
+        self.state.positions.copy_from_slice(&self.backup.0);
+        self.state.velocities.copy_from_slice(&self.backup.1);
+        (self.state.time, self.state.step) = self.backup_clock;
+        self.guard.failed = true;
+        self.history.previous = None;
+        self.evaluated = None;
+        self.evaluate_internal();
+    }
+
     pub(super) fn fail(&mut self, e: SimError) -> SimError {
         self.state.positions.copy_from_slice(&self.backup.0);
         self.state.velocities.copy_from_slice(&self.backup.1);

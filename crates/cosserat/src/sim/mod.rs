@@ -182,6 +182,8 @@ pub struct Simulation {
     external: Vec<Vec3>,
     /// The step's start state, restored when a check fails.
     backup: (Vec<Point3>, Vec<Vec3>),
+    /// The last step's start time (s) and step count ([`Self::reject_step`]).
+    backup_clock: (Real, u64),
     /// Buffers of the stable-step renewal (sub-stepping only).
     renewal: Option<Box<Renewal>>,
     guard: Guard,
@@ -265,6 +267,7 @@ impl Simulation {
             internal_forces: vec![Vec3::zeros(); n],
             external: Vec::new(),
             backup: (positions.clone(), vec![Vec3::zeros(); n]),
+            backup_clock: (0.0, 0),
             state: State {
                 velocities: vec![Vec3::zeros(); n],
                 positions,
@@ -591,6 +594,7 @@ impl Simulation {
         solve: &mut SolveStats,
     ) -> Result<(Energies, Real, usize), SimError> {
         let (t0, step0) = (self.state.time, self.state.step);
+        self.backup_clock = (t0, step0);
         let h = self.dt;
         let t1 = t0 + h;
         let gravity = self.gravity_acceleration();
@@ -670,6 +674,7 @@ impl Simulation {
     /// sub-step's energies, maximum speed (m/s) and degenerate-vertex count.
     fn advance(&mut self) -> Result<(Energies, Real, usize), SimError> {
         let (t0, step0) = (self.state.time, self.state.step);
+        self.backup_clock = (t0, step0);
         let h = self.dt / Real::from(self.substeps);
         let gravity = self.gravity_acceleration();
         let mut last = (Energies::default(), 0.0, 0);
