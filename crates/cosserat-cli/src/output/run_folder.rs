@@ -557,12 +557,50 @@ mod tests {
         f.write_text("summary.json", "{}").unwrap();
         fs::write(f.frame_path(3, "ply"), b"x").unwrap();
         fs::write(root.join("mine.txt"), b"keep").unwrap();
+        drop(f);
         let e = RunFolder::prepare(&root, false).unwrap_err().to_string();
         assert!(e.contains("not empty") && e.contains("--force"), "{e}");
         RunFolder::prepare(&root, true).unwrap();
         assert!(!root.join("summary.json").exists());
-        assert!(!f.frame_path(3, "ply").exists());
+        assert!(!root.join("frames/frame_00003.ply").exists());
         assert!(root.join("mine.txt").exists());
+    }
+
+    #[test]
+    fn force_removes_frames_numbered_past_99999() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = dir.path().join("r");
+        let f = RunFolder::prepare(&root, false).unwrap();
+        f.subdir("frames").unwrap();
+        f.subdir("png").unwrap();
+        for k in [99_999, 100_000, 1_234_567] {
+            fs::write(f.frame_path(k, "ply"), b"x").unwrap();
+            fs::write(f.png_path(k), b"x").unwrap();
+        }
+        drop(f);
+        RunFolder::prepare(&root, true).unwrap();
+        let left: Vec<_> = ["frames", "png"]
+            .iter()
+            .flat_map(|d| fs::read_dir(root.join(d)).unwrap())
+            .collect();
+        assert!(left.is_empty(), "{left:?}");
+    }
+
+    #[test]
+    fn a_held_lock_refuses_a_second_writer_and_a_released_one_is_reused() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = dir.path().join("r");
+        let f = RunFolder::prepare(&root, false).unwrap();
+        let e = RunFolder::prepare(&root, true).unwrap_err().to_string();
+        assert!(e.contains("in use") && e.contains(&format!("pid {}", std::process::id())), "{e}");
+        let e = RunFolder::reopen(&root).unwrap_err().to_string();
+        assert!(e.contains("in use"), "{e}");
+        drop(f);
+        assert!(!root.join(LOCK_FILE).exists());
+        // A lock file nobody holds (a killed run's) is stale: reported, and taken over.
+        fs::write(root.join(LOCK_FILE), "pid 4000000").unwrap();
+        let (_f, stale) = RunFolder::reopen(&root).unwrap();
+        assert_eq!(stale.as_deref(), Some("pid 4000000"));
     }
 
     #[test]
