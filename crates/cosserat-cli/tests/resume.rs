@@ -151,7 +151,9 @@ fn kill_and_resume_matches(scene: &str, seed: u64, kills: usize) {
     let full = files(&dir.path().join("full"));
     let names: Vec<_> = full.iter().map(|(n, _)| n.clone()).collect();
     assert!(
-        !names.iter().any(|n| n.ends_with("checkpoint.bin") || n.ends_with("run.lock")),
+        !names
+            .iter()
+            .any(|n| n.ends_with("checkpoint.bin") || n.ends_with("run.lock")),
         "a finished run leaves no checkpoint or lock: {names:?}"
     );
     let mut rng = SplitMix64(seed);
@@ -171,19 +173,29 @@ fn kill_and_resume_matches(scene: &str, seed: u64, kills: usize) {
             assert!(stderr(&o).contains("nothing to resume"), "{}", stderr(&o));
         } else {
             // The streamed files: valid, and the metrics up to the last frame on disk.
-            let s: Value = serde_json::from_str(&std::fs::read_to_string(k.join("summary.json")).unwrap())
-                .unwrap();
+            let s: Value =
+                serde_json::from_str(&std::fs::read_to_string(k.join("summary.json")).unwrap())
+                    .unwrap();
             let status = s["status"].as_str().unwrap().to_string();
             let csv = std::fs::read_to_string(k.join("metrics.csv")).unwrap();
             let rows = csv.lines().count() - 1;
             if status == "running" || status == "rendering" {
                 // metrics.csv is written just before summary.json: at most one row ahead.
                 let frames = s["frames"].as_u64().unwrap() as usize;
-                assert!(rows == frames || rows == frames + 1, "{rows} rows, {frames} frames");
+                assert!(
+                    rows == frames || rows == frames + 1,
+                    "{rows} rows, {frames} frames"
+                );
             }
             let on_disk = std::fs::read_dir(k.join("frames"))
                 .unwrap()
-                .filter(|e| !e.as_ref().unwrap().path().to_string_lossy().ends_with(".tmp"))
+                .filter(|e| {
+                    !e.as_ref()
+                        .unwrap()
+                        .path()
+                        .to_string_lossy()
+                        .ends_with(".tmp")
+                })
                 .count();
             assert!(on_disk >= rows, "{on_disk} frames, {rows} rows");
             resumed_mid_run += 1;
@@ -206,7 +218,23 @@ fn kill_and_resume_matches(scene: &str, seed: u64, kills: usize) {
             if n.ends_with("summary.json") {
                 continue;
             }
-            assert!(a == b, "round {round}: {} differs from the uninterrupted run's", n.display());
+            if n.ends_with("scene.toml") {
+                // Its header names the folder; the scene itself must agree.
+                let body = |b: &[u8]| {
+                    String::from_utf8_lossy(b)
+                        .lines()
+                        .filter(|l| !l.starts_with('#'))
+                        .collect::<Vec<_>>()
+                        .join("\n")
+                };
+                assert_eq!(body(a), body(b), "round {round}");
+                continue;
+            }
+            assert!(
+                a == b,
+                "round {round}: {} differs from the uninterrupted run's",
+                n.display()
+            );
         }
         assert_eq!(
             summary_without_clock(&k),
@@ -235,17 +263,27 @@ fn second_writer_is_refused_while_a_run_holds_the_folder() {
     std::fs::write(dir.path().join("o.toml"), other).unwrap();
     let mut first = spawn(dir.path(), &["run", "s.toml", "--out", "r", "-q"]);
     assert!(wait_for(&dir.path().join("r/run.lock"), &mut first));
-    let o = cosserat(dir.path(), &["run", "o.toml", "--out", "r", "--force", "-q"]);
+    let o = cosserat(
+        dir.path(),
+        &["run", "o.toml", "--out", "r", "--force", "-q"],
+    );
     assert!(!o.status.success());
     let e = stderr(&o);
     assert!(e.contains("is in use") && e.contains("pid"), "{e}");
     let o = cosserat(dir.path(), &["run", "--resume", "r", "-q"]);
-    assert!(!o.status.success() && stderr(&o).contains("is in use"), "{}", stderr(&o));
+    assert!(
+        !o.status.success() && stderr(&o).contains("is in use"),
+        "{}",
+        stderr(&o)
+    );
     assert!(first.wait().unwrap().success());
     // The folder is the first run's alone.
     let scene = std::fs::read_to_string(dir.path().join("r/scene.toml")).unwrap();
     assert!(scene.contains("name = \"small\""), "{scene}");
-    assert_eq!(summary_without_clock(&dir.path().join("r"))["scene"], "small");
+    assert_eq!(
+        summary_without_clock(&dir.path().join("r"))["scene"],
+        "small"
+    );
     assert!(!dir.path().join("r/run.lock").exists());
 }
 
@@ -262,7 +300,10 @@ fn stale_lock_of_a_killed_run_is_reported() {
     assert!(!o.status.success());
     let e = stderr(&o);
     assert!(e.contains("was killed") && e.contains("--resume"), "{e}");
-    let o = cosserat(dir.path(), &["run", "s.toml", "--out", "r", "--force", "-q"]);
+    let o = cosserat(
+        dir.path(),
+        &["run", "s.toml", "--out", "r", "--force", "-q"],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("stale lock"), "{}", stderr(&o));
 }
@@ -280,5 +321,8 @@ fn resume_of_a_folder_without_checkpoint_says_why() {
     child.wait().unwrap();
     let o = cosserat(dir.path(), &["run", "--resume", "r", "-q"]);
     let e = stderr(&o);
-    assert!(!o.status.success() && e.contains("checkpoint_interval = 0"), "{e}");
+    assert!(
+        !o.status.success() && e.contains("checkpoint_interval = 0"),
+        "{e}"
+    );
 }

@@ -75,13 +75,17 @@ pub struct FolderLock {
     path: PathBuf,
     /// The text of a stale lock found when this one was taken (the killed run's), if any.
     pub stale: Option<String>,
+    /// Leave the file when released (a refused attempt keeps a killed run's stale lock).
+    keep_file: bool,
 }
 
 impl Drop for FolderLock {
     fn drop(&mut self) {
         // Remove while still holding the lock; a waiter that opened the old file sees that its
         // file is no longer the folder's and retries (see `FolderLock::acquire`).
-        let _ = fs::remove_file(&self.path);
+        if !self.keep_file {
+            let _ = fs::remove_file(&self.path);
+        }
         let _ = &self.file;
     }
 }
@@ -124,6 +128,17 @@ fn same_file(_file: &File, path: &Path) -> bool {
 }
 
 impl FolderLock {
+    /// Releases the lock but leaves the killed run's stale lock file as it was found (for an
+    /// attempt that is refused, so that the next one still sees and reports it).
+    fn keep_stale(&mut self) {
+        if let Some(text) = &self.stale {
+            let _ = self.file.set_len(0);
+            let _ = self.file.rewind();
+            let _ = self.file.write_all(text.as_bytes());
+            self.keep_file = true;
+        }
+    }
+
     /// Takes the lock of folder `root` (which must exist).
     ///
     /// # Errors
@@ -194,7 +209,12 @@ impl FolderLock {
             file.rewind()?;
             write!(file, "pid {}", std::process::id())?;
             file.sync_all()?;
-            return Ok(Self { file, path, stale });
+            return Ok(Self {
+                file,
+                path,
+                stale,
+                keep_file: false,
+            });
         }
         bail!(
             "run folder {}: could not take {} (it keeps changing); is another run starting there?",
@@ -237,13 +257,14 @@ impl RunFolder {
         }
         fs::create_dir_all(root)
             .with_context(|| format!("creating run folder {}", root.display()))?;
-        let lock = FolderLock::acquire(root)?;
+        let mut lock = FolderLock::acquire(root)?;
         let non_empty = fs::read_dir(root)
             .with_context(|| format!("reading run folder {}", root.display()))?
             .filter_map(std::result::Result::ok)
             .any(|e| e.file_name() != LOCK_FILE);
         if non_empty && !force {
-            if let Some(stale) = &lock.stale {
+            if let Some(stale) = lock.stale.clone() {
+                lock.keep_stale();
                 bail!(
                     "run folder {} holds a run that was killed ({stale} left its lock); continue it with `cosserat run --resume {}`, or pass --force to overwrite it",
                     root.display(),
@@ -592,7 +613,10 @@ mod tests {
         let root = dir.path().join("r");
         let f = RunFolder::prepare(&root, false).unwrap();
         let e = RunFolder::prepare(&root, true).unwrap_err().to_string();
-        assert!(e.contains("in use") && e.contains(&format!("pid {}", std::process::id())), "{e}");
+        assert!(
+            e.contains("in use") && e.contains(&format!("pid {}", std::process::id())),
+            "{e}"
+        );
         let e = RunFolder::reopen(&root).unwrap_err().to_string();
         assert!(e.contains("in use"), "{e}");
         drop(f);
