@@ -235,7 +235,7 @@ pub enum SimError {
     /// # How to fix
     /// Lower dt, or turn on sub-stepping (which renews the stable-step estimate as the sheet
     /// stiffens), or raise damping.
-    #[error("step {step} (t = {time:.6e}): energy blow-up, mechanical energy {energy:.3e} exceeds the supplied budget {budget:.3e} by more than the largest energy scale seen before (largest density at {vertex}, term {term}); state kept at the last good step — lower dt or turn on sub-stepping (time.substep = true)")]
+    #[error("step {step} (t = {time:.6e}): energy blow-up: the free sheet's mechanical energy, {energy:.3e} J, is more than the start state and the work of the loads and pins account for ({budget:.3e} J; gravity is measured from the start state, so either can be negative) by more than the largest energy seen before (largest density at {vertex}, term {term}); state kept at the last good step — {hint}")]
     EnergyBlowUp {
         /// The step that failed.
         step: u64,
@@ -249,6 +249,9 @@ pub enum SimError {
         energy: Real,
         /// Initial mechanical energy plus external and pin work (J).
         budget: Real,
+        /// What to change, from what the step knew: sub-stepping on and still blowing up, dt
+        /// near the stable limit, or dt well below it (then the loads or pins are the suspects).
+        hint: &'static str,
     },
     /// The surface collapsed at a vertex during the motion: the deformed metric determinant of
     /// its jet fit fell to ≤ 1e-8 × rest.

@@ -191,9 +191,32 @@ impl Simulation {
                 term,
                 energy: total,
                 budget,
+                hint: self.blow_up_hint(),
             });
         }
         Ok(())
+    }
+
+    /// What an energy blow-up most likely needs, from what the step knows: with sub-stepping on
+    /// (which renews the estimate and retries a failed step with more sub-steps) dt is not the
+    /// cause; a dt above half the stable estimate may be; one well below it is not.
+    fn blow_up_hint(&self) -> &'static str {
+        let explicit = self.integrator == super::Integrator::Explicit;
+        match self.critical_dt {
+            _ if explicit && self.renewal.is_some() => {
+                "sub-stepping did not hold it (the step was retried with a renewed estimate and up to 16 times the sub-steps), so dt is probably not the cause: check the loads and the pin motions for values far too large, or raise material.damping"
+            }
+            Some(c) if explicit && self.dt > 0.5 * c => {
+                "dt is near the stable limit: lower dt, or turn on sub-stepping (time.substep = true)"
+            }
+            Some(_) if explicit => {
+                "dt is well below the stable limit, so it is probably not the cause: check the loads and the pin motions for values far too large"
+            }
+            None if explicit => {
+                "the stability check is off: lower dt (or turn the check on to see the stable limit), and check the loads and pin motions"
+            }
+            _ => "check the loads and the pin motions for values far too large, or lower dt",
+        }
     }
 
     /// The vertex with the largest energy density and its dominant term (for blow-up reports).

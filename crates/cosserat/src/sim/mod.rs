@@ -542,7 +542,7 @@ impl Simulation {
         let step_start = self.timing.then(Instant::now);
         let mut solve = SolveStats::default();
         let advanced = match self.integrator {
-            Integrator::Explicit => self.advance(),
+            Integrator::Explicit => self.advance_substepping(),
             _ => self.advance_implicit(&mut solve),
         };
         let mut timings = diagnostics::end();

@@ -49,6 +49,10 @@ pub const RECHECK_INTERVAL: u64 = 100;
 /// Power iterations of a renewal (warm-started from the last dominant mode).
 pub(super) const RECHECK_ITERATIONS: usize = 12;
 
+/// Retries of a failed sub-stepped explicit step, each with a renewed estimate and at least
+/// twice the sub-steps ([`Simulation::advance_substepping`]).
+pub(super) const SUBSTEP_RETRIES: u32 = 4;
+
 /// Safety factor on the estimated critical step: sub-steps are at most `SAFETY × dt_crit`.
 pub(super) const SAFETY: Real = 0.9;
 
@@ -138,6 +142,42 @@ impl Simulation {
     pub fn set_dt(&mut self, dt: Real) -> Result<(), SimError> {
         let substep = self.renewal.is_some();
         self.apply_dt(dt, self.critical_dt, substep)
+    }
+
+    /// The explicit step; with sub-stepping on, a step that blows up (energy or non-finite
+    /// values: the sheet stiffened since the last renewal) is retried from its start state
+    /// with the estimate renewed there and at least twice the sub-steps, up to
+    /// [`SUBSTEP_RETRIES`] times (so up to 16× the sub-steps). A run that does not blow up
+    /// takes exactly the steps it took before.
+    pub(super) fn advance_substepping(
+        &mut self,
+    ) -> Result<(super::Energies, Real, usize), SimError> {
+        if self.renewal.is_none() {
+            return self.advance();
+        }
+        let guard = self.guard.clone();
+        let t0 = self.state.time;
+        let mut tries = 0;
+        loop {
+            match self.advance() {
+                Err(SimError::EnergyBlowUp { .. } | SimError::NonFinite { .. })
+                    if tries < SUBSTEP_RETRIES =>
+                {
+                    // `fail` put the start state back; undo its stop and the budget's changes.
+                    tries += 1;
+                    self.guard = guard.clone();
+                    self.state.time = t0;
+                    if let Some(mut buffers) = self.renewal.take() {
+                        let critical = self.power_iteration(&mut buffers, RECHECK_ITERATIONS);
+                        self.critical_dt = Some(critical);
+                        self.substeps =
+                            substeps_for(self.dt, critical).max(self.substeps.saturating_mul(2));
+                        self.renewal = Some(buffers);
+                    }
+                }
+                other => return other,
+            }
+        }
     }
 
     /// Renews the stable-step estimate every [`RECHECK_INTERVAL`] steps when sub-stepping is on

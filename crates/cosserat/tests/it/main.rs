@@ -13,4 +13,5 @@ mod materials;
 mod mesh;
 mod plates;
 mod prestretch;
+mod reliability;
 mod verify;
