@@ -92,10 +92,7 @@ impl Predicate {
     /// unbalanced parenthesis, a number where a condition is needed (or the reverse), or
     /// trailing input.
     pub fn parse(text: &str) -> Result<Self, PredicateError> {
-        let mut p = Parser {
-            chars: text.chars().collect(),
-            pos: 0,
-        };
+        let mut p = parser(text)?;
         let (col, e) = p.or()?;
         p.skip_ws();
         if p.pos < p.chars.len() {
@@ -133,10 +130,7 @@ impl Expr {
     /// A [`PredicateError`] naming the column, as [`Predicate::parse`], or a condition where a
     /// number is needed.
     pub fn parse(text: &str) -> Result<Self, PredicateError> {
-        let mut p = Parser {
-            chars: text.chars().collect(),
-            pos: 0,
-        };
+        let mut p = parser(text)?;
         let (col, e) = p.or()?;
         p.skip_ws();
         if p.pos < p.chars.len() {
@@ -223,9 +217,39 @@ const FUNCTIONS: [(&str, usize); 7] = [
     ("hypot", 2),
 ];
 
+/// Deepest nesting of parentheses, function calls, `!` and unary `-` that a predicate or
+/// expression may have (the parser and the evaluator recurse once per level: a bound keeps
+/// them far from the stack's end).
+pub const MAX_NESTING: usize = 64;
+
+/// Longest predicate or expression (characters): a chain of binary operators becomes a tree
+/// as deep as it is long, which the evaluator walks recursively.
+pub const MAX_LENGTH: usize = 4096;
+
 struct Parser {
     chars: Vec<char>,
     pos: usize,
+    /// Current nesting depth ([`MAX_NESTING`]).
+    depth: usize,
+}
+
+/// A parser of `text`, or the error of a text longer than [`MAX_LENGTH`].
+fn parser(text: &str) -> Result<Parser, PredicateError> {
+    let chars: Vec<char> = text.chars().collect();
+    if chars.len() > MAX_LENGTH {
+        return Err(PredicateError {
+            column: MAX_LENGTH + 1,
+            message: format!(
+                "the expression is {} characters long, more than the {MAX_LENGTH} allowed; split the selection into simpler pin groups",
+                chars.len()
+            ),
+        });
+    }
+    Ok(Parser {
+        chars,
+        pos: 0,
+        depth: 0,
+    })
 }
 
 type Parsed = Result<(usize, Typed), PredicateError>;
@@ -276,6 +300,25 @@ impl Parser {
         }
     }
 
+    /// Enters one nesting level; the error when it would exceed [`MAX_NESTING`].
+    fn enter(&mut self) -> Result<(), PredicateError> {
+        self.depth += 1;
+        if self.depth > MAX_NESTING {
+            return Err(self.err(format!(
+                "nested more than {MAX_NESTING} levels deep (parentheses, functions, `!`, `-`); write it flatter"
+            )));
+        }
+        Ok(())
+    }
+
+    /// `f` one nesting level down.
+    fn nested(&mut self, f: fn(&mut Self) -> Parsed) -> Parsed {
+        self.enter()?;
+        let r = f(self);
+        self.depth -= 1;
+        r
+    }
+
     fn or(&mut self) -> Parsed {
         let (col, mut left) = self.and()?;
         loop {
@@ -309,7 +352,7 @@ impl Parser {
         let col = self.pos + 1;
         if self.chars.get(self.pos) == Some(&'!') && self.chars.get(self.pos + 1) != Some(&'=') {
             self.pos += 1;
-            let (c2, e) = self.not()?;
+            let (c2, e) = self.nested(Self::not)?;
             let b = Self::need_bool(c2, e, "!")?;
             return Ok((col, Typed::Bool(Bool::Not(Box::new(b)))));
         }
@@ -355,7 +398,7 @@ impl Parser {
         self.skip_ws();
         let col = self.pos + 1;
         if self.eat("-") {
-            let (c2, e) = self.unary()?;
+            let (c2, e) = self.nested(Self::unary)?;
             let n = Self::need_num(c2, e, "-")?;
             return Ok((col, Typed::Num(Num::Neg(Box::new(n)))));
         }
@@ -370,7 +413,7 @@ impl Parser {
         };
         if c == '(' {
             self.pos += 1;
-            let (_, e) = self.or()?;
+            let (_, e) = self.nested(Self::or)?;
             if !self.eat(")") {
                 return Err(self.err("expected `)`".into()));
             }
@@ -419,7 +462,7 @@ impl Parser {
                 }
                 let mut args = Vec::new();
                 loop {
-                    let (c2, e) = self.or()?;
+                    let (c2, e) = self.nested(Self::or)?;
                     args.push(Self::need_num(c2, e, f)?);
                     if self.eat(",") {
                         continue;
@@ -522,5 +565,35 @@ mod tests {
             .message
             .contains("1 argument"));
         assert!(Predicate::parse("").is_err());
+    }
+
+    #[test]
+    fn deep_nesting_is_refused_not_a_stack_overflow() {
+        for (open, close) in [("(", ")"), ("!(", ")"), ("abs(", ")"), ("-", "")] {
+            let deep = format!("{}x{} < 1", open.repeat(2500), close.repeat(2500));
+            let deep = if open == "!(" {
+                format!("{}x < 1{}", open.repeat(2500), close.repeat(2500))
+            } else {
+                deep
+            };
+            let e = Predicate::parse(&deep).unwrap_err();
+            assert!(
+                e.message.contains("nested more than") || e.message.contains("characters long"),
+                "{open}: {e}"
+            );
+        }
+        let e =
+            Predicate::parse(&format!("{}x{} < 1", "(".repeat(65), ")".repeat(65))).unwrap_err();
+        assert!(e.message.contains("nested more than 64"), "{e}");
+        let ok = format!("{}x{} < 1", "(".repeat(60), ")".repeat(60));
+        assert!(Predicate::parse(&ok).unwrap().eval(&at(0.5, 0.5)));
+        // A long flat chain (the evaluator's deepest tree) within the length limit evaluates.
+        let chain = format!("{}x < 1e9", "x + ".repeat(1000));
+        assert!(Predicate::parse(&chain).unwrap().eval(&at(0.5, 0.5)));
+        let long = format!("{}x < 1", "x + ".repeat(2000));
+        assert!(Predicate::parse(&long)
+            .unwrap_err()
+            .message
+            .contains("characters long"));
     }
 }
