@@ -30,6 +30,10 @@ pub fn run(args: &InspectArgs) -> Result<()> {
     let loaded = load_mesh(&args.file)
         .with_context(|| format!("cosserat inspect: cannot use {}", args.file.display()))?;
     print!("{}", Summary::new(&loaded));
+    match crate::input::simulation_check(&loaded.mesh) {
+        Ok(()) => println!("simulation          can be simulated (the run's rest state builds)"),
+        Err(why) => println!("simulation          CANNOT be simulated: {why}"),
+    }
     if let Some(out) = &args.geometry {
         write_geometry(&loaded, out)?;
     }

@@ -1267,6 +1267,11 @@ fn step_loop(
         out.error = Some(format!("writing the run folder: {e:#}"));
     }
     pb.set_position(out.done);
+    // The state before the last completed step, with the loop's and the recorder's counts then:
+    // a step whose *result* fails the next step's start checks (the library checks a state
+    // when it starts the step from it) is undone to here, so that the run ends at its last
+    // good state.
+    let mut previous: Option<(cosserat::sim::Checkpoint, Undo)> = None;
     while out.error.is_none() && out.done < steps {
         if let Err(e) = set_gust_loads(sim, gusts) {
             out.error = Some(e);
@@ -1278,6 +1283,7 @@ fn step_loop(
             rec.probes.peak.clone(),
             rec.solver,
         );
+        let undo_here = (sim.checkpoint(), (before.clone(), rec.rows.len()));
         match sim.step() {
             Ok(rep) => {
                 if let Some(term) = non_finite_term(&rep.energies) {
@@ -1302,6 +1308,16 @@ fn step_loop(
                 }
             }
             Err(e) => {
+                let start_state_failed = matches!(
+                    e,
+                    cosserat::SimError::EnergyBlowUp { step, .. }
+                        | cosserat::SimError::NonFinite { step, .. }
+                        | cosserat::SimError::Collapsed { step, .. }
+                        if step == sim.state().step
+                );
+                if let (true, Some((c, undo))) = (start_state_failed, previous.take()) {
+                    undo_last_step(sim, rec, &mut out, &c, undo);
+                }
                 let mut text = e.to_string();
                 if matches!(e, cosserat::SimError::NewtonFailed { .. }) {
                     text.push_str(" (scene keys: time.dt, time.adaptive = true, time.newton.max_iterations, time.newton.tolerance, time.newton.linear)");
@@ -1343,6 +1359,7 @@ fn step_loop(
                 }
             }
         }
+        previous = out.error.is_none().then_some(undo_here);
         if out.error.is_none() && checkpoints > 0 && out.done % checkpoints == 0 {
             if let Err(e) = live.write_checkpoint(sim, rec, &out, rest.as_deref()) {
                 out.error = Some(format!("writing the checkpoint: {e:#}"));
@@ -1361,6 +1378,40 @@ fn step_loop(
         }
     }
     out
+}
+
+/// What [`undo_last_step`] puts back: the loop, peak kinetic energy, probe peaks and solver
+/// counts before the step, and the number of rows then.
+type Undo = ((StepLoop, f64, Vec<(f64, f64)>, Option<SolverTrack>), usize);
+
+/// Undoes the last completed step (its result failed the checks when the next step started
+/// from it): the simulation is restored from `c` (taken before that step) and stopped there,
+/// and the loop's counts, the peaks, and a frame that step captured (row, probe values,
+/// snapshot, frame file) are dropped.
+fn undo_last_step(
+    sim: &mut Simulation,
+    rec: &mut Recorder<'_>,
+    out: &mut StepLoop,
+    c: &cosserat::sim::Checkpoint,
+    ((run, kinetic, peaks, solver), rows): Undo,
+) {
+    // The loop stops at once: the restored simulation takes no further step.
+    if sim.restore(c).is_err() {
+        return;
+    }
+    *out = run;
+    rec.peak_kinetic = kinetic;
+    rec.probes.peak = peaks;
+    rec.solver = solver;
+    while rec.rows.len() > rows {
+        let k = rec.rows.len() - 1;
+        rec.rows.pop();
+        rec.probes.frames.truncate(k);
+        rec.snapshots.truncate(k);
+        for ext in ["ply", "obj"] {
+            let _ = std::fs::remove_file(rec.folder.frame_path(k, ext));
+        }
+    }
 }
 
 /// The PNG frames, the GIF and the metric plots of a finished run, when `plan` asks for

@@ -146,7 +146,7 @@ pub enum LoadError {
     ///
     /// # How to fix
     /// Edit the named line, or re-export the file.
-    #[error("{}: {at}: {}expected {expected}, found `{found}`; fix that line or re-export the file", .file.display(), prefix(.element))]
+    #[error("{}: {at}: {}expected {expected}, found `{}`; fix that line or re-export the file", .file.display(), prefix(.element), shown(.found))]
     Syntax {
         /// The file.
         file: PathBuf,
@@ -163,7 +163,7 @@ pub enum LoadError {
     ///
     /// # How to fix
     /// Give finite coordinates.
-    #[error("{}: {at}: {element} has a non-finite coordinate `{token}` (axis {axis}); give finite coordinates (1e400 overflows to infinity)", .file.display())]
+    #[error("{}: {at}: {element} has a non-finite coordinate `{}` (axis {axis}); give finite coordinates (1e400 overflows to infinity)", .file.display(), shown(.token))]
     NonFinite {
         /// The file.
         file: PathBuf,
@@ -180,7 +180,7 @@ pub enum LoadError {
     ///
     /// # How to fix
     /// Rescale the mesh (e.g. to metres) or write the value as an exact 0.
-    #[error("{}: {at}: {element} coordinate `{token}` (axis {axis}) underflows to a subnormal or zero; rescale the mesh or write an exact 0", .file.display())]
+    #[error("{}: {at}: {element} coordinate `{}` (axis {axis}) underflows to a subnormal or zero; rescale the mesh or write an exact 0", .file.display(), shown(.token))]
     Underflow {
         /// The file.
         file: PathBuf,
@@ -392,4 +392,27 @@ pub enum LoadError {
         /// The library's error.
         source: MeshError,
     },
+}
+
+/// `text` as a message shows it: control characters (NUL, escapes) and invisible format
+/// characters (a UTF-8 byte-order mark U+FEFF, zero-width spaces, direction marks) written as
+/// `\u{..}` escapes, so that a token made of them does not look empty or garble the terminal.
+#[must_use]
+pub fn shown(text: &str) -> String {
+    let invisible = |c: char| {
+        c.is_control()
+            || matches!(c, '\u{feff}' | '\u{200b}'..='\u{200f}' | '\u{2028}'..='\u{202e}' | '\u{2060}'..='\u{2064}')
+    };
+    if !text.chars().any(invisible) {
+        return text.to_string();
+    }
+    text.chars()
+        .map(|c| {
+            if invisible(c) {
+                c.escape_unicode().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }

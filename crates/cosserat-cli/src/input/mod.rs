@@ -107,9 +107,35 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
         file: path.to_path_buf(),
         source,
     };
-    let meta = std::fs::metadata(path).map_err(io)?;
+    let meta = regular_file(path)?;
     check_size(path, meta.len())?;
     std::fs::read(path).map_err(io)
+}
+
+/// The metadata of `path` when it is a regular file; a folder (which cannot be read) or a
+/// device, pipe or socket (`/dev/zero` would be read without end) is a [`LoadError::Io`] that
+/// says so, not a "not found".
+///
+/// # Errors
+/// [`LoadError::Io`].
+pub fn regular_file(path: &Path) -> Result<std::fs::Metadata, LoadError> {
+    let io = |source| LoadError::Io {
+        file: path.to_path_buf(),
+        source,
+    };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        let what = if meta.is_dir() {
+            "it is a folder, not a mesh file; give an .obj or .ply file"
+        } else {
+            "it is not a regular file (a device, pipe or socket); give an .obj or .ply file"
+        };
+        return Err(io(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            what,
+        )));
+    }
+    Ok(meta)
 }
 
 /// Rejects sizes over [`MAX_FILE_BYTES`] with [`LoadError::TooLarge`].
@@ -145,6 +171,7 @@ pub fn parse_bytes(bytes: &[u8], format: Format, file: &Path) -> Result<RawMesh,
 /// Any parse [`LoadError`], or [`LoadError::Mesh`] wrapping the library's [`cosserat::MeshError`]
 /// (non-manifold, degenerate, unreferenced vertex, …) with the file name.
 pub fn load_mesh(path: &Path) -> Result<LoadedMesh, LoadError> {
+    regular_file(path)?;
     let format = Format::from_path(path)?;
     let bytes = read_file(path)?;
     let encoding = match format {
@@ -308,4 +335,79 @@ mod tests {
             Err(LoadError::UnknownExtension { .. })
         ));
     }
+}
+
+/// Edge lengths (m) a mesh may have for the simulation's arithmetic: the fits sum fourth
+/// powers of lengths, which overflow past about 1e77 m and lose all precision (subnormal)
+/// below about 1e-77 m; this keeps a wide margin inside both.
+pub const LENGTH_RANGE: (f64, f64) = (1e-60, 1e60);
+
+/// Whether `mesh` can be simulated as it stands, and why not: every edge length in
+/// [`LENGTH_RANGE`] (coordinates scaled by 1e200 pass the loader, but their squared lengths
+/// overflow), and the rest state of the run's default estimators (two-ring jets, dual-cell
+/// operator, tangent charts) can be built — a vertex whose fit is singular with few stencil
+/// points is reported as a mesh too coarse there (a closed octahedron has 4 neighbours per
+/// vertex), not as coincident coordinates.
+///
+/// # Errors
+/// The reason, naming the edge or vertex and the fix.
+pub fn simulation_check(mesh: &Mesh) -> Result<(), String> {
+    scale_check(mesh)?;
+    let options = cosserat::sim::SimOptions::default();
+    match cosserat::geometry::ReferenceGeometry::new(
+        &mesh.topology,
+        &mesh.positions,
+        &options.chart,
+        options.estimator,
+    ) {
+        Ok(_) => Ok(()),
+        Err(e) => Err(explain_reference_error(mesh, &e)),
+    }
+}
+
+/// The edge-length check of [`simulation_check`] alone (cheap: one pass over the faces).
+///
+/// # Errors
+/// The shortest or longest edge out of [`LENGTH_RANGE`], with its vertices and the fix.
+pub fn scale_check(mesh: &Mesh) -> Result<(), String> {
+    let (lo, hi) = LENGTH_RANGE;
+    for f in mesh.topology.faces() {
+        for k in 0..3 {
+            let (a, b) = (f[k], f[(k + 1) % 3]);
+            let d = mesh.positions[b.idx()] - mesh.positions[a.idx()];
+            // The largest component: the length without squaring (no overflow here).
+            let m = d.amax();
+            if m > hi || !m.is_finite() {
+                return Err(format!(
+                    "edge {a}–{b} is about {m:.1e} m long: lengths above {hi:.0e} m overflow the simulation's squared and fourth-power sums; the coordinates are in metres — rescale the mesh"
+                ));
+            }
+            if m < lo && m > 0.0 {
+                return Err(format!(
+                    "edge {a}–{b} is about {m:.1e} m long: lengths below {lo:.0e} m underflow the simulation's squared and fourth-power sums; the coordinates are in metres — rescale the mesh"
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A rest-state error as a cause the user can act on: a singular fit with few stencil points
+/// is a mesh too coarse at that vertex.
+#[must_use]
+pub fn explain_reference_error(mesh: &Mesh, e: &cosserat::geometry::ReferenceError) -> String {
+    if let cosserat::geometry::ReferenceError::SingularFit {
+        vertex,
+        what,
+        stencil,
+    } = e
+    {
+        let ring = mesh.topology.one_ring(*vertex).len();
+        if *stencil <= 6 {
+            return format!(
+                "{vertex}: the {what} has only {stencil} stencil points ({vertex} has {ring} neighbours), too few for the quadratic fit the bending energy needs: the mesh is too coarse there (a closed octahedron, or a vertex with few neighbours and no second ring) — refine the mesh"
+            );
+        }
+    }
+    e.to_string()
 }

@@ -8,7 +8,7 @@ use cosserat::sim::{
     ImplicitOptions, ImplicitScheme, Integrator, LinearSolver, Load, NewtonOptions, PinGroup,
     PinMotion, PinTarget, SimOptions, Simulation, Subject, TimeStep,
 };
-use cosserat::{MaterialError, Point3, SimError, Vec3};
+use cosserat::{MaterialError, Mesh, Point3, SimError, Vec3};
 
 use super::error::{finite, finite3, invalid, non_negative, positive, SceneError, SceneErrorKind};
 use super::initial::{resolve_initial, resolve_ramp, resolve_target};
@@ -175,12 +175,16 @@ impl SceneFile {
             integrator,
             ..SimOptions::default()
         };
+        // A copy for the error message of a rest state that cannot be built (which names the
+        // vertex's neighbours).
+        let kept = mesh.clone();
         let mut sim = Simulation::try_new(mesh, material, pins, loads, &options)
-            .map_err(|e| setup_error(&e, &self.material))?;
+            .map_err(|e| setup_error(&e, &self.material, Some(&kept)))?;
+        drop(kept);
         if let Some((positions, velocities)) = initial {
             // The stable step (and a default dt) is re-estimated at the initial state.
             sim.set_initial_state(positions, velocities)
-                .map_err(|e| setup_error(&e, &self.material))?;
+                .map_err(|e| setup_error(&e, &self.material, None))?;
         }
         let dt = sim.dt();
         t.dt = Some(dt);
@@ -642,6 +646,17 @@ fn resolve_pins(
             ramp,
         });
     }
+    if !owner.is_empty() && owner.iter().all(Option::is_some) {
+        // Nothing would move (and there is no stiffness left to take a stable step from).
+        let k = owner.last().copied().flatten().unwrap_or(0);
+        return Err(invalid(
+            format!("pins[{k}].select"),
+            format!(
+                "the pins hold all {} vertices, so nothing is left to move; select fewer vertices (e.g. `select = \"edge\"` or a predicate)",
+                owner.len()
+            ),
+        ));
+    }
     Ok(groups)
 }
 
@@ -844,7 +859,7 @@ fn resolve_output(o: &mut OutputSpec, dt: f64, duration: f64) -> Result<OutputPl
 
 /// Maps a setup refusal of the library to the scene key it comes from; `material` is the
 /// `[material]` as written.
-fn setup_error(e: &SimError, material: &MaterialSpec) -> SceneError {
+fn setup_error(e: &SimError, material: &MaterialSpec, mesh: Option<&Mesh>) -> SceneError {
     let path = match e {
         SimError::Mesh(_) | SimError::Reference(_) | SimError::ForceSetup(_) => "mesh".into(),
         SimError::Material(m) => material_key(m, material).into(),
@@ -869,6 +884,9 @@ fn setup_error(e: &SimError, material: &MaterialSpec) -> SceneError {
         _ => String::new(),
     };
     let mut message = e.to_string();
+    if let (SimError::Reference(r), Some(mesh)) = (e, mesh) {
+        message = crate::input::explain_reference_error(mesh, r);
+    }
     if matches!(e, SimError::TimeStepTooLarge { .. }) {
         message
             .push_str(" (or set time.substep = true; time.stability_check = false runs it anyway)");

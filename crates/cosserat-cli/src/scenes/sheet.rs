@@ -71,6 +71,18 @@ fn file_sheet(
     let path = base_dir.join(file);
     let mesh_file =
         |message: String| SceneError::new(SceneErrorKind::MeshFile, "mesh.file", message);
+    if path.is_dir() {
+        return Err(mesh_file(format!(
+            "mesh file `{file}` is a folder ({}), not a mesh file; give an .obj or .ply file",
+            path.display()
+        )));
+    }
+    if path.exists() && !path.is_file() {
+        return Err(mesh_file(format!(
+            "mesh file `{file}` is not a regular file ({}: a device, pipe or socket); give an .obj or .ply file",
+            path.display()
+        )));
+    }
     if !path.is_file() {
         return Err(mesh_file(format!(
             "mesh file `{file}` not found (looked for {}); paths are relative to the scene file's folder",
@@ -78,6 +90,8 @@ fn file_sheet(
         )));
     }
     let loaded = crate::input::load_mesh(&path).map_err(|e| mesh_file(e.to_string()))?;
+    crate::input::scale_check(&loaded.mesh)
+        .map_err(|why| mesh_file(format!("{}: {why}", path.display())))?;
     let crate::input::LoadedMesh { mut mesh, uvs, .. } = loaded;
     for p in &mut mesh.positions {
         *p += origin;
