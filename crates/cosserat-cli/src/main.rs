@@ -3,6 +3,8 @@
 use clap::{Parser, Subcommand};
 
 mod cmd;
+#[cfg(test)]
+mod fuzz;
 mod input;
 mod output;
 mod scenes;
