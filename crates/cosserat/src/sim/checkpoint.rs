@@ -21,7 +21,7 @@
 use crate::forces::InternalEnergy;
 use crate::math::{Point3, Real, Vec3};
 
-use super::integrator::newton::FactorSource;
+use super::integrator::newton::{FactorSource, NewtonRecord};
 use super::{Integrator, Simulation};
 
 /// First word of an encoded checkpoint ("COSSCKP1" in ASCII).
@@ -42,21 +42,6 @@ pub enum CheckpointError {
         /// What differs, with both values.
         why: String,
     },
-}
-
-/// The Newton solver's state that the next steps depend on.
-#[derive(Debug, Clone, PartialEq)]
-pub(in crate::sim) struct NewtonRecord {
-    /// Refactor at the next direction.
-    pub refresh: bool,
-    /// Σ s_i of the factored matrix (kg/s²).
-    pub factored_for: Real,
-    /// Factorizations made so far.
-    pub refactorizations: u32,
-    /// The sources of the full and the membrane factorizations, when factored.
-    pub full: Option<FactorSource>,
-    /// See `full`.
-    pub membrane: Option<FactorSource>,
 }
 
 /// Everything the next steps of a simulation depend on (module docs). Made by

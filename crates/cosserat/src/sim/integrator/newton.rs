@@ -18,7 +18,6 @@ use crate::geometry::stencil::JetOperator;
 use crate::linalg::{pcg, BlockMatrix, BlockPattern, Cholesky, FactorError};
 use crate::math::{Point3, Real, Vec3};
 
-use super::super::checkpoint::NewtonRecord;
 use super::super::Simulation;
 
 /// Backtracking halvings of the line search before it gives up.
@@ -181,6 +180,22 @@ pub(in crate::sim) struct NewtonState {
     /// checkpoints: [`Simulation::restore`] rebuilds them bitwise).
     full_source: Option<FactorSource>,
     membrane_source: Option<FactorSource>,
+}
+
+/// The Newton solver's state that the next steps depend on (in a
+/// [`super::super::Checkpoint`]).
+#[derive(Debug, Clone, PartialEq)]
+pub(in crate::sim) struct NewtonRecord {
+    /// Refactor at the next direction.
+    pub refresh: bool,
+    /// Σ s_i of the factored matrix (kg/s²).
+    pub factored_for: Real,
+    /// Factorizations made so far.
+    pub refactorizations: u32,
+    /// The sources of the full and the membrane factorizations, when factored.
+    pub full: Option<FactorSource>,
+    /// See `full`.
+    pub membrane: Option<FactorSource>,
 }
 
 /// What a lagged factorization was made from: the positions its stiffness model K̃ was
