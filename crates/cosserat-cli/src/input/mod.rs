@@ -284,59 +284,6 @@ pub(crate) fn lines(bytes: &[u8]) -> impl Iterator<Item = (u64, usize, &[u8])> {
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn parse_real_refuses_non_finite_and_underflow() {
-        assert_eq!(parse_real("1.5"), Ok(1.5));
-        assert_eq!(parse_real("-0"), Ok(-0.0));
-        assert_eq!(parse_real("0.000e5"), Ok(0.0));
-        assert_eq!(parse_real("1e-300"), Ok(1e-300));
-        for t in ["nan", "NaN", "inf", "-Infinity", "1e400", "-1e400"] {
-            assert_eq!(parse_real(t), Err(RealError::NonFinite), "{t}");
-        }
-        for t in ["1e-400", "-1e-400", "1e-310", "4.9e-324"] {
-            assert_eq!(parse_real(t), Err(RealError::Underflow), "{t}");
-        }
-        for t in ["", "1.2.3", "0x10", "1,5", "abc", "1e", "\0"] {
-            assert_eq!(parse_real(t), Err(RealError::Garbage), "{t:?}");
-        }
-    }
-
-    #[test]
-    fn lines_strip_cr_and_count_from_one() {
-        let v: Vec<_> = lines(b"a\r\nbb\n\nc").collect();
-        assert_eq!(
-            v,
-            vec![
-                (1, 0, &b"a"[..]),
-                (2, 3, &b"bb"[..]),
-                (3, 6, &b""[..]),
-                (4, 7, &b"c"[..])
-            ]
-        );
-    }
-
-    #[test]
-    fn extension_is_case_insensitive() {
-        assert_eq!(
-            Format::from_path(Path::new("a/B.OBJ")).unwrap(),
-            Format::Obj
-        );
-        assert_eq!(Format::from_path(Path::new("x.Ply")).unwrap(), Format::Ply);
-        assert!(matches!(
-            Format::from_path(Path::new("x.stl")),
-            Err(LoadError::UnknownExtension { .. })
-        ));
-        assert!(matches!(
-            Format::from_path(Path::new("noext")),
-            Err(LoadError::UnknownExtension { .. })
-        ));
-    }
-}
-
 /// Edge lengths (m) a mesh may have for the simulation's arithmetic: the fits sum fourth
 /// powers of lengths, which overflow past about 1e77 m and lose all precision (subnormal)
 /// below about 1e-77 m; this keeps a wide margin inside both.
@@ -410,4 +357,57 @@ pub fn explain_reference_error(mesh: &Mesh, e: &cosserat::geometry::ReferenceErr
         }
     }
     e.to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parse_real_refuses_non_finite_and_underflow() {
+        assert_eq!(parse_real("1.5"), Ok(1.5));
+        assert_eq!(parse_real("-0"), Ok(-0.0));
+        assert_eq!(parse_real("0.000e5"), Ok(0.0));
+        assert_eq!(parse_real("1e-300"), Ok(1e-300));
+        for t in ["nan", "NaN", "inf", "-Infinity", "1e400", "-1e400"] {
+            assert_eq!(parse_real(t), Err(RealError::NonFinite), "{t}");
+        }
+        for t in ["1e-400", "-1e-400", "1e-310", "4.9e-324"] {
+            assert_eq!(parse_real(t), Err(RealError::Underflow), "{t}");
+        }
+        for t in ["", "1.2.3", "0x10", "1,5", "abc", "1e", "\0"] {
+            assert_eq!(parse_real(t), Err(RealError::Garbage), "{t:?}");
+        }
+    }
+
+    #[test]
+    fn lines_strip_cr_and_count_from_one() {
+        let v: Vec<_> = lines(b"a\r\nbb\n\nc").collect();
+        assert_eq!(
+            v,
+            vec![
+                (1, 0, &b"a"[..]),
+                (2, 3, &b"bb"[..]),
+                (3, 6, &b""[..]),
+                (4, 7, &b"c"[..])
+            ]
+        );
+    }
+
+    #[test]
+    fn extension_is_case_insensitive() {
+        assert_eq!(
+            Format::from_path(Path::new("a/B.OBJ")).unwrap(),
+            Format::Obj
+        );
+        assert_eq!(Format::from_path(Path::new("x.Ply")).unwrap(), Format::Ply);
+        assert!(matches!(
+            Format::from_path(Path::new("x.stl")),
+            Err(LoadError::UnknownExtension { .. })
+        ));
+        assert!(matches!(
+            Format::from_path(Path::new("noext")),
+            Err(LoadError::UnknownExtension { .. })
+        ));
+    }
 }
