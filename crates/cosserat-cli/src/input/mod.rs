@@ -171,7 +171,10 @@ pub fn parse_bytes(bytes: &[u8], format: Format, file: &Path) -> Result<RawMesh,
 /// Any parse [`LoadError`], or [`LoadError::Mesh`] wrapping the library's [`cosserat::MeshError`]
 /// (non-manifold, degenerate, unreferenced vertex, …) with the file name.
 pub fn load_mesh(path: &Path) -> Result<LoadedMesh, LoadError> {
-    regular_file(path)?;
+    if path.exists() {
+        // A folder or device is named so before its (missing) extension is blamed.
+        regular_file(path)?;
+    }
     let format = Format::from_path(path)?;
     let bytes = read_file(path)?;
     let encoding = match format {
