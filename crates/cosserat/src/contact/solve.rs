@@ -326,6 +326,16 @@ impl ContactModel {
         w
     }
 
+    /// Per vertex: whether it slid faster than [`STICK_SPEED`] over the last step.
+    pub fn sliding(&self) -> &[bool] {
+        &self.sliding
+    }
+
+    /// Sets the sliding flags (a restored checkpoint's).
+    pub fn set_sliding(&mut self, sliding: &[bool]) {
+        self.sliding.copy_from_slice(sliding);
+    }
+
     /// Drops the lagged friction (static solves have none).
     pub fn clear_friction(&mut self) {
         self.friction.clear();

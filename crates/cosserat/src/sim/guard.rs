@@ -196,14 +196,56 @@ impl Simulation {
                 term,
                 energy: total,
                 budget,
+                hint: self.blow_up_hint(),
             });
         }
         Ok(())
     }
 
+    /// What an energy blow-up most likely needs, from what the step knows: with sub-stepping on
+    /// (which renews the estimate and retries a failed step with more sub-steps) dt is not the
+    /// cause; a dt above half the stable estimate may be; one well below it is not.
+    fn blow_up_hint(&self) -> &'static str {
+        let explicit = self.integrator == super::Integrator::Explicit;
+        match self.critical_dt {
+            _ if explicit && self.renewal.is_some() => {
+                "sub-stepping did not hold it (the step was retried with a renewed estimate and up to 16 times the sub-steps), so dt is probably not the cause: check the loads and the pin motions for values far too large, or raise material.damping"
+            }
+            Some(c) if explicit && self.dt > 0.5 * c => {
+                "dt is near the stable limit: lower dt, or turn on sub-stepping (time.substep = true)"
+            }
+            Some(_) if explicit => {
+                "dt is well below the stable limit, so it is probably not the cause: check the loads and the pin motions for values far too large"
+            }
+            None if explicit => {
+                "the stability check is off: lower dt (or turn the check on to see the stable limit), and check the loads and pin motions"
+            }
+            _ => "check the loads and the pin motions for values far too large, or lower dt",
+        }
+    }
+
     /// The vertex with the largest energy density and its dominant term (for blow-up reports).
     fn largest_density(&self) -> (VertexId, &'static str) {
         dominant_term(self.vertex_stresses()).unwrap_or((VertexId(0), "stretch"))
+    }
+
+    /// Undoes the last successful step, whose result the caller found unusable (e.g. an energy
+    /// that overflows at the new positions, which the step's checks of its start state could
+    /// not see): positions, velocities, time and step count return to that step's start, the
+    /// buffers are re-evaluated there, and further steps are refused ([`SimError::Stopped`]).
+    /// The state is then the last good one, as after a failed step. Does nothing before the
+    /// first step.
+    pub fn reject_step(&mut self) {
+        if self.state.step == 0 {
+            return;
+        }
+        self.state.positions.copy_from_slice(&self.backup.0);
+        self.state.velocities.copy_from_slice(&self.backup.1);
+        (self.state.time, self.state.step) = self.backup_clock;
+        self.guard.failed = true;
+        self.history.previous = None;
+        self.evaluated = None;
+        self.evaluate_internal();
     }
 
     pub(super) fn fail(&mut self, e: SimError) -> SimError {

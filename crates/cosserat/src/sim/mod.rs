@@ -21,6 +21,7 @@
 //! dynamic relaxation's stop test), `stability` (dt estimate, [`TimeStep`]),
 //! `error` ([`SimError`]); this file holds [`Simulation`] and the step that runs them in order.
 
+mod checkpoint;
 mod contact;
 mod error;
 mod guard;
@@ -45,6 +46,7 @@ use crate::math::{Point3, Real, Vec3};
 use crate::mesh::Mesh;
 use crate::mesh::MeshTopology;
 
+pub use checkpoint::{Checkpoint, CheckpointError};
 pub use error::{SimError, Subject};
 pub use integrator::implicit::{
     ImplicitOptions, ImplicitScheme, Integrator, SolveStats, StaticReport, MAX_STEP_HALVINGS,
@@ -186,6 +188,8 @@ pub struct Simulation {
     external: Vec<Vec3>,
     /// The step's start state, restored when a check fails.
     backup: (Vec<Point3>, Vec<Vec3>),
+    /// The last step's start time (s) and step count ([`Self::reject_step`]).
+    backup_clock: (Real, u64),
     /// Buffers of the stable-step renewal (sub-stepping only).
     renewal: Option<Box<Renewal>>,
     guard: Guard,
@@ -271,6 +275,7 @@ impl Simulation {
             internal_forces: vec![Vec3::zeros(); n],
             external: Vec::new(),
             backup: (positions.clone(), vec![Vec3::zeros(); n]),
+            backup_clock: (0.0, 0),
             state: State {
                 velocities: vec![Vec3::zeros(); n],
                 positions,
@@ -569,7 +574,7 @@ impl Simulation {
         let step_start = self.timing.then(Instant::now);
         let mut solve = SolveStats::default();
         let advanced = match self.integrator {
-            Integrator::Explicit => self.advance(),
+            Integrator::Explicit => self.advance_substepping(),
             _ => self.advance_implicit(&mut solve),
         };
         let mut timings = diagnostics::end();
@@ -629,6 +634,7 @@ impl Simulation {
         solve: &mut SolveStats,
     ) -> Result<(Energies, Real, usize), SimError> {
         let (t0, step0) = (self.state.time, self.state.step);
+        self.backup_clock = (t0, step0);
         let h = self.dt;
         let t1 = t0 + h;
         let gravity = self.gravity_acceleration();
@@ -715,6 +721,7 @@ impl Simulation {
     /// sub-step's energies, maximum speed (m/s) and degenerate-vertex count.
     fn advance(&mut self) -> Result<(Energies, Real, usize), SimError> {
         let (t0, step0) = (self.state.time, self.state.step);
+        self.backup_clock = (t0, step0);
         let h = self.dt / Real::from(self.substeps);
         let gravity = self.gravity_acceleration();
         let mut last = (Energies::default(), 0.0, 0);

@@ -1,6 +1,7 @@
 //! The library's integration tests: one test binary, shared fixtures.
 
 mod analytic;
+mod checkpoint;
 mod contact;
 mod determinism;
 mod dynamics;
@@ -13,4 +14,5 @@ mod materials;
 mod mesh;
 mod plates;
 mod prestretch;
+mod reliability;
 mod verify;
