@@ -11,8 +11,10 @@
 
 pub mod audit;
 pub mod collider;
+pub mod intersect;
+pub mod trimesh;
 
-pub use collider::{Collider, ColliderError, Keyframe, Motion, Proximity, Shape};
+pub use collider::{Collider, ColliderError, Keyframe, MeshCache, Motion, Proximity, Shape};
 
 use crate::math::Real;
 
@@ -63,5 +65,20 @@ impl ContactOptions {
     /// True when there is nothing to collide with.
     pub fn is_empty(&self) -> bool {
         self.colliders.is_empty() && self.self_contact.is_none()
+    }
+
+    /// Checks every collider ([`Collider::validate`], with its index) and the self-contact
+    /// thickness (finite, > 0) and friction (finite, ≥ 0).
+    pub fn validate(&self) -> Result<(), ColliderError> {
+        for (index, c) in self.colliders.iter().enumerate() {
+            c.validate(index)?;
+        }
+        if let Some(s) = &self.self_contact {
+            if !(s.thickness > 0.0 && s.thickness.is_finite()) {
+                return Err(ColliderError::BadSelfThickness { value: s.thickness });
+            }
+            collider::check_friction("self-contact", &s.friction)?;
+        }
+        Ok(())
     }
 }

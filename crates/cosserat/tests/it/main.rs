@@ -1,6 +1,7 @@
 //! The library's integration tests: one test binary, shared fixtures.
 
 mod analytic;
+mod contact;
 mod determinism;
 mod dynamics;
 mod estimators;
