@@ -3,7 +3,9 @@
 //! library imports this one (it sits above all of them).
 
 pub use crate::analytic::SurfaceError;
+pub use crate::contact::ColliderError;
 pub use crate::diagnostics::ThreadPoolError;
+pub use crate::experiments::drape::DrapeError;
 pub use crate::forces::ForceSetupError;
 pub use crate::geometry::ReferenceError;
 pub use crate::material::{MaterialError, Parameter};

@@ -15,6 +15,7 @@
 //! * [`verify`]: the cases of `cosserat verify` (patch tests, plates, membrane, cantilever) at
 //!   several resolutions, with errors, observed orders and gates.
 
+pub mod drape;
 mod solver;
 pub mod verify;
 

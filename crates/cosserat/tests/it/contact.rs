@@ -843,3 +843,106 @@ fn clearance_to_a_sphere_and_the_ground() {
     let none = clearance(&pts, &[], 0.0);
     assert_eq!((none.min_gap, none.penetrating), (Real::INFINITY, 0));
 }
+
+mod drape {
+    use super::*;
+    use cosserat::experiments::drape::{count_peaks, drape, DrapeOptions};
+    use cosserat::mesh::build::disk;
+
+    const RD: Real = 0.15;
+    const RP: Real = 0.09;
+
+    fn rest_area(p: &[Point3], f: &[[u32; 3]]) -> Real {
+        f.iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| p[v as usize]);
+                (b - a).cross(&(c - a)).norm() / 2.0
+            })
+            .sum()
+    }
+
+    #[test]
+    fn drape_of_a_flat_disc_is_one() {
+        let g = disk(30, RD);
+        let mut o = DrapeOptions::for_radii(RD, RP);
+        o.specimen_area = rest_area(&g.positions, &g.faces);
+        let d = drape(&g.positions, &g.faces, &o).unwrap();
+        assert!(
+            (d.coefficient - 1.0).abs() <= d.coefficient_error,
+            "{} ± {}",
+            d.coefficient,
+            d.coefficient_error
+        );
+        assert!(d.coefficient_error < 0.01, "{}", d.coefficient_error);
+        assert_eq!(d.folds, 0, "a flat disc has no folds");
+    }
+
+    #[test]
+    fn drape_of_a_sheet_hanging_straight_down_is_zero() {
+        // Ring 18 of 30 lies at the pedestal radius: outside it the disc hangs vertically.
+        let g = disk(30, RD);
+        let hung: Vec<Point3> = g
+            .positions
+            .iter()
+            .map(|p| {
+                let rho = p.x.hypot(p.y);
+                if rho <= RP + 1e-12 {
+                    *p
+                } else {
+                    Point3::new(p.x / rho * RP, p.y / rho * RP, -(rho - RP))
+                }
+            })
+            .collect();
+        let mut o = DrapeOptions::for_radii(RD, RP);
+        o.specimen_area = rest_area(&g.positions, &g.faces);
+        // The pedestal disc as the mesh sees it: the 108-gon of ring 18.
+        let n = 108.0;
+        o.pedestal_area = 0.5 * n * RP * RP * (std::f64::consts::TAU / n).sin();
+        let d = drape(&hung, &g.faces, &o).unwrap();
+        assert!(
+            d.coefficient.abs() <= d.coefficient_error,
+            "{} ± {}",
+            d.coefficient,
+            d.coefficient_error
+        );
+    }
+
+    #[test]
+    fn drape_counts_the_lobes_of_an_exact_shadow() {
+        // A fan over r(θ) = R0 + a cos(kθ): area π R0² + π a²/2, k folds.
+        let (r0, a) = (0.12, 0.02);
+        for k in [3usize, 5, 6, 8, 11] {
+            let m = 2000;
+            let mut p = vec![Point3::origin()];
+            let mut f = Vec::new();
+            for i in 0..m {
+                let th = std::f64::consts::TAU * i as Real / m as Real;
+                let r = r0 + a * (k as Real * th).cos();
+                p.push(Point3::new(r * th.cos(), r * th.sin(), 0.0));
+                f.push([0, 1 + i as u32, 1 + ((i + 1) % m) as u32]);
+            }
+            let d = drape(&p, &f, &DrapeOptions::for_radii(RD, RP)).unwrap();
+            assert_eq!(d.folds, k);
+            let pi = std::f64::consts::PI;
+            let exact = pi * r0 * r0 + pi * a * a / 2.0;
+            assert!(
+                (d.shadow_area - exact).abs() <= d.area_error,
+                "k = {k}: {} vs {exact}",
+                d.shadow_area
+            );
+        }
+    }
+
+    #[test]
+    fn drape_peaks_respect_prominence_and_plateaus() {
+        let s = [0.0, 1.0, 1.0, 0.0, 0.5, 0.45, 0.5, 0.0];
+        assert_eq!(count_peaks(&s, 0.1), 2);
+        assert_eq!(count_peaks(&s, 0.01), 3);
+        assert_eq!(count_peaks(&[1.0; 10], 0.0), 0);
+        let mut o = DrapeOptions::for_radii(RD, RP);
+        o.cell = -1.0;
+        assert!(drape(&[], &[], &o).is_err());
+        let o = DrapeOptions::for_radii(RD, RP);
+        assert!(drape(&[Point3::new(Real::NAN, 0.0, 0.0)], &[], &o).is_err());
+    }
+}
