@@ -913,6 +913,12 @@ fn every_builtin_runs_implicitly_at_one_sixtieth() {
             .unwrap();
     let (mut report, mut failures) = (Vec::new(), Vec::new());
     for name in common::names::BUILTIN_SCENES {
+        // The contact scenes need the contact solver (issue #12), which is not in this branch
+        // yet: without it the cloth would pass through the colliders. They are resolved (and
+        // refused when they start in intersection) by tests/scenes.rs.
+        if common::names::CONTACT_SCENES.contains(&name) {
+            continue;
+        }
         let show = cosserat(dir, &["scenes", "--show", name]);
         assert!(show.status.success(), "{}", stderr(&show));
         let mut text = with_time(&String::from_utf8_lossy(&show.stdout), time.clone());

@@ -653,3 +653,177 @@ fn integrator_keys_are_checked_and_defaulted() {
     let t = &r.scene.time;
     assert_eq!((t.scheme, t.adaptive, t.newton), (None, None, None));
 }
+
+/// `[[colliders]]` and `[contact]` keys reach the library's contact options, with their
+/// defaults filled in (thickness 2 mm, friction 0) and the resolved scene round-tripping.
+#[test]
+fn colliders_and_contact_resolve_onto_the_contact_options() {
+    use cosserat::contact::{Motion, Shape};
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    // A unit cube, outward triangles.
+    let cube = "v -1 -1 -1\nv 1 -1 -1\nv -1 1 -1\nv 1 1 -1\nv -1 -1 1\nv 1 -1 1\nv -1 1 1\nv 1 1 1\n\
+                f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+    std::fs::write(dir.join("cube.obj"), cube).unwrap();
+    let text = format!(
+        "{GRID}origin = [0.0, 0.0, 3.0]\n\
+         [[colliders]]\nshape = \"sphere\"\ncenter = [0.5, 0.5, 1.0]\nradius = 0.25\nfriction = 0.3\n\
+         [[colliders]]\nshape = \"box\"\nsize = [2.0, 1.0, 0.002]\nrotation = {{ axis = [0.0, 0.0, 1.0], angle = 90.0 }}\nstatic_friction = 0.5\nkinetic_friction = 0.4\nthickness = 0.001\n\
+         [[colliders]]\nshape = \"capsule\"\nradius = 0.1\nheight = 0.6\nposition = [5.0, 0.0, 0.0]\nvelocity = [1.0, 0.0, 0.0]\n\
+         [[colliders]]\nshape = \"cylinder\"\nradius = 0.1\nhalf_length = 0.01\ncenter = [-5.0, 0.0, 0.0]\n\
+         keyframes = [{{ time = 0.0 }}, {{ time = 1.0, position = [-5.0, 0.0, 1.0], rotation = {{ euler = [0.0, 90.0, 0.0] }} }}]\n\
+         [[colliders]]\nshape = \"mesh\"\nfile = \"cube.obj\"\nscale = 0.5\ncenter = [0.0, 5.0, 0.0]\n\
+         [[colliders]]\nshape = \"plane\"\n\
+         [contact]\nself = true\nfriction = 0.2\n"
+    );
+    let r = resolve_in(dir, &text);
+    let plan = r.contact.as_ref().expect("a contact plan");
+    let c = &plan.options.colliders;
+    assert_eq!(c.len(), 6);
+    assert_eq!(c[0].shape, Shape::Sphere { radius: 0.25 });
+    assert_eq!(c[0].thickness, 0.002);
+    assert_eq!(c[0].friction.kinetic_coefficient, 0.3);
+    assert_eq!(c[1].friction.static_coefficient, 0.5);
+    assert_eq!(c[1].friction.kinetic_coefficient, 0.4);
+    // The box's x half extent (1 m) is along world y after the 90° turn about z.
+    let q = c[1].proximity(&cosserat::Point3::new(0.0, 1.5, 0.0), 0.0);
+    assert!((q.distance - 0.5).abs() < 1e-12, "{q:?}");
+    assert!(matches!(c[2].shape, Shape::Capsule { half_length, .. } if half_length == 0.3));
+    assert!(matches!(c[2].motion, Motion::Rigid { .. }));
+    match &c[3].motion {
+        Motion::Keyframes(k) => {
+            assert_eq!(k.len(), 2);
+            assert_eq!(k[0].pose, c[3].pose);
+            assert!((k[1].pose.translation.vector.z - 1.0).abs() < 1e-15);
+        }
+        m => panic!("{m:?}"),
+    }
+    // The cube at half scale: a point 1 m above its centre is 0.5 m from it.
+    let q = c[4].proximity(&cosserat::Point3::new(0.0, 5.0, 1.0), 0.0);
+    assert!((q.distance - 0.5).abs() < 1e-12, "{q:?}");
+    assert_eq!(c[5].shape, Shape::Plane);
+    let s = plan.options.self_contact.as_ref().unwrap();
+    assert_eq!((s.thickness, s.friction.static_coefficient), (0.002, 0.2));
+    // The resolved scene parses back to the same options.
+    let again = toml::to_string(&r.scene).unwrap();
+    let r2 = resolve_in(dir, &again);
+    assert_eq!(r2.contact.unwrap().options, plan.options);
+}
+
+#[test]
+fn bad_colliders_name_their_key_and_the_fix() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let col = |body: &str| format!("{GRID}origin = [0.0, 0.0, 3.0]\n[[colliders]]\n{body}\n");
+    expect_rejections(&[
+        (
+            col("shape = \"sphere\"\nradius = -1.0"),
+            "colliders[0].radius: must be > 0",
+        ),
+        (col("shape = \"sphere\""), "colliders[0].radius: missing"),
+        (
+            col("shape = \"sphere\"\nradius = 1.0\nsize = [1.0, 1.0, 1.0]"),
+            "colliders[0].size: does not apply",
+        ),
+        (
+            col("shape = \"sphere\"\nradius = 1.0\ncolour = 3"),
+            "colliders[0]",
+        ),
+        (
+            col("shape = \"box\"\nhalf_extents = [1.0, 0.0, 1.0]"),
+            "colliders[0].half_extents[1]: must be > 0",
+        ),
+        (
+            col("shape = \"plane\"\nfriction = 0.2\nstatic_friction = 0.3"),
+            "colliders[0].friction: give either",
+        ),
+        (
+            col("shape = \"plane\"\nkinetic_friction = -0.3"),
+            "colliders[0].kinetic_friction: must be ≥ 0",
+        ),
+        (
+            col("shape = \"plane\"\nthickness = 0.0"),
+            "colliders[0].thickness: must be > 0",
+        ),
+        (
+            col("shape = \"plane\"\nrotation = { angle = 3.0 }"),
+            "colliders[0].rotation: give either",
+        ),
+        (
+            col("shape = \"plane\"\nkeyframes = [{ time = 1.0 }, { time = 0.5 }]"),
+            "colliders[0].keyframes[1].time: 0.5 s does not come after",
+        ),
+        (col("shape = \"mesh\""), "colliders[0].file: missing"),
+        (
+            format!("{GRID}[contact]\nself = true\nthickness = -1.0\n"),
+            "contact.thickness: must be > 0",
+        ),
+    ]);
+    let (_, path, msg) = reject(&col("shape = \"sphere\"\nradius = 1.0\ncolour = 3"));
+    assert!(msg.contains("unknown field `colour`"), "{path}: {msg}");
+    // Mesh files: open, inverted.
+    let tet = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    let open = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\n";
+    let inverted = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 4 2\nf 1 3 4\nf 2 4 3\n";
+    for (name, body) in [
+        ("tet.obj", tet),
+        ("open.obj", open),
+        ("inverted.obj", inverted),
+    ] {
+        std::fs::write(dir.join(name), body).unwrap();
+    }
+    let with = |file: &str| {
+        parse_scene(&col(&format!(
+            "shape = \"mesh\"\nfile = \"{file}\"\ncenter = [5.0, 5.0, 5.0]"
+        )))
+        .unwrap()
+        .resolve(dir, "t", &Overrides::default())
+    };
+    assert!(with("tet.obj").is_ok());
+    let e = with("open.obj").unwrap_err();
+    assert_eq!(
+        (e.kind, e.path.as_str()),
+        (SceneErrorKind::MeshFile, "colliders[0].file")
+    );
+    assert!(
+        e.message.contains("open.obj") && e.message.contains("is open: edge ("),
+        "{e}"
+    );
+    let e = with("inverted.obj").unwrap_err();
+    assert!(e.message.contains("flip the triangle orientation"), "{e}");
+    let e = with("missing.obj").unwrap_err();
+    assert!(e.message.contains("not found"), "{e}");
+}
+
+/// A scene that starts in intersection is refused with the pair named; one that starts inside
+/// a collider's thickness with the vertex named.
+#[test]
+fn a_start_in_intersection_or_inside_a_collider_is_refused() {
+    // The right half folded back over the left and tilted through it along v = 0.5.
+    let fold = format!(
+        "{GRID}[initial]\nposition = [\"0.5 - abs(x - 0.5)\", \"y\", \"max(0, x - 0.5) * (y - 0.5) * 2\"]\n[contact]\nself = true\n"
+    );
+    let (kind, path, msg) = reject(&fold);
+    assert_eq!((kind, path.as_str()), (SceneErrorKind::Invalid, "mesh"));
+    assert!(
+        msg.contains("starts in self-intersection: triangles"),
+        "{msg}"
+    );
+    let inside = format!(
+        "{GRID}[[colliders]]\nshape = \"sphere\"\ncenter = [0.5, 0.5, 0.0]\nradius = 0.1\n"
+    );
+    let (_, path, msg) = reject(&inside);
+    assert_eq!(path, "colliders[0]");
+    assert!(
+        msg.contains("vertex") && msg.contains("inside the contact thickness"),
+        "{msg}"
+    );
+    // The same sheet clear of the sphere resolves.
+    let clear = format!(
+        "{GRID}[[colliders]]\nshape = \"sphere\"\ncenter = [0.5, 0.5, -0.5]\nradius = 0.1\n"
+    );
+    assert!(parse_scene(&clear)
+        .unwrap()
+        .resolve(Path::new("."), "t", &Overrides::default())
+        .is_ok());
+}

@@ -32,6 +32,7 @@ use crate::scenes::{
     find_scene, parse_scene, Field, FrameFormat, OutputPlan, Overrides, Resolved, View,
 };
 
+mod contact;
 pub mod solve;
 mod watch;
 
@@ -189,6 +190,8 @@ struct Recorder<'a> {
     /// Implicit and static runs: the Newton solves since the last row and the totals of the
     /// rows written.
     solver: Option<SolverTrack>,
+    /// Scenes with contact: the audit after every step ([`contact::ContactTrack`]).
+    contact: Option<contact::ContactTrack>,
 }
 
 /// The Newton solves of an implicit or static run ([`Recorder::solver`]).
@@ -471,6 +474,7 @@ impl<'a> Recorder<'a> {
             worst_crease: (0.0, 0, 0.0),
             probes,
             solver: (*sim.integrator() != Integrator::Explicit).then(SolverTrack::default),
+            contact: None,
         }
     }
 }
@@ -805,6 +809,9 @@ fn step_loop(
                 out.max_degenerate = out.max_degenerate.max(rep.degenerate_vertices);
                 out.peak_displacement = out.peak_displacement.max(sim.max_displacement());
                 rec.probes.track(sim);
+                if let Some(c) = rec.contact.as_mut() {
+                    c.after_step(sim);
+                }
                 if let Some(s) = rec.solver.as_mut() {
                     s.since.add(&rep.solve);
                     let tolerance = newton_options(sim.integrator()).map_or(0.0, |n| n.tolerance);
@@ -965,6 +972,9 @@ impl Outcome<'_> {
         ) {
             obj.extend(keys);
         }
+        if let (Some(c), Some(obj)) = (&rec.contact, summary.as_object_mut()) {
+            obj.extend(c.summary(sim));
+        }
         if let (Some(rest), Some(obj)) = (&self.rest, summary.as_object_mut()) {
             if let Some(keys) = rest.summary().as_object() {
                 obj.extend(keys.clone());
@@ -1036,6 +1046,7 @@ pub fn execute(
         gusts,
         probes,
         until_rest,
+        contact,
     } = resolved;
     let start = Instant::now();
     if plan.frames != FrameFormat::None {
@@ -1045,6 +1056,7 @@ pub fn execute(
         folder.subdir("png")?;
     }
     let mut rec = Recorder::new(folder, &faces, &plan, &sim, ProbeTracker::new(probes));
+    rec.contact = contact.map(|p| contact::ContactTrack::new(p, &faces, &sim));
     let mut rest = until_rest.map(RestWatch::new);
     let pb = progress_bar(progress, steps);
     let mut run = step_loop(
@@ -1073,7 +1085,11 @@ pub fn execute(
         "metrics.csv",
         &metrics_csv(&rec.rows, &probe_columns, &rec.probes.frames),
     )?;
-    let warnings = crease_warnings(&rec);
+    let mut warnings = crease_warnings(&rec);
+    if let Some(c) = &rec.contact {
+        c.write_csv(folder)?;
+        warnings.extend(c.warnings());
+    }
     if progress {
         for w in &warnings {
             eprintln!("warning: {w}");

@@ -49,6 +49,13 @@ pub const BUILTINS: &[Builtin] = &[
     builtin!("prestretch"),
     builtin!("curtain-cotton"),
     builtin!("flag-polyester"),
+    builtin!("drape-sphere"),
+    builtin!("tablecloth"),
+    builtin!("cusick"),
+    builtin!("pile"),
+    builtin!("twist"),
+    builtin!("curtain-push"),
+    builtin!("throw"),
 ];
 
 /// Where a scene came from.

@@ -10,7 +10,7 @@
 //! ```
 //!
 //! A scene file has the tables `[mesh]` (required), `[material]`, `[[pins]]`, `[[loads]]`,
-//! `[[probes]]`, `[initial]`, `[time]` and `[output]`; every table rejects unknown keys, and every value is checked, so
+//! `[[probes]]`, `[initial]`, `[[colliders]]`, `[contact]`, `[drape]`, `[time]` and `[output]`; every table rejects unknown keys, and every value is checked, so
 //! a mistake is reported as a [`SceneError`](error::SceneError) with its key path
 //! (`material.density: must be > 0, got -1`). The built-in scenes in `builtin/*.toml` are
 //! complete, commented examples of the schema; a resolved scene (all defaults filled in, as
@@ -28,6 +28,7 @@
 //! SI throughout: metres, seconds, kilograms; see [`cosserat::material`] for the moduli.
 
 pub mod builtin;
+pub mod contact;
 pub mod error;
 mod initial;
 pub mod parse;

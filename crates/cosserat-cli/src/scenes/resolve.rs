@@ -10,6 +10,7 @@ use cosserat::sim::{
 };
 use cosserat::{MaterialError, Point3, SimError, Vec3};
 
+pub use super::contact::ContactPlan;
 use super::error::{finite, finite3, invalid, non_negative, positive, SceneError, SceneErrorKind};
 use super::initial::{resolve_initial, resolve_ramp, resolve_target};
 use super::probes::resolve_probes;
@@ -120,6 +121,9 @@ pub struct Resolved {
     pub probes: Vec<Probe>,
     /// Stop early at rest (`time.until_rest`), if set.
     pub until_rest: Option<UntilRest>,
+    /// Colliders, self-contact and the drape measures, if the scene has any (the run audits
+    /// contact after every step).
+    pub contact: Option<ContactPlan>,
 }
 
 impl SceneFile {
@@ -150,6 +154,8 @@ impl SceneFile {
             .as_mut()
             .map(|init| resolve_initial(init, &sheet, base_dir))
             .transpose()?;
+        let contact =
+            super::contact::resolve_contact(&mut out.colliders, out.contact.as_mut(), base_dir)?;
         let Sheet {
             mesh, faces, chart, ..
         } = sheet;
@@ -171,6 +177,7 @@ impl SceneFile {
             substep,
             skip_stability_check: !stability_check,
             integrator,
+            contact: contact.clone(),
             ..SimOptions::default()
         };
         let mut sim = Simulation::try_new(mesh, material, pins, loads, &options)
@@ -180,6 +187,7 @@ impl SceneFile {
             sim.set_initial_state(positions, velocities)
                 .map_err(|e| setup_error(&e, &self.material))?;
         }
+        let contact = resolve_contact_plan(contact, out.drape.as_mut(), &sim, &faces)?;
         let dt = sim.dt();
         t.dt = Some(dt);
         let (steps, duration) = run_length(t, overrides, dt)?;
@@ -194,8 +202,39 @@ impl SceneFile {
             gusts,
             probes,
             until_rest,
+            contact,
         })
     }
+}
+
+/// The [`ContactPlan`] of a scene with colliders, self-contact or `[drape]` (`None` without
+/// any); refuses a start in contact trouble ([`super::contact::check_start`]) at the initial
+/// state.
+fn resolve_contact_plan(
+    options: cosserat::contact::ContactOptions,
+    drape: Option<&mut super::schema::DrapeSpec>,
+    sim: &Simulation,
+    faces: &[[u32; 3]],
+) -> Result<Option<ContactPlan>, SceneError> {
+    if !options.is_empty() {
+        let s = sim.state();
+        super::contact::check_start(&s.positions, faces, &options, s.time)?;
+    }
+    let drape = match drape {
+        Some(d) => {
+            let rest = &sim.reference().rest_positions;
+            let area: f64 = faces
+                .iter()
+                .map(|f| {
+                    let [a, b, c] = f.map(|v| rest[v as usize]);
+                    (b - a).cross(&(c - a)).norm() / 2.0
+                })
+                .sum();
+            Some(super::contact::resolve_drape(d, area)?)
+        }
+        None => None,
+    };
+    Ok((!options.is_empty() || drape.is_some()).then_some(ContactPlan { options, drape }))
 }
 
 /// The default dt of the implicit and static integrators (s): 1/60, one step per frame of a

@@ -43,6 +43,16 @@ pub struct SceneFile {
     /// The state at t = 0 (default: at rest, at the rest positions, pins at their targets).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub initial: Option<InitialSpec>,
+    /// Rigid bodies the cloth meets (default: none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub colliders: Vec<ColliderSpec>,
+    /// Self-contact of the cloth (default: off).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact: Option<ContactSpec>,
+    /// The drape test's measures (drape coefficient, folds) in `summary.json` (default: not
+    /// measured).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drape: Option<DrapeSpec>,
     /// Time stepping.
     #[serde(default)]
     pub time: TimeSpec,
@@ -489,6 +499,134 @@ pub enum MotionSpec {
         /// ω (rad/s).
         angular_velocity: f64,
     },
+}
+
+/// `colliders[].shape`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ColliderShapeKind {
+    /// The half-space below the plane through `center` with normal R ẑ (a ground).
+    Plane,
+    /// A ball (`radius`).
+    Sphere,
+    /// A box (`half_extents` or `size`).
+    Box,
+    /// A capsule along the body z axis (`radius`, `half_length` or `height`).
+    Capsule,
+    /// A solid cylinder along the body z axis, a disc when thin (`radius`, `half_length` or
+    /// `height`).
+    Cylinder,
+    /// A closed triangle mesh from an OBJ or PLY `file`.
+    Mesh,
+}
+
+/// A rotation (degrees): `{ axis = [x, y, z], angle = deg }` or `{ euler = [rx, ry, rz] }`
+/// (rotation about x, then y, then z, fixed axes).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotationSpec {
+    /// Rotation axis (non-zero; with `angle`).
+    pub axis: Option<[f64; 3]>,
+    /// Angle about `axis` (degrees).
+    pub angle: Option<f64>,
+    /// Euler angles (degrees) about x, y, z, applied in that order about the fixed axes.
+    pub euler: Option<[f64; 3]>,
+}
+
+/// `colliders[].keyframes[]`: the pose at a time (translation interpolated linearly, rotation
+/// by slerp; held before the first and after the last key).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeyframeSpec {
+    /// Time (s), strictly increasing along the list.
+    pub time: f64,
+    /// Body origin (m). Default: the collider's `center`.
+    pub position: Option<[f64; 3]>,
+    /// Rotation. Default: the collider's `rotation`.
+    pub rotation: Option<RotationSpec>,
+}
+
+/// `[[colliders]]`: a rigid body (shapes in their body frame, placed by `center` and
+/// `rotation`; z is up).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColliderSpec {
+    /// The shape.
+    pub shape: ColliderShapeKind,
+    /// `mesh`: OBJ or PLY file, relative to the scene file's folder; closed, outward-oriented,
+    /// not self-intersecting.
+    pub file: Option<String>,
+    /// Body origin at t = 0 (m; alias `position`). Default [0, 0, 0].
+    #[serde(alias = "position")]
+    pub center: Option<[f64; 3]>,
+    /// Body rotation at t = 0. Default none.
+    pub rotation: Option<RotationSpec>,
+    /// `sphere`, `capsule`, `cylinder`: radius (m, > 0).
+    pub radius: Option<f64>,
+    /// `box`: half extents (m, > 0; exclusive with `size`).
+    pub half_extents: Option<[f64; 3]>,
+    /// `box`: full extents (m, > 0; exclusive with `half_extents`).
+    pub size: Option<[f64; 3]>,
+    /// `capsule`, `cylinder`: half the axis length (m; > 0 for a cylinder, ≥ 0 for a capsule;
+    /// exclusive with `height`).
+    pub half_length: Option<f64>,
+    /// `capsule`, `cylinder`: the axis length 2 × `half_length` (m; for a capsule without its
+    /// caps).
+    pub height: Option<f64>,
+    /// `mesh`: uniform scale applied to the file's coordinates. Default 1.
+    pub scale: Option<f64>,
+    /// Contact thickness (m, > 0): the distance the cloth keeps from the surface. Default
+    /// 0.002.
+    pub thickness: Option<f64>,
+    /// Coulomb friction μ for both the static and the kinetic coefficient (≥ 0; exclusive with
+    /// `static_friction`/`kinetic_friction`). Default 0.
+    pub friction: Option<f64>,
+    /// Static friction μ_s (≥ 0). Default `kinetic_friction`, else 0.
+    pub static_friction: Option<f64>,
+    /// Kinetic friction μ_k (≥ 0). Default `static_friction`, else 0.
+    pub kinetic_friction: Option<f64>,
+    /// Constant velocity of the body origin (m/s). Default none (static).
+    pub velocity: Option<[f64; 3]>,
+    /// Constant angular velocity about the body origin (rad/s, world axes). Default none.
+    pub angular_velocity: Option<[f64; 3]>,
+    /// Keyframed poses (exclusive with `velocity`/`angular_velocity`).
+    pub keyframes: Option<Vec<KeyframeSpec>>,
+}
+
+/// `[contact]`: the cloth's contact with itself.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    /// Self-contact on (`self = true`). Default false.
+    #[serde(rename = "self")]
+    pub self_contact: Option<bool>,
+    /// Self-contact thickness (m, > 0). Default 0.002.
+    pub thickness: Option<f64>,
+    /// Friction μ between layers (both coefficients; exclusive with the two below). Default 0.
+    pub friction: Option<f64>,
+    /// Static friction μ_s between layers. Default `kinetic_friction`, else 0.
+    pub static_friction: Option<f64>,
+    /// Kinetic friction μ_k between layers. Default `static_friction`, else 0.
+    pub kinetic_friction: Option<f64>,
+}
+
+/// `[drape]`: measure the drape coefficient DC = (A_s − A_d)/(A_D − A_d) and the folds of the
+/// final state (`cosserat::experiments::drape`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DrapeSpec {
+    /// Pedestal radius R_d (m, > 0); A_d = π R_d².
+    pub pedestal_radius: f64,
+    /// Pedestal centre (x, y) (m). Default [0, 0].
+    pub center: Option<[f64; 2]>,
+    /// Specimen area A_D (m²). Default: the sheet's rest area.
+    pub specimen_area: Option<f64>,
+    /// Raster cell (m, > 0). Default R_D/1000 with R_D = √(A_D/π).
+    pub cell: Option<f64>,
+    /// Smoothing of r(θ): Gaussian standard deviation (degrees, ≥ 0). Default 3.
+    pub smoothing: Option<f64>,
+    /// Minimum prominence of a fold (m, ≥ 0). Default R_D/150.
+    pub prominence: Option<f64>,
 }
 
 /// `[[loads]]`, tagged by `kind`.

@@ -2,7 +2,7 @@
 //! checks the registry).
 
 /// The built-in scenes' names, in `cosserat scenes` order (numbers 1, 2, …).
-pub const BUILTIN_SCENES: [&str; 14] = [
+pub const BUILTIN_SCENES: [&str; 21] = [
     "stretch-release",
     "gravity-sag-a",
     "gravity-sag-b",
@@ -17,4 +17,24 @@ pub const BUILTIN_SCENES: [&str; 14] = [
     "prestretch",
     "curtain-cotton",
     "flag-polyester",
+    "drape-sphere",
+    "tablecloth",
+    "cusick",
+    "pile",
+    "twist",
+    "curtain-push",
+    "throw",
+];
+
+/// The built-in contact scenes (colliders and self-contact), which need the contact solver to
+/// run as meant.
+#[allow(dead_code)]
+pub const CONTACT_SCENES: [&str; 7] = [
+    "drape-sphere",
+    "tablecloth",
+    "cusick",
+    "pile",
+    "twist",
+    "curtain-push",
+    "throw",
 ];
