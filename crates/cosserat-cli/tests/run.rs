@@ -1222,3 +1222,64 @@ fn implicit_bench_quick_has_rows_and_iterations() {
         .collect();
     assert_eq!(threads, [1, 1, 2, 2]);
 }
+
+/// A run with colliders, self-contact and `[drape]` audits every step into `contact.csv` and
+/// `summary.json`: a flat square above a sphere (a few explicit steps, falling freely), then the
+/// shadow of that square: DC = 1 within its stated error, and four folds (its corners).
+#[test]
+fn contact_runs_audit_every_step_and_measure_the_drape() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let text = r#"name = "audit"
+[mesh]
+generator = "grid"
+segments = 8
+[material]
+stretch = 10.0
+bend = 1e-4
+density = 0.1
+[[loads]]
+kind = "gravity"
+[[colliders]]
+shape = "sphere"
+center = [0.5, 0.5, -1.0]
+radius = 0.5
+[contact]
+self = true
+[drape]
+pedestal_radius = 0.1
+center = [0.5, 0.5]
+[time]
+dt = 0.0005
+duration = 0.002
+[output]
+every = 1
+frames = "none"
+png = false
+gif = false
+"#;
+    let o = run_scene_text(dir, "audit.toml", text, &["--out", "out", "-q"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&dir.join("out"));
+    let c = &s["contact"];
+    assert_eq!(c["colliders"], 1);
+    assert_eq!(c["self_contact"], true);
+    assert_eq!(c["audited_states"], 5, "{c}");
+    assert_eq!(c["max_self_intersections"], 0);
+    assert_eq!(c["max_penetrating_vertices"], 0);
+    assert!(c["first_intersection"].is_null());
+    // The nearest vertex is the centre, 0.5 m above the ball at t = 0, then falling.
+    let min = num(c, "min_clearance");
+    assert!(min < 0.5 - 0.002 && min > 0.49, "{c}");
+    let csv = std::fs::read_to_string(dir.join("out/contact.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows.len(), 6);
+    let first: Vec<f64> = rows[1].split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(first[2], 0.0);
+    assert!((first[3] - 0.498).abs() < 1e-12, "{}", rows[1]);
+    let d = &s["drape"];
+    let (dc, err) = (num(d, "coefficient"), num(d, "coefficient_error"));
+    assert!((dc - 1.0).abs() <= err && err < 0.01, "{d}");
+    assert_eq!(d["folds"], 4, "{d}");
+    assert!((num(d, "specimen_area") - 1.0).abs() < 1e-12);
+}

@@ -760,7 +760,10 @@ fn bad_colliders_name_their_key_and_the_fix() {
         ),
     ]);
     let (_, path, msg) = reject(&col("shape = \"sphere\"\nradius = 1.0\ncolour = 3"));
-    assert!(msg.contains("unknown field `colour`"), "{path}: {msg}");
+    assert!(
+        path == "colliders[0].colour" && msg.contains("unknown key `colour`"),
+        "{path}: {msg}"
+    );
     // Mesh files: open, inverted.
     let tet = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
     let open = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\n";

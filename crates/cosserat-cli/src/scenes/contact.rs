@@ -2,6 +2,9 @@
 //! [`DrapeOptions`], every value checked at its key path; and the refusal of a scene that starts
 //! in contact trouble (a self-intersecting sheet, a vertex inside a collider's thickness).
 
+// `!(x > t)` is deliberate: it is true for NaN, so non-finite values are refused.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use std::path::Path;
 
 use cosserat::contact::audit::{clearance, self_intersections};
@@ -390,8 +393,8 @@ fn read_collider_mesh(
 pub fn resolve_drape(d: &mut DrapeSpec, rest_area: f64) -> Result<DrapeOptions, SceneError> {
     let rp = positive("drape.pedestal_radius", d.pedestal_radius)?;
     let centre = d.center.get_or_insert([0.0; 2]);
-    for k in 0..2 {
-        finite(&format!("drape.center[{k}]"), centre[k])?;
+    for (k, &x) in centre.iter().enumerate() {
+        finite(&format!("drape.center[{k}]"), x)?;
     }
     let area = positive(
         "drape.specimen_area",
