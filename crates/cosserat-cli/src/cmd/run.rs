@@ -43,6 +43,7 @@ use crate::scenes::{
     find_scene, parse_scene, Field, FrameFormat, OutputPlan, Overrides, Resolved, View,
 };
 
+mod contact;
 mod resume;
 pub mod solve;
 mod watch;
@@ -295,6 +296,8 @@ struct Recorder<'a> {
     solver: Option<SolverTrack>,
     /// The snapshots appended to `snapshots.bin` (runs with checkpoints and pictures).
     log: Option<SnapshotLog>,
+    /// Scenes with contact: the audit after every step ([`contact::ContactTrack`]).
+    contact: Option<contact::ContactTrack>,
 }
 
 /// The Newton solves of an implicit or static run ([`Recorder::solver`]).
@@ -578,6 +581,7 @@ impl<'a> Recorder<'a> {
             probes,
             solver: (*sim.integrator() != Integrator::Explicit).then(SolverTrack::default),
             log: None,
+            contact: None,
         }
     }
 }
@@ -1309,6 +1313,9 @@ fn step_loop(
                 out.max_degenerate = out.max_degenerate.max(rep.degenerate_vertices);
                 out.peak_displacement = out.peak_displacement.max(sim.max_displacement());
                 rec.probes.track(sim);
+                if let Some(c) = rec.contact.as_mut() {
+                    c.after_step(sim);
+                }
                 if let Some(s) = rec.solver.as_mut() {
                     s.since.add(&rep.solve);
                     let tolerance = newton_options(sim.integrator()).map_or(0.0, |n| n.tolerance);
@@ -1586,6 +1593,9 @@ impl Outcome<'_> {
         ) {
             obj.extend(keys);
         }
+        if let (Some(c), Some(obj)) = (&rec.contact, summary.as_object_mut()) {
+            obj.extend(c.summary(sim));
+        }
         if let (Some(rest), Some(obj)) = (&self.rest, summary.as_object_mut()) {
             if let Some(keys) = rest.summary().as_object() {
                 obj.extend(keys.clone());
@@ -1662,6 +1672,7 @@ pub fn execute(
         gusts,
         probes,
         until_rest,
+        contact,
     } = resolved;
     if plan.frames != FrameFormat::None {
         folder.subdir("frames")?;
@@ -1671,6 +1682,7 @@ pub fn execute(
     }
     let mut rec = Recorder::new(folder, &faces, &plan, &sim, ProbeTracker::new(probes));
     let logged = plan.checkpoint_interval > 0 && rec.keep_snapshots;
+    rec.contact = contact.map(|p| contact::ContactTrack::new(p, &faces, &sim));
     let mut rest = until_rest.map(RestWatch::new);
     let mut run = StepLoop::default();
     let mut wall_before = 0.0;
@@ -1719,7 +1731,11 @@ pub fn execute(
     write_gltf(&name, &plan, &faces, &rec, &mut run.error);
     let render_wall = render_start.elapsed().as_secs_f64();
     live.write_metrics(&rec)?;
-    let warnings = crease_warnings(&rec);
+    let mut warnings = crease_warnings(&rec);
+    if let Some(c) = &rec.contact {
+        c.write_csv(folder)?;
+        warnings.extend(c.warnings());
+    }
     if progress {
         for w in &warnings {
             eprintln!("warning: {w}");

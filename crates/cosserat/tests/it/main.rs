@@ -2,6 +2,7 @@
 
 mod analytic;
 mod checkpoint;
+mod colliders;
 mod contact;
 mod determinism;
 mod dynamics;
