@@ -8,7 +8,10 @@
 //! functions timed or not, and with timing off no clock is read.
 
 use std::cell::Cell;
-use std::time::{Duration, Instant};
+use std::time::Duration;
+// `web_time::Instant` is std's on native targets and reads `performance.now()` on
+// wasm32-unknown-unknown, where `std::time::Instant::now` panics (the web build).
+use web_time::Instant;
 
 /// A stage of the step (the fields of [`StageTimings`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

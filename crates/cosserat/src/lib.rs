@@ -39,3 +39,4 @@ pub use error::{MaterialError, MeshError, ReferenceError, SimError};
 pub use ids::{FaceId, VertexId};
 pub use math::{Contravariant2, Covariant2, Mat2, Mixed2, Point3, Real, Vec2, Vec3};
 pub use mesh::{Mesh, MeshTopology};
+pub use parallel::set_portable_lanes;

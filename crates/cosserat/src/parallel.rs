@@ -83,16 +83,34 @@ pub(crate) fn join<A: FnOnce() + Send, B: FnOnce() + Send>(a: A, b: B) {
     }
 }
 
+/// Set by [`set_portable_lanes`].
+static PORTABLE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Makes every later step of every simulation in this process take the portable lane path
+/// (`on = true`) even where the CPU has AVX + FMA, or lets it detect the CPU again (`false`,
+/// the default). The portable path uses only IEEE `+ − × ÷ √`, one rounding per operation, as
+/// the wasm32 build does (which has no AVX path), so a native run with portable lanes gives
+/// the browser's results bit for bit; the AVX path's fused multiply-adds round differently.
+/// Process-wide: do not flip it while another thread steps a simulation whose bits matter.
+pub fn set_portable_lanes(on: bool) {
+    PORTABLE.store(on, std::sync::atomic::Ordering::Relaxed);
+}
+
 /// True when the CPU runs AVX and FMA instructions, detected once at run time. The hot stencil
 /// loops are compiled twice, for the baseline target and with AVX + FMA enabled. The AVX path
 /// accumulates the jet sums and the force scatter with fused multiply-adds, so its results differ
 /// from the portable path's in round-off (one rounding instead of two per term); on a given
 /// machine the path is fixed, and every result is bitwise the same for any thread count.
+/// [`set_portable_lanes`] turns the AVX path off for the whole process. (Its callers are
+/// x86-64 only.)
 #[inline]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 pub(crate) fn has_avx() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx") && std::arch::is_x86_feature_detected!("fma")
+        !PORTABLE.load(std::sync::atomic::Ordering::Relaxed)
+            && std::arch::is_x86_feature_detected!("avx")
+            && std::arch::is_x86_feature_detected!("fma")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {

@@ -37,6 +37,8 @@ pub mod resolve;
 pub mod schema;
 mod select;
 mod sheet;
+#[cfg(test)]
+mod web_mirror;
 
 // The items the commands use, at their old paths.
 pub use builtin::{find_scene, BUILTINS};

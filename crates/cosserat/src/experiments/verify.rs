@@ -308,7 +308,7 @@ pub fn run_all_with(levels: &Levels, mut on_case: impl FnMut(&Case)) -> Vec<Case
     runs.push(Box::new(|| pretensioned_membrane(&levels.plates)));
     runs.iter()
         .map(|run| {
-            let start = std::time::Instant::now();
+            let start = web_time::Instant::now();
             let mut c = run();
             c.wall_s = start.elapsed().as_secs_f64();
             on_case(&c);

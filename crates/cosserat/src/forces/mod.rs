@@ -475,7 +475,7 @@ impl InternalForces {
             return None;
         }
         // The thread choice is timed always (it is a speed decision, not a diagnostic).
-        let t0 = std::time::Instant::now();
+        let t0 = web_time::Instant::now();
         let jet = estimator.jet_prepare(positions, geometry)?;
         let (padded, degenerate) = geometry.jet_parts();
         diagnostics::record_duration(Stage::Geometry, t0.elapsed());

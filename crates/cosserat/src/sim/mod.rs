@@ -31,7 +31,7 @@ mod residual;
 mod stability;
 mod state;
 
-use std::time::Instant;
+use web_time::Instant;
 
 use crate::diagnostics::{self, vec_bytes, StageTimings};
 use crate::forces::{ForceScheme, InternalEnergy, InternalForces, VertexStress};

@@ -2,7 +2,8 @@
 //! kernel over each block and the interleaved faces (see the module above for why every F_j
 //! receives its terms in one fixed order).
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
+use web_time::Instant;
 
 use super::kernel::variational_stress;
 use super::membrane::faces_into;
