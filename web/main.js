@@ -116,8 +116,8 @@ function applyMaterial() {
   syncMaterial();
 }
 
-// Colour values in [0, 1] (NaN stays NaN) over a range that grows at once and shrinks slowly,
-// so the colours do not flicker from frame to frame.
+// Colour values in [0, 1] (NaN stays NaN) over a range that grows at once and shrinks by 10 %
+// of the gap a frame, so the colours do not flicker from frame to frame.
 function colours(values) {
   let lo = Infinity, hi = -Infinity;
   for (const x of values) {
@@ -126,7 +126,7 @@ function colours(values) {
   if (ui.field !== 'height') lo = 0;
   if (!Number.isFinite(hi)) { lo = 0; hi = 1; }
   const [plo, phi] = ui.range;
-  ui.range = [Math.min(lo, plo + 0.02 * (lo - plo)), Math.max(hi, phi + 0.02 * (hi - phi))];
+  ui.range = [Math.min(lo, plo + 0.1 * (lo - plo)), Math.max(hi, phi + 0.1 * (hi - phi))];
   const [a, b] = ui.range;
   const span = b - a > 1e-300 ? b - a : 1;
   const out = new Float32Array(values.length);
@@ -208,8 +208,8 @@ function canvasXY(ev) {
   return [ev.clientX - r.left, ev.clientY - r.top];
 }
 
-// The free vertex under canvas pixel (x, y): among those projecting within 16 px, the nearest
-// to the eye; null when none.
+// The vertex under canvas pixel (x, y): the one projecting nearest to it, within 16 px (the
+// nearer to the eye on a tie); null when none.
 function pick(x, y) {
   const pos = ui.sim.positions();
   let best = null;
@@ -217,8 +217,7 @@ function pick(x, y) {
     const s = ui.renderer.project([pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]]);
     if (!s) continue;
     const d = Math.hypot(s.x - x, s.y - y);
-    if (d < 16 && (best === null || s.depth < best.depth - 1e-4
-      || (Math.abs(s.depth - best.depth) <= 1e-4 && d < best.d))) {
+    if (d < 16 && (best === null || d < best.d || (d === best.d && s.depth < best.depth))) {
       best = { i, depth: s.depth, d };
     }
   }
@@ -311,7 +310,7 @@ async function main() {
   $('field').value = ui.field;
   for (const id of Object.keys(SLIDERS)) {
     const s = SLIDERS[id];
-    Object.assign($(id), { min: s.min, max: s.max, step: 0.05 });
+    Object.assign($(id), { min: s.min, max: s.max, step: 'any' });
     $(id).addEventListener('input', () => {
       $(`${id}Out`).textContent = fmt(sliderValue(id), s.unit);
     });

@@ -40,21 +40,22 @@ fn a_drag_pulls_the_grabbed_vertex_to_the_target_and_release_stops_it() {
     let mut dragged = free.clone();
     let rest = dragged.sim().state().positions[v];
     assert!((rest - Point3::new(0.25, 0.5, 0.0)).norm() < 1e-12);
-    let target = rest + cosserat::Vec3::new(0.0, 0.0, 0.1);
+    // Down, against the centre pull (which lifts this vertex by about 10 cm in 400 steps).
+    let target = rest + cosserat::Vec3::new(0.0, 0.0, -0.1);
     assert!(dragged.grab(v, target).unwrap());
     assert!(dragged.dragging());
     free.step(400).unwrap();
     dragged.step(400).unwrap();
     let z = |c: &Core| c.sim().state().positions[v].z;
-    // The spring closes most of the gap: within 2 cm of the 10 cm target, the drag-free run
-    // far below it (the centre pull lifts this vertex only a little).
+    // The spring closes most of the gap: within 2 cm of the target 10 cm below the sheet,
+    // while the drag-free run goes up.
     assert!(
-        (z(&dragged) - 0.1).abs() < 0.02,
+        (z(&dragged) + 0.1).abs() < 0.02,
         "dragged z = {}, drag-free z = {}",
         z(&dragged),
         z(&free)
     );
-    assert!(z(&free) < 0.05, "drag-free z = {}", z(&free));
+    assert!(z(&free) > 0.0, "drag-free z = {}", z(&free));
     // Released: the drag load is dormant again, and both runs now step alike (the dragged one
     // from its own state): the same number of steps, no drag force.
     dragged.release().unwrap();
@@ -144,11 +145,18 @@ fn a_fabric_preset_runs_and_unknown_names_are_typed_errors() {
 fn fields_have_one_value_per_vertex_and_start_at_rest() {
     let c = Core::new("stretch-release", Some(8)).unwrap();
     let n = c.sim().n_vertices();
+    // At rest: no speed, no displacement, a flat sheet at z = 0 (exactly); energy densities of
+    // round-off strains only: W ≤ ζ ε² with ε ≤ 1e-14 (ζ = 0.1 N/m), measured about 1e-33 J/m².
+    let zeta = c.sim().material().stretch;
     for f in FIELDS {
         let v = c.field(f).unwrap();
         assert_eq!(v.len(), n, "{f}");
-        // At rest: no energy, no speed, no displacement, a flat sheet at z = 0.
-        assert!(v.iter().all(|x| *x == 0.0), "{f}: {v:?}");
+        let bound = if ["energy", "stretch", "bend"].contains(&f) {
+            zeta * 1e-28
+        } else {
+            0.0
+        };
+        assert!(v.iter().all(|x| x.abs() <= bound), "{f}: {v:?}");
     }
     assert!(matches!(
         c.field("colour"),
