@@ -168,9 +168,12 @@ enum Plane {
     Xz,
 }
 
+/// A laid-out sheet: mesh, triangles, (u, v) of each vertex (m).
+type Sheet = (Mesh, Vec<[u32; 3]>, Vec<Vec2>);
+
 /// The (u, v) coordinates of `g` laid into `plane` (the CLI's `sheet::place`, origin 0), the
 /// mesh and its global chart.
-fn place(g: GeneratedMesh, plane: Plane) -> Result<(Mesh, Vec<[u32; 3]>, Vec<Vec2>), WebError> {
+fn place(g: GeneratedMesh, plane: Plane) -> Result<Sheet, WebError> {
     let coords = g
         .material
         .clone()
