@@ -31,7 +31,7 @@ echo "== native reference: $STEPS steps of stretch-release"
 # The test profile: after `cargo test --workspace` the example is already built.
 cargo build --profile test --workspace --examples
 read -r steps native_hash native_dt < <(target/debug/examples/native_hash stretch-release "$STEPS") || true
-if [ -z "${native_hash:-}" ] || [ "$steps" != "$STEPS" ]; then
+if [ -z "${native_hash:-}" ] || [ "${steps:-}" != "$STEPS" ]; then
   echo "web/test.sh: the native reference run failed (see above)" >&2
   exit 1
 fi
