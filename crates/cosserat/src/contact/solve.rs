@@ -100,8 +100,6 @@ struct FrictionTerm {
     normal: Vec3,
     /// x_n + h v_c: the collider point the vertex is dragged along with.
     anchor: Point3,
-    /// h v_c (m): the collider's displacement there over the step.
-    drag: Vec3,
 }
 
 /// The contact model of one simulation (made from [`ContactOptions`] and the mesh).
@@ -273,7 +271,6 @@ impl ContactModel {
                     scale: mu * lambda,
                     normal: p.normal,
                     anchor: x + vc * h,
-                    drag: vc * h,
                 });
             }
         }
@@ -282,48 +279,6 @@ impl ContactModel {
     /// The barrier part of C at the last evaluation (J; friction excluded).
     pub fn barrier_energy(&self) -> Real {
         self.barrier_energy
-    }
-
-    /// The barrier energy of the colliders alone at positions x and time t (J; ∞ inside).
-    pub fn collider_energy_at(&self, x: &[Point3], t: Real) -> Real {
-        let mut e = 0.0;
-        for col in &self.options.colliders {
-            for p in x {
-                let g = col.proximity(p, t).distance - col.thickness;
-                if g < self.g_hat {
-                    e += self.kappa * barrier::value(g, self.g_hat);
-                }
-            }
-        }
-        e
-    }
-
-    /// Whether any collider moves.
-    pub fn has_moving_colliders(&self) -> bool {
-        self.options
-            .colliders
-            .iter()
-            .any(|c| c.motion != super::Motion::Static)
-    }
-
-    /// The work (J) the colliders' motion does on the cloth through friction over the step,
-    /// Σ F_i · h v_c with the friction forces F_i = −∇D at x (the rest of F · Δx is
-    /// dissipated).
-    pub fn friction_drag_work(&self, x: &[Point3]) -> Real {
-        let eps = self.epsilon;
-        let mut w = 0.0;
-        for f in &self.friction {
-            let u = x[f.vertex as usize] - f.anchor;
-            let ut = u - f.normal * u.dot(&f.normal);
-            let y = ut.norm();
-            let f1y = if y < eps {
-                2.0 / eps - y / (eps * eps)
-            } else {
-                1.0 / y
-            };
-            w -= (ut * (f.scale * f1y)).dot(&f.drag);
-        }
-        w
     }
 
     /// Per vertex: whether it slid faster than [`STICK_SPEED`] over the last step.

@@ -472,7 +472,7 @@ impl Simulation {
                 model.set_sliding(&c.sliding);
             }
         }
-        self.contact_barrier_now();
+        self.contact_refresh();
         let energy: InternalEnergy = self.evaluate_internal();
         self.evaluated = c.evaluated.then_some(energy);
         Ok(())

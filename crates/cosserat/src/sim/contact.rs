@@ -92,11 +92,11 @@ impl Simulation {
         self.contact.is_some() && self.integrator != super::Integrator::Explicit
     }
 
-    /// The barrier energy at the current positions and time (J; 0 for the explicit
-    /// integrator), recorded in the model for the energy guard.
-    pub(in crate::sim) fn contact_barrier_now(&mut self) -> Real {
+    /// Re-evaluates the contact terms at the current positions and time (their active set, as
+    /// the last solve left it; a restored checkpoint calls it).
+    pub(in crate::sim) fn contact_refresh(&mut self) {
         if !self.contact_has_barrier() {
-            return 0.0;
+            return;
         }
         let fixed: Vec<bool> = self.pinned.iter().map(Option::is_some).collect();
         let time = self.state.time;
@@ -104,7 +104,25 @@ impl Simulation {
         model.prepare(time);
         let mut scratch = vec![Vec3::zeros(); fixed.len()];
         model.energy_gradient(&self.state.positions, &fixed, &mut scratch);
-        model.barrier_energy()
+    }
+
+    /// The work (J) of the contact forces F_c = −∇C at the current positions over the
+    /// displacement from `start` (free vertices; 0 for the explicit integrator, whose response
+    /// accounts for itself).
+    pub(in crate::sim) fn contact_work(&mut self, start: &[Point3]) -> Real {
+        if !self.contact_has_barrier() {
+            return 0.0;
+        }
+        let fixed: Vec<bool> = self.pinned.iter().map(Option::is_some).collect();
+        let model = self.contact.as_mut().expect("checked");
+        let mut gradient = vec![Vec3::zeros(); fixed.len()];
+        model.energy_gradient(&self.state.positions, &fixed, &mut gradient);
+        gradient
+            .iter()
+            .zip(&self.state.positions)
+            .zip(start)
+            .map(|((g, x), x0)| -g.dot(&(x - x0)))
+            .sum()
     }
 
     /// Sets up contact for a solve at time `t1` and moves the free vertices of the current

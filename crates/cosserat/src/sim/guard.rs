@@ -160,12 +160,7 @@ impl Simulation {
         }
         // Gravity potential relative to the first step's (its datum is arbitrary).
         let gravity = gravity - *self.guard.gravity_datum.get_or_insert(gravity);
-        // The contact barrier is part of the potential energy (implicit and static integrators).
-        let contact = match (&self.contact, self.contact_has_barrier()) {
-            (Some(c), true) => c.barrier_energy(),
-            _ => 0.0,
-        };
-        let total = kinetic + e.internal.total() + gravity + contact;
+        let total = kinetic + e.internal.total() + gravity;
         if !total.is_finite() {
             // An energy that overflowed (finite positions, forces of huge magnitude): report
             // it as non-finite, naming the vertex with the largest energy density.

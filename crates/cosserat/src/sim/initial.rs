@@ -111,7 +111,6 @@ impl Simulation {
             self.evaluate_internal();
             return Err(e);
         }
-        self.contact_barrier_now();
         self.evaluate_internal();
         Ok(())
     }

@@ -363,7 +363,6 @@ impl Simulation {
                 c.set_stiffness(kappa);
             }
             sim.check_contact_start()?;
-            sim.contact_barrier_now();
         }
         sim.evaluate_internal();
         Ok(sim)
@@ -697,13 +696,12 @@ impl Simulation {
             }
             speed2 = speed2.max(v.norm_squared());
         }
-        // Moving colliders work on the cloth: through the barrier, C(x, t₁) − C(x, t₀) at the
-        // new positions, and through friction, F · h v_c.
-        if let Some(c) = self.contact.as_ref().filter(|c| c.has_moving_colliders()) {
-            let x = &self.state.positions;
-            work +=
-                c.collider_energy_at(x, t1) - c.collider_energy_at(x, t0) + c.friction_drag_work(x);
-        }
+        // Contact forces are loads on the cloth for the energy budget: their work over the
+        // step at the end state, F_c(x_{n+1}) · Δx (as backward Euler takes them), which covers
+        // moving colliders and friction.
+        let start = std::mem::take(&mut self.backup.0);
+        work += self.contact_work(&start);
+        self.backup.0 = start;
         if let Some(b) = self.guard.budget.as_mut() {
             *b += work - pin_dot;
         }
