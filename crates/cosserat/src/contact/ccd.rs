@@ -165,6 +165,9 @@ mod tests {
         let a = point_toi(&x, &Vec3::new(0.0, 0.0, -1.0), gap);
         let z = 0.5 - a;
         assert!(z > 0.6e-3, "z = {z}");
-        assert!(a > 0.49, "α = {a}");
+        // The first advance covers (1 − s) of the starting gap g₀ = 0.4994 m; the next one would
+        // end below s g₀, so it stops there.
+        let g0 = 0.5 - 0.6e-3;
+        assert!((a - (1.0 - SEPARATION) * g0).abs() < 1e-12, "α = {a}");
     }
 }
