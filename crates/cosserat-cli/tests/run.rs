@@ -1297,6 +1297,7 @@ center = [0.5, 0.5]
 [time]
 dt = 0.0005
 duration = 0.002
+integrator = "implicit"
 [output]
 every = 1
 frames = "none"

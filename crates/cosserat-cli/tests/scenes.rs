@@ -674,7 +674,7 @@ fn colliders_and_contact_resolve_onto_the_contact_options() {
          keyframes = [{{ time = 0.0 }}, {{ time = 1.0, position = [-5.0, 0.0, 1.0], rotation = {{ euler = [0.0, 90.0, 0.0] }} }}]\n\
          [[colliders]]\nshape = \"mesh\"\nfile = \"cube.obj\"\nscale = 0.5\ncenter = [0.0, 5.0, 0.0]\n\
          [[colliders]]\nshape = \"plane\"\n\
-         [contact]\nself = true\nfriction = 0.2\n"
+         [contact]\nself = true\nfriction = 0.2\n[time]\nintegrator = \"implicit\"\n"
     );
     let r = resolve_in(dir, &text);
     let plan = r.contact.as_ref().expect("a contact plan");
@@ -804,7 +804,7 @@ fn bad_colliders_name_their_key_and_the_fix() {
 fn a_start_in_intersection_or_inside_a_collider_is_refused() {
     // The right half folded back over the left and tilted through it along v = 0.5.
     let fold = format!(
-        "{GRID}[initial]\nposition = [\"0.5 - abs(x - 0.5)\", \"y\", \"max(0, x - 0.5) * (y - 0.5) * 2\"]\n[contact]\nself = true\n"
+        "{GRID}[initial]\nposition = [\"0.5 - abs(x - 0.5)\", \"y\", \"max(0, x - 0.5) * (y - 0.5) * 2\"]\n[contact]\nself = true\n[time]\nintegrator = \"implicit\"\n"
     );
     let (kind, path, msg) = reject(&fold);
     assert_eq!((kind, path.as_str()), (SceneErrorKind::Invalid, "mesh"));

@@ -189,6 +189,12 @@ impl SceneFile {
         // A copy for the error message of a rest state that cannot be built (which names the
         // vertex's neighbours).
         let kept = mesh.clone();
+        // Contact trouble at the start is named by the scene's own check (the intersecting
+        // triangle pair, the vertex inside a collider) before the library refuses it.
+        if !contact.is_empty() {
+            let start = initial.as_ref().map_or(&mesh.positions, |(p, _)| p);
+            super::contact::check_start(start, &faces, &contact, 0.0)?;
+        }
         let mut sim = Simulation::try_new(mesh, material, pins, loads, &options)
             .map_err(|e| setup_error(&e, &self.material, Some(&kept)))?;
         drop(kept);
