@@ -87,7 +87,7 @@ impl Simulation {
         sum / count.max(1) as Real + self.material.stretch
     }
 
-    /// Whether the contact barrier is part of the energy (implicit and static integrators).
+    /// Whether the contact barrier is in the solved potential (implicit and static integrators).
     pub(in crate::sim) fn contact_has_barrier(&self) -> bool {
         self.contact.is_some() && self.integrator != super::Integrator::Explicit
     }
