@@ -1329,3 +1329,110 @@ gif = false
     assert_eq!(d["folds"], 4, "{d}");
     assert!((num(d, "specimen_area") - 1.0).abs() < 1e-12);
 }
+
+/// A moving collider in the pictures and in `animation.glb`: the sphere's node holds its
+/// body-frame mesh (every vertex at its radius) and translation and rotation channels at the
+/// frame times whose last key is the collider's pose at the last frame's time, c₀ + v t; the
+/// PNG frames show it (shades of the sphere colour, which the same run without the collider
+/// does not have).
+#[test]
+fn a_moving_collider_is_drawn_and_animated_in_the_gltf() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let scene = |collider: &str| {
+        format!(
+            r#"name = "moving"
+[mesh]
+generator = "grid"
+segments = 4
+[material]
+density = 0.1
+damping = 0.5
+[[pins]]
+select = "boundary"
+{collider}
+[time]
+dt = 1e-3
+duration = 0.02
+[output]
+every = 10
+width = 96
+height = 72
+frames = "none"
+gif = false
+"#
+        )
+    };
+    let sphere = r#"[[colliders]]
+shape = "sphere"
+center = [0.5, 0.5, -0.5]
+radius = 0.3
+velocity = [2.0, 0.0, -1.0]"#;
+    let o = run_scene_text(dir, "moving.toml", &scene(sphere), &["--out", "out", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run_scene_text(dir, "still.toml", &scene(""), &["--out", "bare", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.join("out");
+    let bytes = std::fs::read(out.join("animation.glb")).unwrap();
+    let g = gltf::Gltf::from_slice(&bytes).expect("a valid GLB");
+    let blob = g.blob.as_deref().unwrap();
+    let node = g
+        .nodes()
+        .find(|n| n.name() == Some("collider 0 (sphere)"))
+        .expect("the sphere's node");
+    let prim = node.mesh().unwrap().primitives().next().unwrap();
+    for p in prim.reader(|_| Some(blob)).read_positions().unwrap() {
+        let r = p.iter().map(|c| f64::from(*c).powi(2)).sum::<f64>().sqrt();
+        assert!((r - 0.3).abs() < 1e-6, "body-frame vertex at radius {r}");
+    }
+    let (header, rows) = metrics(&out);
+    let t = header.iter().position(|h| h == "time").unwrap();
+    let last = rows.last().unwrap()[t];
+    assert_eq!(rows.len(), 3);
+    let anim = g.animations().next().unwrap();
+    let mut seen = 0;
+    for ch in anim
+        .channels()
+        .filter(|c| c.target().node().index() == node.index())
+    {
+        let rd = ch.reader(|_| Some(blob));
+        let times: Vec<f32> = rd.read_inputs().unwrap().collect();
+        assert_eq!(*times.last().unwrap(), last as f32);
+        match rd.read_outputs().unwrap() {
+            gltf::animation::util::ReadOutputs::Translations(it) => {
+                let keys: Vec<[f32; 3]> = it.collect();
+                // c(t) = c₀ + v t in the project's axes, written as glTF's (x, z, −y).
+                let c = [0.5 + 2.0 * last, 0.5, -0.5 - 1.0 * last];
+                assert_eq!(keys.len(), 3);
+                assert_eq!(keys[2], [c[0] as f32, c[2] as f32, -c[1] as f32]);
+                assert_eq!(keys[0], [0.5, -0.5, -0.5]);
+                seen += 1;
+            }
+            gltf::animation::util::ReadOutputs::Rotations(it) => {
+                let keys: Vec<[f32; 4]> = it.into_f32().collect();
+                assert!(keys.iter().all(|q| *q == [0.0, 0.0, 0.0, 1.0]), "{keys:?}");
+                seen += 1;
+            }
+            _ => panic!("unexpected channel on the sphere"),
+        }
+    }
+    assert_eq!(seen, 2);
+    // The pictures: shades of the sphere's colour with it, none without.
+    let sphere_pixels = |folder: &str| {
+        let img = image::open(dir.join(folder).join("png/frame_00002.png"))
+            .unwrap()
+            .to_rgb8();
+        img.pixels()
+            .filter(|p| {
+                let k = f64::from(p.0[0]) / 204.0;
+                k > 0.1
+                    && (f64::from(p.0[1]) - 92.0 * k).abs() <= 2.5
+                    && (f64::from(p.0[2]) - 64.0 * k).abs() <= 2.5
+            })
+            .count()
+    };
+    // The ball is under the sheet (its top 20 cm below), half hidden by the sheet and half
+    // under the display floor: 92 of the 96 × 72 pixels show it when this test was written.
+    let (with, without) = (sphere_pixels("out"), sphere_pixels("bare"));
+    assert!(with > 40 && without == 0, "{with} vs {without}");
+}

@@ -29,6 +29,7 @@ use cosserat::mesh::quality::quality;
 use cosserat::sim::{Energies, Integrator, NewtonOptions, Simulation};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use crate::output::bodies::SceneBodies;
 use crate::output::gltf;
 use crate::output::meshio::{write_obj, write_ply, PlyOptions};
 use crate::output::plot::{save_line_plot, PlotOptions, Series};
@@ -984,7 +985,21 @@ fn all_points(snaps: &[Snapshot]) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// Renders the PNG frames and the GIF; returns the number of PNGs written.
+/// The ground drawn: none seen from straight above (`from_top`); else the scene's ground plane
+/// (a static +z plane collider) or, without one, a display floor just under the lowest framed
+/// point (not a collider: for depth).
+fn ground_of(from_top: bool, bodies: &SceneBodies, framed: &[[f64; 3]]) -> Option<f64> {
+    if from_top {
+        None
+    } else {
+        bodies
+            .ground()
+            .or_else(|| Decor::floor_under(framed).ground)
+    }
+}
+
+/// Renders the PNG frames and the GIF, the colliders in `bodies` drawn at each frame's time;
+/// returns the number of PNGs written.
 fn render_all(
     resolved_name: &str,
     plan: &OutputPlan,
@@ -992,30 +1007,34 @@ fn render_all(
     faces: &[[u32; 3]],
     snaps: &[Snapshot],
     folder: &RunFolder,
+    bodies: &SceneBodies,
 ) -> Result<usize> {
     let style = field_style(plan.field, snaps, plan.range);
-    let fixed_points = all_points(snaps);
+    let times: Vec<f64> = snaps.iter().map(|s| s.time).collect();
+    let fixed_points = bodies.framing(&all_points(snaps), &times);
     let fixed_cam = camera(plan.view, plan.view_dir, &fixed_points);
     let delay = ((100.0 * plan.every as f64 * dt).round() as u16).clamp(3, 50);
     let mut gif = plan.gif.then(|| GifWriter::new(folder.gif_path(), delay));
     let mut pngs = 0;
-    // A floor under the lowest point of the run (not a collider: for depth), except seen from
-    // straight above.
-    let decor = if plan.view == View::Top && plan.view_dir.is_none() {
-        Decor::default()
-    } else {
-        Decor::floor_under(&fixed_points)
-    };
+    let ground = ground_of(
+        plan.view == View::Top && plan.view_dir.is_none(),
+        bodies,
+        &fixed_points,
+    );
     for (k, s) in snaps.iter().enumerate() {
         let cam = if plan.follow {
-            camera(plan.view, plan.view_dir, &s.positions)
+            camera(
+                plan.view,
+                plan.view_dir,
+                &bodies.framing(&s.positions, &[s.time]),
+            )
         } else {
             fixed_cam
         };
         let mut opts = RenderOptions::sized(plan.width, plan.height)
             .with_title(format!("{resolved_name}   t = {:.3} s", s.time));
         opts.wireframe = plan.wireframe;
-        opts.decor.clone_from(&decor);
+        opts.decor = bodies.decor_at(s.time, ground);
         let field = style.as_ref().map(|st| (s.field.as_slice(), st));
         let img = render_mesh(&s.positions, faces, field, &cam, &opts);
         if plan.png {
@@ -1431,6 +1450,14 @@ fn undo_last_step(
     }
 }
 
+/// The colliders of the run's scene as drawable bodies ([`SceneBodies`]; none without contact),
+/// the plane patches sized to the recorded frames.
+fn scene_bodies(rec: &Recorder<'_>) -> SceneBodies {
+    rec.contact.as_ref().map_or_else(SceneBodies::default, |c| {
+        SceneBodies::new(c.colliders(), &all_points(&rec.snapshots))
+    })
+}
+
 /// The PNG frames, the GIF and the metric plots of a finished run, when `plan` asks for
 /// pictures; returns the number of PNG frames written. The first failure goes to `error`
 /// unless it already holds one.
@@ -1446,7 +1473,8 @@ fn render_outputs(
         return 0;
     }
     let mut pngs = 0;
-    match render_all(name, plan, dt, faces, &rec.snapshots, rec.folder) {
+    let bodies = scene_bodies(rec);
+    match render_all(name, plan, dt, faces, &rec.snapshots, rec.folder, &bodies) {
         Ok(n) => pngs = n,
         Err(e) => {
             error.get_or_insert_with(|| format!("rendering: {e:#}"));
@@ -1480,13 +1508,18 @@ fn write_gltf(
             field: style.is_some().then_some(s.field.as_slice()),
         })
         .collect();
+    let bodies = scene_bodies(rec);
+    let times: Vec<f64> = rec.snapshots.iter().map(|s| s.time).collect();
+    let framed = bodies.framing(&all_points(&rec.snapshots), &times);
+    // The glTF has a ground whatever the pictures' view (a viewer orbits).
+    let decor = bodies.decor_at(times[0], ground_of(false, &bodies, &framed));
     let anim = gltf::Animation {
         name,
         faces,
         frames: &frames,
         style: style.as_ref(),
-        decor: &Decor::default(),
-        body_frames: &[],
+        decor: &decor,
+        body_poses: &bodies.poses(&times),
     };
     if let Err(e) = gltf::write_glb(&rec.folder.root.join("animation.glb"), &anim) {
         error.get_or_insert_with(|| format!("{e:#}"));

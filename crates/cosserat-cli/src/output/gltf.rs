@@ -9,13 +9,17 @@
 //!   plays the run at its simulated speed and blends linearly between output frames;
 //! - `COLOR_0` (linear RGB) is the field's colour map at the *last* frame (core glTF morphs only
 //!   positions, normals and tangents, so a per-frame colour cannot be animated);
-//! - each [`Body`](super::render::Body) of the [`Decor`]: a mesh of its own, animated the same way when it has a pose
-//!   per frame, written once otherwise; the ground (`Decor::ground`) as a square under the scene;
+//! - each [`Body`](super::render::Body) of the [`Decor`]: a node of its own holding the body's
+//!   mesh in its body frame, placed by the node's translation and rotation (the body's
+//!   [`Pose`]); a body with a pose per frame gets translation and rotation channels (LINEAR:
+//!   glTF interpolates the rotation by slerp) at the frame times; the ground (`Decor::ground`)
+//!   as a square under the scene;
 //! - double-sided materials (metallic 0, roughness 0.9).
 //!
 //! Axes: this project is +z up (gravity along −z); glTF is +y up. Every point (x, y, z) is
 //! written as (x, z, −y) (a rotation by −90° about x, so handedness is kept), and Blender's
-//! importer turns it back to (x, y, z): the sheet stands as it does in the simulation.
+//! importer turns it back to (x, y, z): the sheet stands as it does in the simulation. A
+//! rotation quaternion (x, y, z, w) becomes (x, z, −y, w) (its axis turned the same way).
 //!
 //! The document is built with `gltf-json` (re-exported as `gltf::json`) and framed into the GLB
 //! container (header, JSON chunk padded with spaces, BIN chunk padded with zeros) by
@@ -31,7 +35,7 @@ use json::validation::{Checked::Valid, USize64};
 use thiserror::Error;
 
 use super::atomic::write_atomic_bytes;
-use super::render::{Decor, FieldStyle};
+use super::render::{Decor, FieldStyle, Pose};
 
 /// One output frame of the sheet.
 #[derive(Clone, Copy, Debug)]
@@ -55,11 +59,11 @@ pub struct Animation<'a> {
     pub frames: &'a [Frame<'a>],
     /// The field's colour style with its range fixed; `None`: no `COLOR_0`.
     pub style: Option<&'a FieldStyle>,
-    /// The ground and the bodies (bodies in their frame-0 pose).
+    /// The ground and the bodies (each placed by its `pose` when it has no per-frame poses).
     pub decor: &'a Decor,
-    /// Per body of `decor.bodies` (same order): its positions at every frame, or empty for a
-    /// body that does not move. Missing entries count as empty.
-    pub body_frames: &'a [Vec<Vec<[f64; 3]>>],
+    /// Per body of `decor.bodies` (same order): its pose at every frame, or empty for a body
+    /// that does not move. Missing entries count as empty.
+    pub body_poses: &'a [Vec<Pose>],
 }
 
 /// Why an animation cannot be written.
@@ -68,7 +72,7 @@ pub enum GltfError {
     /// No frame to write.
     #[error("glTF export: the run has no frame; write at least frame 0")]
     NoFrames,
-    /// A frame or body pose has the wrong number of vertices.
+    /// A frame or body has the wrong number of vertices.
     #[error("glTF export: {what} has {got} vertices, expected {expected}")]
     VertexCount {
         /// Which frame or body.
@@ -88,7 +92,7 @@ pub enum GltfError {
         /// The number of frames.
         frames: usize,
     },
-    /// A non-finite or out-of-f32-range number.
+    /// A non-finite or out-of-f32-range number (a position, or a body's pose).
     #[error("glTF export: {what}, vertex {vertex}: {value} is not a finite f32 coordinate; the frame is not written as good")]
     NonFinite {
         /// Which frame or body.
@@ -129,6 +133,38 @@ pub enum GltfError {
 #[must_use]
 pub fn to_gltf_axes(p: [f64; 3]) -> [f32; 3] {
     [p[0] as f32, p[2] as f32, -p[1] as f32]
+}
+
+/// The project's rotation quaternion (x, y, z, w), +z up, in glTF's +y-up axes: (x, z, −y, w)
+/// (the rotation's axis turned like a point by [`to_gltf_axes`], its angle kept), renormalised
+/// in f64 before rounding to f32 (the validator wants unit quaternions).
+#[must_use]
+pub fn quaternion_to_gltf_axes(q: [f64; 4]) -> [f32; 4] {
+    let len = q.iter().map(|c| c * c).sum::<f64>().sqrt();
+    let q = q.map(|c| c / len);
+    [q[0] as f32, q[2] as f32, -q[1] as f32, q[3] as f32]
+}
+
+/// A body's pose in glTF axes: (translation, rotation), checked finite in f32 (a zero or
+/// non-finite quaternion is refused).
+fn checked_pose(what: &str, pose: &Pose) -> Result<([f32; 3], [f32; 4]), GltfError> {
+    let t = to_gltf_axes(pose.translation);
+    let r = quaternion_to_gltf_axes(pose.rotation);
+    let bad = pose
+        .translation
+        .iter()
+        .chain(&pose.rotation)
+        .copied()
+        .find(|c| !c.is_finite())
+        .or_else(|| (!t.iter().chain(&r).all(|c| c.is_finite())).then_some(f64::NAN));
+    match bad {
+        Some(value) => Err(GltfError::NonFinite {
+            what: format!("{what} (its pose)"),
+            vertex: 0,
+            value,
+        }),
+        None => Ok((t, r)),
+    }
 }
 
 /// The sRGB byte `c` as linear intensity in [0, 1] (IEC 61966-2-1: c/12.92 below 0.04045,
@@ -463,17 +499,20 @@ pub fn glb_bytes(anim: &Animation<'_>) -> Result<Vec<u8>, GltfError> {
         cloth_material,
     );
     let mut nodes = vec![cloth];
-    let mut animated = vec![(cloth, targets)];
+    let animated = [(cloth, targets)];
     // Every point of every frame, for the ground square.
     let mut extent: Vec<[f64; 3]> = anim
         .frames
         .iter()
         .flat_map(|f| f.positions.iter().copied())
         .collect();
+    let mut tracks = Vec::new();
     for (i, body) in anim.decor.bodies.iter().enumerate() {
         let m = body.positions.len();
-        checked_tris(&format!("body `{}`", body.name), &body.triangles, m)?;
-        let frames = anim.body_frames.get(i).map_or(&[][..], Vec::as_slice);
+        let what = format!("body `{}`", body.name);
+        checked_tris(&what, &body.triangles, m)?;
+        let local = checked(&what, &body.positions, m)?;
+        let frames = anim.body_poses.get(i).map_or(&[][..], Vec::as_slice);
         if !frames.is_empty() && frames.len() != anim.frames.len() {
             return Err(GltfError::PoseCount {
                 body: body.name.clone(),
@@ -481,36 +520,44 @@ pub fn glb_bytes(anim: &Animation<'_>) -> Result<Vec<u8>, GltfError> {
                 frames: anim.frames.len(),
             });
         }
-        let source: Vec<&[[f64; 3]]> = if frames.is_empty() {
-            vec![&body.positions]
+        let poses: Vec<([f32; 3], [f32; 4])> = if frames.is_empty() {
+            vec![checked_pose(&what, &body.pose)?]
         } else {
-            frames.iter().map(Vec::as_slice).collect()
+            frames
+                .iter()
+                .enumerate()
+                .map(|(k, p)| checked_pose(&format!("{what} at frame {k}"), p))
+                .collect::<Result<_, _>>()?
         };
-        let body_poses: Vec<Vec<[f32; 3]>> = source
-            .iter()
-            .enumerate()
-            .map(|(k, p)| checked(&format!("body `{}` pose {k}", body.name), p, m))
-            .collect::<Result<_, _>>()?;
-        extent.extend(source.iter().flat_map(|p| p.iter().copied()));
+        let placed: Vec<Pose> = if frames.is_empty() {
+            vec![body.pose]
+        } else {
+            frames.to_vec()
+        };
+        extent.extend(
+            placed
+                .iter()
+                .flat_map(|p| body.positions.iter().map(move |x| p.apply(*x))),
+        );
         let material = b.material(&body.name, body.color.map(srgb_to_linear));
-        let (node, t) = b.morphing_mesh(&body.name, &body.triangles, &body_poses, None, material);
+        let (node, _) = b.morphing_mesh(&body.name, &body.triangles, &[local], None, material);
+        let n = &mut b.root.nodes[node.value()];
+        n.translation = Some(poses[0].0);
+        n.rotation = Some(json::scene::UnitQuaternion(poses[0].1));
         nodes.push(node);
-        animated.push((node, t));
+        if poses.len() > 1 {
+            tracks.push((node, poses));
+        }
     }
     if let Some(g) = anim.decor.ground.filter(|g| g.is_finite()) {
         nodes.push(ground(&mut b, g, &extent)?);
     }
-    let channels_wanted = animated.iter().any(|(_, t)| *t > 0);
+    let channels_wanted = animated.iter().any(|(_, t)| *t > 0) || !tracks.is_empty();
     if channels_wanted {
         let input = b.floats(&times, 1, json::accessor::Type::Scalar, true, None);
         let mut samplers = Vec::new();
         let mut channels = Vec::new();
-        for (node, t) in animated.into_iter().filter(|(_, t)| *t > 0) {
-            // Key k: target k − 1 at weight 1 (frame 0: all weights 0).
-            let weights: Vec<f32> = (0..times.len())
-                .flat_map(|k| (0..t).map(move |j| if j + 1 == k { 1.0 } else { 0.0 }))
-                .collect();
-            let output = b.floats(&weights, 1, json::accessor::Type::Scalar, false, None);
+        let mut channel = |node, output, path| {
             samplers.push(json::animation::Sampler {
                 extensions: None,
                 extras: Default::default(),
@@ -524,11 +571,27 @@ pub fn glb_bytes(anim: &Animation<'_>) -> Result<Vec<u8>, GltfError> {
                     extensions: None,
                     extras: Default::default(),
                     node,
-                    path: Valid(json::animation::Property::MorphTargetWeights),
+                    path: Valid(path),
                 },
                 extensions: None,
                 extras: Default::default(),
             });
+        };
+        for (node, t) in animated.into_iter().filter(|(_, t)| *t > 0) {
+            // Key k: target k − 1 at weight 1 (frame 0: all weights 0).
+            let weights: Vec<f32> = (0..times.len())
+                .flat_map(|k| (0..t).map(move |j| if j + 1 == k { 1.0 } else { 0.0 }))
+                .collect();
+            let output = b.floats(&weights, 1, json::accessor::Type::Scalar, false, None);
+            channel(node, output, json::animation::Property::MorphTargetWeights);
+        }
+        for (node, poses) in &tracks {
+            let t: Vec<f32> = poses.iter().flat_map(|p| p.0).collect();
+            let output = b.floats(&t, 3, json::accessor::Type::Vec3, false, None);
+            channel(*node, output, json::animation::Property::Translation);
+            let r: Vec<f32> = poses.iter().flat_map(|p| p.1).collect();
+            let output = b.floats(&r, 4, json::accessor::Type::Vec4, false, None);
+            channel(*node, output, json::animation::Property::Rotation);
         }
         b.root.push(json::Animation {
             extensions: None,

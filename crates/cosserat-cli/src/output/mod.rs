@@ -1,6 +1,7 @@
 //! File outputs: atomic writes, mesh writers, figures and animation frames.
 
 pub mod atomic;
+pub mod bodies;
 pub mod gltf;
 pub mod meshio;
 pub mod plot;

@@ -41,7 +41,7 @@ use super::atomic::{persist, tmp_path, write_atomic};
 pub const FLAG_COLOR: [u8; 3] = [255, 0, 255];
 
 // ---------------------------------------------------------------------------------------------------
-// Small vector helpers (the CLI crate does not depend on nalgebra; three lines each are cheaper).
+// Small vector helpers (plain arrays, as the renderer's API takes them; three lines each).
 
 type V3 = [f64; 3];
 
@@ -434,17 +434,63 @@ pub fn format_ticks(values: &[f64]) -> Vec<String> {
 // ---------------------------------------------------------------------------------------------------
 // Scene decor: the ground and rigid bodies (colliders)
 
-/// A rigid body drawn beside the sheet (a collider): a triangle mesh in one pose.
+/// A rigid placement: the world point x = R X + c of the body point X, R the rotation of the
+/// unit quaternion `rotation` = (x, y, z, w) (w the scalar part; glTF's order), c =
+/// `translation` (m, +z up).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// Unit quaternion (x, y, z, w) of R.
+    pub rotation: [f64; 4],
+    /// Translation c (m).
+    pub translation: [f64; 3],
+}
+
+impl Default for Pose {
+    fn default() -> Self {
+        Self::IDENTITY
+    }
+}
+
+impl Pose {
+    /// R = I, c = 0.
+    pub const IDENTITY: Self = Self {
+        rotation: [0.0, 0.0, 0.0, 1.0],
+        translation: [0.0; 3],
+    };
+
+    /// x = R X + c (m), with R X = X + 2w (q × X) + 2 q × (q × X) for q = (x, y, z) the
+    /// quaternion's vector part (exact for a unit quaternion; the renderer takes it as given).
+    #[must_use]
+    pub fn apply(&self, p: [f64; 3]) -> [f64; 3] {
+        let [qx, qy, qz, w] = self.rotation;
+        let q = [qx, qy, qz];
+        let t = scale(cross(q, p), 2.0);
+        add(add(add(p, scale(t, w)), cross(q, t)), self.translation)
+    }
+}
+
+/// A rigid body drawn beside the sheet (a collider): a triangle mesh in its body frame, placed
+/// in the world by `pose`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Body {
     /// Name (the glTF node name).
     pub name: String,
-    /// Vertex positions, world space (m, +z up).
+    /// Vertex positions X in the body frame (m); the world positions are `pose.apply(X)`.
     pub positions: Vec<[f64; 3]>,
     /// Triangles as vertex indices, counter-clockwise seen from outside.
     pub triangles: Vec<[u32; 3]>,
     /// Surface colour (sRGB).
     pub color: [u8; 3],
+    /// Body → world placement (the glTF node's translation and rotation).
+    pub pose: Pose,
+}
+
+impl Body {
+    /// The vertex positions in the world, `pose.apply(X)` (m, +z up).
+    #[must_use]
+    pub fn world_positions(&self) -> Vec<[f64; 3]> {
+        self.positions.iter().map(|p| self.pose.apply(*p)).collect()
+    }
 }
 
 /// What is drawn around the sheet: a horizontal ground plane and rigid bodies.
@@ -832,7 +878,7 @@ pub fn render_mesh_with_stats(
     (img, stats)
 }
 
-/// The sheet with the `bodies` appended: positions, faces (body indices shifted past the
+/// The sheet with the `bodies` appended (placed by their poses): positions, faces (body indices shifted past the
 /// sheet's vertices; a body face with an index outside its body is made invalid) and the
 /// per-face solid colour (linear [0, 1]; `None` for the sheet's faces; empty without bodies).
 #[allow(clippy::type_complexity)]
@@ -855,7 +901,7 @@ fn with_bodies<'p>(
     for b in bodies {
         let base = pos.len() as u64;
         let n = b.positions.len() as u64;
-        pos.extend_from_slice(&b.positions);
+        pos.extend(b.world_positions());
         let color = srgb_to_unit(b.color);
         for t in &b.triangles {
             // An index outside the body points past every vertex: counted as invalid.
@@ -1072,6 +1118,30 @@ fn draw_ground(
         }
     }
     depth
+}
+
+/// The ray (origin, direction; not unit) through the centre of pixel (`px`, `py`) of a
+/// `width` × `height` render by `camera` whose plot area is the whole image (no title, no
+/// legend): the ray [`draw_ground`] intersects with the ground, for tests that need to know what
+/// a pixel shows.
+#[cfg(test)]
+pub(crate) fn pixel_ray(camera: &Camera, width: u32, height: u32, px: u32, py: u32) -> (V3, V3) {
+    let area = PlotArea {
+        x: 0,
+        y: 0,
+        w: width,
+        h: height,
+    };
+    let proj = Projector::new(camera, area);
+    let b = &proj.basis;
+    let xv = (f64::from(px) + 0.5 - proj.centre.0) / proj.scale;
+    let yv = -(f64::from(py) + 0.5 - proj.centre.1) / proj.scale;
+    let side = add(scale(b.right, xv), scale(b.up, yv));
+    if proj.perspective {
+        (b.eye, add(b.forward, side))
+    } else {
+        (add(b.eye, side), b.forward)
+    }
 }
 
 /// The field step of [`render_mesh_with_stats`]: the per-vertex parameter t ∈ [0, 1] of

@@ -48,6 +48,11 @@ impl ContactTrack {
         t
     }
 
+    /// The scene's colliders (scene order).
+    pub fn colliders(&self) -> &[cosserat::contact::Collider] {
+        &self.plan.options.colliders
+    }
+
     /// Audits the current state of `sim`.
     pub fn after_step(&mut self, sim: &Simulation) {
         let s = sim.state();

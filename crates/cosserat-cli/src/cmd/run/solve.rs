@@ -19,6 +19,7 @@ use clap::Args;
 use cosserat::sim::Energies;
 
 use super::{newton_options, render_all, set_gust_loads, ProbeTracker, Recorder};
+use crate::output::bodies::SceneBodies;
 use crate::output::run_folder::{metrics_csv, RunFolder, SolverRow};
 use crate::scenes::schema::IntegratorKind;
 use crate::scenes::{find_scene, parse_scene, FrameFormat, Overrides, Resolved};
@@ -86,6 +87,7 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         output: plan,
         gusts,
         probes,
+        contact,
         ..
     } = resolved;
     let options = *newton_options(sim.integrator()).expect("a static integrator");
@@ -119,7 +121,11 @@ pub fn run(args: &SolveArgs) -> Result<()> {
                 if plan.png {
                     let mut png_plan = plan.clone();
                     png_plan.gif = false;
-                    match render_all(&name, &png_plan, 0.0, &faces, &rec.snapshots, &folder) {
+                    let bodies = contact.as_ref().map_or_else(SceneBodies::default, |c| {
+                        SceneBodies::new(&c.options.colliders, &rec.snapshots[0].positions)
+                    });
+                    let snaps = &rec.snapshots;
+                    match render_all(&name, &png_plan, 0.0, &faces, snaps, &folder, &bodies) {
                         Ok(n) => pngs = n,
                         Err(e) => error = Some(format!("rendering: {e:#}")),
                     }

@@ -3,7 +3,7 @@
 //! body and ground are there.
 
 use super::*;
-use crate::output::render::{Body, ColorMap};
+use crate::output::render::{Body, ColorMap, Pose};
 
 /// A 3 × 3-vertex sheet (8 triangles) in the xy-plane, and `frames` poses of it: frame k lifted
 /// by z = 0.1 k x y and moved by 0.05 k along x.
@@ -30,15 +30,16 @@ fn sheet(frames: usize) -> (Vec<[u32; 3]>, Vec<Vec<[f64; 3]>>) {
     (tris, poses)
 }
 
-/// A unit octahedron (8 outward faces) centred at `c`, radius `r`: the test's sphere body.
+/// An octahedron (8 outward faces) of radius `r` about its body origin, placed at `c`: the
+/// test's sphere body.
 fn octahedron(c: [f64; 3], r: f64) -> Body {
     let positions = vec![
-        [c[0] + r, c[1], c[2]],
-        [c[0] - r, c[1], c[2]],
-        [c[0], c[1] + r, c[2]],
-        [c[0], c[1] - r, c[2]],
-        [c[0], c[1], c[2] + r],
-        [c[0], c[1], c[2] - r],
+        [r, 0.0, 0.0],
+        [-r, 0.0, 0.0],
+        [0.0, r, 0.0],
+        [0.0, -r, 0.0],
+        [0.0, 0.0, r],
+        [0.0, 0.0, -r],
     ];
     let triangles = vec![
         [0, 2, 4],
@@ -55,6 +56,10 @@ fn octahedron(c: [f64; 3], r: f64) -> Body {
         positions,
         triangles,
         color: [200, 60, 40],
+        pose: Pose {
+            translation: c,
+            ..Pose::IDENTITY
+        },
     }
 }
 
@@ -101,7 +106,7 @@ fn frames_read_back_equal_the_run_to_f32() {
         frames: &frames,
         style: Some(&style),
         decor: &decor,
-        body_frames: &[],
+        body_poses: &[],
     })
     .unwrap();
     assert_eq!(&bytes[0..4], b"glTF");
@@ -174,13 +179,14 @@ fn decor_body_and_ground_are_written() {
         })
         .collect();
     let ball = octahedron([0.5, 0.5, -0.3], 0.25);
-    // The ball rises by 0.1 per frame.
-    let moving: Vec<Vec<[f64; 3]>> = (0..3)
+    // The ball rises by 0.1 per frame and turns about z by 0.3 rad per frame.
+    let moving: Vec<Pose> = (0..3)
         .map(|k| {
-            ball.positions
-                .iter()
-                .map(|p| [p[0], p[1], p[2] + 0.1 * k as f64])
-                .collect()
+            let a = 0.15 * k as f64;
+            Pose {
+                rotation: [0.0, 0.0, a.sin(), a.cos()],
+                translation: [0.5, 0.5, -0.3 + 0.1 * k as f64],
+            }
         })
         .collect();
     let decor = Decor {
@@ -193,28 +199,57 @@ fn decor_body_and_ground_are_written() {
         frames: &frames,
         style: None,
         decor: &decor,
-        body_frames: std::slice::from_ref(&moving),
+        body_poses: std::slice::from_ref(&moving),
     })
     .unwrap();
     let g = ::gltf::Gltf::from_slice(&bytes).unwrap();
     let blob = g.blob.as_deref().unwrap();
     let names: Vec<&str> = g.nodes().filter_map(|n| n.name()).collect();
     assert_eq!(names, ["sheet", "ball", "ground"]);
-    let ball_mesh = g.nodes().nth(1).unwrap().mesh().unwrap();
+    let ball_node = g.nodes().nth(1).unwrap();
+    let ball_mesh = ball_node.mesh().unwrap();
+    // The mesh is the body frame's, once; the node is placed at frame 0's pose.
     let got = frames_of(&ball_mesh, blob);
-    for (k, pose) in moving.iter().enumerate() {
-        for (v, p) in pose.iter().enumerate() {
-            let want = to_gltf_axes(*p);
-            for c in 0..3 {
-                assert!(
-                    (got[k][v][c] - want[c]).abs() <= 4.0 * f32::EPSILON,
-                    "{k} {v} {c}"
-                );
+    assert_eq!(got.len(), 1);
+    for (v, p) in ball.positions.iter().enumerate() {
+        assert_eq!(got[0][v], to_gltf_axes(*p), "vertex {v}");
+    }
+    let (t, r, _) = ball_node.transform().decomposed();
+    assert_eq!(t, to_gltf_axes(moving[0].translation));
+    assert_eq!(r, quaternion_to_gltf_axes(moving[0].rotation));
+    // The ball's channels: translation and rotation at the frame times, each key the pose.
+    let anim = g.animations().next().unwrap();
+    let mut seen = 0;
+    for ch in anim.channels().filter(|c| c.target().node().index() == 1) {
+        let rd = ch.reader(|_| Some(blob));
+        let times: Vec<f32> = rd.read_inputs().unwrap().collect();
+        assert_eq!(times, [0.0, 0.1, 0.2].map(|t: f64| t as f32));
+        match rd.read_outputs().unwrap() {
+            ::gltf::animation::util::ReadOutputs::Translations(it) => {
+                let keys: Vec<[f32; 3]> = it.collect();
+                let want: Vec<[f32; 3]> =
+                    moving.iter().map(|p| to_gltf_axes(p.translation)).collect();
+                assert_eq!(keys, want);
+                seen += 1;
             }
+            ::gltf::animation::util::ReadOutputs::Rotations(it) => {
+                let keys: Vec<[f32; 4]> = it.into_f32().collect();
+                let want: Vec<[f32; 4]> = moving
+                    .iter()
+                    .map(|p| quaternion_to_gltf_axes(p.rotation))
+                    .collect();
+                assert_eq!(keys, want);
+                // About the project's z = glTF's y: the quaternion's y part.
+                assert!((keys[2][1] - (0.3f64).sin() as f32).abs() < 1e-7);
+                seen += 1;
+            }
+            _ => panic!("a body channel other than translation or rotation"),
         }
     }
-    // Two channels (sheet, ball) on one input; the ground is flat at glTF y = −0.6.
-    assert_eq!(g.animations().next().unwrap().channels().count(), 2);
+    assert_eq!(seen, 2);
+    // Three channels (sheet weights, ball translation and rotation) on one input; the ground
+    // is flat at glTF y = −0.6.
+    assert_eq!(g.animations().next().unwrap().channels().count(), 3);
     let ground = g.nodes().nth(2).unwrap().mesh().unwrap();
     let gp = &frames_of(&ground, blob)[0];
     assert_eq!(gp.len(), 4);
@@ -225,19 +260,19 @@ fn decor_body_and_ground_are_written() {
     assert_eq!(f[..3], [200u8, 60, 40].map(srgb_to_linear));
     assert!(m.double_sided());
 
-    // A constant body is written once, without morph targets or a channel.
+    // A constant body is placed by its own pose, without a channel.
     let bytes = glb_bytes(&Animation {
         name: "sheet",
         faces: &tris,
         frames: &frames,
         style: None,
         decor: &decor,
-        body_frames: &[],
+        body_poses: &[],
     })
     .unwrap();
     let g = ::gltf::Gltf::from_slice(&bytes).unwrap();
-    let ball_mesh = g.nodes().nth(1).unwrap().mesh().unwrap();
-    assert_eq!(frames_of(&ball_mesh, g.blob.as_deref().unwrap()).len(), 1);
+    let ball_node = g.nodes().nth(1).unwrap();
+    assert_eq!(ball_node.transform().decomposed().0, [0.5, -0.3, -0.5]);
     assert_eq!(g.animations().next().unwrap().channels().count(), 1);
 }
 
@@ -262,7 +297,7 @@ fn bad_input_is_a_typed_error() {
             frames,
             style: None,
             decor: &decor,
-            body_frames: &[],
+            body_poses: &[],
         })
     };
     let e = anim(&frames).unwrap_err();
@@ -349,7 +384,7 @@ fn a_frame_read_back_renders_like_the_original() {
         frames: &frames,
         style: None,
         decor: &decor,
-        body_frames: &[],
+        body_poses: &[],
     })
     .unwrap();
     let (back, back_tris) = read_back(&bytes);

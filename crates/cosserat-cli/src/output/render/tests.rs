@@ -726,6 +726,7 @@ fn ball(c: [f64; 3], r: f64) -> Body {
             .collect(),
         triangles: faces,
         color: [200, 60, 40],
+        pose: Pose::IDENTITY,
     }
 }
 
