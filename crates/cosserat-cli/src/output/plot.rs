@@ -2,13 +2,20 @@
 //! by `plotters` (bitmap backend into an RGB buffer, text in the embedded DejaVu Sans of
 //! [`super::render`]'s text module, so no system font library is needed). Linear or
 //! logarithmic y axis.
+//!
+//! The text is laid out here ([`GlyphText`]), not by plotters' ab_glyph path, which places each
+//! glyph at its truncated caret without its left bearing (letters unevenly spaced: "kin etic").
 
 use image::RgbImage;
 
 use std::path::Path;
 
+use ab_glyph::{Font, ScaleFont};
 use anyhow::Context;
 use plotters::prelude::*;
+use plotters_backend::text_anchor::{HPos, VPos};
+// Not `BackendStyle`: in scope, its `stroke_width` would clash with plotters' `Color`'s.
+use plotters_backend::{BackendColor, BackendCoord, BackendTextStyle, DrawingErrorKind};
 
 use super::render::{save_png, text};
 
@@ -178,7 +185,7 @@ fn draw(
     o: &PlotOptions<'_>,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let ((x0, x1), (y0, y1)) = ranges(series, o);
-    let root = BitMapBackend::with_buffer(buf, o.size).into_drawing_area();
+    let root = GlyphText(BitMapBackend::with_buffer(buf, o.size)).into_drawing_area();
     root.fill(&WHITE)?;
     let family = text::FAMILY;
     let mut chart = ChartBuilder::on(&root)
@@ -241,6 +248,177 @@ fn draw(
     }
     root.present()?;
     Ok(())
+}
+
+/// plotters' bitmap backend with its text drawn here: glyphs of the embedded DejaVu Sans
+/// ([`text::font`]) at size s = the style's size (px, ab_glyph's scale), each placed at the
+/// caret x = Σ (advance + kerning) of the glyphs before it (fractional) and drawn at its own
+/// bearing, the line box (width Σ advances, height ascent − descent) anchored at the point
+/// plotters gives as its style asks and rotated by its transform. Own code: plotters has no
+/// hook for text layout but the backend, and its ab_glyph path drops the bearing.
+struct GlyphText<'a>(BitMapBackend<'a>);
+
+impl GlyphText<'_> {
+    /// The line box (width, height) in pixels of `text` at size `px`, and its ascent.
+    fn line_box(text: &str, px: f32) -> (f32, f32, f32) {
+        let Some(f) = text::font() else {
+            return (0.0, 0.0, 0.0);
+        };
+        let sf = f.as_scaled(px);
+        let mut w = 0.0;
+        let mut prev = None;
+        for c in text.chars() {
+            let g = sf.glyph_id(c);
+            if let Some(p) = prev {
+                w += sf.kern(p, g);
+            }
+            w += sf.h_advance(g);
+            prev = Some(g);
+        }
+        (w, sf.ascent() - sf.descent(), sf.ascent())
+    }
+}
+
+impl<'a> DrawingBackend for GlyphText<'a> {
+    type ErrorType = <BitMapBackend<'a> as DrawingBackend>::ErrorType;
+
+    fn get_size(&self) -> (u32, u32) {
+        self.0.get_size()
+    }
+    fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.ensure_prepared()
+    }
+    fn present(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.present()
+    }
+    fn draw_pixel(
+        &mut self,
+        point: BackendCoord,
+        color: BackendColor,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_pixel(point, color)
+    }
+    fn draw_line<S: plotters_backend::BackendStyle>(
+        &mut self,
+        from: BackendCoord,
+        to: BackendCoord,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_line(from, to, style)
+    }
+    fn draw_rect<S: plotters_backend::BackendStyle>(
+        &mut self,
+        upper_left: BackendCoord,
+        bottom_right: BackendCoord,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_rect(upper_left, bottom_right, style, fill)
+    }
+    fn draw_path<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_path(path, style)
+    }
+    fn draw_circle<S: plotters_backend::BackendStyle>(
+        &mut self,
+        center: BackendCoord,
+        radius: u32,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_circle(center, radius, style, fill)
+    }
+    fn fill_polygon<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        vert: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.fill_polygon(vert, style)
+    }
+    fn blit_bitmap(
+        &mut self,
+        pos: BackendCoord,
+        size: (u32, u32),
+        src: &[u8],
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.blit_bitmap(pos, size, src)
+    }
+
+    fn estimate_text_size<T: BackendTextStyle>(
+        &self,
+        text: &str,
+        style: &T,
+    ) -> Result<(u32, u32), DrawingErrorKind<Self::ErrorType>> {
+        let (w, h, _) = Self::line_box(text, style.size() as f32);
+        // The height is the size itself but for f32 round-off (13 px: 13.000001).
+        Ok((w.ceil() as u32, (h - 1e-3).ceil() as u32))
+    }
+
+    fn draw_text<T: BackendTextStyle>(
+        &mut self,
+        text: &str,
+        style: &T,
+        pos: BackendCoord,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        let color = style.color();
+        let Some(f) = text::font().filter(|_| color.alpha > 0.0) else {
+            return Ok(());
+        };
+        let px = style.size() as f32;
+        let (w, h, ascent) = Self::line_box(text, px);
+        let anchor = style.anchor();
+        let dx = match anchor.h_pos {
+            HPos::Left => 0.0,
+            HPos::Center => -0.5 * w,
+            HPos::Right => -w,
+        };
+        let dy = match anchor.v_pos {
+            VPos::Top => 0.0,
+            VPos::Center => -0.5 * h,
+            VPos::Bottom => -h,
+        };
+        let trans = style.transform();
+        let (width, height) = self.get_size();
+        let sf = f.as_scaled(px);
+        let mut caret = dx;
+        let mut prev = None;
+        let mut result = Ok(());
+        for c in text.chars() {
+            let id = sf.glyph_id(c);
+            if let Some(p) = prev {
+                caret += sf.kern(p, id);
+            }
+            prev = Some(id);
+            let glyph = id.with_scale_and_position(px, ab_glyph::point(caret, dy + ascent));
+            caret += sf.h_advance(id);
+            let Some(outline) = f.outline_glyph(glyph) else {
+                continue;
+            };
+            let b = outline.px_bounds();
+            outline.draw(|gx, gy, cov| {
+                let (x, y) =
+                    trans.transform(b.min.x as i32 + gx as i32, b.min.y as i32 + gy as i32);
+                let (x, y) = (pos.0 + x, pos.1 + y);
+                if result.is_ok()
+                    && (0..width as i32).contains(&x)
+                    && (0..height as i32).contains(&y)
+                {
+                    let alpha = color.alpha * f64::from(cov.clamp(0.0, 1.0));
+                    result = self.0.draw_pixel(
+                        (x, y),
+                        BackendColor {
+                            alpha,
+                            rgb: color.rgb,
+                        },
+                    );
+                }
+            });
+        }
+        result
+    }
 }
 
 #[cfg(test)]
@@ -308,6 +486,45 @@ mod tests {
             mean_y(xs_lo + 2 * third, xs_hi),
         );
         assert!(((a - b) - (b - c)).abs() < 0.1 * (a - b), "{a} {b} {c}");
+    }
+
+    #[test]
+    fn plot_text_is_laid_out_like_the_renderers() {
+        // "kinetic" at 13 px through the plots' backend and through render::text::draw_text
+        // (each glyph at its bearing and fractional caret): the same pixels, up to one level
+        // of blending round-off, and real ink.
+        let (w, h) = (120u32, 30u32);
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        {
+            let mut b = GlyphText(BitMapBackend::with_buffer(&mut buf, (w, h)));
+            let _ = text::font();
+            let style = TextStyle::from((text::FAMILY, 13).into_font()).color(&BLACK);
+            b.draw_text("kinetic", &style, (10, 5)).unwrap();
+            b.present().unwrap();
+        }
+        let plot = RgbImage::from_raw(w, h, buf).unwrap();
+        let mut own = RgbImage::from_pixel(w, h, image::Rgb([255, 255, 255]));
+        text::draw_text(&mut own, 10, 5, "kinetic", 1, [0, 0, 0]);
+        let ink = own.pixels().filter(|p| p.0[0] < 128).count();
+        assert!(ink > 40, "{ink} dark pixels");
+        let worst = plot
+            .pixels()
+            .zip(own.pixels())
+            .map(|(a, b)| a.0[0].abs_diff(b.0[0]))
+            .max()
+            .unwrap();
+        assert!(worst <= 2, "largest difference {worst}");
+        let (tw, th) = b_size("kinetic");
+        assert_eq!(tw, text::text_width("kinetic", 1));
+        assert_eq!(th, 13);
+    }
+
+    /// [`GlyphText::estimate_text_size`] of `s` at 13 px.
+    fn b_size(s: &str) -> (u32, u32) {
+        let mut buf = vec![255u8; 3];
+        let b = GlyphText(BitMapBackend::with_buffer(&mut buf, (1, 1)));
+        let style = TextStyle::from((text::FAMILY, 13).into_font());
+        b.estimate_text_size(s, &style).unwrap()
     }
 
     #[test]

@@ -950,8 +950,9 @@ fn ground_square(points: &[[f64; 3]], g: f64) -> Option<([f64; 2], f64)> {
 /// darkness ∈ [0, [`SHADOW_STRENGTH`]] per cell of a [`SHADOW_CELLS`]² map (row-major, x fast).
 ///
 /// Each face with a corner above the ground is projected along [`SHADOW_LIGHT`] onto the ground
-/// (p′ = p − ((p_z − g)/l_z) l) and fills the cells whose centres it covers with darkness
-/// S (0.35 + 0.65 e^(−h/H)), h its centroid's height above the ground, H = half/2: contact
+/// (p′ = p − (max(p_z − g, 0)/l_z) l: a corner under the ground stays at its footprint) and
+/// fills the cells whose centres it covers with darkness S (0.35 + 0.65 e^(−h/H)), h its
+/// centroid's height above the ground (0 when below), H = half/2: contact
 /// shadows are darkest, high ones faint. The map is then box-blurred twice (radius
 /// [`SHADOW_BLUR`] cells) for a soft edge.
 fn shadow_map(
@@ -966,8 +967,10 @@ fn shadow_map(
     let l = try_normalize(SHADOW_LIGHT).unwrap_or([0.0, 0.0, 1.0]);
     let cell = 2.0 * half / n as f64;
     // Ground (x, y) → continuous cell coordinates.
+    // A corner below the ground (a body that reaches into it) is projected from the ground
+    // itself (height 0): its part of the face shades its own footprint, not the ground behind.
     let to_cell = |p: V3| -> [f64; 2] {
-        let t = (p[2] - g) / l[2];
+        let t = (p[2] - g).max(0.0) / l[2];
         [
             (p[0] - t * l[0] - (centre[0] - half)) / cell,
             (p[1] - t * l[1] - (centre[1] - half)) / cell,
