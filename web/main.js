@@ -33,8 +33,13 @@ const ui = {
   grab: null, // { index, plane point, plane normal }
   orbit: null, // last mouse position while orbiting
   stepAcc: 0,
-  timed: { steps: 0, ms: 0, since: 0 },
+  // The measurement window (about 0.5 s): steps and milliseconds spent stepping, milliseconds
+  // drawing, frames, and the simulated time at its start.
+  timed: { steps: 0, ms: 0, drawMs: 0, frames: 0, since: 0, simStart: 0 },
   rate: NaN,
+  // The last window's figures (also read by web/test.js): steps per second of stepping time,
+  // draw time per frame (ms), and simulated seconds per wall second actually achieved.
+  perf: { rate: NaN, drawMs: NaN, achieved: NaN },
   error: '',
   last: 0,
 };
@@ -97,6 +102,7 @@ function loadScene() {
   ui.range = [0, 1e-9];
   ui.grab = null;
   ui.stepAcc = 0;
+  ui.timed = { steps: 0, ms: 0, drawMs: 0, frames: 0, since: performance.now(), simStart: 0 };
   syncMaterial();
 }
 
@@ -142,6 +148,8 @@ function stepFrame(now) {
   ui.stepAcc += wall / dt;
   const want = Math.floor(ui.stepAcc);
   const start = performance.now();
+  // At most 14 ms of stepping per frame (a longer budget, up to 3/4 of a slow frame interval,
+  // was measured slower in headless Chromium: 0.08 against 0.12x real time at 40 x 40).
   let done = 0;
   while (done < want && performance.now() - start < 14) {
     const k = Math.min(want - done, 8);
@@ -159,14 +167,21 @@ function stepFrame(now) {
   ui.timed.steps += done;
   ui.timed.ms += ms;
   if (now - ui.timed.since > 500 && ui.timed.ms > 0) {
-    ui.rate = (1000 * ui.timed.steps) / ui.timed.ms;
-    ui.timed = { steps: 0, ms: 0, since: now };
+    const w = ui.timed;
+    ui.rate = (1000 * w.steps) / w.ms;
+    ui.perf = {
+      rate: ui.rate,
+      drawMs: w.frames > 0 ? w.drawMs / w.frames : NaN,
+      achieved: (ui.sim.time() - w.simStart) / ((now - w.since) / 1000),
+    };
+    ui.timed = { steps: 0, ms: 0, drawMs: 0, frames: 0, since: now, simStart: ui.sim.time() };
   }
 }
 
 function render() {
   const sim = ui.sim;
   if (!sim) return;
+  const t0 = performance.now();
   const pos = sim.positions();
   const p32 = new Float32Array(pos);
   let values;
@@ -184,13 +199,19 @@ function render() {
     ? [pos[3 * ui.grab.index], pos[3 * ui.grab.index + 1], pos[3 * ui.grab.index + 2]]
     : [];
   ui.renderer.draw(p32, values, new Float32Array(pins), new Float32Array(grab));
+  ui.timed.drawMs += performance.now() - t0;
+  ui.timed.frames += 1;
   const dt = sim.dt();
   const rt = ui.rate * dt;
+  const p = ui.perf;
+  const ok = (x) => Number.isFinite(x);
   $('stats').innerHTML = [
     `t = ${sim.time().toFixed(3)} s, step ${sim.stepCount()}`,
     `dt = ${dt.toExponential(3)} s (${ui.n} vertices)`,
-    `measured: <b id="rate">${Number.isFinite(ui.rate) ? ui.rate.toFixed(0) : '–'}</b> steps/s`
-      + (Number.isFinite(rt) ? ` = ${rt.toFixed(2)}× real time` : ''),
+    `measured: <b id="rate">${ok(ui.rate) ? ui.rate.toFixed(0) : '–'}</b> steps/s`
+      + (ok(rt) ? ` = ${rt.toFixed(2)}× real time (stepping only)` : ''),
+    `draw ${ok(p.drawMs) ? p.drawMs.toFixed(1) : '–'} ms/frame; achieved `
+      + `${ok(p.achieved) ? p.achieved.toFixed(2) : '–'}× real time`,
     `colour: ${ui.field} ${ui.range[0].toExponential(2)} … ${ui.range[1].toExponential(2)}`,
   ].join('<br>');
 }
@@ -337,6 +358,7 @@ async function main() {
     ui.grab = null;
     ui.range = [0, 1e-9];
     ui.stepAcc = 0;
+    ui.timed = { steps: 0, ms: 0, drawMs: 0, frames: 0, since: performance.now(), simStart: 0 };
   });
   canvas.addEventListener('mousedown', onDown);
   window.addEventListener('mousemove', onMove);

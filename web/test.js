@@ -162,6 +162,16 @@ async function main() {
       return r;
     });
     console.log(`     browser: stretch-release at 40x40 segments: ${(1000 * r40.steps / r40.ms).toFixed(0)} steps/s, dt = ${r40.dt} s, ${(r40.steps * r40.dt / (r40.ms / 1000)).toFixed(2)}x real time (headless, software WebGL)`);
+    // The live page at 40 x 40: its own figures after 3 s (stepping rate, draw time per frame,
+    // simulated time per wall time achieved). Printed, not checked.
+    const live40 = await page.evaluate(async () => {
+      const s = document.getElementById('segments');
+      s.value = '40';
+      s.dispatchEvent(new Event('change'));
+      await new Promise((r) => { setTimeout(r, 3000); });
+      return window.cosserat.ui.perf;
+    });
+    console.log(`     live page at 40x40: ${live40.rate.toFixed(0)} steps/s while stepping, draw ${live40.drawMs.toFixed(1)} ms/frame, achieved ${live40.achieved.toFixed(2)}x real time`);
 
     check(errors.length === 0, `no console error, page error or failed request${errors.length ? `: ${errors.join('; ')}` : ''}`);
   } finally {
