@@ -71,6 +71,10 @@ pub enum Generator {
     Irregular,
     /// Hexagonal disc with `segments` rings ([`build::disk`]).
     Disk,
+    /// Irregular disc at the resolution of `disk` with `segments` rings: the same vertex count
+    /// and boundary circle, interior points jittered, Delaunay, valences 4–8
+    /// ([`build::irregular_disk`]).
+    IrregularDisk,
     /// Irregular square with a circular hole ([`build::square_with_hole`]).
     Hole,
 }
@@ -106,15 +110,16 @@ pub struct MeshSpec {
     pub generator: Option<Generator>,
     /// OBJ or PLY file, relative to the scene file's folder (exclusive with `generator`).
     pub file: Option<String>,
-    /// Segments per side (grid, irregular, hole) or rings (disk). Default 20; 1..=400.
+    /// Segments per side (grid, irregular, hole) or rings (disk, irregular-disk: ≥ 2). Default
+    /// 20; 1..=400.
     pub segments: Option<u32>,
     /// Side lengths [u, v] in m of grid, irregular and hole sheets. Default [1, 1].
     pub size: Option<[f64; 2]>,
-    /// Disc radius (m). Default 0.5.
+    /// Disc radius (m, disk and irregular-disk). Default 0.5.
     pub radius: Option<f64>,
     /// Hole radius (m, for a square of side `size[0]`). Default `0.2 * size[0]`.
     pub hole_radius: Option<f64>,
-    /// Random seed (irregular, hole). Default 1.
+    /// Random seed (irregular, hole, irregular-disk). Default 1.
     pub seed: Option<u64>,
     /// Rest plane of a generated sheet. Default `xy`.
     pub plane: Option<Plane>,

@@ -130,6 +130,7 @@ fn gen_name(g: Generator) -> &'static str {
         Generator::Grid => "grid",
         Generator::Irregular => "irregular",
         Generator::Disk => "disk",
+        Generator::IrregularDisk => "irregular-disk",
         Generator::Hole => "hole",
     }
 }
@@ -163,6 +164,7 @@ fn generate(m: &mut MeshSpec, generator: Generator) -> Result<GeneratedMesh, Sce
         ])?,
         Generator::Irregular => unused(&[("radius", radius), ("hole_radius", hole_radius)])?,
         Generator::Disk => unused(&[("size", size), ("hole_radius", hole_radius), ("seed", seed)])?,
+        Generator::IrregularDisk => unused(&[("size", size), ("hole_radius", hole_radius)])?,
         Generator::Hole => unused(&[("radius", radius)])?,
     }
     Ok(match generator {
@@ -182,6 +184,15 @@ fn generate(m: &mut MeshSpec, generator: Generator) -> Result<GeneratedMesh, Sce
             let r = positive("mesh.radius", m.radius.unwrap_or(0.5))?;
             m.radius = Some(r);
             build::disk(seg, r)
+        }
+        Generator::IrregularDisk => {
+            if segments < 2 {
+                return Err(invalid("mesh.segments", "must be ≥ 2 for `irregular-disk`"));
+            }
+            let r = positive("mesh.radius", m.radius.unwrap_or(0.5))?;
+            m.radius = Some(r);
+            let seed = *m.seed.get_or_insert(1);
+            build::irregular_disk(seg, r, seed)
         }
         Generator::Hole => holed_square(m, segments)?,
     })
