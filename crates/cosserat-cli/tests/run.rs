@@ -1436,3 +1436,62 @@ velocity = [2.0, 0.0, -1.0]"#;
     let (with, without) = (sphere_pixels("out"), sphere_pixels("bare"));
     assert!(with > 40 && without == 0, "{with} vs {without}");
 }
+
+/// A small Cusick drape (the `cusick` scene's pedestal, clamp and contact on an 8-ring disc of
+/// 15 cm, 0.25 s implicit at dt = 1/60) on the regular `disk` and on `irregular-disk` of the same
+/// resolution: both have the same vertex count, run every step without an intersection or a
+/// penetration, keep their clearance, and end partly draped (0 < DC < 1, the shadow smaller
+/// than the specimen and larger than the pedestal).
+#[test]
+fn a_small_cusick_drape_runs_clear_on_the_regular_and_the_irregular_disc() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let show = cosserat(dir, &["scenes", "--show", "cusick"]);
+    assert!(show.status.success(), "{}", stderr(&show));
+    let base = String::from_utf8_lossy(&show.stdout).to_string();
+    let mut vertices = Vec::new();
+    for generator in ["disk", "irregular-disk"] {
+        let mut t: toml::Table = toml::from_str(&base).unwrap();
+        let mesh = t["mesh"].as_table_mut().unwrap();
+        mesh.insert("generator".into(), toml::Value::String(generator.into()));
+        mesh.insert("segments".into(), toml::Value::Integer(8));
+        let time = t["time"].as_table_mut().unwrap();
+        time.insert("duration".into(), toml::Value::Float(0.25));
+        let output: toml::Table = toml::from_str(
+            "every = 5\nframes = \"none\"\npng = false\ngif = false\ngltf = false\n",
+        )
+        .unwrap();
+        t.insert("output".into(), toml::Value::Table(output));
+        let text = toml::to_string(&t).unwrap();
+        let out = format!("out-{generator}");
+        let o = run_scene_text(
+            dir,
+            &format!("{generator}.toml"),
+            &text,
+            &["--out", &out, "-q"],
+        );
+        assert!(o.status.success(), "{generator}: {}", stderr(&o));
+        let s = summary(&dir.join(&out));
+        assert_eq!(s["status"], "ok", "{generator}");
+        assert_eq!(s["steps"], 15, "{generator}");
+        vertices.push(s["vertices"].clone());
+        let c = &s["contact"];
+        assert_eq!(c["audited_states"], 16, "{generator}: {c}");
+        assert_eq!(c["max_self_intersections"], 0, "{generator}: {c}");
+        assert_eq!(c["max_penetrating_vertices"], 0, "{generator}: {c}");
+        assert!(num(c, "min_clearance") > 0.0, "{generator}: {c}");
+        let d = &s["drape"];
+        let dc = num(d, "coefficient");
+        assert!(
+            dc > 0.0 && dc < 1.0 - num(d, "coefficient_error"),
+            "{generator}: {d}"
+        );
+        let shadow = num(d, "shadow_area");
+        assert!(
+            shadow < num(d, "specimen_area") && shadow > num(d, "pedestal_area"),
+            "{d}"
+        );
+    }
+    assert_eq!(vertices[0], vertices[1]);
+    assert_eq!(vertices[0], 1 + 3 * 8 * 9);
+}

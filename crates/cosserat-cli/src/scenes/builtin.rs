@@ -56,6 +56,7 @@ pub const BUILTINS: &[Builtin] = &[
     builtin!("twist"),
     builtin!("curtain-push"),
     builtin!("throw"),
+    builtin!("cusick-irregular"),
 ];
 
 /// Where a scene came from.

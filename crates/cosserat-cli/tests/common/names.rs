@@ -2,7 +2,7 @@
 //! checks the registry).
 
 /// The built-in scenes' names, in `cosserat scenes` order (numbers 1, 2, …).
-pub const BUILTIN_SCENES: [&str; 21] = [
+pub const BUILTIN_SCENES: [&str; 22] = [
     "stretch-release",
     "gravity-sag-a",
     "gravity-sag-b",
@@ -24,12 +24,13 @@ pub const BUILTIN_SCENES: [&str; 21] = [
     "twist",
     "curtain-push",
     "throw",
+    "cusick-irregular",
 ];
 
 /// The built-in contact scenes (colliders and self-contact), which need the contact solver to
 /// run as meant.
 #[allow(dead_code)]
-pub const CONTACT_SCENES: [&str; 7] = [
+pub const CONTACT_SCENES: [&str; 8] = [
     "drape-sphere",
     "tablecloth",
     "cusick",
@@ -37,4 +38,5 @@ pub const CONTACT_SCENES: [&str; 7] = [
     "twist",
     "curtain-push",
     "throw",
+    "cusick-irregular",
 ];

@@ -791,23 +791,29 @@ pub fn disk(rings: usize, radius: Real) -> GeneratedMesh {
 /// Built as follows (seeded by `seed`, deterministic):
 ///
 /// 1. Points: those of [`disk`] (same numbering: vertex 0 the centre, then ring by ring). The
-///    `6·rings` boundary vertices stay exactly on the circle at angles `2π m / (6·rings)`; every
-///    interior vertex is moved by up to ±0.3 h radially and ±0.3 h tangentially (uniform; the
-///    centre by up to ±0.3 h in x and y).
+///    `6·rings` boundary vertices stay exactly on the circle at angles `2π m / (6·rings)` (bit
+///    for bit the disk's); every interior vertex is moved by up to ±0.5 h radially and ±0.5 h
+///    tangentially (uniform; the centre by up to ±0.5 h in x and y).
 /// 2. Connectivity: the Delaunay triangulation of those points. The boundary vertices lie on a
 ///    circle, so they are the convex hull and the boundary polygon of the Delaunay
-///    triangulation: no constrained Delaunay (and no crate for it) is needed, and the
-///    project's own Lawson flips ([`irregular_square`]'s) are used. The points are moved from
-///    the regular disc to their jittered places in small increments, each followed by Lawson
-///    flips, so every intermediate triangulation stays counter-clockwise.
-/// 3. The interior corners of any face with an angle below 20° are moved (compass search,
-///    as in [`irregular_square`]) to raise the smallest angle of their faces, then Lawson flips
-///    once more.
+///    triangulation: no constrained Delaunay (and so no crate for it, such as `spade`) is
+///    needed, and the project's own Lawson flips ([`irregular_square`]'s) do it. The points are
+///    moved from the regular disc to their jittered places in increments (1/8 of the way, halved
+///    when one would invert a face), each followed by Lawson flips, so every intermediate
+///    triangulation stays counter-clockwise.
+/// 3. Interior valences above 8 or below 4 (a few after the Delaunay step) are brought into
+///    4..=8 by edge flips, then the interior corners of any face with an
+///    angle below 20° are moved (compass search, as in [`irregular_square`]) to raise the
+///    smallest angle of their faces.
 ///
-/// Measured over seeds 1…200 at `rings` = 8, 15 and 30 (the unit tests check these): interior
-/// valences 4…8 (more than half of them not 6), smallest angle ≥ 20°, area within O(h²) of
-/// πR² (the inscribed `6·rings`-gon, exactly), one boundary loop, Euler characteristic 1.
-/// `rings ≥ 2` (smaller values are raised to 2). Counter-clockwise faces (normal `+z`).
+/// The result (checked by the unit tests for rings 2, 3, 8 and 15, seeds 1…20, and rings 30,
+/// seed 1): one boundary loop of the `6·rings` circle vertices, Euler characteristic 1, interior
+/// valences 4…8 with about 60 % of them not 6 (for `rings ≥ 8`), smallest angle ≥ 20° (measured
+/// 20.00° worst), and area that of the inscribed `6·rings`-gon, πR² − O(h²). The shortest edges
+/// are shorter than the disk's (measured 0.29 h at rings = 30, seed 1; the disk's is h) and the
+/// closest vertex–triangle pairs that share no vertex 0.21 h apart (the disk's 0.5 h): a contact
+/// thickness must stay below that. `rings ≥ 2` (smaller values are raised to 2).
+/// Counter-clockwise faces (normal `+z`).
 #[must_use]
 pub fn irregular_disk(rings: usize, radius: Real, seed: u64) -> GeneratedMesh {
     irregular_disk_jittered(rings, radius, seed, DISK_JITTER)
@@ -1324,75 +1330,6 @@ mod irregular_disk_tests {
             "rings={rings} seed={seed}: area {area} vs polygon {polygon}"
         );
         (area, q.min_angle_deg, share)
-    }
-
-    #[test]
-    #[ignore]
-    fn explore() {
-        for j in [0.3, 0.4, 0.5] {
-            for rings in [8, 15, 30] {
-                let (mut worst, mut lo, mut hi, mut share) = (90.0f64, 99, 0, 0.0);
-                for seed in 1..=20 {
-                    let g = irregular_disk_jittered(rings, 0.15, seed, j);
-                    let mesh = Mesh::try_new(g.positions, &g.faces).unwrap();
-                    let q = quality(&mesh.topology, &mesh.positions);
-                    worst = worst.min(q.min_angle_deg);
-                    let hist = valence_histogram(&mesh.topology);
-                    lo = lo.min(*hist.interior.keys().min().unwrap());
-                    hi = hi.max(*hist.interior.keys().max().unwrap());
-                    let interior: usize = hist.interior.values().sum();
-                    share += (interior - hist.interior.get(&6).copied().unwrap_or(0)) as f64
-                        / interior as f64
-                        / 20.0;
-                    if seed == 1 {
-                        println!("j={j} r={rings} {:?} {:?}", hist.interior, hist.boundary);
-                    }
-                }
-                println!(
-                    "j={j} rings={rings}: min angle {worst:.2} valence {lo}..{hi} share {share:.3}"
-                );
-            }
-        }
-    }
-
-    #[test]
-    #[ignore]
-    fn explore_gaps() {
-        fn seg(p: [Real; 2], a: [Real; 2], b: [Real; 2]) -> Real {
-            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-            let t =
-                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
-            (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
-        }
-        for (name, g) in [
-            ("disk30", disk(30, 0.15)),
-            ("irr30", irregular_disk(30, 0.15, 1)),
-            ("disk15", disk(15, 0.15)),
-            ("irr15", irregular_disk(15, 0.15, 1)),
-        ] {
-            let pts: Vec<[Real; 2]> = g.positions.iter().map(|p| [p.x, p.y]).collect();
-            let mut best = Real::INFINITY;
-            for (v, p) in pts.iter().enumerate() {
-                for f in &g.faces {
-                    if f.contains(&(v as u32)) {
-                        continue;
-                    }
-                    let t = f.map(|k| pts[k as usize]);
-                    let d = seg(*p, t[0], t[1])
-                        .min(seg(*p, t[1], t[2]))
-                        .min(seg(*p, t[2], t[0]));
-                    best = best.min(d);
-                }
-            }
-            let mut emin = Real::INFINITY;
-            for f in &g.faces {
-                for k in 0..3 {
-                    let (a, b) = (pts[f[k] as usize], pts[f[(k + 1) % 3] as usize]);
-                    emin = emin.min((a[0] - b[0]).hypot(a[1] - b[1]));
-                }
-            }
-            println!("{name}: min point-triangle gap {best:.5} m, min edge {emin:.5} m");
-        }
     }
 
     #[test]
