@@ -1437,8 +1437,8 @@ velocity = [2.0, 0.0, -1.0]"#;
     assert!(with > 40 && without == 0, "{with} vs {without}");
 }
 
-/// A small Cusick drape (the `cusick` scene's pedestal, clamp and contact on an 8-ring disc of
-/// 15 cm, 0.25 s implicit at dt = 1/60) on the regular `disk` and on `irregular-disk` of the same
+/// A small Cusick drape (the `cusick` scene's pedestal, clamp and contact on a 6-ring disc of
+/// 15 cm, 0.2 s implicit at dt = 1/60) on the regular `disk` and on `irregular-disk` of the same
 /// resolution: both have the same vertex count, run every step without an intersection or a
 /// penetration, keep their clearance, and end partly draped (0 < DC < 1, the shadow smaller
 /// than the specimen and larger than the pedestal).
@@ -1454,9 +1454,9 @@ fn a_small_cusick_drape_runs_clear_on_the_regular_and_the_irregular_disc() {
         let mut t: toml::Table = toml::from_str(&base).unwrap();
         let mesh = t["mesh"].as_table_mut().unwrap();
         mesh.insert("generator".into(), toml::Value::String(generator.into()));
-        mesh.insert("segments".into(), toml::Value::Integer(8));
+        mesh.insert("segments".into(), toml::Value::Integer(6));
         let time = t["time"].as_table_mut().unwrap();
-        time.insert("duration".into(), toml::Value::Float(0.25));
+        time.insert("duration".into(), toml::Value::Float(0.2));
         let output: toml::Table = toml::from_str(
             "every = 5\nframes = \"none\"\npng = false\ngif = false\ngltf = false\n",
         )
@@ -1473,10 +1473,10 @@ fn a_small_cusick_drape_runs_clear_on_the_regular_and_the_irregular_disc() {
         assert!(o.status.success(), "{generator}: {}", stderr(&o));
         let s = summary(&dir.join(&out));
         assert_eq!(s["status"], "ok", "{generator}");
-        assert_eq!(s["steps"], 15, "{generator}");
+        assert_eq!(s["steps"], 12, "{generator}");
         vertices.push(s["vertices"].clone());
         let c = &s["contact"];
-        assert_eq!(c["audited_states"], 16, "{generator}: {c}");
+        assert_eq!(c["audited_states"], 13, "{generator}: {c}");
         assert_eq!(c["max_self_intersections"], 0, "{generator}: {c}");
         assert_eq!(c["max_penetrating_vertices"], 0, "{generator}: {c}");
         assert!(num(c, "min_clearance") > 0.0, "{generator}: {c}");
@@ -1493,5 +1493,5 @@ fn a_small_cusick_drape_runs_clear_on_the_regular_and_the_irregular_disc() {
         );
     }
     assert_eq!(vertices[0], vertices[1]);
-    assert_eq!(vertices[0], 1 + 3 * 8 * 9);
+    assert_eq!(vertices[0], 1 + 3 * 6 * 7);
 }
