@@ -958,9 +958,11 @@ fn every_builtin_runs_implicitly_at_one_sixtieth() {
             .unwrap();
     let (mut report, mut failures) = (Vec::new(), Vec::new());
     for name in common::names::BUILTIN_SCENES {
-        // The contact scenes need the contact solver (issue #12), which is not in this branch
-        // yet: without it the cloth would pass through the colliders. They are resolved (and
-        // refused when they start in intersection) by tests/scenes.rs.
+        // The contact scenes cost seconds to minutes per simulated second even shortened (their
+        // first steps, where the cloth meets a body or folds, take the most Newton iterations),
+        // too much for CI: they are run by hand to the end (docs/contact.md), resolved and
+        // refused when they start in intersection by tests/scenes.rs, and a small Cusick drape
+        // runs in `a_small_cusick_drape_runs_clear_on_the_regular_and_the_irregular_disc`.
         if common::names::CONTACT_SCENES.contains(&name) {
             continue;
         }
