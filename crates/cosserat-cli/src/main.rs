@@ -38,6 +38,9 @@ enum Command {
     Run(cmd::run::RunArgs),
     /// Static equilibrium of a scene at t = 0 (Newton's method), written into a run folder.
     Solve(cmd::run::solve::SolveArgs),
+    /// The wrinkling study: tension and shear wrinkles against their scaling laws, and what the
+    /// coupling φ does to them.
+    Wrinkles(cmd::wrinkles::WrinklesArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -52,5 +55,6 @@ fn main() -> anyhow::Result<()> {
         Command::Run(a) => cmd::run::run(&a),
         Command::Solve(a) => cmd::run::solve::run(&a),
         Command::Bench(a) => cmd::bench::run(&a),
+        Command::Wrinkles(a) => cmd::wrinkles::run(&a),
     }
 }

@@ -966,6 +966,11 @@ fn every_builtin_runs_implicitly_at_one_sixtieth() {
         if common::names::CONTACT_SCENES.contains(&name) {
             continue;
         }
+        // The static wrinkling scenes are one equilibrium each, not a motion: their own test is
+        // `the_wrinkle_scenes_wrinkle`.
+        if common::names::STATIC_SCENES.contains(&name) {
+            continue;
+        }
         let show = cosserat(dir, &["scenes", "--show", name]);
         assert!(show.status.success(), "{}", stderr(&show));
         let mut text = with_time(&String::from_utf8_lossy(&show.stdout), time.clone());
@@ -1496,4 +1501,59 @@ fn a_small_cusick_drape_runs_clear_on_the_regular_and_the_irregular_disc() {
     }
     assert_eq!(vertices[0], vertices[1]);
     assert_eq!(vertices[0], 1 + 3 * 6 * 7);
+}
+
+/// The static wrinkling scenes (issue #15), at a coarser mesh (h = 2 cm, 1071 vertices): the
+/// one static solve converges to a minimum (relative residual ≤ 1e-6), and the seeded
+/// perturbation (|z| ≤ 2 µm) has grown into wrinkles: max |z| over 100× the perturbation, and in
+/// `wrinkle-stretch` the material line X = L/2 across the width crosses z = 0 at least 4 times
+/// between lobes of 5 % of its largest |z|.
+#[test]
+fn the_wrinkle_scenes_wrinkle() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    for name in common::names::STATIC_SCENES {
+        let show = cosserat(dir, &["scenes", "--show", name]);
+        assert!(show.status.success(), "{}", stderr(&show));
+        let mut t: toml::Table = toml::from_str(&String::from_utf8_lossy(&show.stdout)).unwrap();
+        let mesh = t["mesh"].as_table_mut().unwrap();
+        mesh.insert("segments".into(), toml::Value::Integer(50));
+        mesh.insert("segments_v".into(), toml::Value::Integer(20));
+        let out = format!("out-{name}");
+        let o = run_scene_text(
+            dir,
+            &format!("{name}.toml"),
+            &toml::to_string(&t).unwrap(),
+            &["--out", &out, "-q"],
+        );
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let s = summary(&dir.join(&out));
+        assert_eq!(s["status"], "ok", "{name}");
+        assert_eq!(s["integrator"], "static", "{name}");
+        let worst = num(&s["solver"], "worst_residual");
+        assert!(worst <= 1e-6, "{name}: {}", s["solver"]);
+        let ply = std::fs::read(dir.join(&out).join("frames/frame_00001.ply")).unwrap();
+        let v = ply_vertex_doubles(&ply);
+        let (x, y, z) = (&v["x"], &v["y"], &v["z"]);
+        let zmax = z.iter().fold(0.0_f64, |m, z| m.max(z.abs()));
+        assert!(zmax > 100.0 * 2e-6, "{name}: max |z| = {zmax:e}");
+        if name == "wrinkle-stretch" {
+            // The rest column X = 0.5 sits at x ≈ 0.55 after the 10 % stretch; its neighbours
+            // (X = 0.48, 0.52) at about 0.528 and 0.572.
+            let mut column: Vec<(f64, f64)> = (0..x.len())
+                .filter(|&i| (x[i] - 0.55).abs() < 0.011)
+                .map(|i| (y[i], z[i]))
+                .collect();
+            assert_eq!(column.len(), 21, "{name}");
+            column.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let cmax = column.iter().fold(0.0_f64, |m, p| m.max(p.1.abs()));
+            let signs: Vec<f64> = column
+                .iter()
+                .filter(|p| p.1.abs() >= 0.05 * cmax)
+                .map(|p| p.1.signum())
+                .collect();
+            let crossings = signs.windows(2).filter(|w| w[0] != w[1]).count();
+            assert!(crossings >= 4, "{name}: {crossings} crossings, {column:?}");
+        }
+    }
 }

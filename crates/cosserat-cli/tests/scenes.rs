@@ -291,11 +291,21 @@ fn every_builtin_parses_resolves_and_round_trips() {
         let r = s
             .resolve(Path::new("."), b.name, &Overrides::default())
             .unwrap_or_else(|e| panic!("{}: {e}", b.name));
-        assert!(r.steps >= 100, "{}: {} steps", b.name, r.steps);
+        if names::STATIC_SCENES.contains(&b.name) {
+            // One static solve (the equilibrium of the loaded sheet).
+            assert_eq!(r.steps, 1, "{}", b.name);
+            assert_eq!(r.sim.integrator().name(), "static", "{}", b.name);
+        } else {
+            assert!(r.steps >= 100, "{}: {} steps", b.name, r.steps);
+        }
         match r.sim.critical_dt() {
             Some(critical) => assert!(r.sim.dt() <= 0.9 * critical, "{}", b.name),
-            // The implicit scenes have no stability limit (and no estimate).
-            None => assert_eq!(r.sim.integrator().name(), "implicit", "{}", b.name),
+            // The implicit and static scenes have no stability limit (and no estimate).
+            None => assert!(
+                ["implicit", "static"].contains(&r.sim.integrator().name()),
+                "{}",
+                b.name
+            ),
         }
         // The resolved scene (scene.toml of a run) parses back to itself and the same run.
         let text = toml::to_string(&r.scene).unwrap();

@@ -9,3 +9,4 @@ pub mod run;
 pub mod scenes;
 pub mod validate;
 pub mod verify;
+pub mod wrinkles;

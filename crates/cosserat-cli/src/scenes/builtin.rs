@@ -57,6 +57,8 @@ pub const BUILTINS: &[Builtin] = &[
     builtin!("curtain-push"),
     builtin!("throw"),
     builtin!("cusick-irregular"),
+    builtin!("wrinkle-stretch"),
+    builtin!("wrinkle-shear"),
 ];
 
 /// Where a scene came from.

@@ -15,7 +15,8 @@
 //! ```
 //! Variables: `x y z` (rest position, m), `u v` (the sheet's 2-D selection coordinates, see
 //! [`super`]), `i` (vertex index). Functions: `abs(a)`, `sqrt(a)`, `sin(a)`, `cos(a)` (radians),
-//! `min(a, b)`, `max(a, b)`, `hypot(a, b)`. Types are checked at parse time: the whole expression must be a comparison
+//! `min(a, b)`, `max(a, b)`, `hypot(a, b)`, `rand(i, seed)` (seeded uniform noise in [0, 1), see
+//! `rand`). Types are checked at parse time: the whole expression must be a comparison
 //! or a boolean combination of comparisons; `&&` on numbers or `<` on booleans is an error.
 //! Numbers must be finite (`nan`, `inf` are not literals here).
 
@@ -181,6 +182,7 @@ fn eval_num(e: &Num, vars: &Vars) -> f64 {
                 "cos" => a[0].cos(),
                 "min" => a[0].min(a[1]),
                 "max" => a[0].max(a[1]),
+                "rand" => rand(a[0], a[1]),
                 _ => a[0].hypot(a[1]),
             }
         }
@@ -207,7 +209,17 @@ fn eval_bool(e: &Bool, vars: &Vars) -> bool {
     }
 }
 
-const FUNCTIONS: [(&str, usize); 7] = [
+/// `rand(i, seed)`: uniform in [0, 1), a function of the integer parts of `i` and `seed` only
+/// (the first draw of [`cosserat::rng::SplitMix64`] seeded with seed·2³² + i, both truncated
+/// to 32 bits): seeded, reproducible noise per vertex, e.g. a symmetry-breaking perturbation
+/// `1e-7 * (rand(i, 1) - 0.5)`.
+fn rand(i: f64, seed: f64) -> f64 {
+    let bits = |x: f64| (x.trunc() as i64 as u64) & 0xFFFF_FFFF;
+    cosserat::rng::SplitMix64((bits(seed) << 32) | bits(i)).unit()
+}
+
+const FUNCTIONS: [(&str, usize); 8] = [
+    ("rand", 2),
     ("abs", 1),
     ("sqrt", 1),
     ("sin", 1),
@@ -535,6 +547,27 @@ mod tests {
         assert_eq!(
             e.eval(&at(0.3, 0.7)),
             0.5 * (2.0 * 0.3_f64).sin() + 0.7_f64.cos()
+        );
+        // rand(i, seed): SplitMix64's first draw seeded with seed·2³² + i, per vertex.
+        let e = Expr::parse("rand(i, 3)").unwrap();
+        let draws: Vec<f64> = (0..100)
+            .map(|i| {
+                e.eval(&Vars {
+                    i: f64::from(i),
+                    ..Vars::default()
+                })
+            })
+            .collect();
+        assert_eq!(draws[7], cosserat::rng::SplitMix64((3 << 32) | 7).unit());
+        assert!(draws.iter().all(|d| (0.0..1.0).contains(d)));
+        let mean = draws.iter().sum::<f64>() / 100.0;
+        assert!((mean - 0.5).abs() < 0.1, "mean of 100 draws {mean}");
+        assert_ne!(
+            draws[7],
+            Expr::parse("rand(i, 4)").unwrap().eval(&Vars {
+                i: 7.0,
+                ..Vars::default()
+            })
         );
         let err = Expr::parse("x < 1").unwrap_err();
         assert!(err.message.contains("not a number"), "{err}");

@@ -6,7 +6,7 @@ use std::path::Path;
 use cosserat::material::{presets, CosseratMaterial, FrameTensor, Orthotropy, Parameter, POISSON};
 use cosserat::sim::{
     ImplicitOptions, ImplicitScheme, Integrator, LinearSolver, Load, NewtonOptions, PinGroup,
-    PinMotion, PinTarget, SimOptions, Simulation, Subject, TimeStep,
+    PinMotion, PinTarget, SimOptions, Simulation, StressStiffness, Subject, TimeStep,
 };
 use cosserat::{MaterialError, Mesh, Point3, SimError, Vec3};
 
@@ -17,7 +17,7 @@ use super::probes::resolve_probes;
 pub use super::probes::Probe;
 use super::schema::{
     Field, FrameFormat, IntegratorKind, LinearKind, LoadSpec, MaterialSpec, MotionSpec, NewtonSpec,
-    OutputSpec, PinSpec, SceneFile, SchemeKind, TimeSpec, UntilRestSpec, View,
+    OutputSpec, PinSpec, SceneFile, SchemeKind, StressKind, TimeSpec, UntilRestSpec, View,
 };
 use super::select::{pin_vertices, region_vertices};
 use super::sheet::{resolve_mesh, Sheet};
@@ -354,12 +354,27 @@ pub fn resolve_newton(n: &mut NewtonSpec, d: NewtonOptions) -> Result<NewtonOpti
         LinearKind::MembraneCholesky => LinearSolver::MembraneCholesky,
         LinearKind::BlockJacobi => LinearSolver::BlockJacobi,
     };
+    let default_stress = match d.stress {
+        StressStiffness::PositivePart => StressKind::PositivePart,
+        StressStiffness::Full => StressKind::Full,
+    };
+    let stress = match *n.stress.get_or_insert(default_stress) {
+        StressKind::PositivePart => StressStiffness::PositivePart,
+        StressKind::Full if linear != LinearSolver::Direct => {
+            return Err(invalid(
+                "time.newton.stress",
+                "`full` (an indefinite model) needs `linear = \"direct\"`: conjugate gradients need a positive definite model; set time.newton.linear = \"direct\" or use stress = \"positive-part\"",
+            ))
+        }
+        StressKind::Full => StressStiffness::Full,
+    };
     Ok(NewtonOptions {
         tolerance,
         step_tolerance,
         max_iterations,
         linear,
         max_linear_iterations,
+        stress,
     })
 }
 

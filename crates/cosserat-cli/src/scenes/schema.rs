@@ -111,8 +111,11 @@ pub struct MeshSpec {
     /// OBJ or PLY file, relative to the scene file's folder (exclusive with `generator`).
     pub file: Option<String>,
     /// Segments per side (grid, irregular, hole) or rings (disk, irregular-disk: ≥ 2). Default
-    /// 20; 1..=400.
+    /// 20; 1..=400. For grid and irregular: the segments along u.
     pub segments: Option<u32>,
+    /// Segments along v of a grid or irregular sheet, 1..=400. Default `segments` (so that a
+    /// `size = [1.0, 0.4]` sheet has square cells with `segments = 100, segments_v = 40`).
+    pub segments_v: Option<u32>,
     /// Side lengths [u, v] in m of grid, irregular and hole sheets. Default [1, 1].
     pub size: Option<[f64; 2]>,
     /// Disc radius (m, disk and irregular-disk). Default 0.5.
@@ -784,6 +787,21 @@ pub struct NewtonSpec {
     pub linear: Option<LinearKind>,
     /// CG iterations per direction (all but `direct`), ≥ 1. Default 200.
     pub max_linear_iterations: Option<u32>,
+    /// The membrane's stress stiffness in the Newton model. Default `positive-part`.
+    pub stress: Option<StressKind>,
+}
+
+/// The membrane stress stiffness of the Newton model (`time.newton.stress`;
+/// [`cosserat::sim::StressStiffness`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StressKind {
+    /// The positive part of each face's stress (positive semi-definite; every linear solver).
+    PositivePart,
+    /// The exact geometric stiffness, compression included (indefinite past buckling; needs
+    /// `linear = "direct"`): static solves that must find wrinkles or buckles converge
+    /// quadratically and stop only at a minimum.
+    Full,
 }
 
 /// `[time]`.

@@ -55,6 +55,7 @@ fn file_sheet(
 ) -> Result<Sheet, SceneError> {
     for (key, set) in [
         ("segments", m.segments.is_some()),
+        ("segments_v", m.segments_v.is_some()),
         ("size", m.size.is_some()),
         ("radius", m.radius.is_some()),
         ("hole_radius", m.hole_radius.is_some()),
@@ -155,7 +156,7 @@ fn generate(m: &mut MeshSpec, generator: Generator) -> Result<GeneratedMesh, Sce
         }
     };
     let (radius, hole_radius) = (m.radius.is_some(), m.hole_radius.is_some());
-    let (size, seed) = (m.size.is_some(), m.seed.is_some());
+    let (size, seed, seg_v) = (m.size.is_some(), m.seed.is_some(), m.segments_v.is_some());
     match generator {
         Generator::Grid => unused(&[
             ("radius", radius),
@@ -163,22 +164,36 @@ fn generate(m: &mut MeshSpec, generator: Generator) -> Result<GeneratedMesh, Sce
             ("seed", seed),
         ])?,
         Generator::Irregular => unused(&[("radius", radius), ("hole_radius", hole_radius)])?,
-        Generator::Disk => unused(&[("size", size), ("hole_radius", hole_radius), ("seed", seed)])?,
-        Generator::IrregularDisk => unused(&[("size", size), ("hole_radius", hole_radius)])?,
-        Generator::Hole => unused(&[("radius", radius)])?,
+        Generator::Disk => unused(&[
+            ("size", size),
+            ("hole_radius", hole_radius),
+            ("seed", seed),
+            ("segments_v", seg_v),
+        ])?,
+        Generator::IrregularDisk => unused(&[
+            ("size", size),
+            ("hole_radius", hole_radius),
+            ("segments_v", seg_v),
+        ])?,
+        Generator::Hole => unused(&[("radius", radius), ("segments_v", seg_v)])?,
     }
     Ok(match generator {
         Generator::Grid => {
             let s = sheet_size(m)?;
-            build::paper_grid(seg, Vec2::zeros(), Vec2::new(s[0], s[1]))
+            let seg_v = segments_v(m, segments)?;
+            build::paper_grid_rect(seg, seg_v, Vec2::zeros(), Vec2::new(s[0], s[1]))
         }
         Generator::Irregular => {
             if segments < 2 {
                 return Err(invalid("mesh.segments", "must be ≥ 2 for `irregular`"));
             }
             let s = sheet_size(m)?;
+            let seg_v = segments_v(m, segments)?;
+            if seg_v < 2 {
+                return Err(invalid("mesh.segments_v", "must be ≥ 2 for `irregular`"));
+            }
             let seed = *m.seed.get_or_insert(1);
-            build::irregular_square(seg, Vec2::zeros(), Vec2::new(s[0], s[1]), seed)
+            build::irregular_rect(seg, seg_v, Vec2::zeros(), Vec2::new(s[0], s[1]), seed)
         }
         Generator::Disk => {
             let r = positive("mesh.radius", m.radius.unwrap_or(0.5))?;
@@ -209,6 +224,18 @@ fn sheet_size(m: &mut MeshSpec) -> Result<[f64; 2], SceneError> {
 
 /// The `hole` generator: a unit irregular square with a hole of radius `hole_radius / size[0]`,
 /// scaled to `size` (positions and (u, v) alike).
+/// `mesh.segments_v` (default `segments`), checked to lie in 1..=400.
+fn segments_v(m: &mut MeshSpec, segments: u32) -> Result<usize, SceneError> {
+    let n = *m.segments_v.get_or_insert(segments);
+    if !(1..=400).contains(&n) {
+        return Err(invalid(
+            "mesh.segments_v",
+            format!("must be in 1..=400, got {n}"),
+        ));
+    }
+    Ok(n as usize)
+}
+
 fn holed_square(m: &mut MeshSpec, segments: u32) -> Result<GeneratedMesh, SceneError> {
     if !(4..=400).contains(&segments) || segments % 2 == 1 {
         return Err(invalid(

@@ -2,7 +2,7 @@
 //! checks the registry).
 
 /// The built-in scenes' names, in `cosserat scenes` order (numbers 1, 2, …).
-pub const BUILTIN_SCENES: [&str; 22] = [
+pub const BUILTIN_SCENES: [&str; 24] = [
     "stretch-release",
     "gravity-sag-a",
     "gravity-sag-b",
@@ -25,7 +25,14 @@ pub const BUILTIN_SCENES: [&str; 22] = [
     "curtain-push",
     "throw",
     "cusick-irregular",
+    "wrinkle-stretch",
+    "wrinkle-shear",
 ];
+
+/// The built-in static wrinkling scenes (one static solve each, seconds to a minute): their
+/// test is `the_wrinkle_scenes_wrinkle` (tests/run.rs), at a coarser mesh.
+#[allow(dead_code)]
+pub const STATIC_SCENES: [&str; 2] = ["wrinkle-stretch", "wrinkle-shear"];
 
 /// The built-in contact scenes (colliders and self-contact), which need the contact solver to
 /// run as meant.

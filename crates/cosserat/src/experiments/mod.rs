@@ -18,6 +18,7 @@
 pub mod drape;
 mod solver;
 pub mod verify;
+pub mod wrinkle;
 
 use self::solver::Discretization;
 use crate::geometry::{EstimatorKind, EstimatorOptions, HessianRule};

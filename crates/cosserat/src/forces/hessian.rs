@@ -38,6 +38,23 @@ fn entries(x: &Covariant2) -> [Real; 3] {
 
 use super::variational::MembraneFace;
 
+/// The membrane's geometric (initial-stress) term in K̃: the face Hessian's A_f (G S Gᵀ) ⊗ I₃
+/// with S the face's second Piola stress (N/m) itself or its positive part.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StressStiffness {
+    /// S̃ = the positive part of S (its negative eigenvalues set to zero): K̃ ⪰ 0 always, exact
+    /// under tension; under compression the model is stiffer than the energy in the buckling
+    /// directions (a Newton iteration then converges linearly there). The default.
+    #[default]
+    PositivePart,
+    /// S itself: the membrane block is the exact face Hessian also under compression, and K̃ is
+    /// indefinite past a buckling load. For static solves of buckled and wrinkled states (the
+    /// factorization adds the smallest Levenberg–Marquardt shift that makes it positive
+    /// definite, so the direction stays a descent direction and leaves the unstable flat
+    /// state along its negative-curvature modes).
+    Full,
+}
+
 /// Which bending blocks enter an assembled matrix.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BendingBlocks {
@@ -67,6 +84,8 @@ pub struct Hessian {
     /// Per vertex: Γ^γ_a = a^γ · r_,a at the last update (a = 00, 01, 11), the rotation of a_3
     /// in the linearised curvature (zero where undefined).
     gamma: Vec<[[Real; 3]; 2]>,
+    /// The membrane's geometric term (default [`StressStiffness::PositivePart`]).
+    stress: StressStiffness,
 }
 
 impl Hessian {
@@ -166,7 +185,13 @@ impl Hessian {
             normals: vec![Vec3::zeros(); n],
             centre1,
             gamma: vec![[[0.0; 3]; 2]; n],
+            stress: StressStiffness::default(),
         }
+    }
+
+    /// Chooses the membrane's geometric term for the next [`Self::update`].
+    pub fn set_stress(&mut self, stress: StressStiffness) {
+        self.stress = stress;
     }
 
     /// The block pattern of the membrane faces (one ring: corners of a common face).
@@ -210,7 +235,7 @@ impl Hessian {
             .zip(&mut self.face_blocks)
             .zip(&self.voigt)
         {
-            *block = membrane_face_hessian(cv, f, positions);
+            *block = membrane_face_hessian(cv, f, positions, self.stress);
         }
         for (i, n) in self.normals.iter_mut().enumerate() {
             let g = jet_at(jet, positions, i);
@@ -347,11 +372,13 @@ impl Hessian {
 
 /// K̃_f of one P1 membrane face (see the module docs): 9×9, index 3c + k for corner c and
 /// Cartesian component k, N/m, for the face law `cv` in Voigt form
-/// [S_00, S_11, S_01] = C_v [ε_00, ε_11, 2ε_01] (the paper's: ζ[[3, 1, 0], [1, 3, 0], [0, 0, 1]]).
+/// [S_00, S_11, S_01] = C_v [ε_00, ε_11, 2ε_01] (the paper's: ζ[[3, 1, 0], [1, 3, 0], [0, 0, 1]]),
+/// with the geometric term of `stress`.
 fn membrane_face_hessian(
     cv: &[[Real; 3]; 3],
     face: &MembraneFace,
     positions: &[Point3],
+    stress: StressStiffness,
 ) -> [[Real; 9]; 9] {
     let d = &face.rest_inverse;
     // G[c][α]: ∂f_α/∂x_c of the P1 map f_α = Σ_c G[c][α] x_c.
@@ -371,7 +398,10 @@ fn membrane_face_hessian(
     let sv: [Real; 3] =
         std::array::from_fn(|r| cv[r][0] * e00 + cv[r][1] * e11 + cv[r][2] * 2.0 * e01);
     let s = Mat2::new(sv[0], sv[2], sv[2], sv[1]);
-    let st = positive_part(&s);
+    let st = match stress {
+        StressStiffness::PositivePart => positive_part(&s),
+        StressStiffness::Full => s,
+    };
     let area = face.rest_area;
     // B: 3 × 9, rows [δε_00, δε_11, 2δε_01].
     let mut b = [[0.0; 9]; 3];
@@ -530,9 +560,21 @@ mod tests {
     }
 
     /// Under tension the face model is the exact Hessian of the face energy: finite differences
-    /// of the face's nodal forces (the sweep's `membrane_face`) agree with K̃_f.
+    /// of the face's nodal forces (the sweep's `membrane_face`) agree with K̃_f (both stress
+    /// models); under compression only [`StressStiffness::Full`] does, and the positive part
+    /// differs from it.
     #[test]
     fn face_model_is_the_exact_hessian_under_tension() {
+        face_model_against_finite_differences(1.1, StressStiffness::PositivePart, true);
+        face_model_against_finite_differences(1.1, StressStiffness::Full, true);
+        face_model_against_finite_differences(0.9, StressStiffness::Full, true);
+        face_model_against_finite_differences(0.9, StressStiffness::PositivePart, false);
+    }
+
+    /// Compares K̃_f with finite differences on a face stretched by `sx` along x (and 5 % along
+    /// y, sheared, tilted): `exact` asserts agreement to 10⁻⁶, otherwise a disagreement above
+    /// 10⁻³.
+    fn face_model_against_finite_differences(sx: Real, stress: StressStiffness, exact: bool) {
         use crate::simd::P4;
         let rest = [
             Point3::new(0.0, 0.0, 0.0),
@@ -540,10 +582,10 @@ mod tests {
             Point3::new(0.2, 0.9, 0.0),
         ];
         let face = MembraneFace::at_rest([0, 1, 2], &rest);
-        // Stretched by 10 % and 5 %, sheared a little, tilted out of plane: S ≻ 0.
+        // Stretched by sx and 5 %, sheared a little, tilted out of plane (S ≻ 0 for sx = 1.1).
         let pos: Vec<Point3> = rest
             .iter()
-            .map(|p| Point3::new(1.1 * p.x + 0.02 * p.y, 1.05 * p.y, 0.3 * p.x + 0.1 * p.y))
+            .map(|p| Point3::new(sx * p.x + 0.02 * p.y, 1.05 * p.y, 0.3 * p.x + 0.1 * p.y))
             .collect();
         let zeta = 2.5;
         let cv = [
@@ -551,7 +593,8 @@ mod tests {
             [zeta, 3.0 * zeta, 0.0],
             [0.0, 0.0, zeta],
         ];
-        let h = membrane_face_hessian(&cv, &face, &pos);
+        let h = membrane_face_hessian(&cv, &face, &pos, stress);
+        let mut worst: Real = 0.0;
         let force = |p: &[Point3]| -> [Real; 9] {
             let (g1, g2, _) = super::super::variational::membrane_face_forces::<P4>(zeta, &face, p);
             let (a, b) = (g1.0, g2.0);
@@ -566,12 +609,18 @@ mod tests {
             let (fp, fm) = (force(&pp), force(&pm));
             for p in 0..9 {
                 let fd = -(fp[p] - fm[p]) / (2.0 * eps);
+                let err = (fd - h[p][q]).abs() / (1.0 + h[p][q].abs());
+                worst = worst.max(err);
                 assert!(
-                    (fd - h[p][q]).abs() < 1e-6 * (1.0 + h[p][q].abs()),
+                    !exact || err < 1e-6,
                     "K[{p}][{q}] = {} vs finite difference {fd}",
                     h[p][q]
                 );
             }
         }
+        assert!(
+            exact || worst > 1e-3,
+            "the positive part should differ under compression: {worst}"
+        );
     }
 }

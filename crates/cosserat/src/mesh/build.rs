@@ -505,20 +505,30 @@ mod irregular {
 /// least 2. Cost: about O(n²) with a large constant (n = 80 in a fraction of a second).
 #[must_use]
 pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMesh {
+    irregular_rect(n, n, lo, hi, seed)
+}
+
+/// [`irregular_square`] with `nx` segments along x and `ny` along y (both raised to at least
+/// 2): the same construction on the `(nx+1) × (ny+1)` grid numbering (vertex `(i, j)` =
+/// `j·(nx+1) + i`), one edited site per 12 interior vertices. `irregular_rect(n, n, ..)` is
+/// [`irregular_square`]`(n, ..)` exactly. For a rectangle with `nx : ny` close to its side
+/// ratio the cells stay near square.
+#[must_use]
+pub fn irregular_rect(nx: usize, ny: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMesh {
     use irregular::SITE_MIN_ANGLE_DEG;
-    let n = n.max(2);
-    let stride = n + 1;
+    let (nx, ny) = (nx.max(2), ny.max(2));
+    let stride = nx + 1;
     let mut rng = SplitMix64(seed);
-    let h = [(hi.x - lo.x) / n as Real, (hi.y - lo.y) / n as Real];
+    let h = [(hi.x - lo.x) / nx as Real, (hi.y - lo.y) / ny as Real];
     let hmin = h[0].abs().min(h[1].abs());
 
     // 1. Points: boundary on the grid, interior jittered.
-    let mut points = Vec::with_capacity(stride * stride);
-    let mut fixed = Vec::with_capacity(stride * stride);
-    for j in 0..=n {
-        for i in 0..=n {
-            let mut p = grid_point(lo, hi, [n, n], i, j);
-            let on_boundary = i == 0 || j == 0 || i == n || j == n;
+    let mut points = Vec::with_capacity(stride * (ny + 1));
+    let mut fixed = Vec::with_capacity(stride * (ny + 1));
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let mut p = grid_point(lo, hi, [nx, ny], i, j);
+            let on_boundary = i == 0 || j == 0 || i == nx || j == ny;
             if !on_boundary {
                 p[0] += 0.25 * h[0] * rng.symmetric();
                 p[1] += 0.25 * h[1] * rng.symmetric();
@@ -530,12 +540,12 @@ pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMes
 
     // 2. Random diagonals, then Delaunay. A jittered cell (corners moved < h/4 per axis)
     //    stays strictly convex, so either diagonal gives two counter-clockwise triangles.
-    let faces = grid_faces(n, n, rect_grid_id(n), |_, _| rng.unit() < 0.5);
+    let faces = grid_faces(nx, ny, rect_grid_id(nx), |_, _| rng.unit() < 0.5);
     let mut mesh = FlipMesh::new(points, faces, fixed);
     mesh.make_delaunay();
 
     // 3. A corner with a single triangle (valence 2) gets its opposite edge flipped.
-    for &(i, j) in &[(0, 0), (n, 0), (n, n), (0, n)] {
+    for &(i, j) in &[(0, 0), (nx, 0), (nx, ny), (0, ny)] {
         let c = (j * stride + i) as u32;
         if mesh.valence[c as usize] == 2 {
             let f = mesh.vface[c as usize];
@@ -548,7 +558,7 @@ pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMes
 
     // 4. Valence editing at random sites.
     let step = 0.25 * hmin;
-    edit_valences(&mut mesh, n, &mut rng, step);
+    edit_valences(&mut mesh, nx, ny, &mut rng, step);
 
     // 5. Repair: the vertices of any face left with an angle below 20° (from the jittered
     //    Delaunay step or from neighbouring edits) are moved to raise the smallest angle of
@@ -562,23 +572,24 @@ pub fn irregular_square(n: usize, lo: Vec2, hi: Vec2, seed: u64) -> GeneratedMes
     GeneratedMesh::flat(mesh.pos, mesh.faces)
 }
 
-/// Step 4 of [`irregular_square`] on its `(n+1)²` grid numbering (vertex `(i, j)` = `j·(n+1) + i`):
-/// the candidate sites `2 ≤ i, j ≤ n − 2` in random order (Fisher–Yates shuffle driven by
-/// `rng`), each edited by [`try_edit_site`] until `max(2, (n−1)²/12)` sites are made. The kind
+/// Step 4 of [`irregular_rect`] on its `(nx+1) × (ny+1)` grid numbering (vertex `(i, j)` =
+/// `j·(nx+1) + i`): the candidate sites `2 ≤ i ≤ nx − 2`, `2 ≤ j ≤ ny − 2` in random order
+/// (Fisher–Yates shuffle driven by `rng`), each edited by [`try_edit_site`] until
+/// `max(2, (nx−1)(ny−1)/12)` sites are made. The kind
 /// that is behind is tried (raise first when level), and a made site blocks the sites within
 /// two grid steps. `step` is the initial compass-search step (length units).
-fn edit_valences(mesh: &mut FlipMesh, n: usize, rng: &mut SplitMix64, step: Real) {
+fn edit_valences(mesh: &mut FlipMesh, nx: usize, ny: usize, rng: &mut SplitMix64, step: Real) {
     use irregular::VERTICES_PER_SITE;
-    let stride = n + 1;
-    let mut order: Vec<(usize, usize)> = (2..n.saturating_sub(1))
-        .flat_map(|j| (2..n - 1).map(move |i| (i, j)))
+    let stride = nx + 1;
+    let mut order: Vec<(usize, usize)> = (2..ny.saturating_sub(1))
+        .flat_map(|j| (2..nx.saturating_sub(1)).map(move |i| (i, j)))
         .collect();
     for k in (1..order.len()).rev() {
         let r = rng.below(k + 1);
         order.swap(k, r);
     }
-    let n_sites = ((n - 1) * (n - 1) / VERTICES_PER_SITE).max(2);
-    let mut blocked = vec![false; stride * stride];
+    let n_sites = ((nx - 1) * (ny - 1) / VERTICES_PER_SITE).max(2);
+    let mut blocked = vec![false; stride * (ny + 1)];
     let (mut made_high, mut made_low) = (0usize, 0usize);
     for &(i, j) in &order {
         if made_high + made_low >= n_sites {
@@ -604,8 +615,8 @@ fn edit_valences(mesh: &mut FlipMesh, n: usize, rng: &mut SplitMix64, step: Real
                 }
                 // Keep sites at least three grid steps apart so that their edits (which
                 // reach the second ring) barely interact.
-                for jj in j.saturating_sub(2)..=(j + 2).min(n) {
-                    for ii in i.saturating_sub(2)..=(i + 2).min(n) {
+                for jj in j.saturating_sub(2)..=(j + 2).min(ny) {
+                    for ii in i.saturating_sub(2)..=(i + 2).min(nx) {
                         blocked[jj * stride + ii] = true;
                     }
                 }

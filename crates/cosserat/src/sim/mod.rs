@@ -46,6 +46,7 @@ use crate::math::{Point3, Real, Vec3};
 use crate::mesh::Mesh;
 use crate::mesh::MeshTopology;
 
+pub use crate::forces::hessian::StressStiffness;
 pub use checkpoint::{Checkpoint, CheckpointError};
 pub use error::{SimError, Subject};
 pub use integrator::implicit::{

@@ -17,3 +17,4 @@ mod plates;
 mod prestretch;
 mod reliability;
 mod verify;
+mod wrinkle;

@@ -12,7 +12,7 @@
 //! applied loads (gravity m_i g and the other external forces), so that an unloaded problem
 //! is measured against its initial imbalance.
 
-use crate::forces::hessian::{BendingBlocks, Hessian};
+use crate::forces::hessian::{BendingBlocks, Hessian, StressStiffness};
 use crate::forces::InternalEnergy;
 use crate::geometry::stencil::JetOperator;
 use crate::linalg::{pcg, BlockMatrix, BlockPattern, Cholesky, FactorError};
@@ -22,6 +22,9 @@ use super::super::Simulation;
 
 /// Backtracking halvings of the line search before it gives up.
 pub const MAX_HALVINGS: u32 = 12;
+
+/// Inverse iterations of [`negative_curvature`] per indefinite model.
+const NEGATIVE_CURVATURE_ITERATIONS: usize = 6;
 
 /// The membrane-Cholesky preconditioner is kept (across Newton iterations and steps) until a
 /// solve needs more than this many CG iterations, or dt changes; then it is refactored at the
@@ -75,6 +78,10 @@ pub struct NewtonOptions {
     pub linear: LinearSolver,
     /// CG: iterations per direction before using the last iterate.
     pub max_linear_iterations: u32,
+    /// The membrane's geometric term in the model K̃ (default
+    /// [`StressStiffness::PositivePart`]; [`StressStiffness::Full`] for buckled and wrinkled
+    /// static states, with the `direct` solver).
+    pub stress: StressStiffness,
 }
 
 impl Default for NewtonOptions {
@@ -87,6 +94,7 @@ impl Default for NewtonOptions {
             max_iterations: 50,
             linear: LinearSolver::Direct,
             max_linear_iterations: 200,
+            stress: StressStiffness::PositivePart,
         }
     }
 }
@@ -176,6 +184,10 @@ pub(in crate::sim) struct NewtonState {
     direction: Vec<Vec3>,
     start: Vec<Point3>,
     work: Vec<Vec3>,
+    /// The full stress model past buckling: a unit direction v of negative curvature of the
+    /// potential (free vertices only) and its curvature vᵀ(diag(s) + K̃)v (N/m), when the
+    /// last direction's model needed a shift.
+    negative: Option<(Vec<Vec3>, Real)>,
     /// What the lagged factorizations of `full` and `membrane` were made from (for
     /// checkpoints: [`Simulation::restore`] rebuilds them bitwise).
     full_source: Option<FactorSource>,
@@ -254,6 +266,7 @@ impl NewtonState {
             direction: vec![Vec3::zeros(); n],
             start: vec![Point3::origin(); n],
             work: vec![Vec3::zeros(); n],
+            negative: None,
             full_source: None,
             membrane_source: None,
         }
@@ -373,8 +386,15 @@ impl Simulation {
         if !g_val.is_finite() || !g_norm.is_finite() {
             return Err("the potential is not finite at the initial guess");
         }
+        // The full stress model accepts only a minimum: an iterate whose model needed no shift
+        // (positive definite), so that a solve does not stop at the unstable flat state of a
+        // sheet past buckling.
+        let full = options.stress == StressStiffness::Full;
+        let minimum = |state: &NewtonState, report: &NewtonReport| {
+            !full || (report.iterations > 0 && state.shift == 0.0)
+        };
         loop {
-            if g_norm / f_ref <= options.tolerance {
+            if g_norm / f_ref <= options.tolerance && minimum(state, report) {
                 report.criterion = "residual";
                 return Ok(());
             }
@@ -383,6 +403,7 @@ impl Simulation {
             }
             report.iterations += 1;
             // The model at x and the direction.
+            state.hessian.set_stress(options.stress);
             state.hessian.update(jet, &self.state.positions);
             report.linear_iterations +=
                 self.direction(state, jet, p, options, fixed, g_norm / f_ref)?;
@@ -405,6 +426,22 @@ impl Simulation {
                 .map(|(g, d)| g.dot(d))
                 .sum();
             state.start.copy_from_slice(&self.state.positions);
+            // Past buckling (the full stress model needed a shift): the curvilinear search of
+            // Moré & Sorensen, x(α) = x + α² d + α w along the direction w = ±ℓ v/‖v‖_∞ of
+            // negative curvature (ℓ the mean rest edge, the sign that descends), accepted when
+            // G(x(α)) ≤ G + 10⁻⁴ α² (∇G·d + ½ wᵀK̃w): it leaves a saddle (the flat state of a
+            // sheet that must wrinkle) in a few iterations instead of growing the unstable mode
+            // by a fixed factor per iteration. Without contact only (CCD bounds straight steps).
+            let curve = match (state.negative.take(), self.contact.is_none()) {
+                (Some((mut v, c)), true) => {
+                    let vmax = v.iter().fold(0.0, |m: Real, x| m.max(x.amax()));
+                    let gv: Real = state.gradient.iter().zip(&v).map(|(g, x)| g.dot(x)).sum();
+                    let scale = if gv > 0.0 { -state.edge } else { state.edge } / vmax;
+                    v.iter_mut().for_each(|x| *x *= scale);
+                    Some((v, c * scale * scale))
+                }
+                _ => None,
+            };
             // Contact: start from the fraction of the direction that CCD finds safe.
             let mut alpha = match self.contact.as_mut() {
                 Some(c) => c.max_step(&state.start, &state.direction),
@@ -414,10 +451,33 @@ impl Simulation {
                 return Err("continuous collision detection allows no step along the direction");
             }
             let mut accepted = false;
-            for _ in 0..=MAX_HALVINGS {
-                for i in 0..self.state.positions.len() {
-                    self.state.positions[i] = state.start[i] + state.direction[i] * alpha;
-                }
+            // A stationary point (relative residual within the tolerance) whose negative
+            // curvature releases no energy beyond round-off (10× the Armijo slack) along the
+            // curvilinear path is a minimum as far as this arithmetic can tell: the start is
+            // kept and the solve ends there.
+            let stationary = curve.is_some() && g_norm / f_ref <= options.tolerance;
+            let halvings = if curve.is_some() {
+                2 * MAX_HALVINGS
+            } else {
+                MAX_HALVINGS
+            };
+            for _ in 0..=halvings {
+                let decrease = match &curve {
+                    Some((w, curvature)) => {
+                        let a2 = alpha * alpha;
+                        for i in 0..self.state.positions.len() {
+                            self.state.positions[i] =
+                                state.start[i] + state.direction[i] * a2 + w[i] * alpha;
+                        }
+                        a2 * (slope + 0.5 * curvature)
+                    }
+                    None => {
+                        for i in 0..self.state.positions.len() {
+                            self.state.positions[i] = state.start[i] + state.direction[i] * alpha;
+                        }
+                        alpha * slope
+                    }
+                };
                 let energy = self.evaluate_internal();
                 let internal = energy.total();
                 report.evaluations += 1;
@@ -427,8 +487,15 @@ impl Simulation {
                 let slack = 1e-13 * (g_val.abs() + internal.abs());
                 if g_new.is_finite()
                     && n_new.is_finite()
-                    && (g_new <= g_val + 1e-4 * alpha * slope + slack)
+                    && (g_new <= g_val + 1e-4 * decrease + slack)
                 {
+                    if stationary && g_new > g_val - 10.0 * slack {
+                        self.state.positions.copy_from_slice(&state.start);
+                        self.evaluate_internal();
+                        report.residuals.push(g_norm / f_ref);
+                        report.criterion = "residual";
+                        return Ok(());
+                    }
                     g_val = g_new;
                     g_norm = n_new;
                     state.last_energy = energy;
@@ -453,11 +520,11 @@ impl Simulation {
                 .filter(|(_, f)| !**f)
                 .map(|(d, _)| d.norm())
                 .fold(0.0, Real::max);
-            if g_norm / f_ref <= options.tolerance {
+            if g_norm / f_ref <= options.tolerance && minimum(state, report) {
                 report.criterion = "residual";
                 return Ok(());
             }
-            if moved <= options.step_tolerance * state.edge {
+            if moved <= options.step_tolerance * state.edge && minimum(state, report) {
                 report.criterion = "step";
                 return Ok(());
             }
@@ -482,6 +549,9 @@ impl Simulation {
         // (Eisenstat–Walker-like; superlinear convergence near the solution).
         let forcing = relative.sqrt().clamp(1e-10, 0.01);
         let kind = options.linear;
+        if options.stress == StressStiffness::Full && kind != LinearSolver::Direct {
+            return Err("the full stress model (an indefinite K̃) needs the direct linear solver");
+        }
         let full = matches!(kind, LinearSolver::Direct | LinearSolver::LaggedDirect);
         let slot = if full {
             &mut state.full.0
@@ -540,7 +610,15 @@ impl Simulation {
                 add_diagonal(pattern, m, fixed, &diag, n);
                 0.0
             } else {
-                factor_regularized(pattern, m, chol, fixed, &diag, n)?
+                factor_regularized(
+                    pattern,
+                    m,
+                    chol,
+                    fixed,
+                    &diag,
+                    n,
+                    (options.stress == StressStiffness::Full).then_some(state.shift),
+                )?
             };
             state.factored_for = signature;
             state.refresh = false;
@@ -555,6 +633,11 @@ impl Simulation {
                 if *f {
                     *d = Vec3::zeros();
                 }
+            }
+            state.negative = None;
+            if options.stress == StressStiffness::Full && shift > 0.0 {
+                state.negative =
+                    negative_curvature(pattern, m, chol, fixed, &state.direction, shift);
             }
             return Ok(1);
         }
@@ -635,6 +718,11 @@ impl Simulation {
                 // not, the factor is remade at the next direction (as after a clone).
                 continue;
             };
+            state.hessian.set_stress(match &self.integrator {
+                super::implicit::Integrator::Implicit(o) => o.newton.stress,
+                super::implicit::Integrator::Static(o) => o.stress,
+                super::implicit::Integrator::Explicit => StressStiffness::PositivePart,
+            });
             state.hessian.update(&jet, &source.positions);
             let bending = if full {
                 BendingBlocks::Full
@@ -644,7 +732,7 @@ impl Simulation {
             state.hessian.assemble_add(&jet, &pattern, bending, &mut m);
             let diag = |i: usize| source.diagonal[i];
             if let Ok(shift) =
-                factor_regularized(&pattern, &mut m, &mut chol, &state.fixed, &diag, n)
+                factor_regularized(&pattern, &mut m, &mut chol, &state.fixed, &diag, n, None)
             {
                 state.shift = shift;
             }
@@ -664,9 +752,12 @@ impl Simulation {
 }
 
 /// Adds diag(s_i) to the free vertices' diagonal blocks of `m`, eliminates the fixed ones and
-/// factors; when the model is singular (a static problem with a free rigid motion), retries
-/// with a Levenberg–Marquardt shift λ I (λ = 10⁻⁸ × the mean diagonal, ×100 per retry, at most
-/// four times). Returns λ (0 without a shift).
+/// factors; when the model is not positive definite (a static problem with a free rigid motion,
+/// or the full stress model past buckling), retries with a Levenberg–Marquardt shift λ I (N/m,
+/// added to the free diagonal): for [`StressStiffness::PositivePart`] (`full_after` = `None`)
+/// λ = 10⁻⁸ × the mean diagonal, ×100 per retry, at most four retries; for
+/// [`StressStiffness::Full`] (`full_after` = `Some(previous)`, the last shift that worked) from
+/// a quarter of `previous`, ×4 per retry, at most 39 retries. Returns λ (0 without a shift).
 fn factor_regularized(
     pattern: &BlockPattern,
     m: &mut BlockMatrix,
@@ -674,6 +765,7 @@ fn factor_regularized(
     fixed: &[bool],
     diag: &dyn Fn(usize) -> Real,
     n: usize,
+    full_after: Option<Real>,
 ) -> Result<Real, &'static str> {
     add_diagonal(pattern, m, fixed, diag, n);
     let mean: Real = (0..n)
@@ -683,30 +775,102 @@ fn factor_regularized(
         })
         .sum::<Real>()
         / n.max(1) as Real;
-    let mut shift = 0.0;
-    for attempt in 0..5 {
+    // The PSD model needs a shift only when it is singular: 0, then 10⁻⁸, 10⁻⁶, 10⁻⁴, 10⁻² of
+    // the mean diagonal. The full stress model is indefinite past buckling: it starts at a
+    // quarter of the last shift that worked and grows fourfold, so that the shift stays within
+    // a factor of four of the smallest one that makes the matrix positive definite (a Newton
+    // step then grows the unstable modes by at least 4/3; the negative-curvature steps of
+    // `newton_iterate` do the rest).
+    let (mut shift, attempts, growth) = match full_after {
+        None => (0.0, 5, 99.0),
+        Some(previous) => {
+            let start = 0.25 * previous;
+            (if start < 1e-8 * mean { 0.0 } else { start }, 40, 3.0)
+        }
+    };
+    add_shift(pattern, m, fixed, n, shift);
+    for _ in 0..attempts {
         match chol.factor(pattern, m) {
             Ok(()) => return Ok(shift),
             Err(FactorError::Failed) => return Err("the sparse factorization failed"),
             Err(FactorError::NotPositiveDefinite) => {
-                let add = if attempt == 0 {
-                    1e-8 * mean
+                let add = if shift < 1e-8 * mean {
+                    1e-8 * mean - shift
                 } else {
-                    99.0 * shift
+                    growth * shift
                 };
                 shift += add;
-                for i in 0..n {
-                    if !fixed[i] {
-                        let b = &mut m.blocks[pattern.diagonal_slot(i)];
-                        for k in 0..3 {
-                            b[k][k] += add;
-                        }
-                    }
-                }
+                add_shift(pattern, m, fixed, n, add);
             }
         }
     }
     Err("the stiffness model is singular (is the sheet held anywhere?)")
+}
+
+/// Inverse iterations for the model's most negative curvature, with the factor `chol` of the
+/// shifted model A = diag(s) + K̃ + λ I held in `m` (`shift` = λ > 0, N/m): from the Newton
+/// direction `start` (which (K̃ + λI)⁻¹ already tilts towards the most unstable mode),
+/// [`NEGATIVE_CURVATURE_ITERATIONS`] times v ← A⁻¹v / ‖A⁻¹v‖ over the free vertices. Returns
+/// v and its curvature c = vᵀAv − λ (N/m, the Rayleigh quotient of the unshifted model) when
+/// c < 0, else `None`.
+fn negative_curvature(
+    pattern: &BlockPattern,
+    m: &BlockMatrix,
+    chol: &mut Cholesky,
+    fixed: &[bool],
+    start: &[Vec3],
+    shift: Real,
+) -> Option<(Vec<Vec3>, Real)> {
+    let mut v = start.to_vec();
+    let unit = |v: &mut [Vec3]| {
+        for (x, f) in v.iter_mut().zip(fixed) {
+            if *f {
+                *x = Vec3::zeros();
+            }
+        }
+        let n = norm(v, fixed);
+        if n > 0.0 && n.is_finite() {
+            v.iter_mut().for_each(|x| *x /= n);
+            true
+        } else {
+            false
+        }
+    };
+    if !unit(&mut v) {
+        return None;
+    }
+    for _ in 0..NEGATIVE_CURVATURE_ITERATIONS {
+        chol.solve_in_place(&mut v);
+        if !unit(&mut v) {
+            return None;
+        }
+    }
+    let mut av = vec![Vec3::zeros(); v.len()];
+    m.apply(pattern, &v, &mut av);
+    let c: Real = v
+        .iter()
+        .zip(&av)
+        .zip(fixed)
+        .filter(|(_, f)| !**f)
+        .map(|((x, y), _)| x.dot(y))
+        .sum::<Real>()
+        - shift;
+    (c < 0.0).then_some((v, c))
+}
+
+/// Adds `add` (N/m) to the free vertices' diagonal entries of `m`.
+fn add_shift(pattern: &BlockPattern, m: &mut BlockMatrix, fixed: &[bool], n: usize, add: Real) {
+    if add == 0.0 {
+        return;
+    }
+    for i in 0..n {
+        if !fixed[i] {
+            let b = &mut m.blocks[pattern.diagonal_slot(i)];
+            for k in 0..3 {
+                b[k][k] += add;
+            }
+        }
+    }
 }
 
 /// Adds diag(s_i) to the free vertices' diagonal blocks of `m` and eliminates the fixed ones.

@@ -1,0 +1,384 @@
+//! `cosserat wrinkles`: the wrinkling study of issue #15 from
+//! [`cosserat::experiments::wrinkle`]: tension wrinkling against the Cerda–Mahadevan scaling
+//! (strain, length and thickness sweeps with fitted exponents and prefactor), shear wrinkling
+//! (angle and wavelength against the shear), the coupling φ swept over its admissible range in
+//! both, and the grid against an irregular mesh.
+//!
+//! Prints one line per solved case, then the fits; writes into `--out` (default
+//! `runs/wrinkles`): `wrinkles.json` (every case with its measures and the fits), `wrinkles.csv`
+//! (one row per case) and the plots `tension.png` (λ/λ_CM against each swept parameter),
+//! `coupling.png` (wavelength and amplitude against r = φ/√(ζξ)), `asymmetry.png`,
+//! `resolution.png` (λ/λ_CM of the base case against the mean edge, grid and irregular) and
+//! `profiles.png` (the wrinkle profile across the centre for r = −0.8, 0, 0.8). `--json`
+//! prints the JSON instead of the table. `--quick` runs a coarse, reduced study (edges of 2 cm,
+//! fewer points) for smoke tests; its wavelengths are under-resolved and are not results.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use cosserat::experiments::wrinkle::{power_fit, study, PowerFit, StudyPlan, Sweep, Wrinkles};
+use serde_json::json;
+
+use crate::output::atomic::write_atomic_bytes;
+use crate::output::plot::{save_line_plot, PlotOptions, Series};
+
+/// Arguments of `cosserat wrinkles`.
+#[derive(clap::Args, Debug)]
+pub struct WrinklesArgs {
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// A coarse, reduced study (edges of 2 cm): a smoke test, not results.
+    #[arg(long)]
+    pub quick: bool,
+    /// Target edge length (m) of the meshes (default 0.01; `--quick`: 0.02).
+    #[arg(long)]
+    pub edge: Option<f64>,
+    /// Output folder.
+    #[arg(long, default_value = "runs/wrinkles")]
+    pub out: PathBuf,
+}
+
+/// The plan of `args`.
+fn plan(args: &WrinklesArgs) -> anyhow::Result<StudyPlan> {
+    let edge = args.edge.unwrap_or(if args.quick { 0.02 } else { 0.01 });
+    anyhow::ensure!(
+        edge.is_finite() && edge > 1e-4 && edge <= 0.1,
+        "--edge {edge}: must be a length in m between 1e-4 and 0.1 (e.g. 0.01)"
+    );
+    let mut p = StudyPlan::standard(edge);
+    if args.quick {
+        p.strains = vec![0.1, 0.2];
+        p.lengths = vec![1.0];
+        p.thicknesses = vec![4e-4];
+        p.shears = vec![0.05];
+        p.couplings = vec![0.0, 0.8];
+        p.resolutions = vec![0.02];
+    }
+    Ok(p)
+}
+
+/// The fit of λ against a swept parameter (points that wrinkled only), with the expected
+/// exponent.
+struct Fit {
+    sweep: &'static str,
+    expected: f64,
+    fit: Option<PowerFit>,
+}
+
+fn fits(sweeps: &[Sweep]) -> Vec<Fit> {
+    let mut out = Vec::new();
+    for (name, expected) in [("strain", -0.25), ("length", 0.5), ("thickness", 0.5)] {
+        let Some(s) = sweeps
+            .iter()
+            .find(|s| s.name == name && s.loading == "stretch")
+        else {
+            continue;
+        };
+        let pts: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .filter_map(|(v, _, r)| r.as_ref().ok().map(|w| (*v, w.wavelength)))
+            .filter(|p| p.1.is_finite())
+            .collect();
+        let distinct = pts.iter().any(|p| p.0 != pts[0].0);
+        out.push(Fit {
+            sweep: name,
+            expected,
+            fit: (pts.len() >= 2 && distinct).then(|| power_fit(&pts)),
+        });
+    }
+    out
+}
+
+fn row_json(w: &Wrinkles) -> serde_json::Value {
+    let f = |x: f64| x.is_finite().then_some(x);
+    json!({
+        "vertices": w.vertices,
+        "mean_edge_m": w.mean_edge,
+        "wavelength_m": f(w.wavelength),
+        "reference_m": w.reference,
+        "ratio": f(w.ratio()),
+        "edges_per_wavelength": f(w.edges_per_wavelength()),
+        "crossings": w.crossings,
+        "amplitude_m": w.amplitude,
+        "asymmetry": f(w.asymmetry),
+        "angle_deg": f(w.angle_deg),
+        "newton_iterations": w.iterations,
+        "residual": w.residual,
+    })
+}
+
+/// Runs `cosserat wrinkles`.
+///
+/// # Errors
+/// A bad `--edge`, or an output file that cannot be written.
+pub fn run(args: &WrinklesArgs) -> anyhow::Result<()> {
+    let plan = plan(args)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating the output folder {}", args.out.display()))?;
+    if !args.json {
+        println!(
+            "{:<9} {:<8} {:>9} {:>7} {:>6} {:>10} {:>10} {:>6} {:>6} {:>5} {:>10} {:>7} {:>7} {:>5}",
+            "sweep", "loading", "value", "verts", "edge", "λ (m)", "λ_ref (m)", "ratio",
+            "e/λ", "zeros", "amp (m)", "asym", "angle", "iter"
+        );
+    }
+    let quiet = args.json;
+    let sweeps = study(&plan, |name, loading, value, r| {
+        if quiet {
+            return;
+        }
+        match r {
+            Ok(w) => println!(
+                "{name:<9} {loading:<8} {value:>9.3e} {:>7} {:>6.4} {:>10.4e} {:>10.4e} {:>6.3} {:>6.1} {:>5} {:>10.3e} {:>+7.3} {:>7.1} {:>5}",
+                w.vertices,
+                w.mean_edge,
+                w.wavelength,
+                w.reference,
+                w.ratio(),
+                w.edges_per_wavelength(),
+                w.crossings,
+                w.amplitude,
+                w.asymmetry,
+                w.angle_deg,
+                w.iterations
+            ),
+            Err(e) => println!("{name:<9} {loading:<8} {value:>9.3e} failed: {e}"),
+        }
+    });
+    let fits = fits(&sweeps);
+    // Prefactor: the mean λ/λ_CM over every tension case that wrinkled.
+    let ratios: Vec<f64> = sweeps
+        .iter()
+        .filter(|s| s.loading == "stretch" && !s.name.starts_with("resolution"))
+        .flat_map(|s| s.points.iter())
+        .filter_map(|(_, _, r)| r.as_ref().ok().map(Wrinkles::ratio))
+        .filter(|x| x.is_finite())
+        .collect();
+    let prefactor = (!ratios.is_empty()).then(|| ratios.iter().sum::<f64>() / ratios.len() as f64);
+    let doc = json!({
+        "edge_m": plan.stretch.edge,
+        "quick": args.quick,
+        "poisson": cosserat::experiments::wrinkle::POISSON,
+        "prefactor_mean_ratio": prefactor,
+        "fits": fits.iter().map(|f| json!({
+            "sweep": f.sweep,
+            "expected_exponent": f.expected,
+            "exponent": f.fit.map(|p| p.exponent),
+            "prefactor": f.fit.map(|p| p.prefactor),
+            "r2": f.fit.map(|p| p.r2),
+        })).collect::<Vec<_>>(),
+        "sweeps": sweeps.iter().map(|s| json!({
+            "sweep": s.name,
+            "loading": s.loading,
+            "points": s.points.iter().map(|(v, c, r)| json!({
+                "value": v,
+                "mesh": c.mesh.name(),
+                "length_m": c.length,
+                "width_m": c.width,
+                "thickness_m": c.thickness,
+                "coupling_r": c.coupling,
+                "result": match r { Ok(w) => row_json(w), Err(e) => json!({ "error": e }) },
+            })).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+    });
+    let text = serde_json::to_string_pretty(&doc)?;
+    write_atomic_bytes(&args.out.join("wrinkles.json"), text.as_bytes())?;
+    write_atomic_bytes(&args.out.join("wrinkles.csv"), csv(&sweeps).as_bytes())?;
+    plots(args, &sweeps)?;
+    if args.json {
+        println!("{text}");
+    } else {
+        for f in &fits {
+            match f.fit {
+                Some(p) => println!(
+                    "fit λ ∝ {}^p: p = {:+.3} (expected {:+.3}, {:+.1} %), R² = {:.4}",
+                    f.sweep,
+                    p.exponent,
+                    f.expected,
+                    100.0 * (p.exponent / f.expected - 1.0),
+                    p.r2
+                ),
+                None => println!("fit λ ∝ {}^p: too few wrinkled points", f.sweep),
+            }
+        }
+        if let Some(r) = prefactor {
+            println!("prefactor: mean λ/λ_CM over the tension cases = {r:.3}");
+        }
+        println!("wrote {}", args.out.display());
+    }
+    Ok(())
+}
+
+fn csv(sweeps: &[Sweep]) -> String {
+    let mut s = String::from(
+        "sweep,loading,value,mesh,vertices,mean_edge_m,wavelength_m,reference_m,ratio,crossings,amplitude_m,asymmetry,angle_deg,newton_iterations,residual\n",
+    );
+    for sw in sweeps {
+        for (v, c, r) in &sw.points {
+            match r {
+                Ok(w) => {
+                    let _ = writeln!(
+                        s,
+                        "{},{},{v},{},{},{},{},{},{},{},{},{},{},{},{}",
+                        sw.name,
+                        sw.loading,
+                        c.mesh.name(),
+                        w.vertices,
+                        w.mean_edge,
+                        w.wavelength,
+                        w.reference,
+                        w.ratio(),
+                        w.crossings,
+                        w.amplitude,
+                        w.asymmetry,
+                        w.angle_deg,
+                        w.iterations,
+                        w.residual
+                    );
+                }
+                Err(_) => {
+                    let _ = writeln!(
+                        s,
+                        "{},{},{v},{},,,,,,,,,,,",
+                        sw.name,
+                        sw.loading,
+                        c.mesh.name()
+                    );
+                }
+            }
+        }
+    }
+    s
+}
+
+const COLORS: [[u8; 3]; 4] = [
+    [31, 119, 180],
+    [214, 39, 40],
+    [44, 160, 44],
+    [148, 103, 189],
+];
+
+fn plots(args: &WrinklesArgs, sweeps: &[Sweep]) -> anyhow::Result<()> {
+    let points = |name: &str, loading: &str, f: &dyn Fn(f64, &Wrinkles) -> (f64, f64)| {
+        sweeps
+            .iter()
+            .find(|s| s.name == name && s.loading == loading)
+            .map(|s| {
+                s.points
+                    .iter()
+                    .filter_map(|(v, _, r)| r.as_ref().ok().map(|w| f(*v, w)))
+                    .collect::<Vec<_>>()
+            })
+            .unwrap_or_default()
+    };
+    // λ/λ_CM against the swept parameter, each normalised by its base value (so that the
+    // three sweeps share one axis): flat lines mean the scaling law's exponent.
+    let norm = |name: &str, base: f64| points(name, "stretch", &|v, w| (v / base, w.ratio()));
+    let strain = norm("strain", 0.1);
+    let length = norm("length", 1.0);
+    let thick = norm("thickness", 4e-4);
+    save_line_plot(
+        &args.out.join("tension.png"),
+        &[
+            Series::new("strain ε / 0.1", &strain, COLORS[0]),
+            Series::new("length L / 1 m", &length, COLORS[1]),
+            Series::new("thickness t / 0.4 mm", &thick, COLORS[2]),
+        ],
+        &PlotOptions::new(
+            "Tension wrinkling: measured λ over Cerda–Mahadevan λ_CM",
+            "swept parameter / its base value",
+            "λ / λ_CM",
+            (800, 500),
+        ),
+    )?;
+    let rel = |loading: &str, f: &dyn Fn(&Wrinkles) -> f64| {
+        let pts = points("coupling", loading, &|v, w| (v, f(w)));
+        let base = pts.iter().find(|p| p.0 == 0.0).map_or(1.0, |p| p.1);
+        pts.iter().map(|&(r, y)| (r, y / base)).collect::<Vec<_>>()
+    };
+    let lam_s = rel("stretch", &|w| w.wavelength);
+    let amp_s = rel("stretch", &|w| w.amplitude);
+    let lam_h = rel("shear", &|w| w.wavelength);
+    let amp_h = rel("shear", &|w| w.amplitude);
+    save_line_plot(
+        &args.out.join("coupling.png"),
+        &[
+            Series::new("tension: λ / λ(φ=0)", &lam_s, COLORS[0]),
+            Series::new("tension: amplitude / amplitude(φ=0)", &amp_s, COLORS[1]),
+            Series::new("shear: λ / λ(φ=0)", &lam_h, COLORS[2]),
+            Series::new("shear: amplitude / amplitude(φ=0)", &amp_h, COLORS[3]),
+        ],
+        &PlotOptions::new(
+            "The wrinkling factor φ: wavelength and amplitude",
+            "r = φ / √(ζξ)",
+            "relative to φ = 0",
+            (800, 500),
+        ),
+    )?;
+    // The resolution sweep: λ/λ_CM against the mean edge, grid and irregular.
+    let grid = points("resolution", "stretch", &|_, w| (w.mean_edge, w.ratio()));
+    let irregular = points("resolution-irregular", "stretch", &|_, w| {
+        (w.mean_edge, w.ratio())
+    });
+    save_line_plot(
+        &args.out.join("resolution.png"),
+        &[
+            Series::new("grid", &grid, COLORS[0]),
+            Series::new("irregular", &irregular, COLORS[1]),
+        ],
+        &PlotOptions::new(
+            "Tension wrinkling, base case: λ / λ_CM against the mesh",
+            "mean edge (m)",
+            "λ / λ_CM",
+            (800, 500),
+        ),
+    )?;
+    let asym_s = points("coupling", "stretch", &|v, w| (v, w.asymmetry));
+    let asym_h = points("coupling", "shear", &|v, w| (v, w.asymmetry));
+    save_line_plot(
+        &args.out.join("asymmetry.png"),
+        &[
+            Series::new("tension", &asym_s, COLORS[0]),
+            Series::new("shear", &asym_h, COLORS[2]),
+        ],
+        &PlotOptions::new(
+            "The wrinkling factor φ: up–down asymmetry (max z + min z)/(max z − min z)",
+            "r = φ / √(ζξ)",
+            "asymmetry",
+            (800, 500),
+        ),
+    )?;
+    let profiles: Vec<(String, Vec<(f64, f64)>)> = sweeps
+        .iter()
+        .filter(|s| s.name == "coupling" && s.loading == "stretch")
+        .flat_map(|s| s.points.iter())
+        .filter(|(v, _, _)| [-0.8, 0.0, 0.8].contains(v))
+        .filter_map(|(v, _, r)| {
+            r.as_ref().ok().map(|w| {
+                (
+                    format!("r = {v:+.1}"),
+                    w.profile.iter().map(|p| (p[0], 1e3 * p[1])).collect(),
+                )
+            })
+        })
+        .collect();
+    let series: Vec<Series<'_>> = profiles
+        .iter()
+        .enumerate()
+        .map(|(k, (l, p))| Series::new(l, p, COLORS[k % COLORS.len()]))
+        .collect();
+    save_line_plot(
+        &args.out.join("profiles.png"),
+        &series,
+        &PlotOptions::new(
+            "Tension wrinkles across the centre line X = L/2",
+            "Y (m)",
+            "z (mm)",
+            (800, 500),
+        ),
+    )?;
+    Ok(())
+}
