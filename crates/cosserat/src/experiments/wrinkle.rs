@@ -39,10 +39,10 @@ use crate::mesh::build::{irregular_rect, paper_grid_rect, GeneratedMesh};
 use crate::mesh::Mesh;
 use crate::rng::SplitMix64;
 use crate::sim::{
-    Integrator, LinearSolver, NewtonOptions, PinGroup, PinTarget, SimOptions, Simulation,
+    Integrator, LinearSolver, NewtonOptions, PinGroup, PinTarget, SimError, SimOptions, Simulation,
     StressStiffness, TimeStep,
 };
-use crate::{SimError, VertexId};
+use crate::VertexId;
 
 /// Poisson ratio of the paper's isotropic law (docs/method.md, engineering constants).
 pub const POISSON: Real = crate::material::POISSON;

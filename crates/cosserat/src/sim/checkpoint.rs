@@ -464,7 +464,12 @@ impl Simulation {
         self.newton = None;
         if let Some(record) = &c.newton {
             let mut state = Box::new(super::integrator::newton::NewtonState::new(self));
-            self.rebuild_factors(&mut state, record);
+            let stress = match &self.integrator {
+                Integrator::Implicit(o) => o.newton.stress,
+                Integrator::Static(o) => o.stress,
+                Integrator::Explicit => crate::forces::hessian::StressStiffness::PositivePart,
+            };
+            self.rebuild_factors(&mut state, record, stress);
             self.newton = Some(state);
         }
         if let Some(model) = self.contact.as_mut() {

@@ -701,8 +701,13 @@ impl Simulation {
     /// Puts the checkpointed solver state `record` into the fresh `state` (made by
     /// [`NewtonState::new`] for this simulation): the flags and counts, and each lagged
     /// factorization assembled at its source positions with its source diagonal and factored,
-    /// exactly as [`Self::direction`] made it.
-    pub(in crate::sim) fn rebuild_factors(&self, state: &mut NewtonState, record: &NewtonRecord) {
+    /// exactly as [`Self::direction`] made it, with the integrator's stress model `stress`.
+    pub(in crate::sim) fn rebuild_factors(
+        &self,
+        state: &mut NewtonState,
+        record: &NewtonRecord,
+        stress: StressStiffness,
+    ) {
         let n = self.n_vertices();
         let jet = std::mem::take(&mut state.jet);
         for (full, source) in [(true, &record.full), (false, &record.membrane)] {
@@ -718,11 +723,7 @@ impl Simulation {
                 // not, the factor is remade at the next direction (as after a clone).
                 continue;
             };
-            state.hessian.set_stress(match &self.integrator {
-                super::implicit::Integrator::Implicit(o) => o.newton.stress,
-                super::implicit::Integrator::Static(o) => o.stress,
-                super::implicit::Integrator::Explicit => StressStiffness::PositivePart,
-            });
+            state.hessian.set_stress(stress);
             state.hessian.update(&jet, &source.positions);
             let bending = if full {
                 BendingBlocks::Full
