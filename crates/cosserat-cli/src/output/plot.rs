@@ -265,17 +265,11 @@ impl GlyphText<'_> {
             return (0.0, 0.0, 0.0);
         };
         let sf = f.as_scaled(px);
-        let mut w = 0.0;
-        let mut prev = None;
-        for c in text.chars() {
-            let g = sf.glyph_id(c);
-            if let Some(p) = prev {
-                w += sf.kern(p, g);
-            }
-            w += sf.h_advance(g);
-            prev = Some(g);
-        }
-        (w, sf.ascent() - sf.descent(), sf.ascent())
+        (
+            text::advance(text, px),
+            sf.ascent() - sf.descent(),
+            sf.ascent(),
+        )
     }
 }
 

@@ -772,19 +772,7 @@ mod tests {
     /// (3·(8/9)·0.1)^¼ = 0.0697630…
     #[test]
     fn cerda_mahadevan_value() {
-        let case = WrinkleCase {
-            length: 1.0,
-            width: 0.4,
-            loading: Loading::Stretch { strain: 0.1 },
-            thickness: 4e-4,
-            stretch: 1.0,
-            coupling: 0.0,
-            poisson: POISSON,
-            mesh: SheetMesh::Grid,
-            edge: 0.01,
-            perturbation: 0.01,
-            seed: 1,
-        };
+        let case = StudyPlan::standard(0.01).stretch;
         let want =
             (2.0 * std::f64::consts::PI * 4e-4).sqrt() / (3.0 * 8.0 / 9.0 * 0.1_f64).powf(0.25);
         assert!((case.cerda_mahadevan() - want).abs() < 1e-15);

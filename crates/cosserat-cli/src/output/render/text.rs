@@ -49,12 +49,12 @@ pub fn line_height(scale: u32) -> u32 {
     LINE_HEIGHT * scale.max(1)
 }
 
-/// Advance width of `text` in pixels at integer `scale`: the sum of the glyph advances plus
-/// kerning, rounded up. Zero for the empty string.
+/// Advance width of `text` in pixels at size `px` (not rounded): the sum of the glyph advances
+/// plus kerning. Zero for the empty string or without the font.
 #[must_use]
-pub fn text_width(text: &str, scale: u32) -> u32 {
-    let Some(f) = font() else { return 0 };
-    let sf = f.as_scaled(font_px(scale) as f32);
+pub fn advance(text: &str, px: f32) -> f32 {
+    let Some(f) = font() else { return 0.0 };
+    let sf = f.as_scaled(px);
     let mut w = 0f32;
     let mut prev = None;
     for c in text.chars() {
@@ -65,7 +65,14 @@ pub fn text_width(text: &str, scale: u32) -> u32 {
         w += sf.h_advance(g);
         prev = Some(g);
     }
-    w.ceil().max(0.0) as u32
+    w
+}
+
+/// Advance width of `text` in pixels at integer `scale`: the sum of the glyph advances plus
+/// kerning, rounded up. Zero for the empty string.
+#[must_use]
+pub fn text_width(text: &str, scale: u32) -> u32 {
+    advance(text, font_px(scale) as f32).ceil().max(0.0) as u32
 }
 
 /// Draws `text` with its line box's top-left corner at pixel (`x`, `y`) at integer `scale`
