@@ -1602,3 +1602,47 @@ fn the_wrinkle_scenes_wrinkle() {
         }
     }
 }
+
+/// The fold barrier in a scene (`[material] fold_barrier`, docs/method.md §3.5): an 8 × 8
+/// sheet that starts folded by 150° along x = 1/2 (x ↦ 1/2 + (x − 1/2) cos 150°, z = (x − 1/2)
+/// sin 150° beyond it; its cells there at det a/det A ≈ 0.07 < ρ₀ = 1/4), one implicit step. By default the barrier is on, written out resolved, acts on the
+/// fold's 9 vertices and has a positive energy in `final_energy.fold`; with `fold_barrier =
+/// false` it is off, acts nowhere and its energy is 0.
+#[test]
+fn the_fold_barrier_acts_on_a_folded_sheet_unless_the_scene_turns_it_off() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let scene = |extra: &str| {
+        format!(
+            "[mesh]\ngenerator = \"grid\"\nsegments = 8\n[material]\nstretch = 1.0\nbend = 0.01\n{extra}\
+             [initial]\nposition = [\"x - 1.8660254037844386 * max(x - 0.5, 0)\", \"y\", \
+             \"0.5 * max(x - 0.5, 0)\"]\n\
+             [time]\nintegrator = \"implicit\"\ndt = 0.001\nduration = 0.001\n\
+             [output]\nevery = 1\nframes = \"none\"\npng = false\ngif = false\n"
+        )
+    };
+    let on = run_scene_text(dir, "on.toml", &scene(""), &["--out", "on", "-q"]);
+    assert!(on.status.success(), "{}", stderr(&on));
+    let s = summary(&dir.join("on"));
+    assert_eq!(s["status"], "ok");
+    assert_eq!(s["fold_barrier"]["on"], true);
+    assert_eq!(
+        s["fold_barrier"]["max_vertices"], 9,
+        "{}",
+        s["fold_barrier"]
+    );
+    assert!(num(&s["final_energy"], "fold") > 0.0);
+    let resolved = std::fs::read_to_string(dir.join("on/scene.toml")).unwrap();
+    assert!(resolved.contains("fold_barrier = true"), "{resolved}");
+    let off = run_scene_text(
+        dir,
+        "off.toml",
+        &scene("fold_barrier = false\n"),
+        &["--out", "off", "-q"],
+    );
+    assert!(off.status.success(), "{}", stderr(&off));
+    let s = summary(&dir.join("off"));
+    assert_eq!(s["fold_barrier"]["on"], false);
+    assert_eq!(s["fold_barrier"]["max_vertices"], 0);
+    assert_eq!(num(&s["final_energy"], "fold"), 0.0);
+}

@@ -1064,6 +1064,8 @@ struct StepLoop {
     peak_displacement: f64,
     /// Most degenerate vertices reported by one step.
     max_degenerate: usize,
+    /// Most vertices the fold barrier acted on in one step.
+    max_folded: usize,
     /// The loop has ended (all steps, a failure, or the rest test): a resumed run only renders.
     ended: bool,
 }
@@ -1077,6 +1079,7 @@ impl StepLoop {
         w.word(self.done);
         w.real(self.peak_displacement);
         w.word(self.max_degenerate as u64);
+        w.word(self.max_folded as u64);
         w.flag(self.ended);
     }
 
@@ -1087,6 +1090,7 @@ impl StepLoop {
             done: r.word()?,
             peak_displacement: r.real()?,
             max_degenerate: usize::try_from(r.word()?)?,
+            max_folded: usize::try_from(r.word()?)?,
             ended: r.flag()?,
         })
     }
@@ -1330,6 +1334,7 @@ fn step_loop(
                 out.done += 1;
                 rec.peak_kinetic = rec.peak_kinetic.max(rep.energies.kinetic);
                 out.max_degenerate = out.max_degenerate.max(rep.degenerate_vertices);
+                out.max_folded = out.max_folded.max(rep.folded_vertices);
                 out.peak_displacement = out.peak_displacement.max(sim.max_displacement());
                 rec.probes.track(sim);
                 if let Some(c) = rec.contact.as_mut() {
@@ -1601,6 +1606,7 @@ impl Outcome<'_> {
                 "stretch": final_e.internal.stretch,
                 "bend": final_e.internal.bend,
                 "coupling": final_e.internal.coupling,
+                "fold": final_e.internal.fold,
                 "internal": final_e.internal.total(),
                 "gravity": final_e.gravity,
                 "total": final_e.total(),
@@ -1613,6 +1619,10 @@ impl Outcome<'_> {
             },
             "warnings": self.warnings,
             "max_degenerate_vertices": run.max_degenerate,
+            "fold_barrier": {
+                "on": sim.fold_barrier().is_some(),
+                "max_vertices": run.max_folded,
+            },
             "sanitized_field_values": rec.sanitized,
             "wall_seconds": wall,
             "render_seconds": self.render_wall,

@@ -198,6 +198,10 @@ impl SceneFile {
         let mut sim = Simulation::try_new(mesh, material, pins, loads, &options)
             .map_err(|e| setup_error(&e, &self.material, Some(&kept)))?;
         drop(kept);
+        if out.material.fold_barrier == Some(false) {
+            sim.set_fold_barrier(None)
+                .map_err(|e| setup_error(&e, &self.material, None))?;
+        }
         if let Some((positions, velocities)) = initial {
             // The stable step (and a default dt) is re-estimated at the initial state.
             sim.set_initial_state(positions, velocities)
@@ -550,6 +554,7 @@ fn resolve_material(m: &mut MaterialSpec) -> Result<CosseratMaterial, SceneError
             poisson: Some(poisson),
             density: Some(density),
             damping: Some(damping),
+            fold_barrier: Some(given.fold_barrier.unwrap_or(true)),
             ..MaterialSpec::default()
         };
         return Ok(mat);
@@ -653,6 +658,7 @@ fn resolve_material(m: &mut MaterialSpec) -> Result<CosseratMaterial, SceneError
         bend_poisson: Some(bend_poisson),
         density: Some(density),
         damping: Some(damping),
+        fold_barrier: Some(given.fold_barrier.unwrap_or(true)),
     };
     Ok(mat)
 }

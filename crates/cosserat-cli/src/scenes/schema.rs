@@ -186,6 +186,11 @@ pub struct MaterialSpec {
     pub density: Option<f64>,
     /// ϱ (kg/(m²·s)), ≥ 0. Default 0.
     pub damping: Option<f64>,
+    /// The fold barrier (docs/method.md §3.5): keeps a vertex's cell from folding flat where
+    /// the cloth folds tighter than the mesh resolves (it acts only there). Default `true`;
+    /// `false` gives the model without it, where such a fold ends the run with "surface
+    /// collapsed".
+    pub fold_barrier: Option<bool>,
 }
 
 /// `[[pins]]`: a vertex selection, its target, the ramp to it, and its prescribed motion.

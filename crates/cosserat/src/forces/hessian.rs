@@ -17,6 +17,9 @@
 //!   tensors E_0 = e⁰⊗e⁰, E_1 = e⁰⊗e¹ + e¹⊗e⁰, E_2 = e¹⊗e¹ (so that C(κ,κ) = κ_vᵀ Q κ_v with
 //!   κ_v = [κ_00, κ_01, κ_11]). It omits only the bending moment's geometric term
 //!   (M : ∂²κ, second order in the deflection).
+//! - **Fold barrier** ([`super::fold`]) where a vertex cell is folded below ρ₀: its
+//!   Gauss–Newton term k A_i g″(ρ_i) ∇ρ_i ∇ρ_iᵀ (PSD, g″ > 0), ∇ρ_i through the stencil's
+//!   first-derivative rows; it omits g′ ∇²ρ.
 //! - **Coupling** φ C(ε, κ): not modelled (the Newton iteration on the exact energy and
 //!   gradient stays correct; it converges linearly in that part).
 //!
@@ -86,6 +89,14 @@ pub struct Hessian {
     gamma: Vec<[[Real; 3]; 2]>,
     /// The membrane's geometric term (default [`StressStiffness::PositivePart`]).
     stress: StressStiffness,
+    /// The fold barrier of the evaluator ([`super::fold`]; `None`: off), per vertex det A and
+    /// the rest area A_i (m²).
+    fold: Option<super::fold::ActiveBarrier>,
+    rest_det: Vec<Real>,
+    rest_area: Vec<Real>,
+    /// The vertices where the barrier acted at the last update: (i, k A_i g″(ρ)/(det A)²,
+    /// [∂det a/∂a_0, ∂det a/∂a_1]), its Gauss–Newton term k A_i g″ ∇ρ ∇ρᵀ (PSD: g″ > 0).
+    folds: Vec<(u32, Real, [Vec3; 2])>,
 }
 
 impl Hessian {
@@ -186,6 +197,12 @@ impl Hessian {
             centre1,
             gamma: vec![[[0.0; 3]; 2]; n],
             stress: StressStiffness::default(),
+            fold: forces.active_fold(material),
+            rest_det: (0..n)
+                .map(|i| reference.rest.vertices[i].metric.det)
+                .collect(),
+            rest_area: reference.rest_areas.clone(),
+            folds: Vec::new(),
         }
     }
 
@@ -227,8 +244,10 @@ impl Hessian {
         BlockPattern::new(n, pairs)
     }
 
-    /// Updates the model at `positions`: the face blocks and the vertex normals.
+    /// Updates the model at `positions`: the face blocks, the vertex normals and the fold
+    /// barrier's terms.
     pub fn update(&mut self, jet: &JetOperator, positions: &[Point3]) {
+        self.folds.clear();
         for ((f, block), cv) in self
             .faces
             .iter()
@@ -245,6 +264,20 @@ impl Hessian {
                 .try_inverse()
                 .map(|inv| t * inv)
                 .filter(|d| d.iter().all(|c| c.is_finite()));
+            if let Some(fb) = &self.fold {
+                let rd = self.rest_det[i];
+                let rho = g.metric.det / rd;
+                if fb.acts(rho) {
+                    let (a0, a1) = (t.column(0).into_owned(), t.column(1).into_owned());
+                    let m = &g.metric.lower.0;
+                    let p = [
+                        (a0 * m[(1, 1)] - a1 * m[(0, 1)]) * 2.0,
+                        (a1 * m[(0, 0)] - a0 * m[(0, 1)]) * 2.0,
+                    ];
+                    let s = fb.stiffness * self.rest_area[i] * fb.g(rho).2 / (rd * rd);
+                    self.folds.push((i as u32, s, p));
+                }
+            }
             match (a3.iter().all(|c| c.is_finite()), dual) {
                 (true, Some(dual)) => {
                     *n = a3;
@@ -321,6 +354,28 @@ impl Hessian {
                 out[j as usize] += n * (wj[0] * t[0] + wj[1] * t[1] + wj[2] * t[2]);
             }
         }
+        for (i, s, p) in &self.folds {
+            let v: Vec<(u32, Vec3)> = self.fold_vectors(jet, *i as usize, p).collect();
+            let u: Real = v.iter().map(|(j, vj)| vj.dot(&x[*j as usize])).sum();
+            for (j, vj) in &v {
+                out[*j as usize] += vj * (s * u);
+            }
+        }
+    }
+
+    /// ∂(det a)/∂r_j of vertex i's stencil, the centre first: w^0_ij p_0 + w^1_ij p_1 with
+    /// p_α = ∂det a/∂a_α (the jet's first-derivative rows; m per chart length²).
+    fn fold_vectors<'a>(
+        &'a self,
+        jet: &'a JetOperator,
+        i: usize,
+        p: &'a [Vec3; 2],
+    ) -> impl Iterator<Item = (u32, Vec3)> + 'a {
+        let (nb, w) = jet.stencil(i);
+        let c1 = self.centre1[i];
+        std::iter::once((i as u32, c1[0], c1[1]))
+            .chain(nb.iter().zip(w).map(|(j, r)| (j.0, r[0], r[1])))
+            .map(move |(j, w0, w1)| (j, p[0] * w0 + p[1] * w1))
     }
 
     /// Adds K̃ into `matrix` on `pattern` (which must hold the blocks: the membrane pattern for
@@ -364,6 +419,20 @@ impl Hessian {
                     let m: [[Real; 3]; 3] =
                         std::array::from_fn(|r| std::array::from_fn(|c| s * nn[r][c]));
                     matrix.add(pattern, *j, k, &m);
+                }
+            }
+        }
+        for (i, s, p) in &self.folds {
+            let v: Vec<(u32, Vec3)> = self.fold_vectors(jet, *i as usize, p).collect();
+            for (x, (j, vj)) in v.iter().enumerate() {
+                let range = match bending {
+                    BendingBlocks::Full => 0..=x,
+                    BendingBlocks::Diagonal => x..=x,
+                };
+                for (k, vk) in &v[range] {
+                    let m: [[Real; 3]; 3] =
+                        std::array::from_fn(|r| std::array::from_fn(|c| s * vj[r] * vk[c]));
+                    matrix.add(pattern, *j, *k, &m);
                 }
             }
         }
@@ -460,6 +529,62 @@ fn positive_part(s: &Mat2) -> Mat2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::forces::fold::tests::{direction, folded};
+    use crate::forces::fold::{ActiveBarrier, FoldBarrier};
+
+    /// The barrier's part of the Newton model K̃ is its Gauss–Newton term: vᵀ(K̃_on − K̃_off)v =
+    /// Σ_i k A_i g″(ρ_i) (∂ρ_i/∂r · v)², the derivative by central differences of the jet's ρ;
+    /// the matrix-free product and the assembled blocks (full pattern) agree.
+    #[test]
+    fn the_newton_model_carries_the_barriers_gauss_newton_term() {
+        let s = folded(150f64.to_radians());
+        let x = s.x.clone();
+        let n = x.len();
+        let jet = s.reference.estimator.jet.clone().unwrap();
+        let mut on = Hessian::new(&s.reference, &s.material, &s.forces);
+        on.update(&jet, &x);
+        let mut forces_off = s.forces.clone();
+        forces_off.set_fold_barrier(None);
+        let mut off = Hessian::new(&s.reference, &s.material, &forces_off);
+        off.update(&jet, &x);
+        let b = ActiveBarrier::new(&FoldBarrier::default(), s.material.stretch);
+        for seed in [4, 5] {
+            let v = direction(n, seed);
+            let quad = |k: &Hessian| -> Real {
+                let mut kv = vec![Vec3::zeros(); n];
+                k.apply_add(&jet, &v, &mut kv);
+                kv.iter().zip(&v).map(|(a, b)| a.dot(b)).sum()
+            };
+            let h = 1e-7;
+            let at =
+                |t: Real| -> Vec<Point3> { x.iter().zip(&v).map(|(p, d)| p + d * t).collect() };
+            let (xp, xm) = (at(h), at(-h));
+            let want: Real = (0..n)
+                .filter(|&i| b.acts(s.ratio(&x, i)))
+                .map(|i| {
+                    let dr = (s.ratio(&xp, i) - s.ratio(&xm, i)) / (2.0 * h);
+                    b.stiffness * s.reference.rest_areas[i] * b.g(s.ratio(&x, i)).2 * dr * dr
+                })
+                .sum();
+            let got = quad(&on) - quad(&off);
+            assert!(
+                want > 0.0 && (got - want).abs() <= 1e-5 * want,
+                "{got} vs {want}"
+            );
+            // Assembled on the full pattern, the same product.
+            let pattern = on.full_pattern(&jet);
+            let mut m = crate::linalg::BlockMatrix::zeros(&pattern);
+            on.assemble_add(&jet, &pattern, BendingBlocks::Full, &mut m);
+            let mut mv = vec![Vec3::zeros(); n];
+            m.apply(&pattern, &v, &mut mv);
+            let mut kv = vec![Vec3::zeros(); n];
+            on.apply_add(&jet, &v, &mut kv);
+            let scale = kv.iter().map(|y| y.norm()).fold(0.0, Real::max);
+            for i in 0..n {
+                assert!((mv[i] - kv[i]).norm() <= 1e-10 * scale, "vertex {i}");
+            }
+        }
+    }
 
     /// The positive part keeps positive eigenpairs and drops negative ones.
     #[test]

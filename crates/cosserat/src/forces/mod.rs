@@ -36,6 +36,7 @@
 //!
 //! Units: nodal forces in N (force per vertex, not densities). Energies in J.
 
+pub mod fold;
 pub mod hessian;
 mod paper;
 mod threads;
@@ -91,13 +92,21 @@ pub struct InternalEnergy {
     pub bend: Real,
     /// Σ A_i φ C(ε, κ).
     pub coupling: Real,
+    /// Σ_i k A_i g(ρ_i), the fold barrier ([`fold`]) over the vertices where it acts (0 where
+    /// no vertex cell is folded, and always with the paper's scheme).
+    pub fold: Real,
 }
 
 impl InternalEnergy {
-    /// stretch + bend + coupling.
+    /// stretch + bend + coupling (+ fold, where the fold barrier acts).
     #[must_use]
     pub fn total(&self) -> Real {
-        self.stretch + self.bend + self.coupling
+        let e = self.stretch + self.bend + self.coupling;
+        if self.fold != 0.0 {
+            e + self.fold
+        } else {
+            e
+        }
     }
 }
 
@@ -119,6 +128,10 @@ pub struct InternalForces {
     collapse: Option<Option<(usize, Real)>>,
     /// Variational: run the sweep's kernel and scatter apart (see [`Self::set_split_timing`]).
     split_timing: bool,
+    /// Variational: the fold barrier ([`fold`]; default on, `None` = off).
+    fold: Option<fold::FoldBarrier>,
+    /// How many vertices the fold barrier acted on at the last variational evaluation.
+    folded: usize,
     /// Paper scheme: its stored per-vertex stresses and divergence buffers (empty for the
     /// variational scheme, whose per-vertex values are computed on request,
     /// [`Self::vertex_stress`]).
@@ -186,6 +199,8 @@ impl InternalForces {
             thread_choice: ThreadChoice::default(),
             collapse: None,
             split_timing: false,
+            fold: Some(fold::FoldBarrier::default()),
+            folded: 0,
             paper,
             axes: Vec::new(),
             face_axes: Vec::new(),
@@ -276,6 +291,42 @@ impl InternalForces {
     /// (the two phases no longer overlap in the core).
     pub fn set_split_timing(&mut self, on: bool) {
         self.split_timing = on;
+    }
+
+    /// Sets the fold barrier of the variational scheme ([`fold`]; `None` turns it off). The
+    /// default is [`fold::FoldBarrier::default`]. The paper's scheme has none.
+    ///
+    /// # Panics
+    /// When the parameters are not admissible ([`fold::FoldBarrier::is_valid`]).
+    pub fn set_fold_barrier(&mut self, barrier: Option<fold::FoldBarrier>) {
+        assert!(
+            barrier.is_none_or(|b| b.is_valid()),
+            "fold barrier: need 0 < threshold < 1 and 0 < scale"
+        );
+        self.fold = barrier;
+    }
+
+    /// The fold barrier of the variational scheme (`None`: off).
+    #[must_use]
+    pub fn fold_barrier(&self) -> Option<fold::FoldBarrier> {
+        self.fold
+    }
+
+    /// The barrier in effect for `material` (k = scale × ζ).
+    pub(crate) fn active_fold(&self, material: &CosseratMaterial) -> Option<fold::ActiveBarrier> {
+        match self.scheme {
+            ForceScheme::Variational => self
+                .fold
+                .map(|b| fold::ActiveBarrier::new(&b, material.stretch)),
+            ForceScheme::PaperDivergence => None,
+        }
+    }
+
+    /// How many vertices the fold barrier acted on (ρ < ρ₀) at the last variational
+    /// evaluation.
+    #[must_use]
+    pub fn folded_vertices(&self) -> usize {
+        self.folded
     }
 
     /// Strain, stress and energy density of vertex `i` at the last evaluation, whose geometry is
@@ -418,6 +469,7 @@ impl InternalForces {
             positions,
             source,
             split: self.split_timing,
+            fold: self.active_fold(material),
         };
         let out = Outputs {
             acc: &mut self.acc,
@@ -442,14 +494,18 @@ impl InternalForces {
         let t = diagnostics::clock();
         let mut e = InternalEnergy::default();
         let mut collapse = None;
+        let mut folded = 0;
         for sum in &self.summaries {
             e.stretch += sum.stretch;
             e.bend += sum.bend;
             e.coupling += sum.coupling;
+            e.fold += sum.fold;
+            folded += sum.folded as usize;
             if collapse.is_none() {
                 collapse = sum.collapse;
             }
         }
+        self.folded = folded;
         diagnostics::record(Stage::Stress, t);
         (e, collapse)
     }

@@ -248,6 +248,18 @@ pub enum SimError {
         /// Why it was refused.
         why: String,
     },
+    /// The fold barrier's parameters are out of range.
+    ///
+    /// # How to fix
+    /// Give 0 < threshold < 1 and a finite scale > 0 (the defaults are 1/4 and 1), or `None`
+    /// to turn the barrier off.
+    #[error("fold barrier: threshold {threshold} must lie in (0, 1) and scale {scale} must be positive and finite (defaults 0.25 and 1)")]
+    InvalidFoldBarrier {
+        /// ρ₀ as given.
+        threshold: Real,
+        /// k/ζ as given.
+        scale: Real,
+    },
     /// A NaN or infinite value appeared during a step; the state was left at the last good step.
     ///
     /// # How to fix

@@ -36,6 +36,7 @@ mod state;
 use web_time::Instant;
 
 use crate::diagnostics::{self, vec_bytes, StageTimings};
+pub use crate::forces::fold::FoldBarrier;
 use crate::forces::{ForceScheme, InternalEnergy, InternalForces, VertexStress};
 use crate::geometry::{
     EstimatorKind, EstimatorOptions, MaterialChart, ReferenceGeometry, StepGeometry, VertexGeometry,
@@ -145,6 +146,9 @@ pub struct StepReport {
     pub max_speed: Real,
     /// Vertices with a degenerate geometry estimate in the last sub-step.
     pub degenerate_vertices: usize,
+    /// Vertices the fold barrier acted on (a cell folded below ρ₀, [`crate::forces::fold`]) at
+    /// the step's last evaluation of the internal forces.
+    pub folded_vertices: usize,
     /// Wall-clock time of each stage, summed over the sub-steps.
     pub timings: StageTimings,
     /// The Newton solves of the step (implicit and static integrators; zero for explicit).
@@ -432,6 +436,34 @@ impl Simulation {
         Ok(())
     }
 
+    /// Sets the fold barrier of the default (variational) scheme
+    /// ([`crate::forces::fold`]; `None` turns it off; on by default with
+    /// [`FoldBarrier::default`]). It takes effect at the next evaluation; the Newton solver's
+    /// stiffness model is rebuilt for it. A checkpoint does not carry it: set it again on the
+    /// simulation a checkpoint is restored into.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidFoldBarrier`] when the parameters are out of range; the barrier is
+    /// then unchanged.
+    pub fn set_fold_barrier(&mut self, barrier: Option<FoldBarrier>) -> Result<(), SimError> {
+        if let Some(b) = barrier.filter(|b| !b.is_valid()) {
+            return Err(SimError::InvalidFoldBarrier {
+                threshold: b.threshold,
+                scale: b.scale,
+            });
+        }
+        self.internal.set_fold_barrier(barrier);
+        self.newton = None;
+        self.evaluated = None;
+        Ok(())
+    }
+
+    /// The fold barrier in use (`None`: off).
+    #[must_use]
+    pub fn fold_barrier(&self) -> Option<FoldBarrier> {
+        self.internal.fold_barrier()
+    }
+
     /// Sub-steps per step (1 unless sub-stepping is on and dt is above the stable step).
     #[must_use]
     pub fn substeps(&self) -> u32 {
@@ -595,6 +627,7 @@ impl Simulation {
             energies,
             max_speed,
             degenerate_vertices: degenerate,
+            folded_vertices: self.internal.folded_vertices(),
             timings,
             solve,
             contact: self

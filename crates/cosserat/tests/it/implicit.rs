@@ -363,3 +363,76 @@ fn a_newton_failure_is_a_typed_error_at_the_last_good_step() {
         "{err:?}"
     );
 }
+
+/// A 1 m denim sheet (21 × 21, the preset's moduli, ϱ = 0.2) hung by one corner and released
+/// from horizontal, stepped by backward Euler at 1/60 s: it folds in half along its diagonal,
+/// through the vertex cells there, tighter than 5 cm edges resolve. Without the fold barrier
+/// the Newton minimiser folds such a cell flat and the step fails as `Collapsed` (measured: at
+/// step 65, t = 1.08 s). With it (the default) every step to t = 1.33 s converges, the barrier
+/// acts on some cells, and no cell's area ratio det a / det A falls below 0.05 (measured
+/// minimum 0.13 to t = 2 s; ρ₀ = 0.25).
+#[test]
+fn a_corner_hung_denim_sheet_folds_through_vertex_cells_only_with_the_fold_barrier() {
+    use cosserat::material::presets;
+    let run = |barrier: bool| -> (Result<(), SimError>, usize, Real) {
+        let mesh = grid(20);
+        let corner = vertices_where(&mesh, |p| (p.x.powi(2) + (p.y - 1.0).powi(2)).sqrt() < 0.05);
+        assert_eq!(corner.len(), 1);
+        let material = presets::find("denim")
+            .unwrap()
+            .material(Vec3::x())
+            .unwrap()
+            .with_damping(0.2)
+            .unwrap();
+        let options = SimOptions {
+            dt: TimeStep::Fixed(1.0 / 60.0),
+            integrator: Integrator::Implicit(ImplicitOptions {
+                newton: NewtonOptions {
+                    max_iterations: 100,
+                    ..NewtonOptions::default()
+                },
+                adaptive: true,
+                ..ImplicitOptions::default()
+            }),
+            ..SimOptions::default()
+        };
+        let loads = vec![Load::Gravity {
+            acceleration: Vec3::new(0.0, 0.0, -9.81),
+        }];
+        let mut sim = Simulation::try_new(
+            mesh,
+            material,
+            vec![fixed("corner", corner)],
+            loads,
+            &options,
+        )
+        .unwrap();
+        if !barrier {
+            sim.set_fold_barrier(None).unwrap();
+        }
+        let (mut folded, mut min_ratio) = (0, Real::INFINITY);
+        for _ in 0..80 {
+            match sim.step() {
+                Ok(report) => folded = folded.max(report.folded_vertices),
+                Err(e) => return (Err(e), folded, min_ratio),
+            }
+            for i in 0..sim.n_vertices() {
+                let rest = sim.reference().rest.vertices[i].metric.det;
+                min_ratio = min_ratio.min(sim.vertex_geometry(i).metric.det / rest);
+            }
+        }
+        (Ok(()), folded, min_ratio)
+    };
+    let (without, _, _) = run(false);
+    assert!(
+        matches!(without, Err(SimError::Collapsed { .. })),
+        "without the barrier: {without:?}"
+    );
+    let (with, folded, min_ratio) = run(true);
+    assert!(with.is_ok(), "with the barrier: {with:?}");
+    assert!(folded > 0, "the barrier never acted");
+    assert!(
+        min_ratio > 0.05 && min_ratio < 0.25,
+        "min det a / det A = {min_ratio}"
+    );
+}

@@ -46,6 +46,7 @@ fn energies_json(e: &Energies) -> serde_json::Value {
         "stretch": e.internal.stretch,
         "bend": e.internal.bend,
         "coupling": e.internal.coupling,
+        "fold": e.internal.fold,
         "internal": e.internal.total(),
         "gravity": e.gravity,
         "total": e.total(),

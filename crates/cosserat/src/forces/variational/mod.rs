@@ -62,14 +62,19 @@ pub(crate) struct ChunkSummary {
     pub bend: Real,
     pub coupling: Real,
     pub stretch: Real,
+    /// Σ k A_i g(ρ_i) of the fold barrier over the chunk's vertices where it acts (J).
+    pub fold: Real,
+    /// How many of the chunk's vertices the fold barrier acts on.
+    pub folded: u32,
     pub degenerate: bool,
     pub collapse: Option<(usize, Real)>,
 }
 
 impl ChunkSummary {
-    /// Adds vertex i to the summary: whether it is degenerate, its area ratio a/A, and its
-    /// rest-area-weighted bending and coupling energies A_i W_i (J). The vertices of a chunk
-    /// are added in index order.
+    /// Adds vertex i to the summary: whether it is degenerate, its area ratio a/A, its
+    /// rest-area-weighted bending and coupling energies A_i W_i (J) and its fold-barrier energy
+    /// where the barrier acts (J, [`crate::forces::fold`]). The vertices of a chunk are added in
+    /// index order.
     #[inline(always)]
     pub(crate) fn add(
         &mut self,
@@ -78,8 +83,13 @@ impl ChunkSummary {
         ratio: Real,
         bend: Real,
         coupling: Real,
+        fold: Option<Real>,
     ) {
         self.degenerate |= degenerate;
+        if let Some(e) = fold {
+            self.fold += e;
+            self.folded += 1;
+        }
         // The simulation's collapse check, while the vertex is in registers.
         if self.collapse.is_none() && !(ratio > 1e-8) {
             self.collapse = Some((i, ratio));
@@ -258,6 +268,8 @@ pub(crate) struct Sweep<'a> {
     pub areas: &'a [Real],
     pub positions: &'a [Point3],
     pub source: Source<'a>,
+    /// The fold barrier in effect (`None`: off).
+    pub fold: Option<crate::forces::fold::ActiveBarrier>,
     /// Run the kernel and the scatter of each CHUNK of sources one after the other, timed
     /// apart (a diagnostic for the stage breakdown: the same results, a little slower).
     pub split: bool,

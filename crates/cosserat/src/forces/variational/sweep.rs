@@ -314,13 +314,44 @@ impl Sweep<'_> {
             );
             let bend = (area * s.law.density[1]).to_lanes();
             let coupling = (area * s.law.density[2]).to_lanes();
-            for l in 0..(hi - k).min(4) {
+            let count = (hi - k).min(4);
+            // The fold barrier (forces::fold), per lane where it acts: its gradient into H_0,
+            // H_1 (of every source, owned or not: it reaches the owned vertices through the
+            // scatter), its energy into the owner's summary. Nothing is added elsewhere.
+            let mut fold = [None; 4];
+            if let Some(fb) = &self.fold {
+                if (0..count).any(|l| fb.acts(det[l] / rest[l].metric.det)) {
+                    let t = g.t.map(|tc| tc.map(|c| c.to_lanes()));
+                    let a = g.a.map(|c| c.to_lanes());
+                    for l in 0..count {
+                        let rd = rest[l].metric.det;
+                        if fb.acts(det[l] / rd) {
+                            let tl = t.map(|tc| tc.map(|c| c[l]));
+                            let (e, grad) =
+                                fb.vertex(self.areas[idx[l]], rd, &tl, &a.map(|c| c[l]));
+                            for c in 0..3 {
+                                h[0][c][l] += grad[0][c];
+                                h[1][c][l] += grad[1][c];
+                            }
+                            fold[l] = Some(e);
+                        }
+                    }
+                }
+            }
+            for l in 0..count {
                 let i = idx[l];
                 if owned(i) {
                     let finite = |x: &[[Real; 4]; 3]| x.iter().all(|c| c[l].is_finite());
                     let degenerate = !(det[l] > 0.0 && finite(&bb) && finite(&nrm));
                     let ratio = det[l] / rest[l].metric.det;
-                    sums[i / CHUNK - first_chunk].add(i, degenerate, ratio, bend[l], coupling[l]);
+                    sums[i / CHUNK - first_chunk].add(
+                        i,
+                        degenerate,
+                        ratio,
+                        bend[l],
+                        coupling[l],
+                        fold[l],
+                    );
                 }
                 sink(
                     i,

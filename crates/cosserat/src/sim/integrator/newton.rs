@@ -453,6 +453,19 @@ impl Simulation {
             if !(alpha > 0.0) {
                 return Err("continuous collision detection allows no step along the direction");
             }
+            // The fold barrier (forces::fold): no vertex cell may jump across its singularity
+            // between two trial points (straight steps; the curvilinear one runs without
+            // contact, on resolved wrinkles).
+            if let (Some(fb), None) = (self.internal.active_fold(&self.material), &curve) {
+                let rest = &self.reference.rest.vertices;
+                alpha = alpha.min(crate::forces::fold::max_step(
+                    jet,
+                    &fb,
+                    |i| rest[i].metric.det,
+                    &state.start,
+                    &state.direction,
+                ));
+            }
             let mut accepted = false;
             // A stationary point (relative residual within the tolerance) whose negative
             // curvature releases no energy beyond round-off (10× the Armijo slack) along the
