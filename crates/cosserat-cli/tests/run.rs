@@ -947,8 +947,8 @@ fn with_time(text: &str, time: toml::Table) -> String {
 /// Every built-in scene runs implicitly (backward Euler, the implicit defaults: tolerance
 /// 1e-4, `membrane-cholesky`) at dt = 1/60 s for 0.25 s (15 steps) with status ok, finite
 /// energies and every step's Newton solve converged (a failed solve would stop the run with
-/// `NewtonFailed`). The two real-scale scenes (60 and 100 segments) run here at 40 segments to
-/// keep the test cheap; at full size they are run by hand (README).
+/// `NewtonFailed`). The three real-scale scenes (60 and 100 segments) run here at 40 segments
+/// to keep the test cheap; at full size they are run by hand (README).
 #[test]
 fn every_builtin_runs_implicitly_at_one_sixtieth() {
     let tmp = tempfile::tempdir().unwrap();
@@ -974,7 +974,7 @@ fn every_builtin_runs_implicitly_at_one_sixtieth() {
         let show = cosserat(dir, &["scenes", "--show", name]);
         assert!(show.status.success(), "{}", stderr(&show));
         let mut text = with_time(&String::from_utf8_lossy(&show.stdout), time.clone());
-        if ["curtain-cotton", "flag-polyester"].contains(&name) {
+        if ["curtain-cotton", "flag-polyester", "corner-hang-denim"].contains(&name) {
             let mut t: toml::Table = toml::from_str(&text).unwrap();
             t["mesh"]
                 .as_table_mut()

@@ -59,6 +59,7 @@ pub const BUILTINS: &[Builtin] = &[
     builtin!("cusick-irregular"),
     builtin!("wrinkle-stretch"),
     builtin!("wrinkle-shear"),
+    builtin!("corner-hang-denim"),
 ];
 
 /// Where a scene came from.

@@ -2,7 +2,7 @@
 //! checks the registry).
 
 /// The built-in scenes' names, in `cosserat scenes` order (numbers 1, 2, …).
-pub const BUILTIN_SCENES: [&str; 24] = [
+pub const BUILTIN_SCENES: [&str; 25] = [
     "stretch-release",
     "gravity-sag-a",
     "gravity-sag-b",
@@ -27,6 +27,7 @@ pub const BUILTIN_SCENES: [&str; 24] = [
     "cusick-irregular",
     "wrinkle-stretch",
     "wrinkle-shear",
+    "corner-hang-denim",
 ];
 
 /// The built-in static wrinkling scenes (one static solve each, seconds to a minute): their

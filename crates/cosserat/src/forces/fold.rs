@@ -8,10 +8,10 @@
 //! averaged tangents a_α then become parallel, det a → 0, and the vertex's normal and curvature
 //! are undefined. Nothing in E_h resists this: the P1 membrane faces keep their areas, and the
 //! vertex's bending energy stays finite, so the Newton minimiser folds the cell flat and the
-//! run ends with "surface collapsed" (measured before this term: drape-denim at step 28,
-//! curtain-push with friction between layers at t = 1.38 s; and the contact scenes that ran to
-//! the end had vertices at a/A = 5e-7 (pile) to 2e-5 (drape-sphere) — folded cells whose
-//! curvature was meaningless).
+//! run ends with "surface collapsed" (measured before this term: corner-hang-denim at step
+//! 28, curtain-push with friction between layers at t = 1.38 s; and the contact scenes that ran
+//! to the end had vertices at a/A = 4e-7 (drape-sphere) to 1.5e-4 (tablecloth) — folded cells
+//! whose curvature was meaningless).
 //!
 //! **What.** Per vertex i, with the area ratio ρ_i = det a(i) / det A(i) of its jet metric
 //! (chart components, dimensionless; 1 at rest):
@@ -28,7 +28,7 @@
 //! patch tests, wrinkles, the paper's scenes, the Cusick drape at 30 rings with min ρ = 0.62)
 //! is bitwise unchanged. Its gradient, through ∂det a/∂a_0 = 2(a_11 a_0 − a_01 a_1) and
 //! ∂det a/∂a_1 = 2(a_00 a_1 − a_01 a_0), enters the generalized stresses H_0, H_1 of the
-//! variational sweep; its Gauss–Newton Hessian k A_i g″(ρ) ∇ρ ∇ρᵀ (PSD) enters
+//! variational sweep; the positive part of its Hessian in (a_0, a_1) enters
 //! [`super::hessian::Hessian`]; [`max_step`] bounds Newton's line search so that no cell can
 //! jump across the barrier between two trial points. The paper's divergence scheme has no such
 //! term.
@@ -121,6 +121,58 @@ impl ActiveBarrier {
     }
 }
 
+impl ActiveBarrier {
+    /// The barrier's Hessian with respect to (a_0, a_1) of a vertex (arguments as for
+    /// [`Self::vertex`], where [`Self::acts`] holds): 6×6, rows/columns 3α + k (tangent α,
+    /// Cartesian k), N/m × (chart length)²,
+    /// `k A [g″/(det A)² ∂D ∂Dᵀ + g′/det A ∂²D]` with D = det a = |a_0|²|a_1|² − (a_0·a_1)²,
+    /// ∂²D/∂a_0² = 2(|a_1|² I − a_1 a_1ᵀ), ∂²D/∂a_1² = 2(|a_0|² I − a_0 a_0ᵀ) and
+    /// ∂²D/∂a_0∂a_1 = 2(2 a_0 a_1ᵀ − a_1 a_0ᵀ − (a_0·a_1) I). With `project`, its positive
+    /// part (negative eigenvalues set to zero), the block the Newton model K̃ uses (PSD).
+    pub(crate) fn hessian(
+        &self,
+        area: Real,
+        rest_det: Real,
+        t: &[Vec3; 2],
+        project: bool,
+    ) -> [[Real; 6]; 6] {
+        use nalgebra::{Matrix3, Matrix6};
+        let (a0, a1) = (t[0], t[1]);
+        let (m00, m01, m11) = (a0.dot(&a0), a0.dot(&a1), a1.dot(&a1));
+        let rho = (m00 * m11 - m01 * m01) / rest_det;
+        let (_, dg, ddg) = self.g(rho);
+        let grad = [(a0 * m11 - a1 * m01) * 2.0, (a1 * m00 - a0 * m01) * 2.0];
+        let id = Matrix3::identity();
+        let second = [
+            [
+                (id * m11 - a1 * a1.transpose()) * 2.0,
+                (a0 * a1.transpose() * 2.0 - a1 * a0.transpose() - id * m01) * 2.0,
+            ],
+            [
+                (a1 * a0.transpose() * 2.0 - a0 * a1.transpose() - id * m01) * 2.0,
+                (id * m00 - a0 * a0.transpose()) * 2.0,
+            ],
+        ];
+        let (c1, c2) = (
+            self.stiffness * area * ddg / (rest_det * rest_det),
+            self.stiffness * area * dg / rest_det,
+        );
+        let mut h = Matrix6::zeros();
+        for (x, gx) in grad.iter().enumerate() {
+            for (y, gy) in grad.iter().enumerate() {
+                let b = gx * gy.transpose() * c1 + second[x][y] * c2;
+                h.fixed_view_mut::<3, 3>(3 * x, 3 * y).copy_from(&b);
+            }
+        }
+        if project {
+            let e = nalgebra::SymmetricEigen::new(h);
+            let d = e.eigenvalues.map(|l| l.max(0.0));
+            h = e.eigenvectors * Matrix6::from_diagonal(&d) * e.eigenvectors.transpose();
+        }
+        std::array::from_fn(|r| std::array::from_fn(|c| h[(r, c)]))
+    }
+}
+
 /// a_0, a_1 of vertex i's jet at the points `x(j)` (the first-derivative rows of `jet`, the
 /// centre's weight −Σ_j w_ij; with the clamps' constant when `constant`): the jet map, m/m.
 fn tangents(jet: &JetOperator, x: impl Fn(usize) -> Vec3, i: usize, constant: bool) -> [Vec3; 2] {
@@ -145,9 +197,14 @@ fn tangents(jet: &JetOperator, x: impl Fn(usize) -> Vec3, i: usize, constant: bo
 /// cell away from the fold barrier's singularity: where the step could bring a vertex below
 /// ρ₀, α is capped so that |a_0 × a_1| stays at least half its starting value along the whole
 /// segment (so ρ at least a quarter of it). With a_α(α) = a_α + α d_α (the jet is linear),
-/// a_0 × a_1 = c_0 + α c_1 + α² c_2 (c_1 = a_0 × d_1 + d_0 × a_1, c_2 = d_0 × d_1), and
-/// |c_1| α + |c_2| α² ≤ ½|c_0| is a sufficient condition. A vertex that cannot reach ρ₀ on the
-/// segment (|c_0| − |c_1| − |c_2| ≥ √(ρ₀ det A)) is not capped. `rest_det` per vertex (det A).
+/// c(α) = a_0 × a_1 = c_0 + α c_1 + α² c_2 (c_1 = a_0 × d_1 + d_0 × a_1, c_2 = d_0 × d_1), and
+/// p(α) = |c(α)|² is a quartic. A vertex is not capped when it cannot reach ρ₀ on [0, 1]
+/// (|c_0| − |c_1| − |c_2| ≥ √(ρ₀ det A)) or cannot lose half of |c_0| (|c_1| + |c_2| ≤ ½|c_0|).
+/// Otherwise its cap is the first α where p reaches p(0)/4, approached from below: from the
+/// safe α where |c_1| α + |c_2| α² = ½|c_0|, by conservative advancement with the bound
+/// L = 2(|c_0| + |c_1| + |c_2|)(|c_1| + 2|c_2|) ≥ |p′| on [0, 1] (each advance (p − p(0)/4)/L
+/// cannot pass the crossing); at most 64 advances, so the cap is always safe, and within a few
+/// per cent of the crossing where it converges. `rest_det` per vertex (det A).
 pub(crate) fn max_step(
     jet: &JetOperator,
     barrier: &ActiveBarrier,
@@ -159,23 +216,34 @@ pub(crate) fn max_step(
     for i in 0..jet.n_vertices() {
         let a = tangents(jet, |j| start[j].coords, i, true);
         let s = tangents(jet, |j| direction[j], i, false);
-        let c0 = a[0].cross(&a[1]).norm();
-        let c1 = (a[0].cross(&s[1]) + s[0].cross(&a[1])).norm();
-        let c2 = s[0].cross(&s[1]).norm();
+        let c0v = a[0].cross(&a[1]);
+        let c1v = a[0].cross(&s[1]) + s[0].cross(&a[1]);
+        let c2v = s[0].cross(&s[1]);
+        let (c0, c1, c2) = (c0v.norm(), c1v.norm(), c2v.norm());
         let floor = (barrier.threshold * rest_det(i)).sqrt();
-        if !(c0 - c1 - c2 < floor) || !(c0 > 0.0) {
+        if !(c0 - c1 - c2 < floor) || !(c0 > 0.0) || c1 + c2 <= 0.5 * c0 {
             continue;
         }
-        // The positive root of c_2 α² + c_1 α − c_0/2 = 0.
+        // The safe start: the positive root of c_2 α² + c_1 α − c_0/2 = 0.
         let half = 0.5 * c0;
-        let root = if c2 > 0.0 {
+        let mut t = if c2 > 0.0 {
             2.0 * half / (c1 + (c1 * c1 + 4.0 * c2 * half).sqrt())
-        } else if c1 > 0.0 {
-            half / c1
         } else {
-            1.0
+            half / c1
         };
-        alpha = alpha.min(root);
+        let target = 0.25 * c0 * c0;
+        let lipschitz = 2.0 * (c0 + c1 + c2) * (c1 + 2.0 * c2);
+        for _ in 0..64 {
+            if t >= alpha {
+                break;
+            }
+            let q = (c0v + c1v * t + c2v * (t * t)).norm_squared() - target;
+            if !(q > 0.01 * target) {
+                break;
+            }
+            t += q / lipschitz;
+        }
+        alpha = alpha.min(t);
     }
     alpha
 }
@@ -211,6 +279,65 @@ pub(crate) mod tests {
         assert!(g.abs() < 1e-17 && dg.abs() < 1e-16 && ddg.abs() < 1e-7);
         assert!(!b.acts(0.25) && !b.acts(0.5) && b.acts(0.249) && !b.acts(0.0));
         assert!(!b.acts(Real::NAN));
+    }
+
+    /// The barrier's Hessian in (a_0, a_1) is the derivative of its gradient (central
+    /// differences of [`ActiveBarrier::vertex`]) at a generic folded cell (ρ ≈ 0.06, a_0 and
+    /// a_1 neither orthogonal nor of equal length); it is indefinite there (the ∂²D term), and
+    /// its projection is PSD, equal to it on its positive eigenvectors.
+    #[test]
+    fn the_barrier_hessian_is_the_derivative_of_its_gradient() {
+        let b = ActiveBarrier::new(&FoldBarrier::default(), 2.0);
+        let (area, rest_det) = (0.3, 1.7);
+        let t = [Vec3::new(1.1, 0.2, -0.3), Vec3::new(0.9, 0.5, -0.1)];
+        let m = |t: &[Vec3; 2]| {
+            let (a, c) = (t[0].dot(&t[0]), t[1].dot(&t[1]));
+            [a, t[0].dot(&t[1]), c]
+        };
+        let rho = {
+            let a = m(&t);
+            (a[0] * a[2] - a[1] * a[1]) / rest_det
+        };
+        assert!(b.acts(rho) && rho > 0.01, "ρ = {rho}");
+        let grad = |t: &[Vec3; 2]| -> [Real; 6] {
+            let arr = t.map(|v| [v.x, v.y, v.z]);
+            let (_, g) = b.vertex(area, rest_det, &arr, &m(t));
+            std::array::from_fn(|r| g[r / 3][r % 3])
+        };
+        let exact = b.hessian(area, rest_det, &t, false);
+        let h = 1e-6;
+        let scale = exact
+            .iter()
+            .flatten()
+            .fold(0.0, |s: Real, x| s.max(x.abs()));
+        for c in 0..6 {
+            let (mut tp, mut tm) = (t, t);
+            tp[c / 3][c % 3] += h;
+            tm[c / 3][c % 3] -= h;
+            let (gp, gm) = (grad(&tp), grad(&tm));
+            for r in 0..6 {
+                let fd = (gp[r] - gm[r]) / (2.0 * h);
+                assert!(
+                    (fd - exact[r][c]).abs() <= 1e-6 * scale,
+                    "({r}, {c}): {fd} vs {}",
+                    exact[r][c]
+                );
+            }
+        }
+        let e = nalgebra::SymmetricEigen::new(nalgebra::Matrix6::from_fn(|r, c| exact[r][c]));
+        assert!(
+            e.eigenvalues.min() < -1e-6 * scale,
+            "indefinite: {}",
+            e.eigenvalues
+        );
+        let p = nalgebra::Matrix6::from_fn(|r, c| b.hessian(area, rest_det, &t, true)[r][c]);
+        let ep = nalgebra::SymmetricEigen::new(p);
+        assert!(ep.eigenvalues.min() >= -1e-12 * scale);
+        for k in 0..6 {
+            let v = e.eigenvectors.column(k);
+            let want = v * e.eigenvalues[k].max(0.0);
+            assert!((p * v - want).norm() <= 1e-10 * scale);
+        }
     }
 
     /// An 8×8 unit sheet folded along x = 1/2 by the bend angle `angle` (the half x > 1/2
@@ -351,8 +478,9 @@ pub(crate) mod tests {
     }
 
     /// [`max_step`]: a step that would fold the cells of the fold's column through flat
-    /// (rotating the folded half on by 60°, through 180°) is capped, and along the capped
-    /// segment no cell's ratio falls below a quarter of its start (sampled finely); a small
+    /// (rotating the folded half on by 60°, through 180°) is capped; along the capped segment
+    /// no cell's ratio falls below a quarter of its start (sampled finely), and some cell comes
+    /// within 30 % of that bound (the cap is near the crossing, not far before it); a small
     /// step is not capped.
     #[test]
     fn the_line_search_cap_keeps_cells_off_the_singularity() {
@@ -365,16 +493,20 @@ pub(crate) mod tests {
         let d: Vec<Vec3> = x.iter().zip(&on.x).map(|(a, b)| b - a).collect();
         let alpha = max_step(&jet, &b, rest, &x, &d);
         assert!(alpha > 0.0 && alpha < 1.0, "α = {alpha}");
+        let mut lowest: Real = 1.0;
         for k in 0..=200 {
             let t = alpha * Real::from(k) / 200.0;
             let xt: Vec<Point3> = x.iter().zip(&d).map(|(p, v)| p + v * t).collect();
             for i in 0..x.len() {
+                lowest = lowest.min(s.ratio(&xt, i) / s.ratio(&x, i));
                 assert!(
                     s.ratio(&xt, i) >= 0.25 * s.ratio(&x, i) * (1.0 - 1e-12),
                     "vertex {i} at {t}"
                 );
             }
         }
+        // Not much more cautious than it must be: some cell gets within 30 % of the bound.
+        assert!(lowest < 0.3, "lowest ratio along the capped step: {lowest}");
         let small: Vec<Vec3> = d.iter().map(|v| v * 1e-3).collect();
         assert_eq!(max_step(&jet, &b, rest, &x, &small), 1.0);
     }

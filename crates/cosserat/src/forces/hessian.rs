@@ -17,9 +17,10 @@
 //!   tensors E_0 = e⁰⊗e⁰, E_1 = e⁰⊗e¹ + e¹⊗e⁰, E_2 = e¹⊗e¹ (so that C(κ,κ) = κ_vᵀ Q κ_v with
 //!   κ_v = [κ_00, κ_01, κ_11]). It omits only the bending moment's geometric term
 //!   (M : ∂²κ, second order in the deflection).
-//! - **Fold barrier** ([`super::fold`]) where a vertex cell is folded below ρ₀: its
-//!   Gauss–Newton term k A_i g″(ρ_i) ∇ρ_i ∇ρ_iᵀ (PSD, g″ > 0), ∇ρ_i through the stencil's
-//!   first-derivative rows; it omits g′ ∇²ρ.
+//! - **Fold barrier** ([`super::fold`]) where a vertex cell is folded below ρ₀: the positive
+//!   part of its exact Hessian with respect to (a_0, a_1) (6×6 per vertex,
+//!   [`super::fold::ActiveBarrier::hessian`]), carried to the positions through the stencil's
+//!   first-derivative rows (δa_α = Σ_j w^α_ij δr_j).
 //! - **Coupling** φ C(ε, κ): not modelled (the Newton iteration on the exact energy and
 //!   gradient stays correct; it converges linearly in that part).
 //!
@@ -94,9 +95,9 @@ pub struct Hessian {
     fold: Option<super::fold::ActiveBarrier>,
     rest_det: Vec<Real>,
     rest_area: Vec<Real>,
-    /// The vertices where the barrier acted at the last update: (i, k A_i g″(ρ)/(det A)²,
-    /// [∂det a/∂a_0, ∂det a/∂a_1]), its Gauss–Newton term k A_i g″ ∇ρ ∇ρᵀ (PSD: g″ > 0).
-    folds: Vec<(u32, Real, [Vec3; 2])>,
+    /// The vertices where the barrier acted at the last update, with the positive part of its
+    /// Hessian with respect to (a_0, a_1) ([`super::fold::ActiveBarrier::hessian`], 6×6).
+    folds: Vec<(u32, [[Real; 6]; 6])>,
 }
 
 impl Hessian {
@@ -266,16 +267,10 @@ impl Hessian {
                 .filter(|d| d.iter().all(|c| c.is_finite()));
             if let Some(fb) = &self.fold {
                 let rd = self.rest_det[i];
-                let rho = g.metric.det / rd;
-                if fb.acts(rho) {
-                    let (a0, a1) = (t.column(0).into_owned(), t.column(1).into_owned());
-                    let m = &g.metric.lower.0;
-                    let p = [
-                        (a0 * m[(1, 1)] - a1 * m[(0, 1)]) * 2.0,
-                        (a1 * m[(0, 0)] - a0 * m[(0, 1)]) * 2.0,
-                    ];
-                    let s = fb.stiffness * self.rest_area[i] * fb.g(rho).2 / (rd * rd);
-                    self.folds.push((i as u32, s, p));
+                if fb.acts(g.metric.det / rd) {
+                    let ta = [t.column(0).into_owned(), t.column(1).into_owned()];
+                    let m = fb.hessian(self.rest_area[i], rd, &ta, true);
+                    self.folds.push((i as u32, m));
                 }
             }
             match (a3.iter().all(|c| c.is_finite()), dual) {
@@ -354,28 +349,38 @@ impl Hessian {
                 out[j as usize] += n * (wj[0] * t[0] + wj[1] * t[1] + wj[2] * t[2]);
             }
         }
-        for (i, s, p) in &self.folds {
-            let v: Vec<(u32, Vec3)> = self.fold_vectors(jet, *i as usize, p).collect();
-            let u: Real = v.iter().map(|(j, vj)| vj.dot(&x[*j as usize])).sum();
-            for (j, vj) in &v {
-                out[*j as usize] += vj * (s * u);
+        for (i, m) in &self.folds {
+            // u = (δa_0, δa_1) of x, z = M u, then out_j += w^0_ij z_0 + w^1_ij z_1.
+            let mut u = [0.0; 6];
+            for (j, w0, w1) in self.first_weights(jet, *i as usize) {
+                let xj = x[j as usize];
+                for k in 0..3 {
+                    u[k] += w0 * xj[k];
+                    u[3 + k] += w1 * xj[k];
+                }
+            }
+            let z: [Real; 6] = std::array::from_fn(|r| (0..6).map(|c| m[r][c] * u[c]).sum());
+            for (j, w0, w1) in self.first_weights(jet, *i as usize) {
+                out[j as usize] += Vec3::new(
+                    w0 * z[0] + w1 * z[3],
+                    w0 * z[1] + w1 * z[4],
+                    w0 * z[2] + w1 * z[5],
+                );
             }
         }
     }
 
-    /// ∂(det a)/∂r_j of vertex i's stencil, the centre first: w^0_ij p_0 + w^1_ij p_1 with
-    /// p_α = ∂det a/∂a_α (the jet's first-derivative rows; m per chart length²).
-    fn fold_vectors<'a>(
+    /// The first-derivative weights (w^0_ij, w^1_ij) of vertex i's stencil, the centre first
+    /// (its weight −Σ_j w_ij): δa_α = Σ_j w^α_ij δr_j.
+    fn first_weights<'a>(
         &'a self,
         jet: &'a JetOperator,
         i: usize,
-        p: &'a [Vec3; 2],
-    ) -> impl Iterator<Item = (u32, Vec3)> + 'a {
+    ) -> impl Iterator<Item = (u32, Real, Real)> + 'a {
         let (nb, w) = jet.stencil(i);
         let c1 = self.centre1[i];
         std::iter::once((i as u32, c1[0], c1[1]))
             .chain(nb.iter().zip(w).map(|(j, r)| (j.0, r[0], r[1])))
-            .map(move |(j, w0, w1)| (j, p[0] * w0 + p[1] * w1))
     }
 
     /// Adds K̃ into `matrix` on `pattern` (which must hold the blocks: the membrane pattern for
@@ -422,17 +427,27 @@ impl Hessian {
                 }
             }
         }
-        for (i, s, p) in &self.folds {
-            let v: Vec<(u32, Vec3)> = self.fold_vectors(jet, *i as usize, p).collect();
-            for (x, (j, vj)) in v.iter().enumerate() {
+        for (i, m) in &self.folds {
+            let v: Vec<(u32, Real, Real)> = self.first_weights(jet, *i as usize).collect();
+            for (x, (j, a0, a1)) in v.iter().enumerate() {
                 let range = match bending {
                     BendingBlocks::Full => 0..=x,
                     BendingBlocks::Diagonal => x..=x,
                 };
-                for (k, vk) in &v[range] {
-                    let m: [[Real; 3]; 3] =
-                        std::array::from_fn(|r| std::array::from_fn(|c| s * vj[r] * vk[c]));
-                    matrix.add(pattern, *j, *k, &m);
+                for (k, b0, b1) in &v[range] {
+                    let (wa, wb) = ([*a0, *a1], [*b0, *b1]);
+                    let block: [[Real; 3]; 3] = std::array::from_fn(|r| {
+                        std::array::from_fn(|c| {
+                            let mut sum = 0.0;
+                            for (p, wp) in wa.iter().enumerate() {
+                                for (q, wq) in wb.iter().enumerate() {
+                                    sum += wp * wq * m[3 * p + r][3 * q + c];
+                                }
+                            }
+                            sum
+                        })
+                    });
+                    matrix.add(pattern, *j, *k, &block);
                 }
             }
         }
@@ -532,11 +547,12 @@ mod tests {
     use crate::forces::fold::tests::{direction, folded};
     use crate::forces::fold::{ActiveBarrier, FoldBarrier};
 
-    /// The barrier's part of the Newton model K̃ is its Gauss–Newton term: vᵀ(K̃_on − K̃_off)v =
-    /// Σ_i k A_i g″(ρ_i) (∂ρ_i/∂r · v)², the derivative by central differences of the jet's ρ;
-    /// the matrix-free product and the assembled blocks (full pattern) agree.
+    /// The barrier's part of the Newton model K̃ is its projected Hessian in (a_0, a_1) carried
+    /// through the stencil: vᵀ(K̃_on − K̃_off)v = Σ_i u_iᵀ M_i u_i with u_i = (δa_0, δa_1)(i) of
+    /// v (central differences of the jet's tangents) and M_i the positive part of the barrier's
+    /// Hessian there; the matrix-free product and the assembled blocks (full pattern) agree.
     #[test]
-    fn the_newton_model_carries_the_barriers_gauss_newton_term() {
+    fn the_newton_model_carries_the_barriers_projected_hessian() {
         let s = folded(150f64.to_radians());
         let x = s.x.clone();
         let n = x.len();
@@ -559,11 +575,21 @@ mod tests {
             let at =
                 |t: Real| -> Vec<Point3> { x.iter().zip(&v).map(|(p, d)| p + d * t).collect() };
             let (xp, xm) = (at(h), at(-h));
+            let tangents = |x: &[Point3], i: usize| {
+                let t = jet_at(&jet, x, i).frame.tangents;
+                [t.column(0).into_owned(), t.column(1).into_owned()]
+            };
             let want: Real = (0..n)
                 .filter(|&i| b.acts(s.ratio(&x, i)))
                 .map(|i| {
-                    let dr = (s.ratio(&xp, i) - s.ratio(&xm, i)) / (2.0 * h);
-                    b.stiffness * s.reference.rest_areas[i] * b.g(s.ratio(&x, i)).2 * dr * dr
+                    let (tp, tm) = (tangents(&xp, i), tangents(&xm, i));
+                    let u: [Real; 6] =
+                        std::array::from_fn(|r| (tp[r / 3][r % 3] - tm[r / 3][r % 3]) / (2.0 * h));
+                    let rest = s.reference.rest.vertices[i].metric.det;
+                    let m = b.hessian(s.reference.rest_areas[i], rest, &tangents(&x, i), true);
+                    (0..6)
+                        .map(|r| (0..6).map(|c| u[r] * m[r][c] * u[c]).sum::<Real>())
+                        .sum::<Real>()
                 })
                 .sum();
             let got = quad(&on) - quad(&off);
