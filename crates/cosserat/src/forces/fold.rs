@@ -29,7 +29,7 @@
 //! is bitwise unchanged. Its gradient, through ∂det a/∂a_0 = 2(a_11 a_0 − a_01 a_1) and
 //! ∂det a/∂a_1 = 2(a_00 a_1 − a_01 a_0), enters the generalized stresses H_0, H_1 of the
 //! variational sweep; the positive part of its Hessian in (a_0, a_1) enters
-//! [`super::hessian::Hessian`]; [`max_step`] bounds Newton's line search so that no cell can
+//! [`super::hessian::Hessian`]; `max_step` bounds Newton's line search so that no cell can
 //! jump across the barrier between two trial points. The paper's divergence scheme has no such
 //! term.
 

@@ -19,7 +19,7 @@
 //!   (M : ∂²κ, second order in the deflection).
 //! - **Fold barrier** ([`super::fold`]) where a vertex cell is folded below ρ₀: the positive
 //!   part of its exact Hessian with respect to (a_0, a_1) (6×6 per vertex,
-//!   [`super::fold::ActiveBarrier::hessian`]), carried to the positions through the stencil's
+//!   `fold::ActiveBarrier::hessian`), carried to the positions through the stencil's
 //!   first-derivative rows (δa_α = Σ_j w^α_ij δr_j).
 //! - **Coupling** φ C(ε, κ): not modelled (the Newton iteration on the exact energy and
 //!   gradient stays correct; it converges linearly in that part).
