@@ -349,15 +349,17 @@ pub(crate) mod tests {
         pub x: Vec<Point3>,
     }
 
-    pub(crate) fn folded(angle: Real) -> Folded {
-        let g = crate::mesh::build::paper_grid(8, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
+    /// A flat n×n unit sheet at rest, its chart `chart(p)` of each rest point, the paper's
+    /// law with ζ = 1, ξ = 1e-2 (its evaluator prepared); `x` = the rest positions.
+    pub(crate) fn flat_sheet(n: usize, chart: impl Fn(&Point3) -> Vec2) -> Folded {
+        let g = crate::mesh::build::paper_grid(n, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
         let topo = MeshTopology::from_faces(g.positions.len(), &g.faces).unwrap();
         let rest: Vec<Point3> = g
             .positions
             .iter()
             .map(|p| Point3::new(p.x, p.y, 0.0))
             .collect();
-        let uv: Vec<Vec2> = rest.iter().map(|p| Vec2::new(p.x, p.y)).collect();
+        let uv: Vec<Vec2> = rest.iter().map(chart).collect();
         let reference = ReferenceGeometry::new(
             &topo,
             &rest,
@@ -368,9 +370,20 @@ pub(crate) mod tests {
         let material = CosseratMaterial::try_new(1.0, 1e-2, 0.0).unwrap();
         let mut forces = InternalForces::new(&topo, &reference, ForceScheme::Variational).unwrap();
         forces.set_material(&topo, &reference, &material).unwrap();
+        Folded {
+            reference,
+            material,
+            forces,
+            x: rest,
+        }
+    }
+
+    pub(crate) fn folded(angle: Real) -> Folded {
+        let mut sheet = flat_sheet(8, |p| Vec2::new(p.x, p.y));
         let (c, s) = (angle.cos(), angle.sin());
         let mut rng = crate::rng::SplitMix64(11);
-        let x = rest
+        sheet.x = sheet
+            .x
             .iter()
             .map(|p| {
                 let d = p.x - 0.5;
@@ -383,12 +396,7 @@ pub(crate) mod tests {
                 q + Vec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric()) * 1e-3
             })
             .collect();
-        Folded {
-            reference,
-            material,
-            forces,
-            x,
-        }
+        sheet
     }
 
     impl Folded {

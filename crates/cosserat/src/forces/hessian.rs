@@ -638,31 +638,13 @@ mod tests {
     /// (u = x + 0.3x², v = y + 0.2xy, so Γ ≠ 0), for out-of-plane and in-plane perturbations.
     #[test]
     fn model_is_the_exact_hessian_at_rest_on_a_distorted_chart() {
-        use crate::forces::{ForceScheme, InternalForces};
-        use crate::geometry::{EstimatorOptions, MaterialChart, StepGeometry};
+        use crate::geometry::StepGeometry;
         use crate::math::Vec2;
-        use crate::mesh::MeshTopology;
-        let g = crate::mesh::build::paper_grid(6, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
-        let topo = MeshTopology::from_faces(g.positions.len(), &g.faces).unwrap();
-        let x: Vec<Point3> = g
-            .positions
-            .iter()
-            .map(|p| Point3::new(p.x, p.y, 0.0))
-            .collect();
-        let uv: Vec<Vec2> = x
-            .iter()
-            .map(|p| Vec2::new(p.x + 0.3 * p.x * p.x, p.y + 0.2 * p.x * p.y))
-            .collect();
-        let reference = ReferenceGeometry::new(
-            &topo,
-            &x,
-            &MaterialChart::Global(uv),
-            EstimatorOptions::default(),
-        )
-        .unwrap();
-        let material = CosseratMaterial::try_new(1.0, 1e-2, 0.0).unwrap();
-        let mut forces = InternalForces::new(&topo, &reference, ForceScheme::Variational).unwrap();
-        forces.set_material(&topo, &reference, &material).unwrap();
+        let sheet = crate::forces::fold::tests::flat_sheet(6, |p| {
+            Vec2::new(p.x + 0.3 * p.x * p.x, p.y + 0.2 * p.x * p.y)
+        });
+        let (reference, material, mut forces, x) =
+            (sheet.reference, sheet.material, sheet.forces, sheet.x);
         let jet = reference.estimator.jet.clone().unwrap();
         let mut model = Hessian::new(&reference, &material, &forces);
         model.update(&jet, &x);
