@@ -23,8 +23,9 @@
 //! [`crate::material::CosseratMaterial::stretch`]; the shear modulus c_s for an orthotropic
 //! fabric), A_i the vertex's rest area (m²). The default ρ₀ = 1/4 is the cell of a symmetric
 //! fold by a bend angle of 120° inside one cell (ρ = cos²(ψ/2) for the bend angle ψ: 0 flat,
-//! 180° folded flat), already a fold that the jet resolves poorly. The term is exactly zero — not added at all — while every
-//! vertex has ρ ≥ ρ₀, so every state that a mesh resolves (all verified results: plates,
+//! 180° folded flat), already a fold that the jet resolves poorly. The term is exactly zero —
+//! not added at all — while every vertex has ρ ≥ ρ₀, so every state that a mesh resolves (all
+//! verified results: plates,
 //! patch tests, wrinkles, the paper's scenes, the Cusick drape at 30 rings with min ρ = 0.62)
 //! is bitwise unchanged. Its gradient, through ∂det a/∂a_0 = 2(a_11 a_0 − a_01 a_1) and
 //! ∂det a/∂a_1 = 2(a_00 a_1 − a_01 a_0), enters the generalized stresses H_0, H_1 of the
@@ -119,9 +120,7 @@ impl ActiveBarrier {
         ];
         (self.stiffness * area * g, grad)
     }
-}
 
-impl ActiveBarrier {
     /// The barrier's Hessian with respect to (a_0, a_1) of a vertex (arguments as for
     /// [`Self::vertex`], where [`Self::acts`] holds): 6×6, rows/columns 3α + k (tangent α,
     /// Cartesian k), N/m × (chart length)²,
