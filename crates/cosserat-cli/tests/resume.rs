@@ -212,7 +212,8 @@ fn kill_and_resume_matches(scene: &str, seed: u64, kills: usize) {
             } else if k.join("run.lock").exists() {
                 // The kill landed after the finished run removed its checkpoint and before it
                 // released its lock: the run is complete, its lock stale; `--resume` says there
-                // is nothing to resume and takes the stale lock over (removing it).
+                // is nothing to resume and takes the stale lock over (removing it), and removes
+                // the snapshot log if the kill came before the run removed it too.
                 let o = cosserat(dir.path(), &["run", "--resume", &out, "-q"]);
                 assert!(stderr(&o).contains("nothing to resume"), "{}", stderr(&o));
             }

@@ -194,10 +194,19 @@ pub fn resume_run(dir: &Path, progress: bool) -> Result<(RunReport, RunFolder, S
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
             .and_then(|v| v.get("status").and_then(|s| s.as_str()).map(String::from));
         match status.as_deref() {
-            Some(s) if s != "running" && s != "rendering" => bail!(
-                "the run in {} has finished (status: {s}); there is nothing to resume",
-                dir.display()
-            ),
+            Some(s) if s != "running" && s != "rendering" => {
+                // A finished run removes its checkpoint, then its snapshot log: a run killed
+                // between the two leaves the log, which nothing reads any more.
+                let log = dir.join(SNAPSHOT_FILE);
+                if log.is_file() {
+                    std::fs::remove_file(&log)
+                        .with_context(|| format!("removing {}", log.display()))?;
+                }
+                bail!(
+                    "the run in {} has finished (status: {s}); there is nothing to resume",
+                    dir.display()
+                )
+            }
             _ => bail!(
                 "{} holds no {CHECKPOINT_FILE}: the run was stopped before its first checkpoint, or ran with output.checkpoint_interval = 0; rerun the scene with --force",
                 dir.display()
