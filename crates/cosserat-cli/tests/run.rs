@@ -1782,3 +1782,83 @@ fn the_fold_barrier_acts_on_a_folded_sheet_unless_the_scene_turns_it_off() {
     assert_eq!(s["fold_barrier"]["max_vertices"], 0);
     assert_eq!(num(&s["final_energy"], "fold"), 0.0);
 }
+
+/// The jet membrane in a scene (`[material] membrane = "jet"`, `membrane_faces`,
+/// docs/method.md §3.6): a free 8 × 8 sheet started uniformly stretched (x ↦ 1.1 x,
+/// y ↦ 0.95 y) has after one step of 1 ns the stretching energy of the P1 faces' run (both
+/// exact, A W(ε), for any face share), summary.json names the rule and its share, the
+/// resolved scene.toml keeps the keys, and bad values are refused with their key path.
+#[test]
+fn a_scene_chooses_the_jet_membrane_and_bad_membrane_keys_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let scene = |extra: &str| {
+        format!(
+            "[mesh]\ngenerator = \"grid\"\nsegments = 8\n[material]\nstretch = 2.0\nbend = 0.001\n{extra}\
+             [initial]\nposition = [\"1.1 * x\", \"0.95 * y\", \"0\"]\n\
+             [time]\ndt = 1e-9\nduration = 1e-9\n\
+             [output]\nevery = 1\nframes = \"none\"\npng = false\ngif = false\n"
+        )
+    };
+    let mut stretch = Vec::new();
+    for (name, extra, rule, share) in [
+        ("faces", "", "faces", 1.0),
+        ("jet", "membrane = \"jet\"\n", "jet", 0.0),
+        (
+            "half",
+            "membrane = \"jet\"\nmembrane_faces = 0.5\n",
+            "jet",
+            0.5,
+        ),
+    ] {
+        let o = run_scene_text(
+            dir,
+            &format!("{name}.toml"),
+            &scene(extra),
+            &["--out", name, "-q"],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let s = summary(&dir.join(name));
+        assert_eq!(s["status"], "ok");
+        assert_eq!(s["membrane"]["rule"], rule, "{}", s["membrane"]);
+        assert_eq!(num(&s["membrane"], "faces"), share);
+        stretch.push(num(&s["final_energy"], "stretch"));
+        let resolved = std::fs::read_to_string(dir.join(name).join("scene.toml")).unwrap();
+        if rule == "jet" {
+            assert!(resolved.contains("membrane = \"jet\""), "{resolved}");
+        }
+    }
+    // ε = diag(0.105, −0.04875), W = ½ζ(tr² ε + 2 ε:ε), area 1.
+    let (e00, e11): (f64, f64) = (0.105, -0.04875);
+    let w = (e00 + e11).powi(2) + 2.0 * (e00 * e00 + e11 * e11);
+    for e in &stretch {
+        assert!((e / w - 1.0).abs() < 1e-9, "{stretch:?} vs {w}");
+    }
+    for (extra, want) in [
+        (
+            "membrane = \"p2\"\n",
+            "material.membrane: unknown membrane \"p2\"",
+        ),
+        (
+            "membrane = \"jet\"\nmembrane_faces = 1.0\n",
+            "material.membrane_faces: 1 is outside [0, 1)",
+        ),
+        (
+            "membrane_faces = 0.1\n",
+            "material.membrane_faces: applies only with membrane = \"jet\"",
+        ),
+        (
+            "membrane = \"jet\"\nmembrane_faces = nan\n",
+            "material.membrane_faces: must be a finite number, got NaN",
+        ),
+    ] {
+        let o = run_scene_text(dir, "bad.toml", &scene(extra), &["--out", "never", "-q"]);
+        assert!(!o.status.success(), "{extra}");
+        assert!(
+            stderr(&o).contains(want),
+            "want `{want}`, got {}",
+            stderr(&o)
+        );
+    }
+    assert!(!dir.join("never").exists());
+}

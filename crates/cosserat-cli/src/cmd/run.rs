@@ -1646,6 +1646,10 @@ impl Outcome<'_> {
                 "on": sim.fold_barrier().is_some(),
                 "max_vertices": run.max_folded,
             },
+            "membrane": {
+                "rule": sim.membrane().name(),
+                "faces": sim.membrane().face_share(),
+            },
             "sanitized_field_values": rec.sanitized,
             "wall_seconds": wall,
             "render_seconds": self.render_wall,

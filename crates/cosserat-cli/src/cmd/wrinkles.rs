@@ -18,6 +18,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use cosserat::experiments::wrinkle::{power_fit, study, PowerFit, StudyPlan, Sweep, Wrinkles};
+use cosserat::forces::Membrane;
 use serde_json::json;
 
 use crate::output::atomic::write_atomic_bytes;
@@ -35,6 +36,10 @@ pub struct WrinklesArgs {
     /// Target edge length (m) of the meshes (default 0.01; `--quick`: 0.02).
     #[arg(long)]
     pub edge: Option<f64>,
+    /// Where the stretching energy is evaluated: `faces` (the P1 faces, the default) or
+    /// `jet` (the vertex strains of the jet, docs/method.md §3.6).
+    #[arg(long, default_value = "faces", value_parser = ["faces", "jet"])]
+    pub membrane: String,
     /// Output folder.
     #[arg(long, default_value = "runs/wrinkles")]
     pub out: PathBuf,
@@ -48,6 +53,11 @@ fn plan(args: &WrinklesArgs) -> anyhow::Result<StudyPlan> {
         "--edge {edge}: must be a length in m between 1e-4 and 0.1 (e.g. 0.01)"
     );
     let mut p = StudyPlan::standard(edge);
+    if args.membrane == "jet" {
+        let jet = Membrane::Jet { faces: 0.0 };
+        p.stretch.membrane = jet;
+        p.shear.membrane = jet;
+    }
     if args.quick {
         p.strains = vec![0.1, 0.2];
         p.lengths = vec![1.0];
@@ -201,6 +211,7 @@ pub fn run(args: &WrinklesArgs) -> anyhow::Result<()> {
     let doc = json!({
         "edge_m": plan.stretch.edge,
         "quick": args.quick,
+        "membrane": plan.stretch.membrane.name(),
         "poisson": cosserat::experiments::wrinkle::POISSON,
         "prefactor_mean_ratio": prefactor,
         "fits": fits.iter().map(|f| json!({

@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use cosserat::forces::Membrane;
 use cosserat::material::{presets, CosseratMaterial, FrameTensor, Orthotropy, Parameter, POISSON};
 use cosserat::sim::{
     ImplicitOptions, ImplicitScheme, Integrator, LinearSolver, Load, NewtonOptions, PinGroup,
@@ -205,6 +206,7 @@ impl SceneFile {
         let Sheet {
             mesh, faces, chart, ..
         } = sheet;
+        let membrane = resolve_membrane(&out.material)?;
         let t = &mut out.time;
         let integrator = resolve_integrator(t)?;
         let explicit = integrator == Integrator::Explicit;
@@ -240,6 +242,10 @@ impl SceneFile {
         drop(kept);
         if out.material.fold_barrier == Some(false) {
             sim.set_fold_barrier(None)
+                .map_err(|e| setup_error(&e, &self.material, None))?;
+        }
+        if let Some(membrane) = membrane {
+            sim.set_membrane(membrane)
                 .map_err(|e| setup_error(&e, &self.material, None))?;
         }
         if let Some((positions, velocities)) = initial {
@@ -606,6 +612,8 @@ fn resolve_material(m: &mut MaterialSpec) -> Result<CosseratMaterial, SceneError
             density: Some(density),
             damping: Some(damping),
             fold_barrier: Some(given.fold_barrier.unwrap_or(true)),
+            membrane: given.membrane.clone(),
+            membrane_faces: given.membrane_faces,
             ..MaterialSpec::default()
         };
         return Ok(mat);
@@ -710,8 +718,42 @@ fn resolve_material(m: &mut MaterialSpec) -> Result<CosseratMaterial, SceneError
         density: Some(density),
         damping: Some(damping),
         fold_barrier: Some(given.fold_barrier.unwrap_or(true)),
+        membrane: given.membrane.clone(),
+        membrane_faces: given.membrane_faces,
     };
     Ok(mat)
+}
+
+/// `material.membrane` and `material.membrane_faces` as the library's rule (`None`: the
+/// default, the P1 faces).
+fn resolve_membrane(m: &MaterialSpec) -> Result<Option<Membrane>, SceneError> {
+    let faces = m
+        .membrane_faces
+        .map(|b| finite("material.membrane_faces", b))
+        .transpose()?;
+    match m.membrane.as_deref() {
+        None | Some("faces") => match faces {
+            Some(_) => Err(invalid(
+                "material.membrane_faces",
+                "applies only with membrane = \"jet\" (the faces carry all the stretching otherwise)",
+            )),
+            None => Ok(None),
+        },
+        Some("jet") => {
+            let beta = faces.unwrap_or(0.0);
+            if !(0.0..1.0).contains(&beta) {
+                return Err(invalid(
+                    "material.membrane_faces",
+                    format!("{beta} is outside [0, 1): give the faces' share of the stretching stiffness, e.g. 0"),
+                ));
+            }
+            Ok(Some(Membrane::Jet { faces: beta }))
+        }
+        Some(other) => Err(invalid(
+            "material.membrane",
+            format!("unknown membrane \"{other}\": give \"faces\" (P1 faces, the default) or \"jet\" (the vertex strains)"),
+        )),
+    }
 }
 
 /// Checks `[[pins]]`, names every group and builds the [`PinGroup`]s; a vertex may be in one

@@ -191,6 +191,13 @@ pub struct MaterialSpec {
     /// `false` gives the model without it, where such a fold ends the run with "surface
     /// collapsed".
     pub fold_barrier: Option<bool>,
+    /// Where the stretching energy is evaluated (docs/method.md §3.6): `"faces"` (the P1
+    /// constant-strain faces, the default) or `"jet"` (the vertex strains of the jet, which
+    /// do not lock on folds and wrinkles of unaligned meshes).
+    pub membrane: Option<String>,
+    /// With `membrane = "jet"`: the share β of the stretching stiffness left on the P1 faces,
+    /// 0 ≤ β < 1 (default 0).
+    pub membrane_faces: Option<f64>,
 }
 
 /// `[[pins]]`: a vertex selection, its target, the ramp to it, and its prescribed motion.

@@ -105,6 +105,11 @@ pub(crate) trait Tensors: Copy + Send + Sync {
     /// ½ ε:Φ[ε] (J/m²); `ax` = `[cos θ, sin θ, −sin θ, cos θ]`, the warp and weft in that frame
     /// (read only if [`Tensors::AXES`]).
     fn face_stretch<V: Simd>(&self, e: &[V; 3], ax: &[V; 4]) -> ([V; 3], V);
+
+    /// The same tensors with the stretching tensor Φ scaled by `s` (Ψ and Θ unchanged): the
+    /// shares of Φ that the jet membrane ([`crate::forces::Membrane::Jet`]) gives the vertex
+    /// strains and the P1 faces.
+    fn with_stretch_scaled(&self, s: f64) -> Self;
 }
 
 impl Tensors for Moduli {
@@ -140,6 +145,13 @@ impl Tensors for Moduli {
         let (s00, s01, s11) = (z * (tr + two * e00), z * (two * e01), z * (tr + two * e11));
         let w = half * z * (tr * tr + two * (e00 * e00 + two * (e01 * e01) + e11 * e11));
         ([s00, s01, s11], w)
+    }
+
+    fn with_stretch_scaled(&self, s: f64) -> Self {
+        Self {
+            zeta: self.zeta * s,
+            ..*self
+        }
     }
 }
 
@@ -264,6 +276,13 @@ impl Tensors for General {
             frame_lift(ax, &se),
             V::splat(0.5) * frame_contract(&pe, &se),
         )
+    }
+
+    fn with_stretch_scaled(&self, s: f64) -> Self {
+        Self {
+            stretch: self.stretch.map(|x| x * s),
+            ..*self
+        }
     }
 }
 

@@ -33,6 +33,7 @@
 //! estimate, in the spirit of Wong & Pellegrino's Part II; their experiments (Part I) find the
 //! pattern nearly unchanged as the shear grows).
 
+use crate::forces::Membrane;
 use crate::material::CosseratMaterial;
 use crate::math::{Point3, Real, Vec2, Vec3};
 use crate::mesh::build::{irregular_rect, paper_grid_rect, GeneratedMesh};
@@ -108,6 +109,9 @@ pub struct WrinkleCase {
     pub perturbation: Real,
     /// Seed of the perturbation.
     pub seed: u64,
+    /// Where the stretching energy is evaluated ([`Membrane`]; the standard plan's is the P1
+    /// faces').
+    pub membrane: Membrane,
 }
 
 impl WrinkleCase {
@@ -269,6 +273,7 @@ pub fn solve(case: &WrinkleCase) -> Result<Solved, SimError> {
     };
     let mesh = Mesh::try_new(g.positions, &g.faces)?;
     let mut sim = Simulation::try_new(mesh, material, pins, Vec::new(), &options)?;
+    sim.set_membrane(case.membrane)?;
     let mut rng = SplitMix64(case.seed);
     for (p, x) in sim.state_mut().positions.iter_mut().zip(&rest) {
         let noise = rng.unit() - 0.5;
@@ -620,6 +625,7 @@ impl StudyPlan {
             edge,
             perturbation: 0.01,
             seed: 1,
+            membrane: Membrane::Faces,
         };
         // The shear cases at 1.4× the edge: at 1 cm edges their solves need more than 200
         // Newton iterations (γ = 0.025 ended at a relative residual of 4.4).

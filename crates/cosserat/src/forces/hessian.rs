@@ -21,6 +21,12 @@
 //!   part of its exact Hessian with respect to (a_0, a_1) (6×6 per vertex,
 //!   `fold::ActiveBarrier::hessian`), carried to the positions through the stencil's
 //!   first-derivative rows (δa_α = Σ_j w^α_ij δr_j).
+//! - **Jet membrane** ([`super::Membrane::Jet`]): per vertex the exact Hessian of
+//!   (1 − β) A_i ½Φ(ε_i, ε_i) with respect to (a_0, a_1) (6×6: the Gauss–Newton term JᵀQ_sJ,
+//!   δε_αβ = ½(a_α · δa_β + a_β · δa_α), plus the geometric term N_s^αβ δa_α · δa_β with
+//!   N_s = (1 − β)Φ\[ε_i\], its positive part under [`StressStiffness::PositivePart`]), carried
+//!   to the positions through the stencil's first-derivative rows like the fold barrier's; the
+//!   faces' term above is then that of their share β.
 //! - **Coupling** φ C(ε, κ): not modelled (the Newton iteration on the exact energy and
 //!   gradient stays correct; it converges linearly in that part).
 //!
@@ -28,7 +34,7 @@
 //! column, 3×3 Cartesian), or the matrix-free product [`Hessian::apply_add`].
 
 use crate::constitutive::c_pair;
-use crate::constitutive::law::{self, General};
+use crate::constitutive::law::{self, General, Tensors};
 use crate::geometry::stencil::JetOperator;
 use crate::geometry::{jet_at, ReferenceGeometry};
 use crate::linalg::{BlockMatrix, BlockPattern};
@@ -68,6 +74,11 @@ pub enum BendingBlocks {
     Diagonal,
 }
 
+/// The jet membrane's constants at one vertex: (1 − β) A_i Q_s, Q_s the stretching tensor on
+/// the unit symmetric tensors (rows/columns [00, 01, 11], N/m × m²), and the rest metric A_αβ
+/// `[A_00, A_01, A_11]`.
+type JetMembraneVertex = ([[Real; 3]; 3], [Real; 3]);
+
 /// The PSD stiffness model of the module docs, updated at a state by [`Hessian::update`].
 #[derive(Debug, Clone)]
 pub struct Hessian {
@@ -98,6 +109,12 @@ pub struct Hessian {
     /// The vertices where the barrier acted at the last update, with the positive part of its
     /// Hessian with respect to (a_0, a_1) ([`super::fold::ActiveBarrier::hessian`], 6×6).
     folds: Vec<(u32, [[Real; 6]; 6])>,
+    /// With the jet membrane: every vertex's stretching Hessian with respect to (a_0, a_1) at
+    /// the last update (6×6, [`jet_membrane_hessian`]; empty otherwise).
+    stretch_blocks: Vec<(u32, [[Real; 6]; 6])>,
+    /// The jet membrane (`None`: the faces carry all of Φ): one [`JetMembraneVertex`] per
+    /// vertex.
+    jet_membrane: Option<Vec<JetMembraneVertex>>,
 }
 
 impl Hessian {
@@ -122,38 +139,53 @@ impl Hessian {
         ];
         let paper = material.is_paper_law();
         let general = General::of(material);
-        let bend = (0..n)
-            .map(|i| {
-                let ai = &reference.rest.vertices[i].metric.upper;
-                let mut q = [[0.0; 3]; 3];
-                for a in 0..3 {
-                    for b in 0..3 {
-                        q[a][b] = reference.rest_areas[i]
-                            * if paper {
-                                material.bend * c_pair(ai, &unit[a], &unit[b])
-                            } else {
-                                let ax = forces.material_axes(i).unwrap_or([1.0, 0.0, 0.0, 1.0]);
-                                let y = law::tensor_apply(&general.bend, &ax, &entries(&unit[b]));
-                                unit[a].0[(0, 0)] * y[0]
-                                    + 2.0 * unit[a].0[(0, 1)] * y[1]
-                                    + unit[a].0[(1, 1)] * y[2]
-                            };
-                    }
+        // A_i X(E_a, E_b) for the isotropic modulus `modulus` (paper) or the frame tensor
+        // `tensor` (general) at vertex i.
+        let pairs = |i: usize, modulus: Real, tensor: &[Real; 4]| {
+            let ai = &reference.rest.vertices[i].metric.upper;
+            let mut q = [[0.0; 3]; 3];
+            for a in 0..3 {
+                for b in 0..3 {
+                    q[a][b] = reference.rest_areas[i]
+                        * if paper {
+                            modulus * c_pair(ai, &unit[a], &unit[b])
+                        } else {
+                            let ax = forces.material_axes(i).unwrap_or([1.0, 0.0, 0.0, 1.0]);
+                            let y = law::tensor_apply(tensor, &ax, &entries(&unit[b]));
+                            unit[a].0[(0, 0)] * y[0]
+                                + 2.0 * unit[a].0[(0, 1)] * y[1]
+                                + unit[a].0[(1, 1)] * y[2]
+                        };
                 }
-                q
-            })
+            }
+            q
+        };
+        let bend = (0..n)
+            .map(|i| pairs(i, material.bend, &general.bend))
             .collect();
+        let membrane = forces.membrane();
+        let face_share = membrane.face_share();
+        let jet_membrane = matches!(membrane, super::Membrane::Jet { .. }).then(|| {
+            (0..n)
+                .map(|i| {
+                    let q = pairs(i, material.stretch, &general.stretch);
+                    let a = &reference.rest.vertices[i].metric.lower;
+                    (q.map(|r| r.map(|x| (1.0 - face_share) * x)), entries(a))
+                })
+                .collect()
+        });
         // The face law, probed with unit strains (it is linear): columns ε_00 = 1, ε_11 = 1,
         // 2ε_01 = 1.
         let voigt = (0..faces.len())
             .map(|f| {
                 let probe = |e: [Real; 3]| -> [Real; 3] {
                     let s = if paper {
-                        let m = law::Moduli::of(material);
+                        let m = law::Moduli::of(material).with_stretch_scaled(face_share);
                         law::Tensors::face_stretch(&m, &e, &[0.0; 4]).0
                     } else {
                         let [c, s] = forces.face_axes().get(f).copied().unwrap_or([1.0, 0.0]);
-                        law::Tensors::face_stretch(&general, &e, &[c, s, -s, c]).0
+                        let g = general.with_stretch_scaled(face_share);
+                        law::Tensors::face_stretch(&g, &e, &[c, s, -s, c]).0
                     };
                     [s[0], s[2], s[1]]
                 };
@@ -204,6 +236,8 @@ impl Hessian {
                 .collect(),
             rest_area: reference.rest_areas.clone(),
             folds: Vec::new(),
+            stretch_blocks: Vec::new(),
+            jet_membrane,
         }
     }
 
@@ -212,11 +246,15 @@ impl Hessian {
         self.stress = stress;
     }
 
-    /// The block pattern of the membrane faces (one ring: corners of a common face).
+    /// The block pattern of the membrane: the faces (one ring: corners of a common face), and
+    /// with the jet membrane every pair of a stencil too (as [`Self::full_pattern`]).
     #[must_use]
-    pub fn membrane_pattern(&self, n: usize) -> BlockPattern {
+    pub fn membrane_pattern(&self, jet: &JetOperator) -> BlockPattern {
+        if self.jet_membrane.is_some() {
+            return self.full_pattern(jet);
+        }
         BlockPattern::new(
-            n,
+            jet.n_vertices(),
             self.faces.iter().flat_map(|f| {
                 let [a, b, c] = f.corners;
                 [(a, b), (b, c), (c, a)]
@@ -249,6 +287,7 @@ impl Hessian {
     /// barrier's terms.
     pub fn update(&mut self, jet: &JetOperator, positions: &[Point3]) {
         self.folds.clear();
+        self.stretch_blocks.clear();
         for ((f, block), cv) in self
             .faces
             .iter()
@@ -271,6 +310,13 @@ impl Hessian {
                     let ta = [t.column(0).into_owned(), t.column(1).into_owned()];
                     let m = fb.hessian(self.rest_area[i], rd, &ta, true);
                     self.folds.push((i as u32, m));
+                }
+            }
+            if let Some(jm) = &self.jet_membrane {
+                let ta = [t.column(0).into_owned(), t.column(1).into_owned()];
+                let m = jet_membrane_hessian(&jm[i].0, &jm[i].1, &ta, self.stress);
+                if m.iter().flatten().all(|x| x.is_finite()) {
+                    self.stretch_blocks.push((i as u32, m));
                 }
             }
             match (a3.iter().all(|c| c.is_finite()), dual) {
@@ -349,7 +395,7 @@ impl Hessian {
                 out[j as usize] += n * (wj[0] * t[0] + wj[1] * t[1] + wj[2] * t[2]);
             }
         }
-        for (i, m) in &self.folds {
+        for (i, m) in self.folds.iter().chain(&self.stretch_blocks) {
             // u = (δa_0, δa_1) of x, z = M u, then out_j += w^0_ij z_0 + w^1_ij z_1.
             let mut u = [0.0; 6];
             for (j, w0, w1) in self.first_weights(jet, *i as usize) {
@@ -427,10 +473,18 @@ impl Hessian {
                 }
             }
         }
-        for (i, m) in &self.folds {
+        // The barrier's blocks as the bending's; the jet membrane's always whole (the
+        // membrane pattern holds them: without its couplings a membrane-stiff sheet's
+        // preconditioner is no better than Jacobi's).
+        let tangent = self
+            .folds
+            .iter()
+            .map(|b| (b, bending))
+            .chain(self.stretch_blocks.iter().map(|b| (b, BendingBlocks::Full)));
+        for ((i, m), blocks) in tangent {
             let v: Vec<(u32, Real, Real)> = self.first_weights(jet, *i as usize).collect();
             for (x, (j, a0, a1)) in v.iter().enumerate() {
-                let range = match bending {
+                let range = match blocks {
                     BendingBlocks::Full => 0..=x,
                     BendingBlocks::Diagonal => x..=x,
                 };
@@ -522,6 +576,58 @@ fn membrane_face_hessian(
         }
     }
     h
+}
+
+/// The jet membrane's 6×6 Hessian of one vertex with respect to (a_0, a_1) (rows/columns
+/// 3α + k: tangent α, Cartesian component k; N/m × m² per chart length², i.e. the units of
+/// A_i Φ): JᵀQJ + [N^αβ] ⊗ I₃ (see the module docs), with `q` = (1 − β) A_i Q_s, `rest` =
+/// `[A_00, A_01, A_11]`, `t` = the current a_0, a_1 and the geometric term of `stress`.
+fn jet_membrane_hessian(
+    q: &[[Real; 3]; 3],
+    rest: &[Real; 3],
+    t: &[Vec3; 2],
+    stress: StressStiffness,
+) -> [[Real; 6]; 6] {
+    let v = [
+        0.5 * (t[0].dot(&t[0]) - rest[0]),
+        0.5 * (t[0].dot(&t[1]) - rest[1]),
+        0.5 * (t[1].dot(&t[1]) - rest[2]),
+    ];
+    // s = Q v = [N^00, 2N^01, N^11] (times A_i (1 − β)).
+    let s: [Real; 3] = std::array::from_fn(|a| q[a][0] * v[0] + q[a][1] * v[1] + q[a][2] * v[2]);
+    let n = Mat2::new(s[0], 0.5 * s[1], 0.5 * s[1], s[2]);
+    let n = match stress {
+        StressStiffness::PositivePart => positive_part(&n),
+        StressStiffness::Full => n,
+    };
+    // J: 3 × 6, rows δv_a (a = 00, 01, 11), columns 3α + k.
+    let mut j = [[0.0; 6]; 3];
+    for k in 0..3 {
+        j[0][k] = t[0][k];
+        j[1][k] = 0.5 * t[1][k];
+        j[1][3 + k] = 0.5 * t[0][k];
+        j[2][3 + k] = t[1][k];
+    }
+    let mut m = [[0.0; 6]; 6];
+    for p in 0..6 {
+        for r in 0..6 {
+            let mut sum = 0.0;
+            for a in 0..3 {
+                for b in 0..3 {
+                    sum += j[a][p] * q[a][b] * j[b][r];
+                }
+            }
+            m[p][r] = sum;
+        }
+    }
+    for al in 0..2 {
+        for be in 0..2 {
+            for k in 0..3 {
+                m[3 * al + k][3 * be + k] += n[(al, be)];
+            }
+        }
+    }
+    m
 }
 
 /// S̃ = the positive part of the symmetric 2×2 `s` (eigenvalues λ± = m ± r clamped at zero):
@@ -689,6 +795,91 @@ mod tests {
                 "vertex {i}: finite differences {fd:?} vs model {:?}",
                 kv[i]
             );
+        }
+    }
+
+    /// With the jet membrane ([`crate::forces::Membrane::Jet`]) at a flat stretched state
+    /// (κ = 0 and φ = 0, so no bending moment) the model is the exact Hessian of E_h: finite
+    /// differences of the sweep's forces agree with K̃ to 1e-6 of its largest entry, for the
+    /// vertex strains alone and with a face share, on a distorted chart, for in-plane and
+    /// out-of-plane perturbations. Under tension along both axes with the positive part, and
+    /// under compression across (0.95) with the full stress model; the positive part there
+    /// differs by more than 1e-3.
+    #[test]
+    fn jet_membrane_model_is_the_exact_hessian_of_a_flat_stretched_sheet() {
+        use crate::forces::Membrane;
+        use crate::geometry::StepGeometry;
+        use crate::math::Vec2;
+        for (sy, stress, exact) in [
+            (1.05, StressStiffness::PositivePart, true),
+            (0.95, StressStiffness::Full, true),
+            (0.95, StressStiffness::PositivePart, false),
+        ] {
+            for beta in [0.0, 0.3] {
+                let sheet = crate::forces::fold::tests::flat_sheet(6, |p| {
+                    Vec2::new(p.x + 0.3 * p.x * p.x, p.y + 0.2 * p.x * p.y)
+                });
+                let (reference, material, mut forces) =
+                    (sheet.reference, sheet.material, sheet.forces);
+                forces.set_membrane(Membrane::Jet { faces: beta });
+                let x: Vec<Point3> = sheet
+                    .x
+                    .iter()
+                    .map(|p| Point3::new(1.1 * p.x + 0.02 * p.y * p.y, sy * p.y, 0.0))
+                    .collect();
+                let jet = reference.estimator.jet.clone().unwrap();
+                let mut model = Hessian::new(&reference, &material, &forces);
+                model.set_stress(stress);
+                model.update(&jet, &x);
+                let mut rng = crate::rng::SplitMix64(3);
+                let n = x.len();
+                let v: Vec<Vec3> = (0..n)
+                    .map(|_| Vec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric()))
+                    .collect();
+                let mut kv = vec![Vec3::zeros(); n];
+                model.apply_add(&jet, &v, &mut kv);
+                let mut geometry = StepGeometry::default();
+                let mut f = [vec![Vec3::zeros(); n], vec![Vec3::zeros(); n]];
+                let h = 1e-6;
+                for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
+                    let xs: Vec<Point3> =
+                        x.iter().zip(&v).map(|(p, d)| p + d * (sign * h)).collect();
+                    forces
+                        .evaluate_fused(
+                            &reference.estimator,
+                            &reference,
+                            &material,
+                            &xs,
+                            &mut geometry,
+                            &mut f[k],
+                        )
+                        .unwrap();
+                }
+                let scale = kv.iter().map(|y| y.norm()).fold(0.0, Real::max);
+                let worst = (0..n)
+                    .map(|i| (-(f[0][i] - f[1][i]) / (2.0 * h) - kv[i]).norm())
+                    .fold(0.0, Real::max);
+                if exact {
+                    assert!(
+                        worst <= 1e-6 * scale,
+                        "{sy} {stress:?} β={beta}: {worst} vs {scale}"
+                    );
+                } else {
+                    assert!(
+                        worst > 1e-3 * scale,
+                        "{sy} {stress:?} β={beta}: {worst} vs {scale}"
+                    );
+                }
+                // Assembled on the full pattern, the same product.
+                let pattern = model.full_pattern(&jet);
+                let mut m = crate::linalg::BlockMatrix::zeros(&pattern);
+                model.assemble_add(&jet, &pattern, BendingBlocks::Full, &mut m);
+                let mut mv = vec![Vec3::zeros(); n];
+                m.apply(&pattern, &v, &mut mv);
+                for i in 0..n {
+                    assert!((mv[i] - kv[i]).norm() <= 1e-10 * scale, "vertex {i}");
+                }
+            }
         }
     }
 

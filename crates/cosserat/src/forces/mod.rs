@@ -83,6 +83,61 @@ impl ForceScheme {
     }
 }
 
+/// Where the variational scheme's stretching energy ½Φ(ε, ε) is evaluated (docs/method.md
+/// §3.6).
+///
+/// The P1 faces lock: a smooth near-isometric deformation (a wrinkle, a drape fold) has in a
+/// constant-strain triangle whose corners do not lie along its contour lines a spurious strain
+/// of first order in the edge length h, which a membrane-stiff sheet pays for at ζ h² against
+/// a bending gain at ξ. The jet's vertex strains ε_i = ½(a_αβ − A_αβ), with a_α the dual-cell
+/// averages (1/A_i)∮ r ν_α ds of the face fits (rows 0–1 of the default operator), are exact
+/// on quadratic fields (at the cell's centroid), so that error is of higher order; their
+/// weighted column sums telescope, so a uniform stress gives no force away from the boundary;
+/// and the face fits interpolate their corners, so no in-plane mode but the rigid ones is
+/// free of energy (tests/it/membrane.rs).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Membrane {
+    /// E_s = Σ_f A_f ½Φ(ε_f, ε_f) on the P1 faces (the default; the scheme of §3).
+    #[default]
+    Faces,
+    /// E_s = (1 − β) Σ_i A_i ½Φ(ε_i, ε_i) + β Σ_f A_f ½Φ(ε_f, ε_f): the vertex strains of the
+    /// jet with the rest areas A_i, and the share `faces` = β of the P1 faces (0 ≤ β < 1).
+    Jet {
+        /// β, the P1 faces' share of Φ (dimensionless, 0 ≤ β < 1; 0: the vertex strains
+        /// alone).
+        faces: Real,
+    },
+}
+
+impl Membrane {
+    /// Whether the parameters are admissible (`Jet`: 0 ≤ β < 1).
+    #[must_use]
+    pub fn is_valid(&self) -> bool {
+        match *self {
+            Self::Faces => true,
+            Self::Jet { faces } => (0.0..1.0).contains(&faces),
+        }
+    }
+
+    /// `"faces"` or `"jet"`.
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Faces => "faces",
+            Self::Jet { .. } => "jet",
+        }
+    }
+
+    /// The P1 faces' share β of Φ (1 for [`Membrane::Faces`]).
+    #[must_use]
+    pub fn face_share(&self) -> Real {
+        match *self {
+            Self::Faces => 1.0,
+            Self::Jet { faces } => faces,
+        }
+    }
+}
+
 /// Area-weighted totals of the internal energy, by term (J).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct InternalEnergy {
@@ -132,6 +187,8 @@ pub struct InternalForces {
     fold: Option<fold::FoldBarrier>,
     /// How many vertices the fold barrier acted on at the last variational evaluation.
     folded: usize,
+    /// Variational: where the stretching energy is evaluated (default the P1 faces).
+    membrane: Membrane,
     /// Paper scheme: its stored per-vertex stresses and divergence buffers (empty for the
     /// variational scheme, whose per-vertex values are computed on request,
     /// [`Self::vertex_stress`]).
@@ -201,6 +258,7 @@ impl InternalForces {
             split_timing: false,
             fold: Some(fold::FoldBarrier::default()),
             folded: 0,
+            membrane: Membrane::Faces,
             paper,
             axes: Vec::new(),
             face_axes: Vec::new(),
@@ -306,6 +364,22 @@ impl InternalForces {
         self.fold = barrier;
     }
 
+    /// Sets where the variational scheme evaluates the stretching energy ([`Membrane`]; the
+    /// default is [`Membrane::Faces`]). The paper's scheme ignores it.
+    ///
+    /// # Panics
+    /// When the parameters are not admissible ([`Membrane::is_valid`]).
+    pub fn set_membrane(&mut self, membrane: Membrane) {
+        assert!(membrane.is_valid(), "jet membrane: need 0 ≤ β < 1");
+        self.membrane = membrane;
+    }
+
+    /// Where the variational scheme evaluates the stretching energy.
+    #[must_use]
+    pub fn membrane(&self) -> Membrane {
+        self.membrane
+    }
+
     /// The fold barrier of the variational scheme (`None`: off).
     #[must_use]
     pub fn fold_barrier(&self) -> Option<fold::FoldBarrier> {
@@ -336,7 +410,8 @@ impl InternalForces {
     /// density being the faces' energy shared out to the vertex per barycentric area,
     /// (Σ_{f∋i} E_f/3) / Σ_{f∋i} A_f/3: the A_f-weighted mean of its faces' densities (a
     /// division by the Voronoi area instead would alternate between valence-4 and valence-8
-    /// vertices of the paper's grid, where the two areas differ).
+    /// vertices of the paper's grid, where the two areas differ). With the jet membrane the
+    /// vertex's own share (1 − β)½Φ(ε_i, ε_i) is added to that of its faces.
     ///
     /// # Panics
     /// When `i` is out of range or no evaluation ran yet, or for a general material not
@@ -359,11 +434,19 @@ impl InternalForces {
                     reference.rest_areas[i],
                 );
                 let s = match self.law_choice(material) {
-                    LawChoice::Paper(m) => variational_stress(m, &g, &r, &[0.0; 4], area),
-                    LawChoice::General(t) => variational_stress(t, &g, &r, &self.axes[i], area),
+                    LawChoice::Paper(m) => variational_stress(m, &g, &r, &[0.0; 4], area, false),
+                    LawChoice::General(t) => {
+                        variational_stress(t, &g, &r, &self.axes[i], area, false)
+                    }
                 };
-                let share = self.acc[i][3];
-                s.law.to_vertex_stress(share / self.sweep.share_areas[i])
+                let density = match self.membrane {
+                    Membrane::Faces => self.acc[i][3] / self.sweep.share_areas[i],
+                    Membrane::Jet { faces } => {
+                        (1.0 - faces) * s.law.density[0]
+                            + self.acc[i][3] / self.sweep.share_areas[i]
+                    }
+                };
+                s.law.to_vertex_stress(density)
             }
         }
     }
@@ -470,6 +553,7 @@ impl InternalForces {
             source,
             split: self.split_timing,
             fold: self.active_fold(material),
+            membrane: self.membrane,
         };
         let out = Outputs {
             acc: &mut self.acc,

@@ -260,6 +260,16 @@ pub enum SimError {
         /// k/ζ as given.
         scale: Real,
     },
+    /// The jet membrane's face share is out of range.
+    ///
+    /// # How to fix
+    /// Give 0 ≤ β < 1 (0, the vertex strains alone, is the rule measured in docs/method.md
+    /// §3.6), or the P1 faces' membrane ([`crate::forces::Membrane::Faces`]).
+    #[error("jet membrane: the faces' share {faces} must lie in [0, 1), e.g. 0")]
+    InvalidMembrane {
+        /// β as given.
+        faces: Real,
+    },
     /// A NaN or infinite value appeared during a step; the state was left at the last good step.
     ///
     /// # How to fix

@@ -118,7 +118,7 @@ impl Simulation {
     /// The stable-step estimate (when the check is on) at the current state, as at
     /// construction, and dt re-chosen ([`TimeStep::Stable`]) or re-checked from it. On error
     /// nothing but the step's force buffers has changed.
-    fn renew_dt_at_state(&mut self) -> Result<(), SimError> {
+    pub(super) fn renew_dt_at_state(&mut self) -> Result<(), SimError> {
         if self.critical_dt.is_none() {
             return Ok(());
         }

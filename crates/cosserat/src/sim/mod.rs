@@ -37,7 +37,7 @@ use web_time::Instant;
 
 use crate::diagnostics::{self, vec_bytes, StageTimings};
 pub use crate::forces::fold::FoldBarrier;
-use crate::forces::{ForceScheme, InternalEnergy, InternalForces, VertexStress};
+use crate::forces::{ForceScheme, InternalEnergy, InternalForces, Membrane, VertexStress};
 use crate::geometry::{
     EstimatorKind, EstimatorOptions, MaterialChart, ReferenceGeometry, StepGeometry, VertexGeometry,
 };
@@ -456,6 +456,40 @@ impl Simulation {
         self.newton = None;
         self.evaluated = None;
         Ok(())
+    }
+
+    /// Sets where the default (variational) scheme evaluates the stretching energy
+    /// ([`Membrane`]: the P1 faces, the default, or the jet's vertex strains with a share of
+    /// the faces; docs/method.md §3.6). It takes effect at the next evaluation; the stable step
+    /// is estimated again and the Newton solver's stiffness model rebuilt. A checkpoint does
+    /// not carry it: set it again on the simulation a checkpoint is restored into.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidMembrane`] when the share is out of range, or the errors of a time
+    /// step that the renewed estimate refuses ([`TimeStep::Fixed`] above it without
+    /// sub-stepping); the membrane is then unchanged.
+    pub fn set_membrane(&mut self, membrane: Membrane) -> Result<(), SimError> {
+        if let Membrane::Jet { faces } = membrane {
+            if !membrane.is_valid() {
+                return Err(SimError::InvalidMembrane { faces });
+            }
+        }
+        let before = self.internal.membrane();
+        self.internal.set_membrane(membrane);
+        self.newton = None;
+        self.evaluated = None;
+        if let Err(e) = self.renew_dt_at_state() {
+            self.internal.set_membrane(before);
+            self.evaluated = None;
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    /// Where the variational scheme evaluates the stretching energy.
+    #[must_use]
+    pub fn membrane(&self) -> Membrane {
+        self.internal.membrane()
     }
 
     /// The fold barrier in use (`None`: off).

@@ -2,7 +2,7 @@
 //! per-vertex loop writes its own element and every reduction runs in a fixed order).
 
 use cosserat::diagnostics::with_threads;
-use cosserat::forces::ForceScheme;
+use cosserat::forces::{ForceScheme, Membrane};
 use cosserat::geometry::{EstimatorKind, EstimatorOptions, JetStencil, MaterialChart};
 use cosserat::material::CosseratMaterial;
 use cosserat::math::{Real, Vec2, Vec3};
@@ -14,6 +14,17 @@ use cosserat::VertexId;
 /// A sheet with a fixed bottom edge, a slowly rising top edge, gravity, wind and a pull at the centre:
 /// every load and pin path of the step runs.
 fn scene(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme) -> Simulation {
+    scene_with(grid, n, kind, scheme, Membrane::Faces)
+}
+
+/// [`scene`] with the membrane rule `membrane`.
+fn scene_with(
+    grid: bool,
+    n: usize,
+    kind: EstimatorKind,
+    scheme: ForceScheme,
+    membrane: Membrane,
+) -> Simulation {
     let (lo, hi) = (Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
     let g = if grid {
         paper_grid(n, lo, hi)
@@ -82,7 +93,9 @@ fn scene(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme) -> Simu
         integrator: Default::default(),
         contact: Default::default(),
     };
-    Simulation::try_new(mesh, material, pins, loads, &options).unwrap()
+    let mut sim = Simulation::try_new(mesh, material, pins, loads, &options).unwrap();
+    sim.set_membrane(membrane).unwrap();
+    sim
 }
 
 /// Every number the step produces, as bits: positions, velocities, internal forces, strains and
@@ -110,12 +123,11 @@ fn fingerprint(sim: &Simulation, energies: &[Real]) -> Vec<u64> {
 fn run(
     grid: bool,
     n: usize,
-    kind: EstimatorKind,
-    scheme: ForceScheme,
+    (kind, scheme, membrane): (EstimatorKind, ForceScheme, Membrane),
     threads: usize,
 ) -> (Vec<u64>, Real) {
     with_threads(threads, || {
-        let mut sim = scene(grid, n, kind, scheme);
+        let mut sim = scene_with(grid, n, kind, scheme, membrane);
         let mut energies = Vec::new();
         for _ in 0..12 {
             let r = sim.step().unwrap();
@@ -128,17 +140,22 @@ fn run(
 }
 
 fn check(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme) {
-    let (one, moved) = run(grid, n, kind, scheme, 1);
+    check_with(grid, n, kind, scheme, Membrane::Faces);
+}
+
+/// [`check`] with the membrane rule `membrane`.
+fn check_with(grid: bool, n: usize, kind: EstimatorKind, scheme: ForceScheme, membrane: Membrane) {
+    let (one, moved) = run(grid, n, (kind, scheme, membrane), 1);
     // Non-vacuity: the sheet moved, so the comparison is between non-trivial states.
     assert!(moved > 1e-6, "the scene did not move ({moved})");
     for threads in [2, 3, 4] {
-        let (many, _) = run(grid, n, kind, scheme, threads);
+        let (many, _) = run(grid, n, (kind, scheme, membrane), threads);
         assert_eq!(one.len(), many.len());
         let first = one.iter().zip(&many).position(|(a, b)| a != b);
         assert_eq!(
             first,
             None,
-            "{} {n} {kind:?} {scheme:?}: {threads} threads differ from 1 thread at word {first:?}",
+            "{} {n} {kind:?} {scheme:?} {membrane:?}: {threads} threads differ from 1 thread at word {first:?}",
             if grid { "grid" } else { "irregular" }
         );
     }
@@ -165,6 +182,21 @@ fn variational_parallel_sweep_is_bitwise_identical_for_any_thread_count() {
         );
         check(grid, 104, EstimatorKind::Jet, ForceScheme::Variational);
     }
+}
+
+/// The jet membrane's vertex stretching (its energy summed by each chunk's owner in index
+/// order) keeps the sweep bitwise for any thread count, in one part and in parallel parts.
+#[test]
+fn jet_membrane_step_is_bitwise_identical_for_any_thread_count() {
+    let jet = Membrane::Jet { faces: 0.1 };
+    check_with(false, 32, EstimatorKind::Jet, ForceScheme::Variational, jet);
+    check_with(
+        false,
+        104,
+        EstimatorKind::Jet,
+        ForceScheme::Variational,
+        jet,
+    );
 }
 
 #[test]

@@ -12,6 +12,7 @@ mod golden;
 mod implicit;
 mod layers;
 mod materials;
+mod membrane;
 mod mesh;
 mod plates;
 mod prestretch;

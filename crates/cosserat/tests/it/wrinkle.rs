@@ -20,7 +20,61 @@ fn case(s: f64) -> WrinkleCase {
         edge: 0.02 * s,
         perturbation: 0.01,
         seed: 7,
+        membrane: cosserat::forces::Membrane::Faces,
     }
+}
+
+/// The jet membrane (docs/method.md §3.6) lets an unaligned mesh wrinkle. The base case at
+/// 1 cm edges on `irregular_rect` (seed 1) stays flat with the P1 faces (their spurious strain
+/// along the stretch locks the wrinkle: measured amplitude 2.1e-9 m, 3 Newton iterations);
+/// with the vertex strains it wrinkles (measured λ = 0.0583 m, 7 crossings, amplitude 4.1e-4 m),
+/// within 5 % of the grid's λ with the same membrane (0.0555 m; 3.3 % at 7 mm edges, 1.5 % at
+/// 5 mm).
+#[test]
+fn the_jet_membrane_wrinkles_an_irregular_mesh_like_the_grid() {
+    use cosserat::forces::Membrane;
+    let base = WrinkleCase {
+        edge: 0.01,
+        seed: 1,
+        ..case(1.0)
+    };
+    let seed_amplitude = 0.5 * 0.01 * 4e-4;
+    let irregular = |membrane| {
+        solve(&WrinkleCase {
+            mesh: SheetMesh::Irregular(1),
+            membrane,
+            ..base
+        })
+        .expect("the solve reaches a minimum")
+        .wrinkles
+    };
+    let locked = irregular(Membrane::Faces);
+    assert!(
+        locked.amplitude < seed_amplitude,
+        "P1 faces: amplitude {}",
+        locked.amplitude
+    );
+    let jet = Membrane::Jet { faces: 0.0 };
+    let free = irregular(jet);
+    assert!(
+        free.amplitude > 100.0 * seed_amplitude && free.crossings >= 4,
+        "jet: amplitude {}, {} crossings",
+        free.amplitude,
+        free.crossings
+    );
+    let grid = solve(&WrinkleCase {
+        membrane: jet,
+        ..base
+    })
+    .unwrap()
+    .wrinkles;
+    let gap = (free.wavelength / grid.wavelength - 1.0).abs();
+    assert!(
+        gap < 0.06,
+        "λ irregular {} vs grid {}",
+        free.wavelength,
+        grid.wavelength
+    );
 }
 
 /// Wrinkles form from a seed of 0.005 t: the amplitude grows by more than 100×, with at least

@@ -25,7 +25,10 @@ pub(crate) struct StressV<V> {
 /// `H = A_i [P_0 + a_3 m_0, P_1 + a_3 m_1, −M^00 a_3, −(M^01 + M^10) a_3, −M^11 a_3]`,
 /// P_β = N′^αβ a_α with N′ = Θ[κ] (the vertex energy's part; φ C[κ] for the paper's law),
 /// m_γ = M^αβ Γ^γ_αβ = a^γδ a_δ · (M^αβ r_,αβ); `area` is the rest area A_i (m²), H in N
-/// (k < 2) and N·m; `ax` the material axes of the law ([`Tensors::resultants`]).
+/// (k < 2) and N·m; `ax` the material axes of the law ([`Tensors::resultants`]). With
+/// `stretch` (the jet membrane, [`crate::forces::Membrane::Jet`]) the vertex energy also holds
+/// the stretching ½Φ(ε, ε) of the law `m` (whose Φ is then the vertices' share), and
+/// N′ = Φ[ε] + Θ[κ].
 #[inline(always)]
 pub(crate) fn variational_stress<T: Tensors, V: Simd>(
     m: T,
@@ -33,12 +36,14 @@ pub(crate) fn variational_stress<T: Tensors, V: Simd>(
     r: &RestV<V>,
     ax: &[V; 4],
     area: V,
+    stretch: bool,
 ) -> StressV<V> {
     let law = law(m, &g.a, &g.au, &g.b, r, ax);
     let two = V::splat(2.0);
     let (mm, au) = (&law.mm, &g.au);
-    // ∂W_i/∂ε_i of the vertex energy ½Ψ(κ,κ) + Θ(ε,κ): N′ = Θ[κ]; P_β = N′^αβ a_α.
-    let ne = law.nv;
+    // ∂W_i/∂ε_i of the vertex energy ½Ψ(κ,κ) + Θ(ε,κ) (+ ½Φ(ε,ε) with `stretch`):
+    // N′ = Θ[κ] (+ Φ[ε]); P_β = N′^αβ a_α.
+    let ne = if stretch { law.nn } else { law.nv };
     let ([t0, t1], a3, hv) = (&g.t, &g.n, &g.h);
     let mm01 = two * mm[1];
     let q = [
@@ -140,7 +145,7 @@ mod tests {
             ai: rest[1].map(|c| c[l]),
             b: rest[2].map(|c| c[l]),
         };
-        let s = variational_stress(m, &g, &r, &[0.0; 4], area[l]);
+        let s = variational_stress(m, &g, &r, &[0.0; 4], area[l], false);
         (g, s)
     }
 
@@ -160,7 +165,7 @@ mod tests {
             ai: rest[1].map(V::from_lanes),
             b: rest[2].map(V::from_lanes),
         };
-        let s = variational_stress(m, &g, &r, &[V::splat(0.0); 4], V::from_lanes(*area));
+        let s = variational_stress(m, &g, &r, &[V::splat(0.0); 4], V::from_lanes(*area), false);
         (g, s)
     }
 

@@ -72,7 +72,8 @@ pub(crate) struct ChunkSummary {
 
 impl ChunkSummary {
     /// Adds vertex i to the summary: whether it is degenerate, its area ratio a/A, its
-    /// rest-area-weighted bending and coupling energies A_i W_i (J) and its fold-barrier energy
+    /// rest-area-weighted bending and coupling energies A_i W_i (J), its stretching energy
+    /// where the vertex energy holds one (the jet membrane, J) and its fold-barrier energy
     /// where the barrier acts (J, [`crate::forces::fold`]). The vertices of a chunk are added in
     /// index order.
     #[inline(always)]
@@ -81,11 +82,14 @@ impl ChunkSummary {
         i: usize,
         degenerate: bool,
         ratio: Real,
-        bend: Real,
-        coupling: Real,
+        [bend, coupling]: [Real; 2],
+        stretch: Option<Real>,
         fold: Option<Real>,
     ) {
         self.degenerate |= degenerate;
+        if let Some(e) = stretch {
+            self.stretch += e;
+        }
         if let Some(e) = fold {
             self.fold += e;
             self.folded += 1;
@@ -270,6 +274,8 @@ pub(crate) struct Sweep<'a> {
     pub source: Source<'a>,
     /// The fold barrier in effect (`None`: off).
     pub fold: Option<crate::forces::fold::ActiveBarrier>,
+    /// Where the stretching energy lives (P1 faces, or mostly the vertex strains).
+    pub membrane: crate::forces::Membrane,
     /// Run the kernel and the scatter of each CHUNK of sources one after the other, timed
     /// apart (a diagnostic for the stage breakdown: the same results, a little slower).
     pub split: bool,

@@ -10,10 +10,31 @@ use super::membrane::faces_into;
 use super::ChunkSummary;
 use super::{LawChoice, Outputs, PhaseTimes, Source, Sweep, BLOCK, CHUNK};
 use crate::constitutive::law::{RestV, Tensors};
+use crate::forces::Membrane;
 use crate::geometry::jet::{jet_geometry, JetGeom};
 use crate::geometry::stencil::Lanes;
 use crate::math::{Real, Vec3};
 use crate::simd::{Batch4, P4};
+
+/// The laws of one sweep instance: the vertex kernel's (`vertex`, with the stretching term in
+/// the vertex energy when `stretch`) and the P1 faces' (`face`).
+#[derive(Clone, Copy)]
+struct Laws<T> {
+    vertex: T,
+    face: T,
+    stretch: bool,
+}
+
+impl<T: Tensors> Laws<T> {
+    /// All of Φ on the faces, the vertex energy without stretching (the default membrane).
+    fn faces(t: T) -> Self {
+        Self {
+            vertex: t,
+            face: t,
+            stretch: false,
+        }
+    }
+}
 
 impl Sweep<'_> {
     /// The first vertex of part `k` of `parts` (a multiple of [`CHUNK`]; part `parts` ends at n).
@@ -66,13 +87,32 @@ impl Sweep<'_> {
             return PhaseTimes::default();
         }
         match self.law {
-            LawChoice::Paper(m) => self.part_law(m, a, b, out),
-            LawChoice::General(g) => self.part_law(g, a, b, out),
+            LawChoice::Paper(m) => self.part_split(m, a, b, out),
+            LawChoice::General(g) => self.part_split(g, a, b, out),
         }
     }
 
-    /// [`Self::part`] with the tensors `t`: AVX lanes where detected, else portable ones.
-    fn part_law<T: Tensors>(&self, t: T, a: usize, b: usize, out: Outputs<'_>) -> PhaseTimes {
+    /// [`Self::part`] with the tensors `t`, split between the vertices and the faces by the
+    /// membrane rule: the faces carry all of Φ ([`Membrane::Faces`]), or the share β of it and
+    /// the vertex strains the rest ([`Membrane::Jet`]).
+    fn part_split<T: Tensors>(&self, t: T, a: usize, b: usize, out: Outputs<'_>) -> PhaseTimes {
+        match self.membrane {
+            Membrane::Faces => self.part_law(Laws::faces(t), a, b, out),
+            Membrane::Jet { faces } => self.part_law(
+                Laws {
+                    vertex: t.with_stretch_scaled(1.0 - faces),
+                    face: t.with_stretch_scaled(faces),
+                    stretch: true,
+                },
+                a,
+                b,
+                out,
+            ),
+        }
+    }
+
+    /// [`Self::part`] with the laws `t`: AVX lanes where detected, else portable ones.
+    fn part_law<T: Tensors>(&self, t: Laws<T>, a: usize, b: usize, out: Outputs<'_>) -> PhaseTimes {
         #[cfg(target_arch = "x86_64")]
         if crate::parallel::has_avx() {
             // SAFETY: AVX and FMA were detected at run time.
@@ -85,7 +125,7 @@ impl Sweep<'_> {
     #[target_feature(enable = "avx,fma")]
     unsafe fn part_avx<T: Tensors>(
         &self,
-        t: T,
+        t: Laws<T>,
         a: usize,
         b: usize,
         out: Outputs<'_>,
@@ -102,7 +142,7 @@ impl Sweep<'_> {
     #[inline(always)]
     fn part_lanes<V: Batch4, T: Tensors>(
         &self,
-        tensors: T,
+        laws: Laws<T>,
         a: usize,
         b: usize,
         out: Outputs<'_>,
@@ -146,7 +186,14 @@ impl Sweep<'_> {
                     } else {
                         &[]
                     };
-                    faces_into::<V, T>(tensors, &d.faces[fdone..end], axes, self.positions, a, acc);
+                    faces_into::<V, T>(
+                        laws.face,
+                        &d.faces[fdone..end],
+                        axes,
+                        self.positions,
+                        a,
+                        acc,
+                    );
                     fdone = end;
                     face_time += t.elapsed();
                 }
@@ -166,7 +213,7 @@ impl Sweep<'_> {
                     let hi = ((k / CHUNK + 1) * CHUNK).min(block_end);
                     let tk = Instant::now();
                     self.kernel_range::<V, T>(
-                        tensors,
+                        laws,
                         k,
                         hi,
                         (a, len),
@@ -188,7 +235,7 @@ impl Sweep<'_> {
                 // Each source's scatter right after its batch's kernel (the two overlap in
                 // the core: measured faster than the split).
                 self.kernel_range::<V, T>(
-                    tensors,
+                    laws,
                     k,
                     block_end,
                     (a, len),
@@ -210,7 +257,7 @@ impl Sweep<'_> {
             } else {
                 &[]
             };
-            faces_into::<V, T>(tensors, &d.faces[fdone..f1], axes, self.positions, a, acc);
+            faces_into::<V, T>(laws.face, &d.faces[fdone..f1], axes, self.positions, a, acc);
             face_time += t.elapsed();
         }
         let t2 = Instant::now();
@@ -233,7 +280,7 @@ impl Sweep<'_> {
     #[inline(always)]
     fn kernel_range<V: Batch4, T: Tensors>(
         &self,
-        t: T,
+        laws: Laws<T>,
         k0: usize,
         k1: usize,
         (a, len): (usize, usize),
@@ -300,7 +347,7 @@ impl Sweep<'_> {
             } else {
                 [V::splat(0.0); 4]
             };
-            let s = variational_stress(t, &g, &r, &ax, area);
+            let s = variational_stress(laws.vertex, &g, &r, &ax, area, laws.stretch);
             let mut h = [[[0.0; 4]; 4]; 3];
             for q in 0..3 {
                 for c in 0..4 {
@@ -314,6 +361,7 @@ impl Sweep<'_> {
             );
             let bend = (area * s.law.density[1]).to_lanes();
             let coupling = (area * s.law.density[2]).to_lanes();
+            let stretch = laws.stretch.then(|| (area * s.law.density[0]).to_lanes());
             let count = (hi - k).min(4);
             // The fold barrier (forces::fold), per lane where it acts: its gradient into H_0,
             // H_1 (of every source, owned or not: it reaches the owned vertices through the
@@ -348,8 +396,8 @@ impl Sweep<'_> {
                         i,
                         degenerate,
                         ratio,
-                        bend[l],
-                        coupling[l],
+                        [bend[l], coupling[l]],
+                        stretch.map(|e| e[l]),
                         fold[l],
                     );
                 }

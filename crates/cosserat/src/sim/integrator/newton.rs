@@ -588,7 +588,7 @@ impl Simulation {
             let pattern = if full {
                 state.hessian.full_pattern(jet)
             } else {
-                state.hessian.membrane_pattern(n)
+                state.hessian.membrane_pattern(jet)
             };
             let m = BlockMatrix::zeros(&pattern);
             let c = Cholesky::analyse(&pattern).map_err(|_| "the sparse analysis failed")?;
@@ -741,7 +741,7 @@ impl Simulation {
             let pattern = if full {
                 state.hessian.full_pattern(&jet)
             } else {
-                state.hessian.membrane_pattern(n)
+                state.hessian.membrane_pattern(&jet)
             };
             let mut m = BlockMatrix::zeros(&pattern);
             let Ok(mut chol) = Cholesky::analyse(&pattern) else {
