@@ -718,6 +718,35 @@ mod tests {
         }
     }
 
+    /// K v by central differences of the sweep's forces at `x` (step 1e-6 along `v`):
+    /// −(F(x + hv) − F(x − hv))/(2h), N/m × m.
+    fn fd_stiffness_product(
+        reference: &ReferenceGeometry,
+        material: &CosseratMaterial,
+        forces: &mut crate::forces::InternalForces,
+        x: &[Point3],
+        v: &[Vec3],
+    ) -> Vec<Vec3> {
+        let n = x.len();
+        let mut geometry = crate::geometry::StepGeometry::default();
+        let mut f = [vec![Vec3::zeros(); n], vec![Vec3::zeros(); n]];
+        let h = 1e-6;
+        for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
+            let xs: Vec<Point3> = x.iter().zip(v).map(|(p, d)| p + d * (sign * h)).collect();
+            forces
+                .evaluate_fused(
+                    &reference.estimator,
+                    reference,
+                    material,
+                    &xs,
+                    &mut geometry,
+                    &mut f[k],
+                )
+                .unwrap();
+        }
+        (0..n).map(|i| -(f[0][i] - f[1][i]) / (2.0 * h)).collect()
+    }
+
     /// The positive part keeps positive eigenpairs and drops negative ones.
     #[test]
     fn positive_part_clamps_the_spectrum() {
@@ -744,7 +773,6 @@ mod tests {
     /// (u = x + 0.3x², v = y + 0.2xy, so Γ ≠ 0), for out-of-plane and in-plane perturbations.
     #[test]
     fn model_is_the_exact_hessian_at_rest_on_a_distorted_chart() {
-        use crate::geometry::StepGeometry;
         use crate::math::Vec2;
         let sheet = crate::forces::fold::tests::flat_sheet(6, |p| {
             Vec2::new(p.x + 0.3 * p.x * p.x, p.y + 0.2 * p.x * p.y)
@@ -771,25 +799,10 @@ mod tests {
             .collect();
         let mut kv = vec![Vec3::zeros(); n];
         model.apply_add(&jet, &v, &mut kv);
-        let mut geometry = StepGeometry::default();
-        let mut f = [vec![Vec3::zeros(); n], vec![Vec3::zeros(); n]];
-        let h = 1e-6;
-        for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
-            let xs: Vec<Point3> = x.iter().zip(&v).map(|(p, d)| p + d * (sign * h)).collect();
-            forces
-                .evaluate_fused(
-                    &reference.estimator,
-                    &reference,
-                    &material,
-                    &xs,
-                    &mut geometry,
-                    &mut f[k],
-                )
-                .unwrap();
-        }
+        let kfd = fd_stiffness_product(&reference, &material, &mut forces, &x, &v);
         let scale = kv.iter().map(|y| y.norm()).fold(0.0, Real::max);
         for i in 0..n {
-            let fd = -(f[0][i] - f[1][i]) / (2.0 * h);
+            let fd = kfd[i];
             assert!(
                 (fd - kv[i]).norm() <= 1e-6 * scale,
                 "vertex {i}: finite differences {fd:?} vs model {:?}",
@@ -808,7 +821,6 @@ mod tests {
     #[test]
     fn jet_membrane_model_is_the_exact_hessian_of_a_flat_stretched_sheet() {
         use crate::forces::Membrane;
-        use crate::geometry::StepGeometry;
         use crate::math::Vec2;
         for (sy, stress, exact) in [
             (1.05, StressStiffness::PositivePart, true),
@@ -838,27 +850,9 @@ mod tests {
                     .collect();
                 let mut kv = vec![Vec3::zeros(); n];
                 model.apply_add(&jet, &v, &mut kv);
-                let mut geometry = StepGeometry::default();
-                let mut f = [vec![Vec3::zeros(); n], vec![Vec3::zeros(); n]];
-                let h = 1e-6;
-                for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
-                    let xs: Vec<Point3> =
-                        x.iter().zip(&v).map(|(p, d)| p + d * (sign * h)).collect();
-                    forces
-                        .evaluate_fused(
-                            &reference.estimator,
-                            &reference,
-                            &material,
-                            &xs,
-                            &mut geometry,
-                            &mut f[k],
-                        )
-                        .unwrap();
-                }
+                let kfd = fd_stiffness_product(&reference, &material, &mut forces, &x, &v);
                 let scale = kv.iter().map(|y| y.norm()).fold(0.0, Real::max);
-                let worst = (0..n)
-                    .map(|i| (-(f[0][i] - f[1][i]) / (2.0 * h) - kv[i]).norm())
-                    .fold(0.0, Real::max);
+                let worst = (0..n).map(|i| (kfd[i] - kv[i]).norm()).fold(0.0, Real::max);
                 if exact {
                     assert!(
                         worst <= 1e-6 * scale,

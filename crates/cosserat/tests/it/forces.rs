@@ -138,7 +138,7 @@ fn material() -> CosseratMaterial {
 }
 
 /// A smooth, large deformation of the flat sheet: stretch, bend and twist.
-fn deform(p: &Point3) -> Point3 {
+pub fn deform(p: &Point3) -> Point3 {
     let (x, y) = (p.x, p.y);
     Point3::new(
         1.1 * x + 0.05 * y * y,
@@ -147,8 +147,43 @@ fn deform(p: &Point3) -> Point3 {
     )
 }
 
+/// The finite-difference check of F = −∂E/∂r at [`deform`] of the rest state: central
+/// differences of the energy along a random direction for ε = 1e-2 … 1e-6 must reach 1e-7
+/// relative and fall by more than 50× per decade from ε = 1e-2 (`from` = 0) or 1e-3
+/// (`from` = 1) to 1e-4 (the difference formula's own O(ε²)).
+pub fn check_gradient(s: &mut Setup, what: &str, from: usize) {
+    let x: Vec<Point3> = s.rest().iter().map(deform).collect();
+    let (e0, f) = s.eval(&x);
+    assert!(e0.abs() > 1e-3, "{what}: non-trivial energy {e0}");
+    let mut rng = Lcg(11);
+    let dir: Vec<Vec3> = (0..x.len()).map(|_| rng.vec()).collect();
+    let analytic: Real = -f.iter().zip(&dir).map(|(f, d)| f.dot(d)).sum::<Real>();
+    assert!(
+        analytic.abs() > 1e-3,
+        "{what}: non-vacuous directional derivative {analytic}"
+    );
+    let mut errs = Vec::new();
+    for eps in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
+        let plus: Vec<Point3> = x.iter().zip(&dir).map(|(p, d)| p + d * eps).collect();
+        let minus: Vec<Point3> = x.iter().zip(&dir).map(|(p, d)| p - d * eps).collect();
+        let fd = (s.eval(&plus).0 - s.eval(&minus).0) / (2.0 * eps);
+        errs.push(((fd - analytic) / analytic).abs());
+    }
+    let best = errs.iter().cloned().fold(Real::INFINITY, Real::min);
+    assert!(best < 1e-7, "{what}: relative errors {errs:?}");
+    for k in from..3 {
+        assert!(
+            errs[k] / errs[k + 1] > 50.0,
+            "{what}: no O(eps^2) drop at {k}: {errs:?}"
+        );
+    }
+}
+
 #[test]
 fn variational_forces_are_the_exact_negative_energy_gradient() {
+    // Measured (dual-cell operator, grid): 1.35, 1.4e-2, 1.4e-4, 1.4e-6, 1.4e-8: the central
+    // difference's own O(ε²) error, falling 100× per decade down to ε = 1e-6, so the forces
+    // are the energy's gradient to well below that.
     for grid in [true, false] {
         let mut s = Setup::flat(
             grid,
@@ -157,34 +192,7 @@ fn variational_forces_are_the_exact_negative_energy_gradient() {
             ForceScheme::Variational,
             material(),
         );
-        let x: Vec<Point3> = s.rest().iter().map(deform).collect();
-        let (e0, f) = s.eval(&x);
-        assert!(e0 > 1e-3, "non-trivial energy {e0}");
-        let mut rng = Lcg(11);
-        let dir: Vec<Vec3> = (0..x.len()).map(|_| rng.vec()).collect();
-        let analytic: Real = -f.iter().zip(&dir).map(|(f, d)| f.dot(d)).sum::<Real>();
-        assert!(
-            analytic.abs() > 1e-3,
-            "non-vacuous directional derivative {analytic}"
-        );
-        let mut errs = Vec::new();
-        for eps in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
-            let plus: Vec<Point3> = x.iter().zip(&dir).map(|(p, d)| p + d * eps).collect();
-            let minus: Vec<Point3> = x.iter().zip(&dir).map(|(p, d)| p - d * eps).collect();
-            let fd = (s.eval(&plus).0 - s.eval(&minus).0) / (2.0 * eps);
-            errs.push(((fd - analytic) / analytic).abs());
-        }
-        // Measured (dual-cell operator, grid): 1.35, 1.4e-2, 1.4e-4, 1.4e-6, 1.4e-8: the
-        // central difference's own O(ε²) error, falling 100× per decade down to ε = 1e-6, so
-        // the forces are the energy's gradient to well below that.
-        let best = errs.iter().cloned().fold(Real::INFINITY, Real::min);
-        assert!(best < 1e-7, "grid={grid}: relative errors {errs:?}");
-        for k in 0..3 {
-            assert!(
-                errs[k] / errs[k + 1] > 50.0,
-                "grid={grid}: no O(eps^2) drop at {k}: {errs:?}"
-            );
-        }
+        check_gradient(&mut s, &format!("grid={grid}"), 0);
     }
 }
 

@@ -15,7 +15,7 @@ use cosserat::mesh::build::{irregular_square, paper_grid};
 use cosserat::mesh::Mesh;
 use cosserat::sim::{SimError, SimOptions, Simulation};
 
-use super::forces::{Lcg, Setup};
+use super::forces::{deform, Lcg, Setup};
 
 /// A setup prepared for its material (the general law needs its axes).
 fn prepared(mut s: Setup) -> Setup {
@@ -95,16 +95,7 @@ fn woven(warp: Vec3, coupled: bool) -> CosseratMaterial {
     )
 }
 
-/// A smooth, large deformation of the flat sheet: stretch, bend and twist.
-fn deform(p: &Point3) -> Point3 {
-    let (x, y) = (p.x, p.y);
-    Point3::new(
-        1.1 * x + 0.05 * y * y,
-        0.95 * y + 0.03 * x * y,
-        0.3 * (x * x - 0.5 * y) + 0.1 * x * y,
-    )
-}
-
+/// Relative difference |a − b| / max(|a|, |b|).
 fn rel(a: Real, b: Real) -> Real {
     (a - b).abs() / a.abs().max(b.abs())
 }
@@ -395,28 +386,7 @@ fn orthotropic_results_do_not_depend_on_the_chart_or_reference_edge() {
 
 /// FD check of F = −∂E/∂r (central differences in a random direction).
 fn check_fd(s: &mut Setup, what: &str) {
-    let x: Vec<Point3> = s.rest().iter().map(deform).collect();
-    let (e0, f) = s.eval(&x);
-    assert!(e0.abs() > 1e-3, "{what}: non-trivial energy {e0}");
-    let mut rng = Lcg(11);
-    let dir: Vec<Vec3> = (0..x.len()).map(|_| rng.vec()).collect();
-    let analytic: Real = -f.iter().zip(&dir).map(|(f, d)| f.dot(d)).sum::<Real>();
-    let mut errs = Vec::new();
-    for eps in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
-        let plus: Vec<Point3> = x.iter().zip(&dir).map(|(p, d)| p + d * eps).collect();
-        let minus: Vec<Point3> = x.iter().zip(&dir).map(|(p, d)| p - d * eps).collect();
-        let fd = (s.eval(&plus).0 - s.eval(&minus).0) / (2.0 * eps);
-        errs.push(((fd - analytic) / analytic).abs());
-    }
-    println!("{what}: FD relative errors {errs:?}");
-    let best = errs.iter().cloned().fold(Real::INFINITY, Real::min);
-    assert!(best < 1e-7, "{what}: relative errors {errs:?}");
-    for k in 0..3 {
-        assert!(
-            errs[k] / errs[k + 1] > 50.0,
-            "{what}: no O(eps^2) drop at {k}: {errs:?}"
-        );
-    }
+    super::forces::check_gradient(s, what, 0);
 }
 
 /// (d) The forces are the exact negative energy gradient for a general ν and for an orthotropic

@@ -3,26 +3,16 @@
 //! the P1 faces. Exact gradient, exact energy of a uniform stretch, the membrane patch test
 //! away from the boundary, and no spurious zero-energy mode.
 
-use crate::forces::{stiffness, Lcg, Setup};
+use crate::forces::{stiffness, Setup};
 use cosserat::forces::{ForceScheme, Membrane};
 use cosserat::geometry::EstimatorKind;
 use cosserat::material::CosseratMaterial;
-use cosserat::math::{Point3, Real, Vec3};
+use cosserat::math::{Point3, Real};
 
 fn setup(grid: bool, n: usize, m: CosseratMaterial, membrane: Membrane) -> Setup {
     let mut s = Setup::flat(grid, n, EstimatorKind::Jet, ForceScheme::Variational, m);
     s.forces.set_membrane(membrane);
     s
-}
-
-/// The deformation of `forces.rs`'s gradient test: stretch, bend and twist.
-fn deform(p: &Point3) -> Point3 {
-    let (x, y) = (p.x, p.y);
-    Point3::new(
-        1.1 * x + 0.05 * y * y,
-        0.95 * y + 0.03 * x * y,
-        0.3 * (x * x - 0.5 * y) + 0.1 * x * y,
-    )
 }
 
 /// F = −∂E_h/∂r with the jet membrane (vertex strains alone, and with a share of the faces),
@@ -34,29 +24,8 @@ fn jet_membrane_forces_are_the_exact_negative_energy_gradient() {
     for grid in [true, false] {
         for membrane in [Membrane::Jet { faces: 0.0 }, Membrane::Jet { faces: 0.3 }] {
             let mut s = setup(grid, 8, m, membrane);
-            let x: Vec<Point3> = s.rest().iter().map(deform).collect();
-            let (e0, f) = s.eval(&x);
-            assert!(e0 > 1e-3, "non-trivial energy {e0}");
-            let mut rng = Lcg(11);
-            let dir: Vec<Vec3> = (0..x.len()).map(|_| rng.vec()).collect();
-            let analytic: Real = -f.iter().zip(&dir).map(|(f, d)| f.dot(d)).sum::<Real>();
-            assert!(analytic.abs() > 1e-3, "{analytic}");
-            let mut errs = Vec::new();
-            for eps in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
-                let plus: Vec<Point3> = x.iter().zip(&dir).map(|(p, d)| p + d * eps).collect();
-                let minus: Vec<Point3> = x.iter().zip(&dir).map(|(p, d)| p - d * eps).collect();
-                let fd = (s.eval(&plus).0 - s.eval(&minus).0) / (2.0 * eps);
-                errs.push(((fd - analytic) / analytic).abs());
-            }
-            let best = errs.iter().cloned().fold(Real::INFINITY, Real::min);
-            assert!(best < 1e-7, "grid={grid} {membrane:?}: {errs:?}");
             // From ε = 1e-3 (at 1e-2 the irregular mesh's quartic term still shows: 42×).
-            for k in 1..3 {
-                assert!(
-                    errs[k] / errs[k + 1] > 50.0,
-                    "grid={grid} {membrane:?}: no O(eps^2) drop at {k}: {errs:?}"
-                );
-            }
+            crate::forces::check_gradient(&mut s, &format!("grid={grid} {membrane:?}"), 1);
         }
     }
 }
