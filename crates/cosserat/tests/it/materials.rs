@@ -5,7 +5,7 @@
 
 use cosserat::constitutive::{c_apply, energy_density_at, tensor_apply, MaterialAxes, Strain};
 use cosserat::error::MaterialError;
-use cosserat::forces::{ForceScheme, ForceSetupError};
+use cosserat::forces::{ForceScheme, ForceSetupError, Membrane};
 use cosserat::geometry::{EstimatorKind, JetStencil, MaterialChart, Metric};
 use cosserat::material::{
     presets, CosseratMaterial, FrameTensor, Orthotropy, Parameter, WarpSite, POISSON,
@@ -390,7 +390,8 @@ fn check_fd(s: &mut Setup, what: &str) {
 }
 
 /// (d) The forces are the exact negative energy gradient for a general ν and for an orthotropic
-/// material with coupling, on an irregular mesh, in a global and a tangent chart.
+/// material with coupling, on an irregular mesh, in a global and a tangent chart, with the P1
+/// faces and with the jet membrane.
 #[test]
 fn general_forces_are_the_exact_negative_energy_gradient() {
     let nu = CosseratMaterial::try_new(1.0, 0.02, 0.05)
@@ -400,8 +401,13 @@ fn general_forces_are_the_exact_negative_energy_gradient() {
     let woven = woven(Vec3::new(1.0, 0.4, 0.0), true);
     for (m, name) in [(nu, "nu = 0.1"), (woven, "orthotropic")] {
         for chart in [None, Some(2)] {
-            let mut s = flat(false, 8, chart, m);
-            check_fd(&mut s, &format!("{name}, chart {chart:?}"));
+            // And with the jet membrane (docs/method.md §3.6), whose vertex strains meet the
+            // general law's material axes.
+            for membrane in [Membrane::Faces, Membrane::Jet { faces: 0.2 }] {
+                let mut s = flat(false, 8, chart, m);
+                s.forces.set_membrane(membrane);
+                check_fd(&mut s, &format!("{name}, chart {chart:?}, {membrane:?}"));
+            }
         }
     }
 }
