@@ -304,16 +304,15 @@ impl Hessian {
                 .try_inverse()
                 .map(|inv| t * inv)
                 .filter(|d| d.iter().all(|c| c.is_finite()));
+            let ta = [t.column(0).into_owned(), t.column(1).into_owned()];
             if let Some(fb) = &self.fold {
                 let rd = self.rest_det[i];
                 if fb.acts(g.metric.det / rd) {
-                    let ta = [t.column(0).into_owned(), t.column(1).into_owned()];
                     let m = fb.hessian(self.rest_area[i], rd, &ta, true);
                     self.folds.push((i as u32, m));
                 }
             }
             if let Some(jm) = &self.jet_membrane {
-                let ta = [t.column(0).into_owned(), t.column(1).into_owned()];
                 let m = jet_membrane_hessian(&jm[i].0, &jm[i].1, &ta, self.stress);
                 if m.iter().flatten().all(|x| x.is_finite()) {
                     self.stretch_blocks.push((i as u32, m));

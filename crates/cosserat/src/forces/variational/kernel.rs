@@ -133,6 +133,7 @@ mod tests {
         rest: &[[[f64; 4]; 3]; 3],
         area: &[f64; 4],
         l: usize,
+        stretch: bool,
     ) -> (JetGeom<f64>, StressV<f64>) {
         let m = Moduli {
             zeta: 3.0,
@@ -145,7 +146,7 @@ mod tests {
             ai: rest[1].map(|c| c[l]),
             b: rest[2].map(|c| c[l]),
         };
-        let s = variational_stress(m, &g, &r, &[0.0; 4], area[l], false);
+        let s = variational_stress(m, &g, &r, &[0.0; 4], area[l], stretch);
         (g, s)
     }
 
@@ -153,6 +154,7 @@ mod tests {
         d: &[[[f64; 4]; 3]; 5],
         rest: &[[[f64; 4]; 3]; 3],
         area: &[f64; 4],
+        stretch: bool,
     ) -> (JetGeom<V>, StressV<V>) {
         let m = Moduli {
             zeta: 3.0,
@@ -165,7 +167,14 @@ mod tests {
             ai: rest[1].map(V::from_lanes),
             b: rest[2].map(V::from_lanes),
         };
-        let s = variational_stress(m, &g, &r, &[V::splat(0.0); 4], V::from_lanes(*area), false);
+        let s = variational_stress(
+            m,
+            &g,
+            &r,
+            &[V::splat(0.0); 4],
+            V::from_lanes(*area),
+            stretch,
+        );
         (g, s)
     }
 
@@ -192,10 +201,10 @@ mod tests {
             .collect()
     }
 
-    fn check<V: Batch4>(batch: &(JetGeom<V>, StressV<V>)) {
+    fn check<V: Batch4>(batch: &(JetGeom<V>, StressV<V>), stretch: bool) {
         let (d, rest, area) = self::batch();
         for l in 0..4 {
-            let (g, s) = scalar(&d, &rest, &area, l);
+            let (g, s) = scalar(&d, &rest, &area, l, stretch);
             assert_eq!(
                 bits(&g, &s),
                 bits(&batch.0.lane(l), &batch.1.lane(l)),
@@ -210,7 +219,10 @@ mod tests {
     #[test]
     fn four_lane_batches_equal_the_scalar_kernel_bitwise() {
         let (d, rest, area) = batch();
-        check(&lanes::<P4>(&d, &rest, &area));
+        // The default vertex energy, and with the jet membrane's stretching.
+        for stretch in [false, true] {
+            check(&lanes::<P4>(&d, &rest, &area, stretch), stretch);
+        }
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -219,7 +231,12 @@ mod tests {
         #[target_feature(enable = "avx,fma")]
         unsafe fn run() {
             let (d, rest, area) = batch();
-            check(&lanes::<crate::simd::A4>(&d, &rest, &area));
+            for stretch in [false, true] {
+                check(
+                    &lanes::<crate::simd::A4>(&d, &rest, &area, stretch),
+                    stretch,
+                );
+            }
         }
         if crate::parallel::has_avx() {
             // SAFETY: AVX and FMA were detected.
