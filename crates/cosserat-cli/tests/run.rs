@@ -1862,3 +1862,68 @@ fn a_scene_chooses_the_jet_membrane_and_bad_membrane_keys_are_refused() {
     }
     assert!(!dir.join("never").exists());
 }
+
+/// `kind = "air"`: a free sheet (1 m², μ = 1 kg/m²) falling in still air ends at the flat
+/// plate's terminal speed √(2μg/(ρC_N)) (final_max_speed, and ½Mv² as the kinetic energy); the
+/// resolved scene writes the air's defaults; bad air keys are refused with their key path.
+#[test]
+fn a_sheet_falls_at_the_terminal_speed_in_air_and_bad_air_keys_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let scene = |air: &str| {
+        format!(
+            "[mesh]\ngenerator = \"grid\"\nsegments = 6\n[material]\nstretch = 2.0\nbend = 0.001\ndensity = 1.0\n\
+             [[loads]]\nkind = \"gravity\"\n[[loads]]\nkind = \"air\"\n{air}\
+             [time]\nintegrator = \"implicit\"\ndt = 0.016666666666666666\nduration = 6.0\n\
+             [time.newton]\ntolerance = 1e-10\n\
+             [output]\nevery = 60\nframes = \"none\"\npng = false\ngif = false\n"
+        )
+    };
+    let o = run_scene_text(dir, "fall.toml", &scene(""), &["--out", "fall", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&dir.join("fall"));
+    assert_eq!(s["status"], "ok");
+    let vt = (2.0 * 1.0 * 9.81 / (1.2 * 1.17_f64)).sqrt();
+    let v = num(&s, "final_max_speed");
+    assert!((v / vt - 1.0).abs() < 1e-7, "{v} vs {vt}");
+    let ke = num(&s, "final_kinetic_energy");
+    assert!((ke / (0.5 * vt * vt) - 1.0).abs() < 1e-6, "{ke}");
+    let resolved = std::fs::read_to_string(dir.join("fall").join("scene.toml")).unwrap();
+    for key in [
+        "density = 1.2",
+        "normal = 1.17",
+        "friction = 0.01",
+        "turbulence_modes = 24",
+    ] {
+        assert!(resolved.contains(key), "`{key}` not in {resolved}");
+    }
+    for (air, want) in [
+        (
+            "turbulence = 0.1\n",
+            "loads[1].turbulence: turbulence is carried by the mean wind",
+        ),
+        (
+            "velocity = [5.0, 0.0, 0.0]\nturbulence = 0.1\nturbulence_modes = 0\n",
+            "loads[1].turbulence_modes: 0 modes: give 1 to 256",
+        ),
+        ("density = -1.0\n", "loads[1].density"),
+        (
+            "normal = nan\n",
+            "loads[1].normal: must be a finite number, got NaN",
+        ),
+        ("velocity = [inf, 0.0, 0.0]\n", "loads[1].velocity"),
+        (
+            "drag = 0.3\n",
+            "loads[1].drag: unknown key `drag` (line 12, column 1)",
+        ),
+    ] {
+        let o = run_scene_text(dir, "bad.toml", &scene(air), &["--out", "never", "-q"]);
+        assert!(!o.status.success(), "{air}");
+        assert!(
+            stderr(&o).contains(want),
+            "want `{want}`, got {}",
+            stderr(&o)
+        );
+    }
+    assert!(!dir.join("never").exists());
+}

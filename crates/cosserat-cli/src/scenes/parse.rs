@@ -69,18 +69,50 @@ pub fn parse_scene(text: &str) -> Result<SceneFile, SceneError> {
         SceneError::new(SceneErrorKind::Syntax, "", message)
     })?;
     toml::from_str::<SceneFile>(text).map_err(|e| {
-        let path = e
-            .span()
-            .map(|s| key_path(doc.get_ref(), &s))
+        let mut span = e.span();
+        let mut path = span
+            .as_ref()
+            .map(|s| key_path(doc.get_ref(), s))
             .unwrap_or_default();
-        let at = e
-            .span()
+        // An internally tagged table (`[[loads]]`, `[[colliders]]`: the `kind` picks the
+        // variant) is buffered before it is checked, and serde then reports its unknown key at
+        // the array's first element: find the element that has the key.
+        if let Some(key) = e.message().trim().strip_prefix("unknown field `") {
+            let key = key.split('`').next().unwrap_or_default();
+            if let Some((p, s)) = element_with_key(doc.get_ref(), &path, key) {
+                path = p;
+                span = Some(s);
+            }
+        }
+        let at = span
             .map(|s| {
                 let (l, c) = line_col(text, s.start);
                 format!(" (line {l}, column {c})")
             })
             .unwrap_or_default();
         schema_error(path, e.message().trim(), &at)
+    })
+}
+
+/// For a key path `name[i]` (an element of a top-level array of tables): the path `name[j]`
+/// and the span of key `key` in the first element j that has that key, if any.
+fn element_with_key(
+    table: &toml::de::DeTable<'_>,
+    path: &str,
+    key: &str,
+) -> Option<(String, Range<usize>)> {
+    let (name, _) = path.strip_suffix(']')?.split_once('[')?;
+    let (_, array) = table.iter().find(|(k, _)| *k.get_ref() == name)?;
+    let toml::de::DeValue::Array(elements) = array.get_ref() else {
+        return None;
+    };
+    elements.iter().enumerate().find_map(|(j, e)| {
+        let toml::de::DeValue::Table(t) = e.get_ref() else {
+            return None;
+        };
+        t.iter()
+            .find(|(k, _)| *k.get_ref() == key)
+            .map(|(k, _)| (format!("{name}[{j}]"), k.span()))
     })
 }
 
@@ -122,6 +154,11 @@ mod tests {
         let text = "[mesh]\ngenerator = \"grid\"\n[[pins]]\nselect = \"edge\"\nedge = \"top\"\n[[pins]]\nselect = \"edge\"\nedge = \"middle\"\n";
         let e = parse_scene(text).unwrap_err();
         assert_eq!(e.path, "pins[1].edge", "{e}");
+        // An unknown key of the second load, a tagged table: reported at that load and line.
+        let text = "[mesh]\ngenerator = \"grid\"\n[[loads]]\nkind = \"gravity\"\n[[loads]]\nkind = \"air\"\ndrag = 0.3\n";
+        let e = parse_scene(text).unwrap_err();
+        assert_eq!(e.path, "loads[1].drag", "{e}");
+        assert!(e.to_string().contains("(line 7, column 1)"), "{e}");
         let e = parse_scene("[mesh]\ngenerator = \"grid\"\nsegmnts = 3\n").unwrap_err();
         assert_eq!(
             (e.kind, e.path.as_str()),

@@ -6,8 +6,8 @@ use std::path::Path;
 use cosserat::forces::Membrane;
 use cosserat::material::{presets, CosseratMaterial, FrameTensor, Orthotropy, Parameter, POISSON};
 use cosserat::sim::{
-    ImplicitOptions, ImplicitScheme, Integrator, LinearSolver, Load, NewtonOptions, PinGroup,
-    PinMotion, PinTarget, SimOptions, Simulation, StressStiffness, Subject, TimeStep,
+    Air, ImplicitOptions, ImplicitScheme, Integrator, LinearSolver, Load, NewtonOptions, PinGroup,
+    PinMotion, PinTarget, SimOptions, Simulation, StressStiffness, Subject, TimeStep, WindField,
 };
 use cosserat::{MaterialError, Mesh, Point3, SimError, Vec3};
 
@@ -942,6 +942,54 @@ fn resolve_loads(
                     });
                 }
                 out.push(Load::Wind { velocity, drag });
+            }
+            LoadSpec::Air {
+                velocity,
+                gust,
+                gust_frequency,
+                turbulence,
+                turbulence_scale,
+                turbulence_modes,
+                seed,
+                density,
+                normal,
+                friction,
+            } => {
+                let key = |k: &str| format!("{p}.{k}");
+                let mean = finite3(&key("velocity"), *velocity.get_or_insert([0.0; 3]))?;
+                let amplitude = finite3(&key("gust"), *gust.get_or_insert([0.0; 3]))?;
+                let frequency =
+                    non_negative(&key("gust_frequency"), *gust_frequency.get_or_insert(0.5))?;
+                let intensity = non_negative(&key("turbulence"), *turbulence.get_or_insert(0.0))?;
+                let scale = positive(
+                    &key("turbulence_scale"),
+                    *turbulence_scale.get_or_insert(0.5),
+                )?;
+                let modes = *turbulence_modes.get_or_insert(24);
+                if !(1..=256).contains(&modes) {
+                    return Err(invalid(
+                        key("turbulence_modes"),
+                        format!("{modes} modes: give 1 to 256 (24 is the default)"),
+                    ));
+                }
+                if intensity > 0.0 && mean.norm() == 0.0 {
+                    return Err(invalid(
+                        key("turbulence"),
+                        "turbulence is carried by the mean wind, and `velocity` is zero: give a mean wind or set turbulence = 0",
+                    ));
+                }
+                let mut wind = WindField::uniform(mean);
+                if amplitude.norm() > 0.0 {
+                    wind = wind.with_gust(amplitude, frequency);
+                }
+                let wind =
+                    wind.with_turbulence(intensity, scale, modes as usize, *seed.get_or_insert(1));
+                out.push(Load::Air(Air {
+                    wind,
+                    density: non_negative(&key("density"), *density.get_or_insert(1.2))?,
+                    normal: non_negative(&key("normal"), *normal.get_or_insert(1.17))?,
+                    friction: non_negative(&key("friction"), *friction.get_or_insert(0.01))?,
+                }));
             }
         }
     }

@@ -694,6 +694,34 @@ pub enum LoadSpec {
         /// Gust frequency f (Hz), ≥ 0. Default 0.5.
         gust_frequency: Option<f64>,
     },
+    /// The aerodynamic forces of a wind field ([`cosserat::sim::Air`]): pressure (drag and
+    /// lift) and skin friction, quadratic in the relative velocity, in a wind that may gust
+    /// (a gust travelling downstream with the mean wind) and be turbulent (modes frozen into
+    /// the mean flow).
+    Air {
+        /// Mean wind velocity U (m/s). Default [0, 0, 0] (still air).
+        velocity: Option<[f64; 3]>,
+        /// Gust amplitude vector g (m/s): U + g sin(2π f t) at the origin, arriving
+        /// downstream with the wind. Default [0, 0, 0].
+        gust: Option<[f64; 3]>,
+        /// Gust frequency f (Hz), ≥ 0. Default 0.5.
+        gust_frequency: Option<f64>,
+        /// Turbulence intensity (rms of one velocity component over |U|), ≥ 0. Default 0.
+        turbulence: Option<f64>,
+        /// Size of the energetic eddies ℓ (m, > 0): wavelengths from 4ℓ to ℓ/4. Default 0.5.
+        turbulence_scale: Option<f64>,
+        /// Number of turbulent modes, 1–256. Default 24.
+        turbulence_modes: Option<u64>,
+        /// Seed of the turbulent modes. Default 1.
+        seed: Option<u64>,
+        /// Air density ρ (kg/m³), ≥ 0. Default 1.2.
+        density: Option<f64>,
+        /// Normal-force coefficient C_N, ≥ 0. Default 1.17 (a square plate broadside to the
+        /// flow, Hoerner 1965).
+        normal: Option<f64>,
+        /// Skin-friction coefficient C_f of both faces together, ≥ 0. Default 0.01.
+        friction: Option<f64>,
+    },
 }
 
 /// `[[probes]]`: a named point of the sheet whose displacement a run reports.

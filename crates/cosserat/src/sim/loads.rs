@@ -1,8 +1,10 @@
-//! External loads: gravity (a body force per unit mass), region forces, wind drag; their
-//! validation and their nodal forces.
+//! External loads: gravity (a body force per unit mass), region forces, wind drag, the
+//! aerodynamic forces of a wind field (`super::air`); their validation and their nodal forces.
 
 use crate::ids::VertexId;
-use crate::math::{Real, Vec3};
+use crate::math::{Mat3, Real, Vec3};
+
+use super::air::Air;
 
 use super::error::{SimError, Subject};
 use super::Simulation;
@@ -37,6 +39,12 @@ pub enum Load {
         /// Drag coefficient k (kg/(m² s)).
         drag: Real,
     },
+    /// The aerodynamic forces of a wind field w(x, t) (`super::air`, eq. there):
+    /// f_i = ½ ρ A_i (C_N |u| (u·n_i) n_i + C_f |u_t| u_t), u = w(x_i, t) − v_i, quadratic in
+    /// the relative velocity, with pressure (drag and lift) and skin friction. The implicit
+    /// integrators take it linearly implicit in the velocity (the drag matrix at the step's
+    /// start applied to the end velocity); the static solve at zero velocity, as a dead load.
+    Air(Air),
 }
 
 /// Checks load number `index` of a simulation of `n` vertices: finite parameters, vertex
@@ -88,6 +96,14 @@ pub(super) fn validate_load(load: &Load, index: usize, n: usize) -> Result<(), S
                 return bad("wind", "velocity must be finite and drag ≥ 0");
             }
         }
+        Load::Air(air) => {
+            if !air.is_admissible() {
+                return bad(
+                    "air",
+                    "the wind field must be finite, the density and the coefficients finite and ≥ 0",
+                );
+            }
+        }
     }
     Ok(())
 }
@@ -108,6 +124,30 @@ impl Simulation {
     /// `self.external` (N); gravity, m_i g, is added in the update itself. Nothing to do (the
     /// buffer stays empty, or is emptied) when every load is gravity.
     pub(super) fn assemble_external(&mut self, t: Real) {
+        self.assemble_external_with(t, None);
+    }
+
+    /// As [`Self::assemble_external`], but the aerodynamic loads ([`Load::Air`]) linearized as
+    /// the implicit integrators take them (`super::air`): into `self.external` goes D_i w_i,
+    /// and the drag matrices D_i (kg/s, per vertex, summed over the air loads) are returned, to
+    /// act on the end velocity: f_i = D_i (w_i − v_{n+1,i}). D_i is made from the relative
+    /// velocity w_i − v*_i, with v* = `predicted` when given (BDF2's extrapolation of the end
+    /// velocity) and the current velocities otherwise. Empty when there is no air load.
+    pub(super) fn assemble_external_linearized(
+        &mut self,
+        t: Real,
+        predicted: Option<&[Vec3]>,
+    ) -> Vec<Mat3> {
+        let mut drag = Vec::new();
+        self.assemble_external_with(t, Some((&mut drag, predicted)));
+        drag
+    }
+
+    fn assemble_external_with(
+        &mut self,
+        t: Real,
+        mut linear: Option<(&mut Vec<Mat3>, Option<&[Vec3]>)>,
+    ) {
         if self.loads.iter().all(|l| matches!(l, Load::Gravity { .. })) {
             self.external.clear();
             return;
@@ -142,6 +182,36 @@ impl Simulation {
                         let rel = (velocity - self.state.velocities[i]).dot(&n);
                         if rel.is_finite() {
                             *f += n * (drag * self.reference.rest_areas[i] * rel);
+                        }
+                    }
+                }
+                Load::Air(air) => {
+                    if let Some((d, _)) = linear.as_mut() {
+                        d.resize(ext.len(), Mat3::zeros());
+                    }
+                    for (i, f) in ext.iter_mut().enumerate() {
+                        let n = self.geometry.normal(&self.reference.estimator, i);
+                        let x = self.state.positions[i].coords;
+                        let w = air.wind.velocity(&x, t);
+                        let area = self.reference.rest_areas[i];
+                        let (force, matrix) = match linear.as_mut() {
+                            Some((d, predicted)) => {
+                                let v = predicted.map_or(self.state.velocities[i], |p| p[i]);
+                                let m = air.drag_matrix(area, &n, &(w - v));
+                                (m * w, Some((m, d)))
+                            }
+                            None => {
+                                let u = w - self.state.velocities[i];
+                                (air.force(area, &n, &u), None)
+                            }
+                        };
+                        // A cell without a normal (degenerate) or with a non-finite velocity
+                        // gets no air load, as with the wind drag.
+                        if force.iter().all(|c| c.is_finite()) {
+                            *f += force;
+                            if let Some((m, d)) = matrix {
+                                d[i] += m;
+                            }
                         }
                     }
                 }

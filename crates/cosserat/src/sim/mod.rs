@@ -16,11 +16,12 @@
 //! directional differences of the forces; a dt above 0.9 × that is refused, or sub-stepped when
 //! the caller opts in.
 //!
-//! Files: `state` (r, v, t), `pins` and `loads` (what drives the sheet), `integrator` (the
+//! Files: `state` (r, v, t), `pins`, `loads` and `air` (what drives the sheet), `integrator` (the
 //! update of one sub-step), `guard` (blow-up detection), `residual` (the static force balance,
 //! dynamic relaxation's stop test), `stability` (dt estimate, [`TimeStep`]),
 //! `error` ([`SimError`]); this file holds [`Simulation`] and the step that runs them in order.
 
+mod air;
 mod checkpoint;
 mod contact;
 mod error;
@@ -48,6 +49,7 @@ use crate::mesh::Mesh;
 use crate::mesh::MeshTopology;
 
 pub use crate::forces::hessian::StressStiffness;
+pub use air::{Air, WindField, WindMode};
 pub use checkpoint::{Checkpoint, CheckpointError};
 pub use error::{SimError, Subject};
 pub use integrator::implicit::{
@@ -729,7 +731,9 @@ impl Simulation {
                 pin_dot += self.internal_forces[i].dot(&(target - self.state.positions[i]));
             }
         }
-        self.assemble_external(t0);
+        // The loads as the implicit step takes them: the air's linearized, its drag matrices
+        // D_i acting on the end velocity (their work, −D_i v_{n+1} · Δx, below).
+        let drag = self.assemble_external_linearized(t0, None);
         let external = self.external.clone();
         let result = match self.integrator {
             Integrator::Implicit(options) => self.implicit_step(&options, t0, h, 0, solve),
@@ -760,6 +764,9 @@ impl Simulation {
             if self.pinned[i].is_none() {
                 if let Some(f) = external.get(i) {
                     work += f.dot(&(r - self.backup.0[i]));
+                }
+                if let Some(d) = drag.get(i) {
+                    work -= (d * v).dot(&(r - self.backup.0[i]));
                 }
             }
             speed2 = speed2.max(v.norm_squared());

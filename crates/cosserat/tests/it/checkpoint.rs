@@ -1,15 +1,16 @@
 //! Checkpoints: a simulation restored from a checkpoint (encoded to words and decoded, as a
 //! file would carry it) continues bitwise as the one that was never stopped — explicit with
 //! sub-stepping (the renewal's warm start) and moving pins (the pending pin work), and
-//! implicit BDF2 with the lagged membrane Cholesky (the factor rebuilt where it was made).
+//! implicit BDF2 with the lagged membrane Cholesky (the factor rebuilt where it was made), also
+//! in a turbulent, gusting wind (the air load's drag in the factor).
 
 use cosserat::material::CosseratMaterial;
 use cosserat::math::{Point3, Real, Vec2, Vec3};
 use cosserat::mesh::build::paper_grid;
 use cosserat::mesh::Mesh;
 use cosserat::sim::{
-    Checkpoint, CheckpointError, ImplicitOptions, ImplicitScheme, Integrator, Load, PinGroup,
-    PinMotion, SimOptions, Simulation, TimeStep,
+    Air, Checkpoint, CheckpointError, ImplicitOptions, ImplicitScheme, Integrator, Load, PinGroup,
+    PinMotion, SimOptions, Simulation, TimeStep, WindField,
 };
 use cosserat::VertexId;
 
@@ -20,6 +21,17 @@ fn sheet(integrator: Integrator, dt: Real, substep: bool) -> Simulation {
 
 /// [`sheet`] with stretch modulus ζ = `stretch` (N/m).
 fn sheet_of(stretch: Real, integrator: Integrator, dt: Real, substep: bool) -> Simulation {
+    sheet_in(stretch, integrator, dt, substep, vec![])
+}
+
+/// [`sheet_of`] with the loads `extra` besides gravity.
+fn sheet_in(
+    stretch: Real,
+    integrator: Integrator,
+    dt: Real,
+    substep: bool,
+    extra: Vec<Load>,
+) -> Simulation {
     let g = paper_grid(6, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
     let mesh = Mesh::try_new(g.positions, &g.faces).unwrap();
     let top: Vec<VertexId> = (0..mesh.positions.len())
@@ -40,9 +52,10 @@ fn sheet_of(stretch: Real, integrator: Integrator, dt: Real, substep: bool) -> S
         clamp: false,
         ..PinGroup::default()
     }];
-    let loads = vec![Load::Gravity {
+    let mut loads = vec![Load::Gravity {
         acceleration: Vec3::new(0.0, -3.0, -6.0),
     }];
+    loads.extend(extra);
     let options = SimOptions {
         dt: TimeStep::Fixed(dt),
         integrator,
@@ -118,6 +131,55 @@ fn implicit_bdf2_run_resumes_bitwise_with_the_lagged_factor() {
         )
     };
     resumes_bitwise(make, 40, &[1, 9, 23]);
+}
+
+/// The same BDF2 run in a turbulent, gusting wind (the air load, linearly implicit): the lagged
+/// factor's recorded diagonal holds the drag it was made with, so the restored factor is the
+/// same; and the wind moved the sheet.
+#[test]
+fn a_run_in_turbulent_air_resumes_bitwise() {
+    let make = || {
+        let wind = WindField::uniform(Vec3::new(0.0, 2.0, 4.0))
+            .with_gust(Vec3::new(1.5, 0.0, 0.0), 1.5)
+            .with_turbulence(0.2, 0.3, 8, 3);
+        sheet_in(
+            2.0,
+            Integrator::Implicit(ImplicitOptions {
+                scheme: ImplicitScheme::Bdf2,
+                ..ImplicitOptions::default()
+            }),
+            1.0 / 60.0,
+            false,
+            vec![Load::Air(Air::new(wind))],
+        )
+    };
+    resumes_bitwise(make, 40, &[1, 9, 23]);
+    let (mut calm, mut windy) = (
+        sheet(
+            Integrator::Implicit(ImplicitOptions {
+                scheme: ImplicitScheme::Bdf2,
+                ..ImplicitOptions::default()
+            }),
+            1.0 / 60.0,
+            false,
+        ),
+        make(),
+    );
+    for _ in 0..40 {
+        calm.step().unwrap();
+        windy.step().unwrap();
+    }
+    let apart = calm
+        .state()
+        .positions
+        .iter()
+        .zip(&windy.state().positions)
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, Real::max);
+    assert!(
+        apart > 0.05,
+        "the wind moved the sheet by {apart} m at most"
+    );
 }
 
 /// Gravity ramped up by [`Simulation::set_load`] before every step (as a scene's `ramp` does):

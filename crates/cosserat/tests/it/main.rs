@@ -1,5 +1,6 @@
 //! The library's integration tests: one test binary, shared fixtures.
 
+mod air;
 mod analytic;
 mod checkpoint;
 mod colliders;

@@ -8,19 +8,21 @@
 //! ```
 //! whose stationarity is m (v_{n+1} − v_n)/h = F_int(x_{n+1}) + m g + f − c v_{n+1}: the damping
 //! c_i = ϱ A_i and the internal forces implicit, the external forces f (region loads, wind) taken
-//! at the step's start state.
+//! at the step's start state. The air's forces (`super::super::air`) are linearly implicit:
+//! f_i = D_i (w_i − v_{n+1,i}) with the drag matrix D_i and the wind w_i at the start state, the
+//! term ½ (x_i − x_n,i)ᵀ (D_i/h) (x_i − x_n,i) − D_i w_i · x_i in G (with BDF2's h′ and x̃).
 //!
 //! **BDF2** (second order, less dissipative): with h′ = 2h/3, x̃ = (4x_n − x_{n−1})/3 and
 //! x̂ = x̃ + h′(4v_n − v_{n−1})/3 the same potential with h′ in place of h and x̃ as the damping
 //! anchor; v_{n+1} = (x_{n+1} − x̃)/h′. Its first step is a backward Euler step.
 //!
 //! **Static**: x minimizes E_h(x) − Σ (m_i g + f_i) · x_i (no inertia); the velocities are set
-//! to zero. When Newton fails from the start state, the loads and the pins' displacements are
+//! to zero (the air's forces are those on the sheet at rest, at the start positions). When Newton fails from the start state, the loads and the pins' displacements are
 //! applied in increments (load stepping: 2, 4, … 64 equal increments, each solved from the last).
 //!
 //! Pins: eliminated (their vertices held at the pin position of the step's end time).
 
-use crate::math::{Point3, Real, Vec3};
+use crate::math::{Mat3, Point3, Real, Vec3};
 
 use super::super::{SimError, Simulation};
 use super::newton::{NewtonFailure, NewtonOptions, NewtonReport, NewtonState, Potential};
@@ -214,16 +216,29 @@ impl Simulation {
     ) -> Result<(), NewtonFailure> {
         let n = self.n_vertices();
         let t1 = t0 + h;
-        // Loads at the start state.
-        self.assemble_external(t0);
-        let g = self.gravity_acceleration();
-        let damping = self.material.damping;
-        let x_n = self.state.positions.clone();
-        let v_n = self.state.velocities.clone();
         // BDF2 when the last step was implicit with the same h (the history is dropped on a dt
         // change and after halving).
         let previous = previous.filter(|p| p.2 == h);
         let bdf2 = options.scheme == ImplicitScheme::Bdf2 && previous.is_some();
+        // Loads at the start state; the air's drag D_i there, to act on the end velocity. BDF2
+        // makes D_i from the extrapolated end velocity 2v_n − v_{n−1} (a drag lagged by a step
+        // would make it first order).
+        let predicted: Option<Vec<Vec3>> = match (bdf2, previous) {
+            (true, Some((_, vp, _))) => Some(
+                self.state
+                    .velocities
+                    .iter()
+                    .zip(vp)
+                    .map(|(v, p)| v * 2.0 - p)
+                    .collect(),
+            ),
+            _ => None,
+        };
+        let drag = self.assemble_external_linearized(t0, predicted.as_deref());
+        let g = self.gravity_acceleration();
+        let damping = self.material.damping;
+        let x_n = self.state.positions.clone();
+        let v_n = self.state.velocities.clone();
         let he = if bdf2 { 2.0 * h / 3.0 } else { h };
         let mut anchor = vec![Point3::origin(); n];
         let mut damping_anchor = vec![Point3::origin(); n];
@@ -247,6 +262,7 @@ impl Simulation {
         let force: Vec<Vec3> = (0..n)
             .map(|i| g * self.masses[i] + self.external.get(i).copied().unwrap_or_else(Vec3::zeros))
             .collect();
+        let drag: Vec<Mat3> = drag.iter().map(|d| d / he).collect();
         // Initial guess x̂; pins at their end-of-step positions. With contact: the CCD-safe
         // fraction of the way from x_n to x̂, and the friction lagged at x_n.
         let guess: Vec<Point3> = (0..n)
@@ -267,6 +283,7 @@ impl Simulation {
             damping: &damp,
             damping_anchor: &damping_anchor,
             force: &force,
+            drag: &drag,
         };
         let mut state = self.newton_state();
         let result = self.newton_solve(&mut state, &potential, &options.newton);
@@ -333,6 +350,7 @@ impl Simulation {
                     damping: &zeros,
                     damping_anchor: &anchor,
                     force: &force,
+                    drag: &[],
                 };
                 let mut state = self.newton_state();
                 let result = self.newton_solve(&mut state, &potential, options);

@@ -18,7 +18,7 @@ use crate::forces::hessian::{BendingBlocks, Hessian, StressStiffness};
 use crate::forces::InternalEnergy;
 use crate::geometry::stencil::JetOperator;
 use crate::linalg::{pcg, BlockMatrix, BlockPattern, Cholesky, FactorError};
-use crate::math::{Point3, Real, Vec3};
+use crate::math::{Mat3, Point3, Real, Vec3};
 
 use super::super::Simulation;
 
@@ -151,13 +151,16 @@ pub(in crate::sim) struct NewtonFailure {
 
 /// The potential's data besides E_h: per vertex the inertia weight s_i (kg/s²), the anchor x̂_i
 /// of the quadratic term, a second weight d_i (kg/s², the damping c_i/h) with its anchor x̃_i,
-/// and the applied force f_i (N).
+/// the applied force f_i (N), and the air's drag B_i = D_i/h (kg/s², a symmetric PSD 3×3 per
+/// vertex, `super::super::air`) on the same anchor: the term ½ (x_i − x̃_i)ᵀ B_i (x_i − x̃_i),
+/// i.e. the force −D_i v_{n+1,i}. `drag` is empty without an air load.
 pub(in crate::sim) struct Potential<'a> {
     pub inertia: &'a [Real],
     pub anchor: &'a [Point3],
     pub damping: &'a [Real],
     pub damping_anchor: &'a [Point3],
     pub force: &'a [Vec3],
+    pub drag: &'a [Mat3],
 }
 
 /// The solver's reusable state: the stiffness model, patterns, matrices and factorizations. A
@@ -329,6 +332,11 @@ impl Simulation {
                 - p.force[i].dot(&x.coords);
             gradient[i] =
                 dx * p.inertia[i] + dd * p.damping[i] - p.force[i] - self.internal_forces[i];
+            if let Some(b) = p.drag.get(i) {
+                let bd = b * dd;
+                g_rest += 0.5 * dd.dot(&bd);
+                gradient[i] += bd;
+            }
         }
         let contact = match self.contact.as_mut() {
             Some(c) => c.energy_gradient(&self.state.positions, fixed, gradient),
@@ -569,6 +577,7 @@ impl Simulation {
         relative: Real,
     ) -> Result<u32, &'static str> {
         let n = self.n_vertices();
+        // s_i: the isotropic diagonal (the signature of a factor: a change of dt refactors).
         let diag = |i: usize| p.inertia[i] + p.damping[i];
         let neg: Vec<Vec3> = state.gradient.iter().map(|g| -g).collect();
         // Inexact Newton: the CG tolerance η = min(0.01, √r) for the relative residual r
@@ -601,13 +610,18 @@ impl Simulation {
             kind,
             LinearSolver::LaggedDirect | LinearSolver::MembraneCholesky
         );
+        // The air's drag B_i in the factor: a lagged factor takes its isotropic part tr(B_i)/3
+        // into the diagonal it records (a factor is remade from positions and that diagonal,
+        // and is kept across steps whose drag differs); the others take B_i exactly.
+        let iso = |i: usize| p.drag.get(i).map_or(0.0, |b| b.trace() / 3.0);
+        let factor_diag = |i: usize| if lagged { diag(i) + iso(i) } else { diag(i) };
         let refresh =
             !lagged || !chol.is_factored() || state.refresh || state.factored_for != signature;
         if refresh {
             if lagged {
                 let source = FactorSource {
                     positions: self.state.positions.clone(),
-                    diagonal: (0..n).map(diag).collect(),
+                    diagonal: (0..n).map(factor_diag).collect(),
                 };
                 if full {
                     state.full_source = Some(source);
@@ -632,8 +646,20 @@ impl Simulation {
                     }
                 });
             }
+            if !lagged {
+                for (i, b) in p.drag.iter().enumerate() {
+                    if !fixed[i] {
+                        let block = &mut m.blocks[pattern.diagonal_slot(i)];
+                        for r in 0..3 {
+                            for k in 0..3 {
+                                block[r][k] += b[(r, k)];
+                            }
+                        }
+                    }
+                }
+            }
             state.shift = if jacobi {
-                add_diagonal(pattern, m, fixed, &diag, n);
+                add_diagonal(pattern, m, fixed, &factor_diag, n);
                 0.0
             } else {
                 factor_regularized(
@@ -641,7 +667,7 @@ impl Simulation {
                     m,
                     chol,
                     fixed,
-                    &diag,
+                    &factor_diag,
                     n,
                     (options.stress == StressStiffness::Full).then_some(state.shift),
                 )?
@@ -683,6 +709,11 @@ impl Simulation {
                     } else {
                         x[i] * (diag(i) + shift)
                     };
+                }
+                for (i, b) in p.drag.iter().enumerate() {
+                    if !fixed[i] {
+                        y[i] += b * x[i];
+                    }
                 }
                 hessian.apply_add(jet, x, y);
                 if let Some(c) = contact {
