@@ -35,6 +35,18 @@ fn run_scene_text(dir: &Path, file: &str, text: &str, args: &[&str]) -> Output {
     cosserat(dir, &[&["run", file], args].concat())
 }
 
+/// Runs the scene `text` (as `bad.toml`, into `never`) and asserts that it is refused with an
+/// error containing `want`.
+fn refused(dir: &Path, text: &str, want: &str) {
+    let o = run_scene_text(dir, "bad.toml", text, &["--out", "never", "-q"]);
+    assert!(!o.status.success(), "accepted:\n{text}");
+    assert!(
+        stderr(&o).contains(want),
+        "want `{want}`, got {}",
+        stderr(&o)
+    );
+}
+
 fn summary(dir: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
@@ -1852,13 +1864,7 @@ fn a_scene_chooses_the_jet_membrane_and_bad_membrane_keys_are_refused() {
             "material.membrane_faces: must be a finite number, got NaN",
         ),
     ] {
-        let o = run_scene_text(dir, "bad.toml", &scene(extra), &["--out", "never", "-q"]);
-        assert!(!o.status.success(), "{extra}");
-        assert!(
-            stderr(&o).contains(want),
-            "want `{want}`, got {}",
-            stderr(&o)
-        );
+        refused(dir, &scene(extra), want);
     }
     assert!(!dir.join("never").exists());
 }
@@ -1917,13 +1923,7 @@ fn a_sheet_falls_at_the_terminal_speed_in_air_and_bad_air_keys_are_refused() {
             "loads[1].drag: unknown key `drag` (line 12, column 1)",
         ),
     ] {
-        let o = run_scene_text(dir, "bad.toml", &scene(air), &["--out", "never", "-q"]);
-        assert!(!o.status.success(), "{air}");
-        assert!(
-            stderr(&o).contains(want),
-            "want `{want}`, got {}",
-            stderr(&o)
-        );
+        refused(dir, &scene(air), want);
     }
     assert!(!dir.join("never").exists());
 }
