@@ -17,7 +17,7 @@
 //!   0.074 Re^(−1/5) per face (Schlichting), ≈ 0.005 per face at Re ≈ 10⁶, so C_f ≈ 0.01.
 //! - Both terms are odd in u and even in n: the side the normal points to does not matter.
 //!
-//! **The linearization** the implicit integrators use: f = D u with the symmetric positive
+//! **The linearization** both integrators use: f = D u with the symmetric positive
 //! semi-definite drag matrix
 //! ```text
 //! D_i = ½ ρ A_i ( C_N |u| n nᵀ + C_f |u_t| (I − n nᵀ) )      (kg/s),

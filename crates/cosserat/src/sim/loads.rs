@@ -41,9 +41,9 @@ pub enum Load {
     },
     /// The aerodynamic forces of a wind field w(x, t) (`super::air`, eq. there):
     /// f_i = ½ ρ A_i (C_N |u| (u·n_i) n_i + C_f |u_t| u_t), u = w(x_i, t) − v_i, quadratic in
-    /// the relative velocity, with pressure (drag and lift) and skin friction. The implicit
-    /// integrators take it linearly implicit in the velocity (the drag matrix at the step's
-    /// start applied to the end velocity); the static solve at zero velocity, as a dead load.
+    /// the relative velocity, with pressure (drag and lift) and skin friction. Both integrators
+    /// take it linearly implicit in the velocity (the drag matrix at the step's start applied
+    /// to the end velocity); the static solve at zero velocity, as a dead load.
     Air(Air),
 }
 

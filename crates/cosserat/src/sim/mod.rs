@@ -802,14 +802,15 @@ impl Simulation {
             let t = t0 + h * Real::from(s);
             let internal = self.evaluate_internal();
             let degenerate = self.geometry.degenerate.len();
-            self.assemble_external(t);
+            // The air's drag is taken like the damping, implicit in the new velocity.
+            let drag = self.assemble_external_linearized(t, None);
             let t1 = t + h;
             // One pass: the measurements at (r_n, v_n), the backup of the step's start state
             // (first sub-step), and the update to (r_n+1, v_n+1). The checks of r_n run after
             // it; if they fail, `fail` restores the backup, so the state is left at the last
             // good step exactly as if they had run first.
             let x_old = self.contact.is_some().then(|| self.state.positions.clone());
-            let pass = self.explicit_pass(h, t1, gravity, s == 0);
+            let pass = self.explicit_pass(h, t1, gravity, s == 0, &drag);
             let response = match x_old {
                 Some(x_old) => self.collider_response(&x_old, t1, gravity),
                 None => 0.0,

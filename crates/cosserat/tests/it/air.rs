@@ -1,7 +1,7 @@
 //! The aerodynamic load ([`Load::Air`]) in the integrators: a flat plate falling in still air
 //! reaches the terminal speed √(2μg/(ρC_N)) and follows the exact v(t) = v_t tanh(g t/v_t) at
 //! the second order; a sheet in a wind gets the flat-plate normal force (drag and
-//! lift) in the explicit step; the linearly implicit drag follows its one-step recurrence
+//! lift); the linearly implicit drag (in both integrators) follows its one-step recurrence
 //! exactly and cannot overshoot the wind however light the sheet. (A run in a turbulent,
 //! gusting wind resumes bitwise from a checkpoint: `checkpoint.rs`.)
 
@@ -13,6 +13,7 @@ use cosserat::sim::{
     Air, ImplicitOptions, ImplicitScheme, Integrator, Load, NewtonOptions, SimOptions, Simulation,
     TimeStep, WindField,
 };
+use nalgebra::Matrix3;
 
 const RHO: Real = 1.2;
 const CN: Real = 1.17;
@@ -162,9 +163,10 @@ fn the_implicit_fall_converges_to_the_exact_speed_at_second_order() {
 }
 
 /// A sheet at rest tilted by α = 0.4 rad in a horizontal wind of 10 m/s along y: the explicit
-/// step's first acceleration is the flat plate's normal force ½ρC_N U² sin α per area over μ,
+/// step's force per unit mass is the flat plate's normal force ½ρC_N U² sin α per area over μ,
 /// along the normal (its components are the drag and the lift), plus the skin friction
-/// ½ρC_f U² cos² α along the plate, at every vertex.
+/// ½ρC_f U² cos² α along the plate, at every vertex (read off the first step, whose drag acts on
+/// the new velocity).
 #[test]
 fn a_tilted_sheet_in_a_wind_gets_the_flat_plates_drag_and_lift() {
     let (mu, alpha, speed) = (0.2, 0.4, 10.0);
@@ -183,8 +185,13 @@ fn a_tilted_sheet_in_a_wind_gets_the_flat_plates_drag_and_lift() {
     let along = q * 0.01 * alpha.cos() * alpha.cos() / mu;
     let t = Vec3::new(0.0, alpha.cos(), alpha.sin());
     let expected = -n * normal + t * along;
+    // The explicit step takes the drag implicitly: (m I + h D) v₁ = h f, D = ½ρA(C_N U nnᵀ +
+    // C_f U cos α (I − nnᵀ)), so v₁/h + (D/m) v₁ is the force per unit mass.
+    let nn = n * n.transpose();
+    let d_over_m = (nn * (CN * speed) + (Matrix3::identity() - nn) * (0.01 * speed * alpha.cos()))
+        * (0.5 * RHO / mu);
     for (i, v) in sim.state().velocities.iter().enumerate() {
-        let a = v / dt;
+        let a = v / dt + d_over_m * v;
         assert!(
             (a - expected).norm() <= 1e-9 * normal,
             "vertex {i}: {a} vs {expected}"
@@ -195,39 +202,52 @@ fn a_tilted_sheet_in_a_wind_gets_the_flat_plates_drag_and_lift() {
     assert!(expected.y > 0.0 && expected.z < 0.0, "{expected}");
 }
 
-/// A very light sheet (μ = 0.01 kg/m²) broadside to a 20 m/s wind, stepped at 1/30 s: h D/m is
-/// 468 at the start, where a drag taken at the step's start would reverse and grow the relative
-/// velocity e = w − v by a factor 467 per step. The linearly implicit drag gives exactly
+/// A very light sheet (μ = 0.01 kg/m², nearly no stiffness) broadside to a 20 m/s wind,
+/// stepped at 1/30 s: h D/m is 468 at the start, where a drag taken at the step's start would
+/// reverse and grow the relative velocity e = w − v by a factor 467 per step. The implicit step
+/// and the explicit one (whose drag is implicit like its damping) both give exactly
 /// e_{n+1} = e_n / (1 + h ½ρC_N e_n/μ): the sheet's speed rises monotonically to the wind's.
 #[test]
-fn the_implicit_drag_cannot_overshoot_the_wind() {
+fn the_drag_cannot_overshoot_the_wind_in_either_integrator() {
     let (mu, w, h) = (0.01, 20.0, 1.0 / 30.0);
-    let air = Air {
+    let air = || Air {
         wind: WindField::uniform(Vec3::new(0.0, 0.0, w)),
         ..still_air()
     };
-    let mut sim = free_sheet(
-        mu,
-        0.0,
-        vec![Load::Air(air)],
+    for integrator in [
         implicit(ImplicitScheme::BackwardEuler),
-        h,
-    );
-    let mut e = w;
-    for step in 0..30 {
-        sim.step().unwrap();
-        e /= 1.0 + h * 0.5 * RHO * CN * e / mu;
-        let (v, spread) = fall_speed(&sim);
-        let v = -v;
-        assert!(
-            ((w - v) - e).abs() <= 1e-9 * w,
-            "step {step}: relative speed {} vs the recurrence's {e}",
-            w - v
-        );
-        assert!(
-            v <= w && spread <= 1e-9 * w,
-            "step {step}: v = {v}, spread {spread}"
-        );
+        Integrator::Explicit,
+    ] {
+        let g = paper_grid(6, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
+        let mesh = Mesh::try_new(g.positions, &g.faces).unwrap();
+        // ζ = 1e-6 N/m: the explicit step's stable limit is far above h.
+        let material = CosseratMaterial::try_new(1e-6, 1e-12, 0.0)
+            .unwrap()
+            .with_density(mu)
+            .unwrap();
+        let options = SimOptions {
+            dt: TimeStep::Fixed(h),
+            integrator,
+            ..SimOptions::default()
+        };
+        let mut sim =
+            Simulation::try_new(mesh, material, vec![], vec![Load::Air(air())], &options).unwrap();
+        let mut e = w;
+        for step in 0..30 {
+            sim.step().unwrap();
+            e /= 1.0 + h * 0.5 * RHO * CN * e / mu;
+            let (v, spread) = fall_speed(&sim);
+            let v = -v;
+            assert!(
+                ((w - v) - e).abs() <= 1e-9 * w,
+                "{integrator:?} step {step}: relative speed {} vs the recurrence's {e}",
+                w - v
+            );
+            assert!(
+                v <= w && spread <= 1e-9 * w,
+                "step {step}: v = {v}, spread {spread}"
+            );
+        }
+        assert!(e < 1e-2 * w, "the sheet reached the wind speed: e = {e}");
     }
-    assert!(e < 1e-2 * w, "the sheet reached the wind speed: e = {e}");
 }

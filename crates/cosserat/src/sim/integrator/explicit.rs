@@ -5,11 +5,16 @@
 //! v_i ← (m_i v_i + h (F_i^int + m_i g + F_i^ext)) / (m_i + h c_i)   (damping implicit)
 //! r_i ← r_i + h v_i                                                  (uses the NEW velocity)
 //! ```
+//! With an air load (`super::super::air`) its drag is implicit too, like the damping: F^ext
+//! holds D_i w_i and the air's −D_i v_i acts on the new velocity,
+//! v_i ← ((m_i + h c_i) I + h D_i)⁻¹ (m_i v_i + h (F_i^int + m_i g + F_i^ext)), with the drag
+//! matrix D_i (kg/s, symmetric PSD) of the sub-step's start: the air cannot destabilise the
+//! step, however light the cloth or strong the wind.
 //! Pinned vertices are put at their pin position at the sub-step's end
 //! ([`Simulation::pin_position`]).
 
 use crate::ids::VertexId;
-use crate::math::{Real, Vec3};
+use crate::math::{Mat3, Real, Vec3};
 
 use super::super::guard::Measured;
 use super::super::Simulation;
@@ -33,13 +38,15 @@ impl Simulation {
     /// One pass over the vertices: the measurements at (r_n, v_n) (as `measure`), the backup of
     /// the step's start state (when `backup`, the first sub-step), and the update to
     /// (r_{n+1}, v_{n+1}) at time `t1` with sub-step `h` (s) under gravity `gravity` (m/s²)
-    /// and the stored internal and external forces (N).
+    /// and the stored internal and external forces (N), with the air's drag matrices `drag`
+    /// (kg/s per vertex; empty without an air load) implicit in the new velocity.
     pub(in crate::sim) fn explicit_pass(
         &mut self,
         h: Real,
         t1: Real,
         gravity: Vec3,
         backup: bool,
+        drag: &[Mat3],
     ) -> Pass {
         let has_external = !self.external.is_empty();
         let mut measured = Measured::default();
@@ -76,11 +83,26 @@ impl Simulation {
                     } else {
                         Vec3::zeros()
                     };
-                    *v = (*v * m + (f + (gravity * m + ext)) * h) / (m + h * c);
+                    let momentum = *v * m + (f + (gravity * m + ext)) * h;
+                    // Work of the non-conservative loads (gravity has its potential).
+                    let load = match drag.get(i) {
+                        None => {
+                            *v = momentum / (m + h * c);
+                            ext
+                        }
+                        Some(d) => {
+                            let a = Mat3::identity() * (m + h * c) + d * h;
+                            // a is symmetric positive definite (m > 0, D PSD); a failed
+                            // factor means non-finite input, reported by the check below.
+                            *v = a
+                                .cholesky()
+                                .map_or(Vec3::repeat(Real::NAN), |l| l.solve(&momentum));
+                            ext - d * *v
+                        }
+                    };
                     let dr = *v * h;
                     *r += dr;
-                    // Work of the non-conservative loads (gravity has its potential).
-                    work += ext.dot(&dr);
+                    work += load.dot(&dr);
                 }
             }
             let v2 = v.norm_squared();
