@@ -251,3 +251,42 @@ fn the_drag_cannot_overshoot_the_wind_in_either_integrator() {
         assert!(e < 1e-2 * w, "the sheet reached the wind speed: e = {e}");
     }
 }
+
+/// An inadmissible air load is refused by `set_load` with a typed error naming the load and
+/// why, and the loads stay as they were: a negative density, a NaN coefficient, a non-finite
+/// wind mode.
+#[test]
+fn bad_air_parameters_are_refused_with_the_load_named() {
+    let base = free_sheet(
+        1.0,
+        0.0,
+        vec![gravity(), Load::Air(still_air())],
+        Integrator::Explicit,
+        1e-4,
+    );
+    let mut bad_mode =
+        WindField::uniform(Vec3::new(5.0, 0.0, 0.0)).with_gust(Vec3::new(0.0, 1.0, 0.0), 1.0);
+    bad_mode.modes[0].phase = Real::INFINITY;
+    for air in [
+        Air {
+            density: -1.2,
+            ..still_air()
+        },
+        Air {
+            normal: Real::NAN,
+            ..still_air()
+        },
+        Air::new(bad_mode),
+    ] {
+        let mut sim = base.clone();
+        let e = sim.set_load(1, Load::Air(air.clone())).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            matches!(e, cosserat::SimError::InvalidParameter { .. })
+                && text.contains("load 1")
+                && text.contains("air: the wind field must be finite"),
+            "{text}"
+        );
+        assert_eq!(sim.loads()[1], Load::Air(still_air()));
+    }
+}
