@@ -8,6 +8,7 @@ use cosserat::material::{presets, CosseratMaterial, FrameTensor, Orthotropy, Par
 use cosserat::sim::{
     Air, ImplicitOptions, ImplicitScheme, Integrator, LinearSolver, Load, NewtonOptions, PinGroup,
     PinMotion, PinTarget, SimOptions, Simulation, StressStiffness, Subject, TimeStep, WindField,
+    AIR_DENSITY, PLATE_NORMAL, SKIN_FRICTION,
 };
 use cosserat::{MaterialError, Mesh, Point3, SimError, Vec3};
 
@@ -986,9 +987,12 @@ fn resolve_loads(
                     wind.with_turbulence(intensity, scale, modes as usize, *seed.get_or_insert(1));
                 out.push(Load::Air(Air {
                     wind,
-                    density: non_negative(&key("density"), *density.get_or_insert(1.2))?,
-                    normal: non_negative(&key("normal"), *normal.get_or_insert(1.17))?,
-                    friction: non_negative(&key("friction"), *friction.get_or_insert(0.01))?,
+                    density: non_negative(&key("density"), *density.get_or_insert(AIR_DENSITY))?,
+                    normal: non_negative(&key("normal"), *normal.get_or_insert(PLATE_NORMAL))?,
+                    friction: non_negative(
+                        &key("friction"),
+                        *friction.get_or_insert(SKIN_FRICTION),
+                    )?,
                 }));
             }
         }

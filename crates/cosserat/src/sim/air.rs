@@ -181,6 +181,14 @@ impl WindField {
     }
 }
 
+/// Air density ρ at 20 °C and sea level (kg/m³): [`Air::new`]'s.
+pub const AIR_DENSITY: Real = 1.2;
+/// Normal-force coefficient C_N of a square plate broadside to the flow (Hoerner 1965):
+/// [`Air::new`]'s.
+pub const PLATE_NORMAL: Real = 1.17;
+/// Skin-friction coefficient C_f of both faces together (turbulent, Re ≈ 10⁶): [`Air::new`]'s.
+pub const SKIN_FRICTION: Real = 0.01;
+
 /// The aerodynamic load of a wind field on the sheet (module docs): air density ρ, normal-force
 /// coefficient C_N and skin-friction coefficient C_f.
 #[derive(Debug, Clone, PartialEq)]
@@ -197,14 +205,15 @@ pub struct Air {
 }
 
 impl Air {
-    /// Air at 20 °C (ρ = 1.2 kg/m³) with C_N = 1.17 and C_f = 0.01, in the wind `wind`.
+    /// Air at 20 °C ([`AIR_DENSITY`]) with C_N = [`PLATE_NORMAL`] and C_f = [`SKIN_FRICTION`],
+    /// in the wind `wind`.
     #[must_use]
     pub fn new(wind: WindField) -> Self {
         Self {
             wind,
-            density: 1.2,
-            normal: 1.17,
-            friction: 0.01,
+            density: AIR_DENSITY,
+            normal: PLATE_NORMAL,
+            friction: SKIN_FRICTION,
         }
     }
 

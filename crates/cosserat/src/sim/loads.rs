@@ -128,26 +128,18 @@ impl Simulation {
     }
 
     /// As [`Self::assemble_external`], but the aerodynamic loads ([`Load::Air`]) linearized as
-    /// the implicit integrators take them (`super::air`): into `self.external` goes D_i w_i,
-    /// and the drag matrices D_i (kg/s, per vertex, summed over the air loads) are returned, to
-    /// act on the end velocity: f_i = D_i (w_i − v_{n+1,i}). D_i is made from the relative
-    /// velocity w_i − v*_i, with v* = `predicted` when given (BDF2's extrapolation of the end
-    /// velocity) and the current velocities otherwise. Empty when there is no air load.
-    pub(super) fn assemble_external_linearized(
-        &mut self,
-        t: Real,
-        predicted: Option<&[Vec3]>,
-    ) -> Vec<Mat3> {
-        let mut drag = Vec::new();
-        self.assemble_external_with(t, Some((&mut drag, predicted)));
-        drag
+    /// the integrators take them (`super::air`): into `self.external` goes D_i w_i, and into
+    /// `self.drag` the drag matrices D_i (kg/s, per vertex, summed over the air loads), to act
+    /// on the new velocity: f_i = D_i (w_i − v_{n+1,i}). D_i is made from the relative velocity
+    /// w_i − v*_i, with v* = `predicted` when given (BDF2's extrapolation of the end velocity)
+    /// and the current velocities otherwise. `self.drag` is left empty without an air load.
+    pub(super) fn assemble_external_linearized(&mut self, t: Real, predicted: Option<&[Vec3]>) {
+        self.drag.clear();
+        self.assemble_external_with(t, Some(predicted));
     }
 
-    fn assemble_external_with(
-        &mut self,
-        t: Real,
-        mut linear: Option<(&mut Vec<Mat3>, Option<&[Vec3]>)>,
-    ) {
+    /// The assembly; `linear` = `Some(predicted)` linearizes the air loads into `self.drag`.
+    fn assemble_external_with(&mut self, t: Real, linear: Option<Option<&[Vec3]>>) {
         if self.loads.iter().all(|l| matches!(l, Load::Gravity { .. })) {
             self.external.clear();
             return;
@@ -186,19 +178,19 @@ impl Simulation {
                     }
                 }
                 Load::Air(air) => {
-                    if let Some((d, _)) = linear.as_mut() {
-                        d.resize(ext.len(), Mat3::zeros());
+                    if linear.is_some() {
+                        self.drag.resize(ext.len(), Mat3::zeros());
                     }
                     for (i, f) in ext.iter_mut().enumerate() {
                         let n = self.geometry.normal(&self.reference.estimator, i);
                         let x = self.state.positions[i].coords;
                         let w = air.wind.velocity(&x, t);
                         let area = self.reference.rest_areas[i];
-                        let (force, matrix) = match linear.as_mut() {
-                            Some((d, predicted)) => {
+                        let (force, matrix) = match linear {
+                            Some(predicted) => {
                                 let v = predicted.map_or(self.state.velocities[i], |p| p[i]);
                                 let m = air.drag_matrix(area, &n, &(w - v));
-                                (m * w, Some((m, d)))
+                                (m * w, Some(m))
                             }
                             None => {
                                 let u = w - self.state.velocities[i];
@@ -209,8 +201,8 @@ impl Simulation {
                         // gets no air load, as with the wind drag.
                         if force.iter().all(|c| c.is_finite()) {
                             *f += force;
-                            if let Some((m, d)) = matrix {
-                                d[i] += m;
+                            if let Some(m) = matrix {
+                                self.drag[i] += m;
                             }
                         }
                     }

@@ -44,12 +44,12 @@ use crate::geometry::{
 };
 use crate::ids::VertexId;
 use crate::material::CosseratMaterial;
-use crate::math::{Point3, Real, Vec3};
+use crate::math::{Mat3, Point3, Real, Vec3};
 use crate::mesh::Mesh;
 use crate::mesh::MeshTopology;
 
 pub use crate::forces::hessian::StressStiffness;
-pub use air::{Air, WindField, WindMode};
+pub use air::{Air, WindField, WindMode, AIR_DENSITY, PLATE_NORMAL, SKIN_FRICTION};
 pub use checkpoint::{Checkpoint, CheckpointError};
 pub use error::{SimError, Subject};
 pub use integrator::implicit::{
@@ -193,6 +193,10 @@ pub struct Simulation {
     /// Non-gravity external nodal forces (N): empty while every load is gravity (sized by the
     /// first step that has another load).
     external: Vec<Vec3>,
+    /// The air's drag matrices D_i (kg/s) of the last linearized assembly
+    /// ([`Self::assemble_external_linearized`]): empty without an air load, else one per
+    /// vertex; a buffer reused from step to step.
+    drag: Vec<Mat3>,
     /// The step's start state, restored when a check fails.
     backup: (Vec<Point3>, Vec<Vec3>),
     /// The last step's start time (s) and step count ([`Self::reject_step`]).
@@ -281,6 +285,7 @@ impl Simulation {
             geometry: StepGeometry::default(),
             internal_forces: vec![Vec3::zeros(); n],
             external: Vec::new(),
+            drag: Vec::new(),
             backup: (positions.clone(), vec![Vec3::zeros(); n]),
             backup_clock: (0.0, 0),
             state: State {
@@ -733,8 +738,9 @@ impl Simulation {
         }
         // The loads as the implicit step takes them: the air's linearized, its drag matrices
         // D_i acting on the end velocity (their work, −D_i v_{n+1} · Δx, below).
-        let drag = self.assemble_external_linearized(t0, None);
+        self.assemble_external_linearized(t0, None);
         let external = self.external.clone();
+        let drag = self.drag.clone();
         let result = match self.integrator {
             Integrator::Implicit(options) => self.implicit_step(&options, t0, h, 0, solve),
             Integrator::Static(options) => self.static_solve_at(&options, t1).map(|r| {
@@ -803,14 +809,16 @@ impl Simulation {
             let internal = self.evaluate_internal();
             let degenerate = self.geometry.degenerate.len();
             // The air's drag is taken like the damping, implicit in the new velocity.
-            let drag = self.assemble_external_linearized(t, None);
+            self.assemble_external_linearized(t, None);
             let t1 = t + h;
             // One pass: the measurements at (r_n, v_n), the backup of the step's start state
             // (first sub-step), and the update to (r_n+1, v_n+1). The checks of r_n run after
             // it; if they fail, `fail` restores the backup, so the state is left at the last
             // good step exactly as if they had run first.
             let x_old = self.contact.is_some().then(|| self.state.positions.clone());
+            let drag = std::mem::take(&mut self.drag);
             let pass = self.explicit_pass(h, t1, gravity, s == 0, &drag);
+            self.drag = drag;
             let response = match x_old {
                 Some(x_old) => self.collider_response(&x_old, t1, gravity),
                 None => 0.0,
@@ -910,6 +918,7 @@ impl Simulation {
             + vec_bytes(&self.pinned)
             + vec_bytes(&self.pin_slots)
             + vec_bytes(&self.external)
+            + vec_bytes(&self.drag)
             + vec_bytes(&self.backup.0)
             + vec_bytes(&self.backup.1)
             + pins

@@ -27,6 +27,18 @@ fn free_sheet(
     integrator: Integrator,
     dt: Real,
 ) -> Simulation {
+    free_sheet_of((2.0, 1e-3), mu, tilt, loads, integrator, dt)
+}
+
+/// [`free_sheet`] with (ζ, ξ) = `moduli` (N/m, N·m).
+fn free_sheet_of(
+    (zeta, xi): (Real, Real),
+    mu: Real,
+    tilt: Real,
+    loads: Vec<Load>,
+    integrator: Integrator,
+    dt: Real,
+) -> Simulation {
     let g = paper_grid(6, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
     let (c, s) = (tilt.cos(), tilt.sin());
     let positions: Vec<Point3> = g
@@ -35,7 +47,7 @@ fn free_sheet(
         .map(|p| Point3::new(p.x, p.y * c - p.z * s, p.y * s + p.z * c))
         .collect();
     let mesh = Mesh::try_new(positions, &g.faces).unwrap();
-    let material = CosseratMaterial::try_new(2.0, 1e-3, 0.0)
+    let material = CosseratMaterial::try_new(zeta, xi, 0.0)
         .unwrap()
         .with_density(mu)
         .unwrap();
@@ -197,9 +209,10 @@ fn a_tilted_sheet_in_a_wind_gets_the_flat_plates_drag_and_lift() {
             "vertex {i}: {a} vs {expected}"
         );
     }
-    // The wind hits the upper face (the plate rises along the wind): drag along +y, and the
-    // lift is downward.
-    assert!(expected.y > 0.0 && expected.z < 0.0, "{expected}");
+    // The wind hits the upper face (the plate rises along the wind): the sheet is pushed along
+    // +y (drag) and down (negative lift).
+    let v = sim.state().velocities[0];
+    assert!(v.y > 0.0 && v.z < 0.0, "{v}");
 }
 
 /// A very light sheet (μ = 0.01 kg/m², nearly no stiffness) broadside to a 20 m/s wind,
@@ -218,20 +231,15 @@ fn the_drag_cannot_overshoot_the_wind_in_either_integrator() {
         implicit(ImplicitScheme::BackwardEuler),
         Integrator::Explicit,
     ] {
-        let g = paper_grid(6, Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
-        let mesh = Mesh::try_new(g.positions, &g.faces).unwrap();
         // ζ = 1e-6 N/m: the explicit step's stable limit is far above h.
-        let material = CosseratMaterial::try_new(1e-6, 1e-12, 0.0)
-            .unwrap()
-            .with_density(mu)
-            .unwrap();
-        let options = SimOptions {
-            dt: TimeStep::Fixed(h),
+        let mut sim = free_sheet_of(
+            (1e-6, 1e-12),
+            mu,
+            0.0,
+            vec![Load::Air(air())],
             integrator,
-            ..SimOptions::default()
-        };
-        let mut sim =
-            Simulation::try_new(mesh, material, vec![], vec![Load::Air(air())], &options).unwrap();
+            h,
+        );
         let mut e = w;
         for step in 0..30 {
             sim.step().unwrap();

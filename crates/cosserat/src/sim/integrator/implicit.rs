@@ -17,8 +17,9 @@
 //! anchor; v_{n+1} = (x_{n+1} − x̃)/h′. Its first step is a backward Euler step.
 //!
 //! **Static**: x minimizes E_h(x) − Σ (m_i g + f_i) · x_i (no inertia); the velocities are set
-//! to zero (the air's forces are those on the sheet at rest, at the start positions). When Newton fails from the start state, the loads and the pins' displacements are
-//! applied in increments (load stepping: 2, 4, … 64 equal increments, each solved from the last).
+//! to zero (the air's forces are those on the sheet at rest, at the start positions). When
+//! Newton fails from the start state, the loads and the pins' displacements are applied in
+//! increments (load stepping: 2, 4, … 64 equal increments, each solved from the last).
 //!
 //! Pins: eliminated (their vertices held at the pin position of the step's end time).
 
@@ -234,7 +235,7 @@ impl Simulation {
             ),
             _ => None,
         };
-        let drag = self.assemble_external_linearized(t0, predicted.as_deref());
+        self.assemble_external_linearized(t0, predicted.as_deref());
         let g = self.gravity_acceleration();
         let damping = self.material.damping;
         let x_n = self.state.positions.clone();
@@ -262,7 +263,7 @@ impl Simulation {
         let force: Vec<Vec3> = (0..n)
             .map(|i| g * self.masses[i] + self.external.get(i).copied().unwrap_or_else(Vec3::zeros))
             .collect();
-        let drag: Vec<Mat3> = drag.iter().map(|d| d / he).collect();
+        let drag: Vec<Mat3> = self.drag.iter().map(|d| d / he).collect();
         // Initial guess x̂; pins at their end-of-step positions. With contact: the CCD-safe
         // fraction of the way from x_n to x̂, and the friction lagged at x_n.
         let guess: Vec<Point3> = (0..n)

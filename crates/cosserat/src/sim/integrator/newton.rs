@@ -638,23 +638,13 @@ impl Simulation {
             state.hessian.assemble_add(jet, pattern, bending, m);
             if let Some(c) = self.contact.as_deref() {
                 c.diagonal_blocks(&self.state.positions, |i, b| {
-                    let block = &mut m.blocks[pattern.diagonal_slot(i)];
-                    for r in 0..3 {
-                        for k in 0..3 {
-                            block[r][k] += b[(r, k)];
-                        }
-                    }
+                    add_block(pattern, m, i, &b);
                 });
             }
             if !lagged {
                 for (i, b) in p.drag.iter().enumerate() {
                     if !fixed[i] {
-                        let block = &mut m.blocks[pattern.diagonal_slot(i)];
-                        for r in 0..3 {
-                            for k in 0..3 {
-                                block[r][k] += b[(r, k)];
-                            }
-                        }
+                        add_block(pattern, m, i, b);
                     }
                 }
             }
@@ -927,6 +917,16 @@ fn add_shift(pattern: &BlockPattern, m: &mut BlockMatrix, fixed: &[bool], n: usi
             for k in 0..3 {
                 b[k][k] += add;
             }
+        }
+    }
+}
+
+/// Adds the 3×3 block `b` (N/m) to vertex `i`'s diagonal block of `m`.
+fn add_block(pattern: &BlockPattern, m: &mut BlockMatrix, i: usize, b: &Mat3) {
+    let block = &mut m.blocks[pattern.diagonal_slot(i)];
+    for r in 0..3 {
+        for k in 0..3 {
+            block[r][k] += b[(r, k)];
         }
     }
 }
