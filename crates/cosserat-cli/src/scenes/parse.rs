@@ -77,9 +77,11 @@ pub fn parse_scene(text: &str) -> Result<SceneFile, SceneError> {
         // An internally tagged table (`[[loads]]`, `[[colliders]]`: the `kind` picks the
         // variant) is buffered before it is checked, and serde then reports its unknown key at
         // the array's first element: find the element that has the key.
-        if let Some(key) = e.message().trim().strip_prefix("unknown field `") {
-            let key = key.split('`').next().unwrap_or_default();
-            if let Some((p, s)) = element_with_key(doc.get_ref(), &path, key) {
+        if let Some(rest) = e.message().trim().strip_prefix("unknown field `") {
+            let (key, expected) = rest.split_once('`').unwrap_or((rest, ""));
+            // serde lists the failing variant's keys: `expected one of `a`, `b``.
+            let allowed: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+            if let Some((p, s)) = element_with_key(doc.get_ref(), &path, key, &allowed) {
                 path = p;
                 span = Some(s);
             }
@@ -95,11 +97,15 @@ pub fn parse_scene(text: &str) -> Result<SceneFile, SceneError> {
 }
 
 /// For a key path `name[i]` (an element of a top-level array of tables): the path `name[j]`
-/// and the span of key `key` in the first element j that has that key, if any.
+/// and the span of key `key` in the first element j that has that key and whose other keys
+/// (but `kind`) are all in `allowed`, the failing variant's keys (when serde listed none: the
+/// first element that has the key). So a key valid in one kind of load and not in another is
+/// reported where it is not valid.
 fn element_with_key(
     table: &toml::de::DeTable<'_>,
     path: &str,
     key: &str,
+    allowed: &[&str],
 ) -> Option<(String, Range<usize>)> {
     let (name, _) = path.strip_suffix(']')?.split_once('[')?;
     let (_, array) = table.iter().find(|(k, _)| *k.get_ref() == name)?;
@@ -110,8 +116,13 @@ fn element_with_key(
         let toml::de::DeValue::Table(t) = e.get_ref() else {
             return None;
         };
+        let fits = t.iter().all(|(k, _)| {
+            let k = k.get_ref();
+            *k == key || *k == "kind" || allowed.is_empty() || allowed.contains(&k.as_ref())
+        });
         t.iter()
             .find(|(k, _)| *k.get_ref() == key)
+            .filter(|_| fits)
             .map(|(k, _)| (format!("{name}[{j}]"), k.span()))
     })
 }
@@ -159,6 +170,12 @@ mod tests {
         let e = parse_scene(text).unwrap_err();
         assert_eq!(e.path, "loads[1].drag", "{e}");
         assert!(e.to_string().contains("(line 7, column 1)"), "{e}");
+        // A key that the first load (a wind) has as its own, unknown to the second (a region):
+        // reported at the second.
+        let text = "[mesh]\ngenerator = \"grid\"\n[[loads]]\nkind = \"wind\"\nvelocity = [1.0, 0.0, 0.0]\ndrag = 0.1\n[[loads]]\nkind = \"region\"\nradius = 0.1\nforce = [0.0, 0.0, 1.0]\nvelocity = [1.0, 0.0, 0.0]\n";
+        let e = parse_scene(text).unwrap_err();
+        assert_eq!(e.path, "loads[1].velocity", "{e}");
+        assert!(e.to_string().contains("(line 11, column 1)"), "{e}");
         let e = parse_scene("[mesh]\ngenerator = \"grid\"\nsegmnts = 3\n").unwrap_err();
         assert_eq!(
             (e.kind, e.path.as_str()),
