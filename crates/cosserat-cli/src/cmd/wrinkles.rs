@@ -17,7 +17,9 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use cosserat::experiments::wrinkle::{power_fit, study, PowerFit, StudyPlan, Sweep, Wrinkles};
+use cosserat::experiments::wrinkle::{
+    power_fit, study, study_cases, BendabilityPlan, PowerFit, SheetMesh, StudyPlan, Sweep, Wrinkles,
+};
 use cosserat::forces::Membrane;
 use serde_json::json;
 
@@ -40,9 +42,35 @@ pub struct WrinklesArgs {
     /// `jet` (the vertex strains of the jet, docs/method.md §3.6).
     #[arg(long, default_value = "faces", value_parser = ["faces", "jet"])]
     pub membrane: String,
+    /// Run the far-from-threshold study instead: the strain sweep at W/t = 1000, 2000, 4000,
+    /// each case on edges of λ_CM/11 (or `--edge`), with the wrinkled zone's length (hours at
+    /// full size; with `--quick`: W/t = 1000 at ε = 0.09, 0.1, 0.12 on edges of λ_CM/6, a smoke
+    /// test).
+    #[arg(long)]
+    pub bendability: bool,
+    /// With `--bendability`: also on the irregular mesh (`irregular_rect`, seed 1).
+    #[arg(long, requires = "bendability")]
+    pub irregular: bool,
+    /// With `--bendability`: the thicknesses t (m) to sweep, comma-separated (default
+    /// 4e-4,2e-4,1e-4: W/t = 1000, 2000, 4000).
+    #[arg(long, requires = "bendability", value_delimiter = ',')]
+    pub thicknesses: Option<Vec<f64>>,
+    /// With `--bendability`: the strains ε of each sweep, comma-separated (default
+    /// 0.05,0.07,0.1,0.14,0.2).
+    #[arg(long, requires = "bendability", value_delimiter = ',')]
+    pub strains: Option<Vec<f64>>,
     /// Output folder.
     #[arg(long, default_value = "runs/wrinkles")]
     pub out: PathBuf,
+}
+
+/// The membrane of `--membrane`.
+fn membrane(args: &WrinklesArgs) -> Membrane {
+    if args.membrane == "jet" {
+        Membrane::Jet { faces: 0.0 }
+    } else {
+        Membrane::Faces
+    }
 }
 
 /// The plan of `args`.
@@ -53,11 +81,8 @@ fn plan(args: &WrinklesArgs) -> anyhow::Result<StudyPlan> {
         "--edge {edge}: must be a length in m between 1e-4 and 0.1 (e.g. 0.01)"
     );
     let mut p = StudyPlan::standard(edge);
-    if args.membrane == "jet" {
-        let jet = Membrane::Jet { faces: 0.0 };
-        p.stretch.membrane = jet;
-        p.shear.membrane = jet;
-    }
+    p.stretch.membrane = membrane(args);
+    p.shear.membrane = membrane(args);
     if args.quick {
         p.strains = vec![0.1, 0.2];
         p.lengths = vec![1.0];
@@ -111,11 +136,14 @@ enum Measure {
 
 /// The names of [`measures`], the CSV's columns after `sweep,loading,value,mesh` (the JSON rows
 /// use the same names, and add `edges_per_wavelength`).
-const COLUMNS: [&str; 11] = [
+const COLUMNS: [&str; 14] = [
     "vertices",
     "mean_edge_m",
     "wavelength_m",
     "reference_m",
+    "zone_length_m",
+    "zone_length_half_m",
+    "zone_reference_m",
     "ratio",
     "crossings",
     "amplitude_m",
@@ -126,13 +154,16 @@ const COLUMNS: [&str; 11] = [
 ];
 
 /// The measures of one solved case, in the order of [`COLUMNS`].
-fn measures(w: &Wrinkles) -> [Measure; 11] {
+fn measures(w: &Wrinkles) -> [Measure; 14] {
     use Measure::{Count, Real};
     [
         Count(w.vertices as u64),
         Real(w.mean_edge),
         Real(w.wavelength),
         Real(w.reference),
+        Real(w.zone_length),
+        Real(w.zone_length_half),
+        Real(w.zone_reference),
         Real(w.ratio()),
         Count(w.crossings as u64),
         Real(w.amplitude),
@@ -165,6 +196,9 @@ fn row_json(w: &Wrinkles) -> serde_json::Value {
 /// # Errors
 /// A bad `--edge`, or an output file that cannot be written.
 pub fn run(args: &WrinklesArgs) -> anyhow::Result<()> {
+    if args.bendability {
+        return bendability(args);
+    }
     let plan = plan(args)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating the output folder {}", args.out.display()))?;
@@ -176,7 +210,7 @@ pub fn run(args: &WrinklesArgs) -> anyhow::Result<()> {
         );
     }
     let quiet = args.json;
-    let sweeps = study(&plan, |name, loading, value, r| {
+    let sweeps = study(&plan, |name, loading, value, _, r| {
         if quiet {
             return;
         }
@@ -412,4 +446,257 @@ fn plots(args: &WrinklesArgs, sweeps: &[Sweep]) -> anyhow::Result<()> {
         ),
     )?;
     Ok(())
+}
+
+/// One strain sweep of the bendability study: its thickness and mesh, and the fits of
+/// λ ∝ εᵖ and of the zone-corrected λ (L / L_w)^½ ∝ εᵖ over the cases that wrinkled.
+struct BendabilityFit {
+    thickness: f64,
+    mesh: &'static str,
+    /// (ε, λ/λ_CM, λ/λ_CM(L_w)) per wrinkled case.
+    points: Vec<(f64, f64, f64)>,
+    fit: Option<PowerFit>,
+    zone_fit: Option<PowerFit>,
+}
+
+fn bendability_fits(sweeps: &[Sweep]) -> Vec<BendabilityFit> {
+    let mut out: Vec<BendabilityFit> = Vec::new();
+    for (e, c, r) in sweeps.iter().flat_map(|s| s.points.iter()) {
+        let pos = out
+            .iter()
+            .position(|f| f.thickness == c.thickness && f.mesh == c.mesh.name());
+        let k = pos.unwrap_or_else(|| {
+            out.push(BendabilityFit {
+                thickness: c.thickness,
+                mesh: c.mesh.name(),
+                points: Vec::new(),
+                fit: None,
+                zone_fit: None,
+            });
+            out.len() - 1
+        });
+        if let Ok(w) = r {
+            let zone = w.wavelength / w.zone_reference;
+            if w.wavelength.is_finite() && zone.is_finite() {
+                out[k].points.push((*e, w.ratio(), zone));
+            }
+        }
+    }
+    for f in &mut out {
+        let distinct = f.points.iter().any(|p| p.0 != f.points[0].0);
+        if f.points.len() >= 2 && distinct {
+            // λ/λ_CM ∝ ε^(p + ¼): fit λ itself through λ_CM's ε^(−¼).
+            let lam: Vec<(f64, f64)> = f
+                .points
+                .iter()
+                .map(|p| (p.0, p.1 * p.0.powf(-0.25)))
+                .collect();
+            let zone: Vec<(f64, f64)> = f
+                .points
+                .iter()
+                .map(|p| (p.0, p.2 * p.0.powf(-0.25)))
+                .collect();
+            f.fit = Some(power_fit(&lam));
+            f.zone_fit = Some(power_fit(&zone));
+        }
+    }
+    out
+}
+
+/// `cosserat wrinkles --bendability`: the far-from-threshold study
+/// ([`BendabilityPlan`]); writes `bendability.json`, `bendability.csv` and `bendability.png`.
+fn bendability(args: &WrinklesArgs) -> anyhow::Result<()> {
+    let mut plan = BendabilityPlan::standard(membrane(args));
+    if args.irregular {
+        plan.meshes.push(SheetMesh::Irregular(1));
+    }
+    if args.quick {
+        plan.thicknesses = vec![4e-4];
+        plan.strains = vec![0.09, 0.1, 0.12];
+        plan.edges_per_reference = 6.0;
+    }
+    if let Some(t) = &args.thicknesses {
+        anyhow::ensure!(
+            !t.is_empty() && t.iter().all(|t| t.is_finite() && *t > 1e-6 && *t < 0.04),
+            "--thicknesses {t:?}: each must be a thickness in m between 1e-6 and 0.04 (e.g. 2e-4)"
+        );
+        plan.thicknesses.clone_from(t);
+    }
+    if let Some(e) = &args.strains {
+        anyhow::ensure!(
+            !e.is_empty() && e.iter().all(|e| e.is_finite() && *e > 0.0 && *e < 1.0),
+            "--strains {e:?}: each must be a strain between 0 and 1 (e.g. 0.1)"
+        );
+        plan.strains.clone_from(e);
+    }
+    let fixed_edge = match args.edge {
+        Some(edge) => {
+            anyhow::ensure!(
+                edge.is_finite() && edge > 1e-4 && edge <= 0.1,
+                "--edge {edge}: must be a length in m between 1e-4 and 0.1 (e.g. 0.004)"
+            );
+            Some(edge)
+        }
+        None => None,
+    };
+    // `--edge`: every case on that edge instead of its λ_CM / 11.
+    let cases: Vec<_> = plan
+        .cases()
+        .into_iter()
+        .map(|(n, l, v, mut c)| {
+            if let Some(edge) = fixed_edge {
+                c.edge = edge;
+            }
+            (n, l, v, c)
+        })
+        .collect();
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating the output folder {}", args.out.display()))?;
+    let quiet = args.json;
+    if !quiet {
+        println!(
+            "{:>8} {:<9} {:>5} {:>7} {:>7} {:>10} {:>6} {:>5} {:>5} {:>8} {:>8} {:>9} {:>10} {:>5}",
+            "t (m)",
+            "mesh",
+            "ε",
+            "verts",
+            "edge",
+            "λ (m)",
+            "λ/λCM",
+            "e/λ",
+            "zeros",
+            "L_w (m)",
+            "L_w½ (m)",
+            "λ/λCM(Lw)",
+            "amp (m)",
+            "iter"
+        );
+    }
+    let sweeps = study_cases(cases, |_, _, e, c, r| {
+        if quiet {
+            return;
+        }
+        match r {
+            Ok(w) => println!(
+                "{:>8.1e} {:<9} {e:>5.2} {:>7} {:>7.5} {:>10.4e} {:>6.3} {:>5.1} {:>5} {:>8.3} {:>8.3} {:>9.3} {:>10.3e} {:>5}",
+                c.thickness,
+                c.mesh.name(),
+                w.vertices,
+                w.mean_edge,
+                w.wavelength,
+                w.ratio(),
+                w.edges_per_wavelength(),
+                w.crossings,
+                w.zone_length,
+                w.zone_length_half,
+                w.wavelength / w.zone_reference,
+                w.amplitude,
+                w.iterations
+            ),
+            Err(err) => println!(
+                "{:>8.1e} {:<9} {e:>5.2} failed: {err}",
+                c.thickness,
+                c.mesh.name()
+            ),
+        }
+    });
+    let fits = bendability_fits(&sweeps);
+    let doc = json!({
+        "membrane": plan.base.membrane.name(),
+        "quick": args.quick,
+        "edges_per_reference": fixed_edge.is_none().then_some(plan.edges_per_reference),
+        "fixed_edge_m": fixed_edge,
+        "width_m": plan.base.width,
+        "length_m": plan.base.length,
+        "fits": fits.iter().map(|f| json!({
+            "thickness_m": f.thickness,
+            "width_over_thickness": plan.base.width / f.thickness,
+            "mesh": f.mesh,
+            "expected_exponent": -0.25,
+            "exponent": f.fit.map(|p| p.exponent),
+            "r2": f.fit.map(|p| p.r2),
+            "zone_exponent": f.zone_fit.map(|p| p.exponent),
+            "zone_r2": f.zone_fit.map(|p| p.r2),
+            "mean_ratio": mean(f.points.iter().map(|p| p.1)),
+            "mean_zone_ratio": mean(f.points.iter().map(|p| p.2)),
+        })).collect::<Vec<_>>(),
+        "cases": sweeps.iter().flat_map(|s| s.points.iter()).map(|(e, c, r)| json!({
+            "strain": e,
+            "thickness_m": c.thickness,
+            "mesh": c.mesh.name(),
+            "edge_m": c.edge,
+            "result": match r { Ok(w) => row_json(w), Err(err) => json!({ "error": err }) },
+        })).collect::<Vec<_>>(),
+    });
+    let text = serde_json::to_string_pretty(&doc)?;
+    write_atomic_bytes(&args.out.join("bendability.json"), text.as_bytes())?;
+    write_atomic_bytes(&args.out.join("bendability.csv"), csv(&sweeps).as_bytes())?;
+    let labels: Vec<(String, Vec<(f64, f64)>)> = fits
+        .iter()
+        .flat_map(|f| {
+            let wt = plan.base.width / f.thickness;
+            [
+                (
+                    format!("W/t = {wt:.0} ({}): λ / λ_CM", f.mesh),
+                    f.points.iter().map(|p| (p.0, p.1)).collect(),
+                ),
+                (
+                    format!("W/t = {wt:.0} ({}): λ / λ_CM(L_w)", f.mesh),
+                    f.points.iter().map(|p| (p.0, p.2)).collect(),
+                ),
+            ]
+        })
+        .collect();
+    let palette: [[u8; 3]; 8] = [
+        COLORS[0],
+        [158, 202, 225],
+        COLORS[1],
+        [252, 146, 114],
+        COLORS[2],
+        [161, 217, 155],
+        COLORS[3],
+        [188, 189, 220],
+    ];
+    let series: Vec<Series<'_>> = labels
+        .iter()
+        .enumerate()
+        .map(|(k, (l, p))| Series::new(l, p, palette[k % palette.len()]))
+        .collect();
+    save_line_plot(
+        &args.out.join("bendability.png"),
+        &series,
+        &PlotOptions::new(
+            "Tension wrinkles far from threshold: λ over Cerda–Mahadevan, with L and with the wrinkled zone L_w",
+            "strain ε",
+            "λ / λ_CM",
+            (900, 560),
+        ),
+    )?;
+    if args.json {
+        println!("{text}");
+    } else {
+        for f in &fits {
+            let wt = plan.base.width / f.thickness;
+            match (f.fit, f.zone_fit) {
+                (Some(p), Some(z)) => println!(
+                    "W/t = {wt:.0} ({}): λ ∝ ε^{:+.3} (expected −0.25, {:+.1} %), mean λ/λ_CM = {:.3}; with L_w: ε^{:+.3} ({:+.1} %), mean λ/λ_CM(L_w) = {:.3}",
+                    f.mesh,
+                    p.exponent,
+                    100.0 * (p.exponent / -0.25 - 1.0),
+                    mean(f.points.iter().map(|p| p.1)).unwrap_or(f64::NAN),
+                    z.exponent,
+                    100.0 * (z.exponent / -0.25 - 1.0),
+                    mean(f.points.iter().map(|p| p.2)).unwrap_or(f64::NAN),
+                ),
+                _ => println!("W/t = {wt:.0} ({}): too few wrinkled points", f.mesh),
+            }
+        }
+        println!("wrote {}", args.out.display());
+    }
+    Ok(())
+}
+
+fn mean(xs: impl Iterator<Item = f64>) -> Option<f64> {
+    let v: Vec<f64> = xs.collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }

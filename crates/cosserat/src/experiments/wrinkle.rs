@@ -175,6 +175,16 @@ pub struct Wrinkles {
     pub angle_deg: Real,
     /// The scaling-law wavelength (m) ([`WrinkleCase::cerda_mahadevan`]).
     pub reference: Real,
+    /// L_w (m), tension only: the length of the wrinkled zone along the stretch, as a
+    /// half-sine envelope's, from the extent where the rms of z across the width exceeds 10 %
+    /// of its peak ([`zone_length`]; NaN for shear or without wrinkles).
+    pub zone_length: Real,
+    /// L_w (m) from the 50 % extent instead: equal to [`Self::zone_length`] (to a strip) where
+    /// the envelope is a half-sine.
+    pub zone_length_half: Real,
+    /// λ_CM with the wrinkled zone's length L_w in place of L (m): λ_CM (L_w / L)^½
+    /// (NaN where [`Self::zone_length`] is).
+    pub zone_reference: Real,
     /// Newton iterations of the solve.
     pub iterations: u32,
     /// Final relative residual of the solve.
@@ -326,6 +336,13 @@ pub fn solve(case: &WrinkleCase) -> Result<Solved, SimError> {
         line.wavelength = Real::NAN;
         line.crossings = 0;
     }
+    let zone = |level| match case.loading {
+        Loading::Stretch { .. } if line.wavelength.is_finite() => {
+            zone_length(&rest, &positions, l, case.segments().0, level)
+        }
+        _ => Real::NAN,
+    };
+    let (zone_length, zone_length_half) = (zone(0.1), zone(0.5));
     let mean_edge = {
         let (mut sum, mut count) = (0.0, 0usize);
         for f in &faces {
@@ -346,6 +363,9 @@ pub fn solve(case: &WrinkleCase) -> Result<Solved, SimError> {
             asymmetry: line.asymmetry,
             angle_deg: angle,
             reference: case.cerda_mahadevan(),
+            zone_length,
+            zone_length_half,
+            zone_reference: case.cerda_mahadevan() * (zone_length / l).sqrt(),
             iterations: report.stats.newton_iterations,
             residual: report.stats.residual,
             profile,
@@ -353,6 +373,48 @@ pub fn solve(case: &WrinkleCase) -> Result<Solved, SimError> {
         positions,
         faces,
     })
+}
+
+/// L_w (m): the length of the wrinkled zone of a sheet stretched along X, as the length of
+/// the half-sine envelope A sin(π(X − X₀)/L_w) that Cerda & Mahadevan's balance assumes (with
+/// L_w = L). The rest sheet `rest` (flat, X in [0, `length`]) is cut into `columns` equal strips
+/// across the width; per strip the rms of z over its vertices at `positions`. A half-sine
+/// exceeds the fraction `level` of its peak over (1 − (2/π) asin `level`) of its length, so
+/// L_w = (the extent of the strips whose rms exceeds `level` × the largest) / (1 − (2/π) asin
+/// `level`) (0 without any z; `level` in (0, 1)). Two levels agreeing (10 % and 50 %) says the
+/// envelope is a half-sine.
+#[must_use]
+pub fn zone_length(
+    rest: &[Point3],
+    positions: &[Point3],
+    length: Real,
+    columns: usize,
+    level: Real,
+) -> Real {
+    let columns = columns.max(1);
+    let mut sum = vec![0.0; columns];
+    let mut count = vec![0usize; columns];
+    for (r, p) in rest.iter().zip(positions) {
+        let k = ((r.x / length) * columns as Real).floor();
+        let k = k.clamp(0.0, (columns - 1) as Real) as usize;
+        sum[k] += p.z * p.z;
+        count[k] += 1;
+    }
+    let rms: Vec<Real> = sum
+        .iter()
+        .zip(&count)
+        .map(|(s, &n)| if n > 0 { (s / n as Real).sqrt() } else { 0.0 })
+        .collect();
+    let top = rms.iter().copied().fold(0.0, Real::max);
+    if !(top > 0.0) {
+        return 0.0;
+    }
+    let on: Vec<usize> = (0..columns).filter(|&k| rms[k] > level * top).collect();
+    let covered = 1.0 - 2.0 / std::f64::consts::PI * level.asin();
+    match (on.first(), on.last()) {
+        (Some(a), Some(b)) => (b - a + 1) as Real * length / columns as Real / covered,
+        _ => 0.0,
+    }
 }
 
 /// What [`measure_line`] finds on a profile.
@@ -713,16 +775,87 @@ impl StudyPlan {
     }
 }
 
+/// The far-from-threshold study: the strain sweep of the base tension case repeated at
+/// several bendabilities W/t, each case on a mesh sized for its own wavelength. Near the
+/// wrinkling threshold (the standard plan's W/t = 1000) the wrinkles fill only a central zone
+/// of the sheet, whose length L_w ([`Wrinkles::zone_length`]) shrinks as ε grows; the
+/// Cerda–Mahadevan balance assumes wrinkles along the whole length L (docs/method.md §5.3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BendabilityPlan {
+    /// The base tension case; each case replaces its thickness, strain, mesh and edge.
+    pub base: WrinkleCase,
+    /// t values (m) (at W = 0.4 m, t = 0.4, 0.2, 0.1 mm are W/t = 1000, 2000, 4000).
+    pub thicknesses: Vec<Real>,
+    /// ε values of each strain sweep.
+    pub strains: Vec<Real>,
+    /// The meshes of every sweep.
+    pub meshes: Vec<SheetMesh>,
+    /// Edges per λ_CM: each case's edge is λ_CM / `edges_per_reference` (m); 11 gives ≥ 8
+    /// edges per measured λ, which lies at 0.72–0.82 λ_CM.
+    pub edges_per_reference: Real,
+}
+
+impl BendabilityPlan {
+    /// W/t = 1000, 2000, 4000 (t = 0.4, 0.2, 0.1 mm) at ε = 0.05, 0.07, 0.1, 0.14, 0.2 on the
+    /// grid, 11 edges per λ_CM, the standard base case otherwise (L = 1 m, W = 0.4 m, ζ = 1 N/m,
+    /// r = 0) with the stretching energy of `membrane`.
+    #[must_use]
+    pub fn standard(membrane: Membrane) -> Self {
+        Self {
+            base: WrinkleCase {
+                membrane,
+                ..StudyPlan::standard(0.01).stretch
+            },
+            thicknesses: vec![4e-4, 2e-4, 1e-4],
+            strains: vec![0.05, 0.07, 0.1, 0.14, 0.2],
+            meshes: vec![SheetMesh::Grid],
+            edges_per_reference: 11.0,
+        }
+    }
+
+    /// The cases, thickness by thickness, then mesh, then strain: (`"bendability"`,
+    /// `"stretch"`, ε, case).
+    #[must_use]
+    pub fn cases(&self) -> Vec<(&'static str, &'static str, Real, WrinkleCase)> {
+        let mut out = Vec::new();
+        for &thickness in &self.thicknesses {
+            for &mesh in &self.meshes {
+                for &strain in &self.strains {
+                    let mut c = WrinkleCase {
+                        thickness,
+                        mesh,
+                        loading: Loading::Stretch { strain },
+                        ..self.base
+                    };
+                    c.edge = c.cerda_mahadevan() / self.edges_per_reference;
+                    out.push(("bendability", "stretch", strain, c));
+                }
+            }
+        }
+        out
+    }
+}
+
 /// Runs every case of `plan` ([`StudyPlan::cases`]) and groups them into sweeps; `progress`
-/// sees each result as it comes.
+/// sees each case and its result as it comes.
 pub fn study(
     plan: &StudyPlan,
-    mut progress: impl FnMut(&str, &str, Real, &Result<Wrinkles, String>),
+    progress: impl FnMut(&str, &str, Real, &WrinkleCase, &Result<Wrinkles, String>),
+) -> Vec<Sweep> {
+    study_cases(plan.cases(), progress)
+}
+
+/// Runs `cases` ((sweep name, loading name, parameter, case), e.g. [`StudyPlan::cases`] or
+/// [`BendabilityPlan::cases`]) in order and groups them into sweeps by name and loading;
+/// `progress` sees each case and its result as it comes.
+pub fn study_cases(
+    cases: Vec<(&'static str, &'static str, Real, WrinkleCase)>,
+    mut progress: impl FnMut(&str, &str, Real, &WrinkleCase, &Result<Wrinkles, String>),
 ) -> Vec<Sweep> {
     let mut sweeps: Vec<Sweep> = Vec::new();
-    for (name, loading, value, case) in plan.cases() {
+    for (name, loading, value, case) in cases {
         let result = solve(&case).map(|r| r.wrinkles).map_err(|e| e.to_string());
-        progress(name, loading, value, &result);
+        progress(name, loading, value, &case, &result);
         match sweeps
             .iter_mut()
             .find(|s| s.name == name && s.loading == loading)
@@ -759,6 +892,35 @@ mod tests {
         // A shifted sine: (max + min)/(max − min) = 0.25 / 1.
         let q: Vec<[Real; 2]> = p.iter().map(|&[s, z]| [s, z + 0.25]).collect();
         assert!((measure_line(&q).asymmetry - 0.25).abs() < 1e-3);
+    }
+
+    /// A sheet wrinkled under the half-sine envelope z = sin(π(X − 0.3)/0.4) sin 40πY over
+    /// X ∈ (0.3, 0.7) of L = 1 (0 elsewhere) has L_w = 0.4 from both levels, to two of the
+    /// 400 strips. A flat sheet has L_w = 0.
+    #[test]
+    fn zone_length_recovers_a_half_sine_envelope() {
+        let pi = std::f64::consts::PI;
+        let rest: Vec<Point3> = (0..=800)
+            .flat_map(|i| {
+                (0..=40).map(move |j| Point3::new(i as Real / 800.0, j as Real / 100.0, 0.0))
+            })
+            .collect();
+        let wrinkled: Vec<Point3> = rest
+            .iter()
+            .map(|p| {
+                let z = if p.x > 0.3 && p.x < 0.7 {
+                    (pi * (p.x - 0.3) / 0.4).sin() * (40.0 * pi * p.y).sin()
+                } else {
+                    0.0
+                };
+                Point3::new(p.x, p.y, z)
+            })
+            .collect();
+        for level in [0.1, 0.5] {
+            let lw = zone_length(&rest, &wrinkled, 1.0, 400, level);
+            assert!((lw - 0.4).abs() < 2.0 / 400.0, "level {level}: {lw}");
+        }
+        assert_eq!(zone_length(&rest, &rest, 1.0, 400, 0.1), 0.0);
     }
 
     /// The fit recovers an exact power law.

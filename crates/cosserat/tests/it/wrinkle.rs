@@ -116,4 +116,20 @@ fn tension_wrinkles_form_and_scale_exactly() {
         half.amplitude,
         full.amplitude
     );
+    // The wrinkled zone lies inside the sheet, away from the clamps, and scales with it.
+    assert!(
+        full.zone_length > 0.1 && full.zone_length < 1.0,
+        "L_w {}",
+        full.zone_length
+    );
+    // (to one strip of the measure, L/50 at 2 cm: a strip at the 10 % level may flip in
+    // round-off)
+    assert!(
+        (half.zone_length - 0.5 * full.zone_length).abs() <= 0.5 * 0.02 + 1e-12,
+        "L_w {} vs {}",
+        half.zone_length,
+        full.zone_length
+    );
+    let want = full.reference * full.zone_length.sqrt();
+    assert!((full.zone_reference - want).abs() < 1e-15 * want);
 }
