@@ -449,14 +449,16 @@ fn plots(args: &WrinklesArgs, sweeps: &[Sweep]) -> anyhow::Result<()> {
 }
 
 /// One strain sweep of the bendability study: its thickness and mesh, and the fits of
-/// λ ∝ εᵖ and of the zone-corrected λ (L / L_w)^½ ∝ εᵖ over the cases that wrinkled.
+/// λ ∝ εᵖ and of the zone-corrected λ (L / L_w)^½ ∝ εᵖ (L_w from the 10 % and from the 50 %
+/// level) over the cases that wrinkled.
 struct BendabilityFit {
     thickness: f64,
     mesh: &'static str,
-    /// (ε, λ/λ_CM, λ/λ_CM(L_w)) per wrinkled case.
-    points: Vec<(f64, f64, f64)>,
+    /// (ε, λ/λ_CM, λ/λ_CM(L_w), λ/λ_CM(L_w from the 50 % level)) per wrinkled case.
+    points: Vec<(f64, f64, f64, f64)>,
     fit: Option<PowerFit>,
     zone_fit: Option<PowerFit>,
+    zone_half_fit: Option<PowerFit>,
 }
 
 fn bendability_fits(sweeps: &[Sweep]) -> Vec<BendabilityFit> {
@@ -472,13 +474,15 @@ fn bendability_fits(sweeps: &[Sweep]) -> Vec<BendabilityFit> {
                 points: Vec::new(),
                 fit: None,
                 zone_fit: None,
+                zone_half_fit: None,
             });
             out.len() - 1
         });
         if let Ok(w) = r {
             let zone = w.wavelength / w.zone_reference;
-            if w.wavelength.is_finite() && zone.is_finite() {
-                out[k].points.push((*e, w.ratio(), zone));
+            let half = zone * (w.zone_length_half / w.zone_length).sqrt().recip();
+            if w.wavelength.is_finite() && zone.is_finite() && half.is_finite() {
+                out[k].points.push((*e, w.ratio(), zone, half));
             }
         }
     }
@@ -496,8 +500,14 @@ fn bendability_fits(sweeps: &[Sweep]) -> Vec<BendabilityFit> {
                 .iter()
                 .map(|p| (p.0, p.2 * p.0.powf(-0.25)))
                 .collect();
+            let half: Vec<(f64, f64)> = f
+                .points
+                .iter()
+                .map(|p| (p.0, p.3 * p.0.powf(-0.25)))
+                .collect();
             f.fit = Some(power_fit(&lam));
             f.zone_fit = Some(power_fit(&zone));
+            f.zone_half_fit = Some(power_fit(&half));
         }
     }
     out
@@ -619,6 +629,8 @@ fn bendability(args: &WrinklesArgs) -> anyhow::Result<()> {
             "zone_r2": f.zone_fit.map(|p| p.r2),
             "mean_ratio": mean(f.points.iter().map(|p| p.1)),
             "mean_zone_ratio": mean(f.points.iter().map(|p| p.2)),
+            "zone_half_exponent": f.zone_half_fit.map(|p| p.exponent),
+            "mean_zone_half_ratio": mean(f.points.iter().map(|p| p.3)),
         })).collect::<Vec<_>>(),
         "cases": sweeps.iter().flat_map(|s| s.points.iter()).map(|(e, c, r)| json!({
             "strain": e,
@@ -677,9 +689,9 @@ fn bendability(args: &WrinklesArgs) -> anyhow::Result<()> {
     } else {
         for f in &fits {
             let wt = plan.base.width / f.thickness;
-            match (f.fit, f.zone_fit) {
-                (Some(p), Some(z)) => println!(
-                    "W/t = {wt:.0} ({}): λ ∝ ε^{:+.3} (expected −0.25, {:+.1} %), mean λ/λ_CM = {:.3}; with L_w: ε^{:+.3} ({:+.1} %), mean λ/λ_CM(L_w) = {:.3}",
+            match (f.fit, f.zone_fit, f.zone_half_fit) {
+                (Some(p), Some(z), Some(h)) => println!(
+                    "W/t = {wt:.0} ({}): λ ∝ ε^{:+.3} (expected −0.25, {:+.1} %), mean λ/λ_CM = {:.3}; with L_w: ε^{:+.3} ({:+.1} %), mean λ/λ_CM(L_w) = {:.3}; with L_w of the 50 % level: ε^{:+.3} ({:+.1} %), mean {:.3}",
                     f.mesh,
                     p.exponent,
                     100.0 * (p.exponent / -0.25 - 1.0),
@@ -687,6 +699,9 @@ fn bendability(args: &WrinklesArgs) -> anyhow::Result<()> {
                     z.exponent,
                     100.0 * (z.exponent / -0.25 - 1.0),
                     mean(f.points.iter().map(|p| p.2)).unwrap_or(f64::NAN),
+                    h.exponent,
+                    100.0 * (h.exponent / -0.25 - 1.0),
+                    mean(f.points.iter().map(|p| p.3)).unwrap_or(f64::NAN),
                 ),
                 _ => println!("W/t = {wt:.0} ({}): too few wrinkled points", f.mesh),
             }
