@@ -43,7 +43,21 @@ enum Command {
     Wrinkles(cmd::wrinkles::WrinklesArgs),
 }
 
+/// A reader that closes the pipe early (`cosserat materials | head -3`) ends the program as it
+/// ends `ls` or `cat`: by the default action of SIGPIPE, silently. Rust ignores SIGPIPE, which
+/// turns such a write into a panic of `println!` with a backtrace.
+#[cfg(unix)]
+fn default_sigpipe() {
+    // SAFETY: setting a signal's disposition to its default at start-up, before any thread is
+    // spawned; no handler runs Rust code.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> anyhow::Result<()> {
+    #[cfg(unix)]
+    default_sigpipe();
     let cli = Cli::parse();
     match cli.command {
         Command::Inspect(args) => cmd::inspect::run(&args),

@@ -288,3 +288,26 @@ fn a_measured_preset_passes_the_shirley_bending_length_test_that_measured_it() {
         assert!((z / l - ez).abs() < 0.01 * ez && (x / l - ex).abs() < 0.01 * ex);
     }
 }
+
+/// A reader that has closed the pipe before the listing is written (`cosserat materials |
+/// head -0`) ends the program silently by SIGPIPE, as it ends `cat`: no panic, no backtrace on
+/// stderr.
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_the_listing_silently() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    // The read end is closed before the program starts, so its first write meets a closed pipe.
+    let (reader, writer) = std::io::pipe().expect("a pipe");
+    drop(reader);
+    let out = Command::new(env!("CARGO_BIN_EXE_cosserat"))
+        .args(["materials"])
+        .env("RUST_BACKTRACE", "1")
+        .stdout(Stdio::from(writer))
+        .stderr(Stdio::piped())
+        .output()
+        .expect("the cosserat binary runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "stderr: {stderr}");
+    assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "{:?}", out.status);
+}
