@@ -73,13 +73,18 @@ fn membrane(args: &WrinklesArgs) -> Membrane {
     }
 }
 
-/// The plan of `args`.
-fn plan(args: &WrinklesArgs) -> anyhow::Result<StudyPlan> {
-    let edge = args.edge.unwrap_or(if args.quick { 0.02 } else { 0.01 });
+/// `--edge`, refused unless a length in m between 1e-4 and 0.1.
+fn checked_edge(edge: f64) -> anyhow::Result<f64> {
     anyhow::ensure!(
         edge.is_finite() && edge > 1e-4 && edge <= 0.1,
         "--edge {edge}: must be a length in m between 1e-4 and 0.1 (e.g. 0.01)"
     );
+    Ok(edge)
+}
+
+/// The plan of `args`.
+fn plan(args: &WrinklesArgs) -> anyhow::Result<StudyPlan> {
+    let edge = checked_edge(args.edge.unwrap_or(if args.quick { 0.02 } else { 0.01 }))?;
     let mut p = StudyPlan::standard(edge);
     p.stretch.membrane = membrane(args);
     p.shear.membrane = membrane(args);
@@ -490,24 +495,16 @@ fn bendability_fits(sweeps: &[Sweep]) -> Vec<BendabilityFit> {
         let distinct = f.points.iter().any(|p| p.0 != f.points[0].0);
         if f.points.len() >= 2 && distinct {
             // λ/λ_CM ∝ ε^(p + ¼): fit λ itself through λ_CM's ε^(−¼).
-            let lam: Vec<(f64, f64)> = f
-                .points
-                .iter()
-                .map(|p| (p.0, p.1 * p.0.powf(-0.25)))
-                .collect();
-            let zone: Vec<(f64, f64)> = f
-                .points
-                .iter()
-                .map(|p| (p.0, p.2 * p.0.powf(-0.25)))
-                .collect();
-            let half: Vec<(f64, f64)> = f
-                .points
-                .iter()
-                .map(|p| (p.0, p.3 * p.0.powf(-0.25)))
-                .collect();
-            f.fit = Some(power_fit(&lam));
-            f.zone_fit = Some(power_fit(&zone));
-            f.zone_half_fit = Some(power_fit(&half));
+            let fit = |ratio: fn(&(f64, f64, f64, f64)) -> f64| {
+                let pts: Vec<(f64, f64)> = f
+                    .points
+                    .iter()
+                    .map(|p| (p.0, ratio(p) * p.0.powf(-0.25)))
+                    .collect();
+                Some(power_fit(&pts))
+            };
+            let (lam, zone, half) = (fit(|p| p.1), fit(|p| p.2), fit(|p| p.3));
+            (f.fit, f.zone_fit, f.zone_half_fit) = (lam, zone, half);
         }
     }
     out
@@ -539,16 +536,7 @@ fn bendability(args: &WrinklesArgs) -> anyhow::Result<()> {
         );
         plan.strains.clone_from(e);
     }
-    let fixed_edge = match args.edge {
-        Some(edge) => {
-            anyhow::ensure!(
-                edge.is_finite() && edge > 1e-4 && edge <= 0.1,
-                "--edge {edge}: must be a length in m between 1e-4 and 0.1 (e.g. 0.004)"
-            );
-            Some(edge)
-        }
-        None => None,
-    };
+    let fixed_edge = args.edge.map(checked_edge).transpose()?;
     // `--edge`: every case on that edge instead of its λ_CM / 11.
     let cases: Vec<_> = plan
         .cases()
