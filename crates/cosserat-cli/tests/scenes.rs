@@ -603,6 +603,8 @@ fn integrator_keys_are_checked_and_defaulted() {
         (format!("{GRID}[time]\nintegrator = \"static\"\n[time.newton]\nstep_tolerance = -inf\n"), "time.newton.step_tolerance: must be a finite number, got -inf"),
         (format!("{GRID}[time]\nintegrator = \"implicit\"\n[time.newton]\nmax_iterations = 0\n"), "time.newton.max_iterations: must be ≥ 1"),
         (format!("{GRID}[time]\nintegrator = \"implicit\"\n[time.newton]\nmax_linear_iterations = 0\n"), "time.newton.max_linear_iterations: must be ≥ 1"),
+        (format!("{GRID}[time]\nintegrator = \"implicit\"\n[time.newton]\nlinear_tolerance = 1.5\n"), "time.newton.linear_tolerance: must be in (0, 1) (got 1.5); the default is 0.01"),
+        (format!("{GRID}[time]\nintegrator = \"static\"\n[time.newton]\nlinear_tolerance = 0.0\n"), "time.newton.linear_tolerance: must be in (0, 1) (got 0)"),
         (format!("{GRID}[time]\nintegrator = \"implicit\"\ndt = -0.1\n"), "time.dt: must be > 0, got -0.1"),
         (format!("{GRID}[time]\nintegrator = \"leapfrog\"\n"), "time.integrator: unknown variant `leapfrog`"),
         (format!("{GRID}[time]\nintegrator = \"implicit\"\n[time.newton]\nlinear = \"lu\"\n"), "time.newton.linear: unknown variant `lu`"),

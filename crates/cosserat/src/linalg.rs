@@ -171,6 +171,18 @@ impl BlockMatrix {
         }
     }
 
+    /// Adds the symmetric 3×3 block `m` at `slot` (a block of the pattern; for an off-diagonal
+    /// pair the same as [`Self::add`] with either vertex first, `m` being symmetric).
+    #[inline]
+    pub fn add_at(&mut self, slot: usize, m: &[[Real; 3]; 3]) {
+        let b = &mut self.blocks[slot];
+        for a in 0..3 {
+            for c in 0..3 {
+                b[a][c] += m[a][c];
+            }
+        }
+    }
+
     /// Replaces the rows and columns of the vertices with `fixed[v]` by those of the identity
     /// (the elimination of pinned vertices: their blocks off the diagonal become zero).
     pub fn eliminate(&mut self, pattern: &BlockPattern, fixed: &[bool]) {
@@ -248,39 +260,70 @@ pub enum FactorError {
     Failed,
 }
 
+/// The arithmetic of a [`Cholesky`] factor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// f64 throughout: the factor is an exact solver (to round-off).
+    #[default]
+    Double,
+    /// The numeric factorization and the triangular solves in f32 (the right-hand side and the
+    /// result stay f64): for a factor that only preconditions conjugate gradients, where its
+    /// relative error (≈ 10⁻⁷ × the condition number) is far below what the iteration tolerates
+    /// and the halved memory traffic roughly halves the solves (measured, docs/performance.md).
+    /// A matrix that f32 cannot factor (a non-positive pivot from round-off) is factored in f64
+    /// instead, so the precision never decides whether a matrix counts as positive definite.
+    Single,
+}
+
 /// A sparse Cholesky factorization H = L Lᵀ of a [`BlockMatrix`] (faer, supernodal, approximate
 /// minimum degree ordering), reusing the symbolic analysis of its pattern for every
 /// refactorization. The supernodal form is forced: faer's default heuristic picks the
 /// simplicial one for these matrices, measured 3–5× slower here (41×41 curtain).
 pub struct Cholesky {
     symbolic: SymbolicCholesky<usize>,
+    precision: Precision,
     /// The matrix's values in the pattern's scalar CSC order.
     values: Vec<Real>,
-    /// The factor's values (meaningful when `factored`).
+    /// The f64 factor's values (meaningful when `factored == Some(Precision::Double)`; empty
+    /// until first needed).
     factor: Vec<Real>,
-    factored: bool,
-    /// faer's workspace.
+    /// The f32 matrix and factor ([`Precision::Single`]; empty otherwise).
+    values32: Vec<f32>,
+    factor32: Vec<f32>,
+    /// Which factor is held, if any.
+    factored: Option<Precision>,
+    /// faer's workspace (sized for both precisions).
     stack: MemBuffer,
     /// The right-hand side as one column (3n).
     scratch: Vec<Real>,
+    scratch32: Vec<f32>,
 }
 
 impl std::fmt::Debug for Cholesky {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Cholesky")
             .field("dimension", &self.values.len())
-            .field("factor_entries", &self.factor.len())
+            .field("factor_entries", &self.symbolic.len_val())
+            .field("precision", &self.precision)
             .field("factored", &self.factored)
             .finish_non_exhaustive()
     }
 }
 
 impl Cholesky {
-    /// The symbolic analysis of `pattern`.
+    /// The symbolic analysis of `pattern`, for f64 factors.
     ///
     /// # Errors
     /// [`FactorError::Failed`] when faer cannot analyse it.
     pub fn analyse(pattern: &BlockPattern) -> Result<Self, FactorError> {
+        Self::analyse_with(pattern, Precision::Double)
+    }
+
+    /// The symbolic analysis of `pattern`, for factors in `precision`.
+    ///
+    /// # Errors
+    /// [`FactorError::Failed`] when faer cannot analyse it.
+    pub fn analyse_with(pattern: &BlockPattern, precision: Precision) -> Result<Self, FactorError> {
         let symbolic = factorize_symbolic_cholesky(
             pattern.symbolic(),
             Side::Lower,
@@ -295,19 +338,33 @@ impl Cholesky {
         let req = StackReq::any_of(&[
             symbolic.factorize_numeric_llt_scratch::<Real>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<Real>(1, Par::Seq),
+            symbolic.factorize_numeric_llt_scratch::<f32>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f32>(1, Par::Seq),
         ]);
         let stack = MemBuffer::try_new(req).map_err(|_| FactorError::Failed)?;
+        let single = precision == Precision::Single;
+        let len = symbolic.len_val();
+        let entries = pattern.csc_rows.len();
         Ok(Self {
-            factor: vec![0.0; symbolic.len_val()],
+            factor: if single { Vec::new() } else { vec![0.0; len] },
+            values32: if single {
+                vec![0.0; entries]
+            } else {
+                Vec::new()
+            },
+            factor32: if single { vec![0.0; len] } else { Vec::new() },
             symbolic,
-            values: vec![0.0; pattern.csc_rows.len()],
-            factored: false,
+            precision,
+            values: vec![0.0; entries],
+            factored: None,
             stack,
             scratch: Vec::with_capacity(n),
+            scratch32: Vec::new(),
         })
     }
 
-    /// Factors `matrix` (on `pattern`, the one analysed).
+    /// Factors `matrix` (on `pattern`, the one analysed), in the analysed precision (falling
+    /// back to f64 where f32 meets a non-positive pivot).
     ///
     /// # Errors
     /// [`FactorError::NotPositiveDefinite`] (the previous factor is dropped).
@@ -316,10 +373,35 @@ impl Cholesky {
         pattern: &BlockPattern,
         matrix: &BlockMatrix,
     ) -> Result<(), FactorError> {
-        self.factored = false;
+        self.factored = None;
         for (v, &src) in self.values.iter_mut().zip(&pattern.csc_source) {
             let (slot, k) = (src as usize / 9, src as usize % 9);
             *v = matrix.blocks[slot][k / 3][k % 3];
+        }
+        if self.precision == Precision::Single {
+            for (s, v) in self.values32.iter_mut().zip(&self.values) {
+                // Narrowing on purpose: the f32 factor only preconditions.
+                #[allow(clippy::cast_possible_truncation)]
+                let narrow = *v as f32;
+                *s = narrow;
+            }
+            let mat = SparseColMatRef::new(pattern.symbolic(), &self.values32);
+            let result = self.symbolic.factorize_numeric_llt(
+                &mut self.factor32,
+                mat,
+                Side::Lower,
+                Default::default(),
+                Par::Seq,
+                MemStack::new(&mut self.stack),
+                Default::default(),
+            );
+            if result.is_ok() {
+                self.factored = Some(Precision::Single);
+                return Ok(());
+            }
+            if self.factor.is_empty() {
+                self.factor = vec![0.0; self.symbolic.len_val()];
+            }
         }
         let mat = SparseColMatRef::new(pattern.symbolic(), &self.values);
         let result = self.symbolic.factorize_numeric_llt(
@@ -333,7 +415,7 @@ impl Cholesky {
         );
         match result {
             Ok(_) => {
-                self.factored = true;
+                self.factored = Some(Precision::Double);
                 Ok(())
             }
             // The workspace was sized by the analysis: the only failure left is a non-positive
@@ -345,22 +427,45 @@ impl Cholesky {
     /// Whether a factor is held.
     #[must_use]
     pub fn is_factored(&self) -> bool {
+        self.factored.is_some()
+    }
+
+    /// The precision of the factor held (`None` without one).
+    #[must_use]
+    pub fn factored_precision(&self) -> Option<Precision> {
         self.factored
     }
 
     /// Entries of the factor L (its fill).
     #[must_use]
     pub fn factor_entries(&self) -> usize {
-        self.factor.len()
+        self.symbolic.len_val()
     }
 
-    /// x ← H⁻¹ x in place (3 components per vertex).
+    /// x ← H⁻¹ x in place (3 components per vertex), in the held factor's precision.
     ///
     /// # Panics
     /// Without a factor.
     pub fn solve_in_place(&mut self, x: &mut [Vec3]) {
-        assert!(self.factored, "factored");
+        let precision = self.factored.expect("factored");
         let n = 3 * x.len();
+        if precision == Precision::Single {
+            self.scratch32.clear();
+            // Narrowing on purpose: the f32 factor only preconditions.
+            #[allow(clippy::cast_possible_truncation)]
+            self.scratch32
+                .extend(x.iter().flat_map(|v| [v.x as f32, v.y as f32, v.z as f32]));
+            LltRef::new(&self.symbolic, &self.factor32).solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(&mut self.scratch32, n, 1),
+                Par::Seq,
+                MemStack::new(&mut self.stack),
+            );
+            for (v, c) in x.iter_mut().zip(self.scratch32.chunks_exact(3)) {
+                *v = Vec3::new(c[0].into(), c[1].into(), c[2].into());
+            }
+            return;
+        }
         self.scratch.clear();
         self.scratch.extend(x.iter().flat_map(|v| [v.x, v.y, v.z]));
         LltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(
@@ -525,5 +630,93 @@ mod tests {
         let mut out = vec![Vec3::zeros(); n];
         m.apply(&pattern, &exact, &mut out);
         assert_eq!(out[7], exact[7]);
+    }
+
+    /// The f32 factor: its solve is within f32 round-off of the exact solution; as CG's
+    /// preconditioner it reaches 1e-12 like the f64 one, in at most one more iteration; a
+    /// matrix positive definite in f64 whose f32 rounding is singular is factored in f64.
+    #[test]
+    fn a_single_precision_factor_preconditions_and_falls_back_to_double() {
+        let n = 40;
+        let pattern = BlockPattern::new(n, (1..n as u32).map(|v| (v, v - 1)));
+        let mut m = BlockMatrix::zeros(&pattern);
+        for v in 0..n as u32 {
+            let d = [[4.0, 0.5, 0.0], [0.5, 3.0, 0.2], [0.0, 0.2, 2.5]];
+            m.add(&pattern, v, v, &d);
+            if v > 0 {
+                let o = [[-1.0, 0.1, 0.0], [0.0, -1.0, 0.0], [0.05, 0.0, -0.8]];
+                m.add(&pattern, v, v - 1, &o);
+            }
+        }
+        let exact: Vec<Vec3> = (0..n)
+            .map(|k| Vec3::new((k as Real).sin(), 1.0, 0.1 * k as Real))
+            .collect();
+        let mut b = vec![Vec3::zeros(); n];
+        m.apply(&pattern, &exact, &mut b);
+        let mut single = Cholesky::analyse_with(&pattern, Precision::Single).unwrap();
+        single.factor(&pattern, &m).unwrap();
+        assert_eq!(single.factored_precision(), Some(Precision::Single));
+        let mut x = b.clone();
+        single.solve_in_place(&mut x);
+        let err = x
+            .iter()
+            .zip(&exact)
+            .map(|(a, e)| (a - e).norm())
+            .fold(0.0, Real::max);
+        // f32 round-off (2⁻²⁴ ≈ 6e-8) times the solution's size (≈ 4) and a small growth.
+        assert!(err < 1e-5 && err > 1e-12, "f32 solve error {err}");
+        let mut double = Cholesky::analyse(&pattern).unwrap();
+        double.factor(&pattern, &m).unwrap();
+        let mut iterations = [0; 2];
+        for (k, chol) in [&mut single, &mut double].into_iter().enumerate() {
+            let mut y = vec![Vec3::zeros(); n];
+            let rep = pcg(
+                &b,
+                &mut y,
+                1e-12,
+                50,
+                |p, out| m.apply(&pattern, p, out),
+                |r, z| {
+                    z.copy_from_slice(r);
+                    chol.solve_in_place(z);
+                },
+            );
+            assert!(rep.converged, "{rep:?}");
+            let err = y
+                .iter()
+                .zip(&exact)
+                .map(|(a, e)| (a - e).norm())
+                .fold(0.0, Real::max);
+            assert!(err < 1e-10, "pcg error {err} ({k})");
+            iterations[k] = rep.iterations;
+        }
+        assert_eq!(iterations[1], 1, "the exact factor solves in one iteration");
+        assert!(iterations[0] <= 4, "f32 preconditioner: {iterations:?}");
+        // [[1, 1 − δ], [1 − δ, 1]] ⊗ I₃ with δ = 1e-10: positive definite (smallest eigenvalue
+        // δ), but 1 − δ rounds to 1 in f32 and the second pivot to zero.
+        let two = BlockPattern::new(2, [(1, 0)]);
+        let mut near = BlockMatrix::zeros(&two);
+        let id = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let off = id.map(|r| r.map(|x| x * (1.0 - 1e-10)));
+        near.add(&two, 0, 0, &id);
+        near.add(&two, 1, 1, &id);
+        near.add(&two, 1, 0, &off);
+        let mut chol = Cholesky::analyse_with(&two, Precision::Single).unwrap();
+        chol.factor(&two, &near).unwrap();
+        assert_eq!(chol.factored_precision(), Some(Precision::Double));
+        let mut x = vec![Vec3::new(1.0, 2.0, 3.0), Vec3::new(1.0, 2.0, 3.0)];
+        chol.solve_in_place(&mut x);
+        // The exact solution of [[1, 1 − δ], [1 − δ, 1]] u = [1, 1] is u = 1/(2 − δ) each.
+        let u = 1.0 / (2.0 - 1e-10);
+        for v in &x {
+            assert!((v - Vec3::new(u, 2.0 * u, 3.0 * u)).norm() < 1e-5, "{v}");
+        }
+        // Truly indefinite: refused in both precisions.
+        near.blocks[two.diagonal_slot(1)][0][0] = -1.0;
+        assert_eq!(
+            chol.factor(&two, &near),
+            Err(FactorError::NotPositiveDefinite)
+        );
+        assert!(!chol.is_factored());
     }
 }

@@ -404,6 +404,13 @@ pub fn resolve_newton(n: &mut NewtonSpec, d: NewtonOptions) -> Result<NewtonOpti
             return Err(invalid(format!("time.newton.{key}"), "must be ≥ 1"));
         }
     }
+    let linear_tolerance = *n.linear_tolerance.get_or_insert(d.linear_tolerance);
+    if !(linear_tolerance > 0.0 && linear_tolerance < 1.0) {
+        return Err(invalid(
+            "time.newton.linear_tolerance",
+            format!("must be in (0, 1) (got {linear_tolerance}); the default is 0.01"),
+        ));
+    }
     // The exact stress model needs the direct solver: it is the default under `stress = "full"`.
     let default_linear = match d.linear {
         _ if n.stress == Some(StressKind::Full) => LinearKind::Direct,
@@ -438,6 +445,7 @@ pub fn resolve_newton(n: &mut NewtonSpec, d: NewtonOptions) -> Result<NewtonOpti
         max_iterations,
         linear,
         max_linear_iterations,
+        linear_tolerance,
         stress,
     })
 }

@@ -834,6 +834,9 @@ pub struct NewtonSpec {
     pub linear: Option<LinearKind>,
     /// CG iterations per direction (all but `direct`), ≥ 1. Default 200.
     pub max_linear_iterations: Option<u32>,
+    /// The largest relative residual of a direction's CG solve (all but `direct`), in (0, 1):
+    /// CG stops at min(this, √(relative Newton residual)). Default 0.01.
+    pub linear_tolerance: Option<f64>,
     /// The membrane's stress stiffness in the Newton model. Default `positive-part`.
     pub stress: Option<StressKind>,
 }

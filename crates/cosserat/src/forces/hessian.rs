@@ -70,8 +70,15 @@ pub enum StressStiffness {
 pub enum BendingBlocks {
     /// Every pair of a stencil (the pattern of [`Hessian::full_pattern`], four rings wide).
     Full,
-    /// Only the diagonal blocks (fits the membrane pattern [`Hessian::membrane_pattern`]).
-    Diagonal,
+    /// For the membrane pattern ([`Hessian::membrane_pattern`]): the bending blocks it holds
+    /// (the diagonal and the pairs of a common face); each pair (j, k) of a stencil outside it
+    /// is lumped onto the two diagonal blocks as |s_jk| a_3 a_3ᵀ (s_jk = w̃_j · Q w̃_k, the pair's
+    /// coefficient). The lumped matrix is ⪰ the bending model: what it adds, the sum of
+    /// [[|s|, −s], [−s, |s|]] ⊗ a_3 a_3ᵀ over the dropped pairs, is PSD. The fold barrier's
+    /// blocks enter only on the diagonal. On the 81×81 cotton curtain this preconditioner
+    /// needed 23 CG iterations per step where the diagonal bending blocks alone needed 41
+    /// (docs/performance.md).
+    Lumped,
 }
 
 /// The jet membrane's constants at one vertex: (1 − β) A_i Q_s, Q_s the stretching tensor on
@@ -86,8 +93,9 @@ pub struct Hessian {
     /// Per face the membrane law in Voigt form: [S_00, S_11, S_01] = C_v [ε_00, ε_11, 2ε_01]
     /// (N/m; the paper's law gives ζ[[3, 1, 0], [1, 3, 0], [0, 0, 1]]).
     voigt: Vec<[[Real; 3]; 3]>,
-    /// Per face: the 9×9 K̃_f (rows/columns 3c + k: corner c, component k).
-    face_blocks: Vec<[[Real; 9]; 9]>,
+    /// Per face: K̃_f in factored form at the last update ([`FaceModel`]; 24 numbers where
+    /// the 9×9 block has 81, which is what the matrix-free product reads per face).
+    face_models: Vec<FaceModel>,
     /// Per vertex: A_i ξ Q_i (N·m × m² per chart length⁴), rows/columns [00, 01, 11].
     bend: Vec<[[Real; 3]; 3]>,
     /// Per vertex: −Σ_j w^a_ij, the centre's second-derivative weights (a = 00, 01, 11).
@@ -99,6 +107,15 @@ pub struct Hessian {
     /// Per vertex: Γ^γ_a = a^γ · r_,a at the last update (a = 00, 01, 11), the rotation of a_3
     /// in the linearised curvature (zero where undefined).
     gamma: Vec<[[Real; 3]; 2]>,
+    /// The linearised curvature weights of every stencil at the last update, the centre first
+    /// ([`Self::curvature_weights`]): vertex i's are `bend_rows[bend_start[i]..bend_start[i + 1]]`.
+    bend_rows: Vec<(u32, [Real; 3])>,
+    bend_start: Vec<u32>,
+    /// [`BendingBlocks::Lumped`]: per stencil pair (x, y), y < x (vertex i's pairs from
+    /// `pair_start[i]`, at x(x − 1)/2 + y), its block slot in the membrane pattern or
+    /// `u32::MAX` where the pattern lacks it; made on first use, with the pattern's block
+    /// count it was made for.
+    pair_slots: std::sync::OnceLock<(usize, Vec<u32>)>,
     /// The membrane's geometric term (default [`StressStiffness::PositivePart`]).
     stress: StressStiffness,
     /// The fold barrier of the evaluator ([`super::fold`]; `None`: off), per vertex det A and
@@ -223,12 +240,20 @@ impl Hessian {
         Self {
             faces: faces.to_vec(),
             voigt,
-            face_blocks: vec![[[0.0; 9]; 9]; faces.len()],
+            face_models: vec![FaceModel::default(); faces.len()],
             bend,
             centre,
             normals: vec![Vec3::zeros(); n],
             centre1,
             gamma: vec![[[0.0; 3]; 2]; n],
+            bend_start: std::iter::once(0)
+                .chain((0..n).scan(0u32, |acc, i| {
+                    *acc += 1 + jet.stencil(i).0.len() as u32;
+                    Some(*acc)
+                }))
+                .collect(),
+            bend_rows: Vec::new(),
+            pair_slots: std::sync::OnceLock::new(),
             stress: StressStiffness::default(),
             fold: forces.active_fold(material),
             rest_det: (0..n)
@@ -288,13 +313,13 @@ impl Hessian {
     pub fn update(&mut self, jet: &JetOperator, positions: &[Point3]) {
         self.folds.clear();
         self.stretch_blocks.clear();
-        for ((f, block), cv) in self
+        for ((f, model), cv) in self
             .faces
             .iter()
-            .zip(&mut self.face_blocks)
+            .zip(&mut self.face_models)
             .zip(&self.voigt)
         {
-            *block = membrane_face_hessian(cv, f, positions, self.stress);
+            *model = FaceModel::new(cv, f, positions, self.stress);
         }
         for (i, n) in self.normals.iter_mut().enumerate() {
             let g = jet_at(jet, positions, i);
@@ -331,6 +356,18 @@ impl Hessian {
                 }
             }
         }
+        let mut rows = std::mem::take(&mut self.bend_rows);
+        rows.clear();
+        for i in 0..self.normals.len() {
+            rows.extend(self.curvature_weights(jet, i));
+        }
+        self.bend_rows = rows;
+    }
+
+    /// Vertex i's linearised curvature weights at the last update, the centre first (see
+    /// [`Self::curvature_weights`]).
+    fn bend_weights(&self, i: usize) -> &[(u32, [Real; 3])] {
+        &self.bend_rows[self.bend_start[i] as usize..self.bend_start[i + 1] as usize]
     }
 
     /// The linearised curvature weights of vertex i's stencil, the centre first:
@@ -361,28 +398,18 @@ impl Hessian {
 
     /// out += K̃ x (matrix-free: per face and per vertex stencil).
     pub fn apply_add(&self, jet: &JetOperator, x: &[Vec3], out: &mut [Vec3]) {
-        for (f, k) in self.faces.iter().zip(&self.face_blocks) {
-            let mut v = [0.0; 9];
-            for (c, corner) in f.corners.iter().enumerate() {
-                let p = x[*corner as usize];
-                v[3 * c] = p.x;
-                v[3 * c + 1] = p.y;
-                v[3 * c + 2] = p.z;
-            }
-            for (c, corner) in f.corners.iter().enumerate() {
-                let mut y = [0.0; 3];
-                for (r, yr) in y.iter_mut().enumerate() {
-                    let row = &k[3 * c + r];
-                    *yr = (0..9).map(|s| row[s] * v[s]).sum();
-                }
-                out[*corner as usize] += Vec3::new(y[0], y[1], y[2]);
+        for (f, k) in self.faces.iter().zip(&self.face_models) {
+            let v = f.corners.map(|c| x[c as usize]);
+            for (c, y) in k.apply(&v).into_iter().enumerate() {
+                out[f.corners[c] as usize] += y;
             }
         }
         for i in 0..self.normals.len() {
             let n = self.normals[i];
+            let rows = self.bend_weights(i);
             let mut u = [0.0; 3];
-            for (j, wj) in self.curvature_weights(jet, i) {
-                let s = n.dot(&x[j as usize]);
+            for (j, wj) in rows {
+                let s = n.dot(&x[*j as usize]);
                 for a in 0..3 {
                     u[a] += wj[a] * s;
                 }
@@ -390,8 +417,8 @@ impl Hessian {
             let q = &self.bend[i];
             let t: [Real; 3] =
                 std::array::from_fn(|a| q[a][0] * u[0] + q[a][1] * u[1] + q[a][2] * u[2]);
-            for (j, wj) in self.curvature_weights(jet, i) {
-                out[j as usize] += n * (wj[0] * t[0] + wj[1] * t[1] + wj[2] * t[2]);
+            for (j, wj) in rows {
+                out[*j as usize] += n * (wj[0] * t[0] + wj[1] * t[1] + wj[2] * t[2]);
             }
         }
         for (i, m) in self.folds.iter().chain(&self.stretch_blocks) {
@@ -428,8 +455,34 @@ impl Hessian {
             .chain(nb.iter().zip(w).map(|(j, r)| (j.0, r[0], r[1])))
     }
 
+    /// The membrane pattern's slot of every stencil pair (see `pair_slots`).
+    fn pair_slots(&self, pattern: &BlockPattern) -> Option<&[u32]> {
+        let (blocks, slots) = self.pair_slots.get_or_init(|| {
+            let mut slots = Vec::new();
+            for i in 0..self.normals.len() {
+                let rows = &self.bend_rows_layout(i);
+                for x in 0..rows.len() {
+                    for y in 0..x {
+                        slots.push(
+                            pattern
+                                .slot(rows[x], rows[y])
+                                .map_or(u32::MAX, |s| s as u32),
+                        );
+                    }
+                }
+            }
+            (pattern.n_blocks(), slots)
+        });
+        (*blocks == pattern.n_blocks()).then_some(slots.as_slice())
+    }
+
+    /// Vertex i's stencil vertices in the order of its curvature weights, the centre first.
+    fn bend_rows_layout(&self, i: usize) -> Vec<u32> {
+        self.bend_weights(i).iter().map(|(j, _)| *j).collect()
+    }
+
     /// Adds K̃ into `matrix` on `pattern` (which must hold the blocks: the membrane pattern for
-    /// [`BendingBlocks::Diagonal`], the full pattern for [`BendingBlocks::Full`]).
+    /// [`BendingBlocks::Lumped`], the full pattern for [`BendingBlocks::Full`]).
     pub fn assemble_add(
         &self,
         jet: &JetOperator,
@@ -437,7 +490,8 @@ impl Hessian {
         bending: BendingBlocks,
         matrix: &mut BlockMatrix,
     ) {
-        for (f, k) in self.faces.iter().zip(&self.face_blocks) {
+        for (f, model) in self.faces.iter().zip(&self.face_models) {
+            let k = model.dense();
             for c in 0..3 {
                 for d in 0..=c {
                     let m: [[Real; 3]; 3] =
@@ -446,30 +500,57 @@ impl Hessian {
                 }
             }
         }
+        let lumped = match bending {
+            BendingBlocks::Lumped => Some(self.pair_slots(pattern)),
+            BendingBlocks::Full => None,
+        };
+        let mut pair = 0;
+        let mut diagonal = Vec::new();
         for i in 0..self.normals.len() {
             let n = self.normals[i];
             let nn: [[Real; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|s| n[r] * n[s]));
+            let block = |s: Real| -> [[Real; 3]; 3] {
+                std::array::from_fn(|r| std::array::from_fn(|c| s * nn[r][c]))
+            };
             let q = &self.bend[i];
             // The linearised curvature weights of the stencil, the centre first.
-            let entries: Vec<(u32, [Real; 3])> = self.curvature_weights(jet, i).collect();
+            let entries = self.bend_weights(i);
             let qw: Vec<[Real; 3]> = entries
                 .iter()
                 .map(|(_, a)| {
                     std::array::from_fn(|r| q[r][0] * a[0] + q[r][1] * a[1] + q[r][2] * a[2])
                 })
                 .collect();
+            // The coefficient of each stencil vertex's diagonal block (its own plus lumped pairs).
+            diagonal.clear();
+            diagonal.resize(entries.len(), 0.0);
             for (x, (j, wj)) in entries.iter().enumerate() {
-                let range = match bending {
-                    BendingBlocks::Full => 0..=x,
-                    BendingBlocks::Diagonal => x..=x,
-                };
-                for y in range {
+                let dot = |y: usize| wj[0] * qw[y][0] + wj[1] * qw[y][1] + wj[2] * qw[y][2];
+                diagonal[x] += dot(x);
+                for y in 0..x {
                     let (k, _) = entries[y];
-                    let s = wj[0] * qw[y][0] + wj[1] * qw[y][1] + wj[2] * qw[y][2];
-                    let m: [[Real; 3]; 3] =
-                        std::array::from_fn(|r| std::array::from_fn(|c| s * nn[r][c]));
-                    matrix.add(pattern, *j, k, &m);
+                    let s = dot(y);
+                    match lumped {
+                        None => matrix.add(pattern, *j, k, &block(s)),
+                        Some(slots) => {
+                            let slot = match slots {
+                                Some(slots) => slots[pair + x * (x - 1) / 2 + y],
+                                None => pattern.slot(*j, k).map_or(u32::MAX, |s| s as u32),
+                            };
+                            if slot == u32::MAX {
+                                diagonal[x] += s.abs();
+                                diagonal[y] += s.abs();
+                            } else {
+                                // s a_3 a_3ᵀ is symmetric: either triangle's slot takes it as is.
+                                matrix.add_at(slot as usize, &block(s));
+                            }
+                        }
+                    }
                 }
+            }
+            pair += entries.len() * entries.len().saturating_sub(1) / 2;
+            for (x, (j, _)) in entries.iter().enumerate() {
+                matrix.add_at(pattern.diagonal_slot(*j as usize), &block(diagonal[x]));
             }
         }
         // The barrier's blocks as the bending's; the jet membrane's always whole (the
@@ -485,7 +566,7 @@ impl Hessian {
             for (x, (j, a0, a1)) in v.iter().enumerate() {
                 let range = match blocks {
                     BendingBlocks::Full => 0..=x,
-                    BendingBlocks::Diagonal => x..=x,
+                    BendingBlocks::Lumped => x..=x,
                 };
                 for (k, b0, b1) in &v[range] {
                     let (wa, wb) = ([*a0, *a1], [*b0, *b1]);
@@ -507,74 +588,124 @@ impl Hessian {
     }
 }
 
-/// K̃_f of one P1 membrane face (see the module docs): 9×9, index 3c + k for corner c and
-/// Cartesian component k, N/m, for the face law `cv` in Voigt form
-/// [S_00, S_11, S_01] = C_v [ε_00, ε_11, 2ε_01] (the paper's: ζ[[3, 1, 0], [1, 3, 0], [0, 0, 1]]),
-/// with the geometric term of `stress`.
-fn membrane_face_hessian(
-    cv: &[[Real; 3]; 3],
-    face: &MembraneFace,
-    positions: &[Point3],
-    stress: StressStiffness,
-) -> [[Real; 9]; 9] {
-    let d = &face.rest_inverse;
-    // G[c][α]: ∂f_α/∂x_c of the P1 map f_α = Σ_c G[c][α] x_c.
-    let g = [
-        [-(d[(0, 0)] + d[(1, 0)]), -(d[(0, 1)] + d[(1, 1)])],
-        [d[(0, 0)], d[(0, 1)]],
-        [d[(1, 0)], d[(1, 1)]],
-    ];
-    let x = face.corners.map(|c| positions[c as usize].coords);
-    let f0 = x[0] * g[0][0] + x[1] * g[1][0] + x[2] * g[2][0];
-    let f1 = x[0] * g[0][1] + x[1] * g[1][1] + x[2] * g[2][1];
-    let (e00, e11, e01) = (
-        0.5 * (f0.dot(&f0) - 1.0),
-        0.5 * (f1.dot(&f1) - 1.0),
-        0.5 * f0.dot(&f1),
-    );
-    let sv: [Real; 3] =
-        std::array::from_fn(|r| cv[r][0] * e00 + cv[r][1] * e11 + cv[r][2] * 2.0 * e01);
-    let s = Mat2::new(sv[0], sv[2], sv[2], sv[1]);
-    let st = match stress {
-        StressStiffness::PositivePart => positive_part(&s),
-        StressStiffness::Full => s,
-    };
-    let area = face.rest_area;
-    // B: 3 × 9, rows [δε_00, δε_11, 2δε_01].
-    let mut b = [[0.0; 9]; 3];
-    for c in 0..3 {
-        for k in 0..3 {
-            b[0][3 * c + k] = g[c][0] * f0[k];
-            b[1][3 * c + k] = g[c][1] * f1[k];
-            b[2][3 * c + k] = g[c][1] * f0[k] + g[c][0] * f1[k];
+/// K̃_f of one P1 membrane face (see the module docs) in factored form, N/m, for the face law
+/// `C_v` in Voigt form [S_00, S_11, S_01] = C_v [ε_00, ε_11, 2ε_01] (the paper's:
+/// ζ[[3, 1, 0], [1, 3, 0], [0, 0, 1]]): K̃_f = A_f Bᵀ C_v B + A_f (G S̃ Gᵀ) ⊗ I₃, with
+/// B = ∂[ε_00, ε_11, 2ε_01]/∂x (3 × 9) made of the deformation gradient's columns f_α and the
+/// corner gradients G, and S̃ the geometric term's stress. The product K̃_f v needs only these
+/// 24 numbers ([`Self::apply`]); [`Self::dense`] expands the 9×9 block for assembly.
+#[derive(Debug, Clone, Copy, Default)]
+struct FaceModel {
+    /// G[c][α] = ∂f_α/∂x_c of the P1 map f_α = Σ_c G[c][α] x_c (1/m of the chart).
+    g: [[Real; 2]; 3],
+    /// f_0, f_1 at the update (dimensionless).
+    f: [Vec3; 2],
+    /// A_f C_v (N/m × m²).
+    c: [[Real; 3]; 3],
+    /// A_f S̃ as [S̃_00, S̃_01, S̃_11] (N/m × m²).
+    s: [Real; 3],
+}
+
+impl FaceModel {
+    /// The model of `face` at `positions` with the geometric term of `stress`.
+    fn new(
+        cv: &[[Real; 3]; 3],
+        face: &MembraneFace,
+        positions: &[Point3],
+        stress: StressStiffness,
+    ) -> Self {
+        let d = &face.rest_inverse;
+        let g = [
+            [-(d[(0, 0)] + d[(1, 0)]), -(d[(0, 1)] + d[(1, 1)])],
+            [d[(0, 0)], d[(0, 1)]],
+            [d[(1, 0)], d[(1, 1)]],
+        ];
+        let x = face.corners.map(|c| positions[c as usize].coords);
+        let f0 = x[0] * g[0][0] + x[1] * g[1][0] + x[2] * g[2][0];
+        let f1 = x[0] * g[0][1] + x[1] * g[1][1] + x[2] * g[2][1];
+        let (e00, e11, e01) = (
+            0.5 * (f0.dot(&f0) - 1.0),
+            0.5 * (f1.dot(&f1) - 1.0),
+            0.5 * f0.dot(&f1),
+        );
+        let sv: [Real; 3] =
+            std::array::from_fn(|r| cv[r][0] * e00 + cv[r][1] * e11 + cv[r][2] * 2.0 * e01);
+        let sm = Mat2::new(sv[0], sv[2], sv[2], sv[1]);
+        let st = match stress {
+            StressStiffness::PositivePart => positive_part(&sm),
+            StressStiffness::Full => sm,
+        };
+        let area = face.rest_area;
+        Self {
+            g,
+            f: [f0, f1],
+            c: cv.map(|r| r.map(|x| area * x)),
+            s: [area * st[(0, 0)], area * st[(0, 1)], area * st[(1, 1)]],
         }
     }
-    let mut cb = [[0.0; 9]; 3];
-    for r in 0..3 {
-        for s in 0..9 {
-            cb[r][s] = cv[r][0] * b[0][s] + cv[r][1] * b[1][s] + cv[r][2] * b[2][s];
-        }
+
+    /// K̃_f v for the corner vectors `v` (m), per corner (N): δf_α = Σ_c G[c][α] v_c,
+    /// δε = [f_0·δf_0, f_1·δf_1, f_0·δf_1 + f_1·δf_0], σ = A_f C_v δε, then corner c gets
+    /// Σ_α G[c][α] q_α with q_0 = σ_0 f_0 + σ_2 f_1 + S̃_0β δf_β, q_1 = σ_1 f_1 + σ_2 f_0 +
+    /// S̃_1β δf_β (the same sums as the dense block's, in another order).
+    #[inline]
+    fn apply(&self, v: &[Vec3; 3]) -> [Vec3; 3] {
+        let g = &self.g;
+        let [f0, f1] = &self.f;
+        let d0 = v[0] * g[0][0] + v[1] * g[1][0] + v[2] * g[2][0];
+        let d1 = v[0] * g[0][1] + v[1] * g[1][1] + v[2] * g[2][1];
+        let e = [f0.dot(&d0), f1.dot(&d1), f0.dot(&d1) + f1.dot(&d0)];
+        let c = &self.c;
+        let sig: [Real; 3] =
+            std::array::from_fn(|r| c[r][0] * e[0] + c[r][1] * e[1] + c[r][2] * e[2]);
+        let [s00, s01, s11] = self.s;
+        let q0 = f0 * sig[0] + f1 * sig[2] + d0 * s00 + d1 * s01;
+        let q1 = f1 * sig[1] + f0 * sig[2] + d0 * s01 + d1 * s11;
+        std::array::from_fn(|k| q0 * g[k][0] + q1 * g[k][1])
     }
-    let mut h = [[0.0; 9]; 9];
-    for p in 0..9 {
-        for q in 0..9 {
-            h[p][q] = area * (b[0][p] * cb[0][q] + b[1][p] * cb[1][q] + b[2][p] * cb[2][q]);
+
+    /// The 9×9 block K̃_f (rows/columns 3c + k: corner c, Cartesian component k; N/m).
+    fn dense(&self) -> [[Real; 9]; 9] {
+        let g = &self.g;
+        let [f0, f1] = &self.f;
+        // B: 3 × 9, rows [δε_00, δε_11, 2δε_01].
+        let mut b = [[0.0; 9]; 3];
+        for c in 0..3 {
+            for k in 0..3 {
+                b[0][3 * c + k] = g[c][0] * f0[k];
+                b[1][3 * c + k] = g[c][1] * f1[k];
+                b[2][3 * c + k] = g[c][1] * f0[k] + g[c][0] * f1[k];
+            }
         }
-    }
-    for c in 0..3 {
-        for e in 0..3 {
-            let mut geo = 0.0;
-            for a in 0..2 {
-                for bb in 0..2 {
-                    geo += g[c][a] * st[(a, bb)] * g[e][bb];
+        let cv = &self.c;
+        let mut cb = [[0.0; 9]; 3];
+        for r in 0..3 {
+            for q in 0..9 {
+                cb[r][q] = cv[r][0] * b[0][q] + cv[r][1] * b[1][q] + cv[r][2] * b[2][q];
+            }
+        }
+        let mut h = [[0.0; 9]; 9];
+        for p in 0..9 {
+            for q in 0..9 {
+                h[p][q] = b[0][p] * cb[0][q] + b[1][p] * cb[1][q] + b[2][p] * cb[2][q];
+            }
+        }
+        let st = Mat2::new(self.s[0], self.s[1], self.s[1], self.s[2]);
+        for c in 0..3 {
+            for e in 0..3 {
+                let mut geo = 0.0;
+                for a in 0..2 {
+                    for bb in 0..2 {
+                        geo += g[c][a] * st[(a, bb)] * g[e][bb];
+                    }
+                }
+                for k in 0..3 {
+                    h[3 * c + k][3 * e + k] += geo;
                 }
             }
-            for k in 0..3 {
-                h[3 * c + k][3 * e + k] += area * geo;
-            }
         }
+        h
     }
-    h
 }
 
 /// The jet membrane's 6×6 Hessian of one vertex with respect to (a_0, a_1) (rows/columns
@@ -910,7 +1041,25 @@ mod tests {
             [zeta, 3.0 * zeta, 0.0],
             [0.0, 0.0, zeta],
         ];
-        let h = membrane_face_hessian(&cv, &face, &pos, stress);
+        let model = FaceModel::new(&cv, &face, &pos, stress);
+        let h = model.dense();
+        // The matrix-free product (what CG applies) is the dense block's, to round-off.
+        for seed in 0..4 {
+            let v: [Vec3; 3] = std::array::from_fn(|c| {
+                let t = Real::from(seed * 3 + c as i32 + 1);
+                Vec3::new(t.sin(), (1.7 * t).cos(), 0.3 * t - 1.0)
+            });
+            let y = model.apply(&v);
+            for p in 0..9 {
+                let dense: Real = (0..9).map(|q| h[p][q] * v[q / 3][q % 3]).sum();
+                let scale: Real = (0..9).map(|q| (h[p][q] * v[q / 3][q % 3]).abs()).sum();
+                assert!(
+                    (y[p / 3][p % 3] - dense).abs() <= 1e-14 * scale.max(1.0),
+                    "row {p}: {} vs {dense}",
+                    y[p / 3][p % 3]
+                );
+            }
+        }
         let mut worst: Real = 0.0;
         let force = |p: &[Point3]| -> [Real; 9] {
             let (g1, g2, _) = super::super::variational::membrane_face_forces::<P4>(zeta, &face, p);

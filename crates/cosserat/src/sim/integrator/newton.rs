@@ -17,7 +17,7 @@
 use crate::forces::hessian::{BendingBlocks, Hessian, StressStiffness};
 use crate::forces::InternalEnergy;
 use crate::geometry::stencil::JetOperator;
-use crate::linalg::{pcg, BlockMatrix, BlockPattern, Cholesky, FactorError};
+use crate::linalg::{pcg, BlockMatrix, BlockPattern, Cholesky, FactorError, Precision};
 use crate::math::{Mat3, Point3, Real, Vec3};
 
 use super::super::Simulation;
@@ -45,7 +45,8 @@ pub enum LinearSolver {
     /// more than [`REFACTOR_ITERATIONS`] CG iterations or dt changes).
     LaggedDirect,
     /// Conjugate gradients on diag(s) + K̃ (matrix-free), preconditioned by the sparse
-    /// Cholesky of diag(s) + membrane + the bending diagonal (a one-ring pattern), made at an
+    /// Cholesky of diag(s) + membrane + the bending lumped onto the membrane's one-ring pattern
+    /// ([`BendingBlocks::Lumped`]), made at an
     /// earlier iterate and refactored as for [`Self::LaggedDirect`].
     MembraneCholesky,
     /// Conjugate gradients on diag(s) + K̃, preconditioned by its 3×3 diagonal blocks.
@@ -80,6 +81,13 @@ pub struct NewtonOptions {
     pub linear: LinearSolver,
     /// CG: iterations per direction before using the last iterate.
     pub max_linear_iterations: u32,
+    /// CG: the largest relative residual η_max of a direction's solve (default 0.01). CG stops
+    /// at ‖b − Ad‖ ≤ η ‖b‖ with η = min(η_max, √r), r the relative Newton residual (an
+    /// Eisenstat–Walker-like forcing term: superlinear convergence near the solution). Ignored
+    /// by the `direct` solver. The Euclidean residual is dominated by the membrane's stiff
+    /// in-plane components, so a loose η leaves the soft (bending, out-of-plane) part of the
+    /// direction less resolved and can cost Newton iterations (docs/performance.md).
+    pub linear_tolerance: Real,
     /// The membrane's geometric term in the model K̃ (default
     /// [`StressStiffness::PositivePart`]; [`StressStiffness::Full`] for buckled and wrinkled
     /// static states, with the `direct` solver).
@@ -99,6 +107,7 @@ impl Default for NewtonOptions {
             max_iterations: 50,
             linear: LinearSolver::LaggedDirect,
             max_linear_iterations: 200,
+            linear_tolerance: 0.01,
             stress: StressStiffness::PositivePart,
         }
     }
@@ -107,7 +116,11 @@ impl Default for NewtonOptions {
 impl NewtonOptions {
     /// The implicit step's defaults (docs/method.md §5.1): relative residual 1e-4 (the
     /// solver's error then stays below 1 % of backward Euler's own at dt = 1/60 s), step
-    /// 1e-7 ℓ, 50 iterations, `membrane-cholesky` PCG with at most 200 CG iterations.
+    /// 1e-7 ℓ, 50 iterations, `membrane-cholesky` PCG with at most 200 CG iterations to a
+    /// relative residual of at most 0.01 (on the 81×81 cotton curtain of `cosserat bench
+    /// --integrator implicit`, 1e-4 took 3.1 Newton and 23 CG iterations per step against 4.3
+    /// and 35, in about the same time, but the `hole` scene's Newton solve then stalls at its
+    /// eighth step: docs/performance.md).
     #[must_use]
     pub fn implicit() -> Self {
         Self {
@@ -580,9 +593,9 @@ impl Simulation {
         // s_i: the isotropic diagonal (the signature of a factor: a change of dt refactors).
         let diag = |i: usize| p.inertia[i] + p.damping[i];
         let neg: Vec<Vec3> = state.gradient.iter().map(|g| -g).collect();
-        // Inexact Newton: the CG tolerance η = min(0.01, √r) for the relative residual r
+        // Inexact Newton: the CG tolerance η = min(η_max, √r) for the relative residual r
         // (Eisenstat–Walker-like; superlinear convergence near the solution).
-        let forcing = relative.sqrt().clamp(1e-10, 0.01);
+        let forcing = relative.sqrt().min(options.linear_tolerance).max(1e-10);
         let kind = options.linear;
         if options.stress == StressStiffness::Full && kind != LinearSolver::Direct {
             return Err("the full stress model (an indefinite K̃) needs the direct linear solver");
@@ -600,7 +613,8 @@ impl Simulation {
                 state.hessian.membrane_pattern(jet)
             };
             let m = BlockMatrix::zeros(&pattern);
-            let c = Cholesky::analyse(&pattern).map_err(|_| "the sparse analysis failed")?;
+            let c = Cholesky::analyse_with(&pattern, factor_precision(full))
+                .map_err(|_| "the sparse analysis failed")?;
             *slot = Some((pattern, m, c));
         }
         let (pattern, m, chol) = slot.as_mut().expect("made above");
@@ -633,7 +647,7 @@ impl Simulation {
             let bending = if full {
                 BendingBlocks::Full
             } else {
-                BendingBlocks::Diagonal
+                BendingBlocks::Lumped
             };
             state.hessian.assemble_add(jet, pattern, bending, m);
             if let Some(c) = self.contact.as_deref() {
@@ -765,7 +779,7 @@ impl Simulation {
                 state.hessian.membrane_pattern(&jet)
             };
             let mut m = BlockMatrix::zeros(&pattern);
-            let Ok(mut chol) = Cholesky::analyse(&pattern) else {
+            let Ok(mut chol) = Cholesky::analyse_with(&pattern, factor_precision(full)) else {
                 // The stopped run's analysis of the same pattern succeeded; if this one does
                 // not, the factor is remade at the next direction (as after a clone).
                 continue;
@@ -775,7 +789,7 @@ impl Simulation {
             let bending = if full {
                 BendingBlocks::Full
             } else {
-                BendingBlocks::Diagonal
+                BendingBlocks::Lumped
             };
             state.hessian.assemble_add(&jet, &pattern, bending, &mut m);
             let diag = |i: usize| source.diagonal[i];
@@ -796,6 +810,18 @@ impl Simulation {
         state.refresh = record.refresh;
         state.factored_for = record.factored_for;
         state.refactorizations = record.refactorizations;
+    }
+}
+
+/// The arithmetic of a factorization: the whole model's (`full`) in f64, since it is the
+/// `direct` solver's exact solve (`lagged-direct` shares the slot); the membrane model's, which
+/// only preconditions conjugate gradients, in f32 (on the 81×81 cotton curtain its triangular
+/// solves took 1.5 ms against 2.0 ms in f64, with CG iteration counts within 1.5 %).
+fn factor_precision(full: bool) -> Precision {
+    if full {
+        Precision::Double
+    } else {
+        Precision::Single
     }
 }
 
