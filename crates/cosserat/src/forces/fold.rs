@@ -156,13 +156,15 @@ impl ActiveBarrier {
             self.stiffness * area * ddg / (rest_det * rest_det),
             self.stiffness * area * dg / rest_det,
         );
-        let mut h = Matrix6::zeros();
-        for (x, gx) in grad.iter().enumerate() {
-            for (y, gy) in grad.iter().enumerate() {
-                let b = gx * gy.transpose() * c1 + second[x][y] * c2;
-                h.fixed_view_mut::<3, 3>(3 * x, 3 * y).copy_from(&b);
-            }
-        }
+        // Entry by entry: the same sums written as four 3×3 block copies through nalgebra's
+        // `fixed_view_mut` gave a wrong (4, 3) entry in release builds only (opt-level 3;
+        // right at opt-level 2, and right again with a print of the matrix added), which the
+        // finite-difference test below caught once CI ran the unit tests in release too.
+        let mut h = Matrix6::from_fn(|r, c| {
+            let (x, y) = (r / 3, c / 3);
+            let (i, j) = (r % 3, c % 3);
+            grad[x][i] * grad[y][j] * c1 + second[x][y][(i, j)] * c2
+        });
         if project {
             let e = nalgebra::SymmetricEigen::new(h);
             let d = e.eigenvalues.map(|l| l.max(0.0));

@@ -787,6 +787,42 @@ mod tests {
     /// through the stencil: vᵀ(K̃_on − K̃_off)v = Σ_i u_iᵀ M_i u_i with u_i = (δa_0, δa_1)(i) of
     /// v (central differences of the jet's tangents) and M_i the positive part of the barrier's
     /// Hessian there; the matrix-free product and the assembled blocks (full pattern) agree.
+    /// The preconditioner's lumped bending on the membrane pattern bounds the whole model from
+    /// above: vᵀ(P − K̃)v ≥ 0 for every v (P the lumped assembly, K̃ the full one), and the
+    /// lumping is not empty (P ≠ K̃ on a bent sheet).
+    #[test]
+    fn the_lumped_bending_bounds_the_model_from_above() {
+        let s = folded(100f64.to_radians());
+        let x = s.x.clone();
+        let n = x.len();
+        let jet = s.reference.estimator.jet.clone().unwrap();
+        let mut forces = s.forces.clone();
+        forces.set_fold_barrier(None);
+        let mut k = Hessian::new(&s.reference, &s.material, &forces);
+        k.update(&jet, &x);
+        let full = k.full_pattern(&jet);
+        let mut kf = crate::linalg::BlockMatrix::zeros(&full);
+        k.assemble_add(&jet, &full, BendingBlocks::Full, &mut kf);
+        let membrane = k.membrane_pattern(&jet);
+        assert!(membrane.n_blocks() < full.n_blocks());
+        let mut p = crate::linalg::BlockMatrix::zeros(&membrane);
+        k.assemble_add(&jet, &membrane, BendingBlocks::Lumped, &mut p);
+        let mut largest: Real = 0.0;
+        for seed in 0..8 {
+            let v = direction(n, seed);
+            let quad = |m: &crate::linalg::BlockMatrix, pattern| -> Real {
+                let mut mv = vec![Vec3::zeros(); n];
+                m.apply(pattern, &v, &mut mv);
+                mv.iter().zip(&v).map(|(a, b)| a.dot(b)).sum()
+            };
+            let (qp, qk) = (quad(&p, &membrane), quad(&kf, &full));
+            assert!(qk > 0.0);
+            assert!(qp - qk >= -1e-12 * qk, "seed {seed}: {qp} < {qk}");
+            largest = largest.max((qp - qk) / qk);
+        }
+        assert!(largest > 1e-3, "the lumping added nothing: {largest}");
+    }
+
     #[test]
     fn the_newton_model_carries_the_barriers_projected_hessian() {
         let s = folded(150f64.to_radians());
