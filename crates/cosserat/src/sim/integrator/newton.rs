@@ -3,7 +3,9 @@
 //! m_i/h² + c_i/h, the incremental potential of backward Euler or BDF2) and the static solve
 //! (s_i = 0). The Hessian model is the PSD K̃ of [`crate::forces::hessian`] plus diag(s_i);
 //! the direction solves (diag(s) + K̃) d = −∇G by the chosen [`LinearSolver`]; a backtracking
-//! line search on G (Armijo, c = 10⁻⁴, halving, at most [`MAX_HALVINGS`] times) accepts it.
+//! line search on G (Armijo, c = 10⁻⁴, halving, at most [`MAX_HALVINGS`] times) accepts it, and
+//! a full step along which G proved nearly linear (the model stiffer than G) is doubled while G
+//! decreases, at most [`MAX_EXPANSIONS`] times.
 //!
 //! **Convergence test** (stated in [`NewtonOptions`]): converged when the relative residual
 //! ‖∇G‖ / f_ref ≤ `tolerance`, or when the last accepted update moved no vertex by more than
@@ -24,6 +26,9 @@ use super::super::Simulation;
 
 /// Backtracking halvings of the line search before it gives up.
 pub const MAX_HALVINGS: u32 = 12;
+
+/// Doublings of a full Newton step that met a nearly linear potential (see `newton_iterate`).
+pub const MAX_EXPANSIONS: u32 = 4;
 
 /// Inverse iterations of [`negative_curvature`] per indefinite model.
 const NEGATIVE_CURVATURE_ITERATIONS: usize = 6;
@@ -490,6 +495,7 @@ impl Simulation {
                 ));
             }
             let mut accepted = false;
+            let (g_start, alpha_start) = (g_val, alpha);
             // A stationary point (relative residual within the tolerance) whose negative
             // curvature releases no energy beyond round-off (10× the Armijo slack) along the
             // curvilinear path is a minimum as far as this arithmetic can tell: the start is
@@ -543,6 +549,66 @@ impl Simulation {
                     break;
                 }
                 alpha *= 0.5;
+            }
+            // Expansion: a full straight step that released at least 3/4 of the linear
+            // prediction −∇G·d (an exact quadratic model releases 1/2) met a potential nearly
+            // linear along d, where the model K̃ is stiffer than G (the positive part of a
+            // compressive stress: a sheet buckling within the step). The step is then doubled
+            // while G keeps decreasing (Armijo from the start), at most MAX_EXPANSIONS times;
+            // the first doubling that does not decrease G is undone.
+            if accepted
+                && curve.is_none()
+                && self.contact.is_none()
+                && alpha == 1.0
+                && alpha_start == 1.0
+                && g_start - g_val >= 0.75 * (-slope)
+            {
+                let fold = self.internal.active_fold(&self.material);
+                let mut a = 1.0;
+                for _ in 0..MAX_EXPANSIONS {
+                    let trial = 2.0 * a;
+                    if let Some(fb) = &fold {
+                        let rest = &self.reference.rest.vertices;
+                        let scaled: Vec<Vec3> = state.direction.iter().map(|d| d * trial).collect();
+                        let cap = crate::forces::fold::max_step(
+                            jet,
+                            fb,
+                            |i| rest[i].metric.det,
+                            &state.start,
+                            &scaled,
+                        );
+                        if cap < 1.0 {
+                            break;
+                        }
+                    }
+                    for i in 0..self.state.positions.len() {
+                        self.state.positions[i] = state.start[i] + state.direction[i] * trial;
+                    }
+                    let energy = self.evaluate_internal();
+                    let internal = energy.total();
+                    report.evaluations += 1;
+                    let g_new = self.potential_at(p, fixed, internal, &mut state.work);
+                    let n_new = norm(&state.work, fixed);
+                    if g_new.is_finite()
+                        && n_new.is_finite()
+                        && g_new < g_val
+                        && g_new <= g_start + 1e-4 * trial * slope
+                    {
+                        g_val = g_new;
+                        g_norm = n_new;
+                        state.last_energy = energy;
+                        std::mem::swap(&mut state.gradient, &mut state.work);
+                        a = trial;
+                        continue;
+                    }
+                    // Back to the last accepted point (its forces in the buffers again).
+                    for i in 0..self.state.positions.len() {
+                        self.state.positions[i] = state.start[i] + state.direction[i] * a;
+                    }
+                    self.evaluate_internal();
+                    report.evaluations += 1;
+                    break;
+                }
             }
             // The full Newton step's size (not the line search's fraction of it: a short step
             // after a hard line search says nothing about convergence).
