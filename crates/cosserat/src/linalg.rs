@@ -385,17 +385,13 @@ impl Cholesky {
                 let narrow = *v as f32;
                 *s = narrow;
             }
-            let mat = SparseColMatRef::new(pattern.symbolic(), &self.values32);
-            let result = self.symbolic.factorize_numeric_llt(
+            if numeric_llt(
+                &self.symbolic,
+                pattern,
+                &self.values32,
                 &mut self.factor32,
-                mat,
-                Side::Lower,
-                Default::default(),
-                Par::Seq,
-                MemStack::new(&mut self.stack),
-                Default::default(),
-            );
-            if result.is_ok() {
+                &mut self.stack,
+            ) {
                 self.factored = Some(Precision::Single);
                 return Ok(());
             }
@@ -403,24 +399,17 @@ impl Cholesky {
                 self.factor = vec![0.0; self.symbolic.len_val()];
             }
         }
-        let mat = SparseColMatRef::new(pattern.symbolic(), &self.values);
-        let result = self.symbolic.factorize_numeric_llt(
+        if numeric_llt(
+            &self.symbolic,
+            pattern,
+            &self.values,
             &mut self.factor,
-            mat,
-            Side::Lower,
-            Default::default(),
-            Par::Seq,
-            MemStack::new(&mut self.stack),
-            Default::default(),
-        );
-        match result {
-            Ok(_) => {
-                self.factored = Some(Precision::Double);
-                Ok(())
-            }
-            // The workspace was sized by the analysis: the only failure left is a non-positive
-            // pivot.
-            Err(_) => Err(FactorError::NotPositiveDefinite),
+            &mut self.stack,
+        ) {
+            self.factored = Some(Precision::Double);
+            Ok(())
+        } else {
+            Err(FactorError::NotPositiveDefinite)
         }
     }
 
@@ -448,18 +437,17 @@ impl Cholesky {
     /// Without a factor.
     pub fn solve_in_place(&mut self, x: &mut [Vec3]) {
         let precision = self.factored.expect("factored");
-        let n = 3 * x.len();
         if precision == Precision::Single {
             self.scratch32.clear();
             // Narrowing on purpose: the f32 factor only preconditions.
             #[allow(clippy::cast_possible_truncation)]
             self.scratch32
                 .extend(x.iter().flat_map(|v| [v.x as f32, v.y as f32, v.z as f32]));
-            LltRef::new(&self.symbolic, &self.factor32).solve_in_place_with_conj(
-                Conj::No,
-                MatMut::from_column_major_slice_mut(&mut self.scratch32, n, 1),
-                Par::Seq,
-                MemStack::new(&mut self.stack),
+            llt_solve(
+                &self.symbolic,
+                &self.factor32,
+                &mut self.scratch32,
+                &mut self.stack,
             );
             for (v, c) in x.iter_mut().zip(self.scratch32.chunks_exact(3)) {
                 *v = Vec3::new(c[0].into(), c[1].into(), c[2].into());
@@ -468,16 +456,55 @@ impl Cholesky {
         }
         self.scratch.clear();
         self.scratch.extend(x.iter().flat_map(|v| [v.x, v.y, v.z]));
-        LltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(&mut self.scratch, n, 1),
-            Par::Seq,
-            MemStack::new(&mut self.stack),
+        llt_solve(
+            &self.symbolic,
+            &self.factor,
+            &mut self.scratch,
+            &mut self.stack,
         );
         for (v, c) in x.iter_mut().zip(self.scratch.chunks_exact(3)) {
             *v = Vec3::new(c[0], c[1], c[2]);
         }
     }
+}
+
+/// faer's numeric LLᵀ of the matrix with `values` (in `pattern`'s scalar CSC order) into
+/// `factor`, in T's arithmetic; false on a non-positive pivot (the workspace was sized by the
+/// analysis, so that is the only failure left).
+fn numeric_llt<T: faer::traits::ComplexField>(
+    symbolic: &SymbolicCholesky<usize>,
+    pattern: &BlockPattern,
+    values: &[T],
+    factor: &mut [T],
+    stack: &mut MemBuffer,
+) -> bool {
+    symbolic
+        .factorize_numeric_llt(
+            factor,
+            SparseColMatRef::new(pattern.symbolic(), values),
+            Side::Lower,
+            Default::default(),
+            Par::Seq,
+            MemStack::new(stack),
+            Default::default(),
+        )
+        .is_ok()
+}
+
+/// rhs ← (L Lᵀ)⁻¹ rhs with faer's factor `factor`, in T's arithmetic.
+fn llt_solve<T: faer::traits::ComplexField>(
+    symbolic: &SymbolicCholesky<usize>,
+    factor: &[T],
+    rhs: &mut [T],
+    stack: &mut MemBuffer,
+) {
+    let n = rhs.len();
+    LltRef::new(symbolic, factor).solve_in_place_with_conj(
+        Conj::No,
+        MatMut::from_column_major_slice_mut(rhs, n, 1),
+        Par::Seq,
+        MemStack::new(stack),
+    );
 }
 
 /// What [`pcg`] did.
@@ -566,10 +593,17 @@ pub fn pcg(
 mod tests {
     use super::*;
 
-    /// A 1-D chain of vertices with tridiagonal blocks: the Cholesky solve and CG reproduce a
-    /// known solution; elimination fixes the pinned ones.
-    #[test]
-    fn cholesky_and_cg_solve_a_block_chain() {
+    /// The largest |x_i − exact_i|.
+    fn max_error(x: &[Vec3], exact: &[Vec3]) -> Real {
+        x.iter()
+            .zip(exact)
+            .map(|(a, e)| (a - e).norm())
+            .fold(0.0, Real::max)
+    }
+
+    /// A 1-D chain of 40 vertices with tridiagonal 3×3 blocks (symmetric positive definite),
+    /// a known solution and its right-hand side.
+    fn chain() -> (usize, BlockPattern, BlockMatrix, Vec<Vec3>, Vec<Vec3>) {
         let n = 40;
         let pattern = BlockPattern::new(n, (1..n as u32).map(|v| (v, v - 1)));
         let mut m = BlockMatrix::zeros(&pattern);
@@ -586,15 +620,19 @@ mod tests {
             .collect();
         let mut b = vec![Vec3::zeros(); n];
         m.apply(&pattern, &exact, &mut b);
+        (n, pattern, m, exact, b)
+    }
+
+    /// A 1-D chain of vertices with tridiagonal blocks: the Cholesky solve and CG reproduce a
+    /// known solution; elimination fixes the pinned ones.
+    #[test]
+    fn cholesky_and_cg_solve_a_block_chain() {
+        let (n, pattern, mut m, exact, b) = chain();
         let mut chol = Cholesky::analyse(&pattern).unwrap();
         chol.factor(&pattern, &m).unwrap();
         let mut x = b.clone();
         chol.solve_in_place(&mut x);
-        let err = x
-            .iter()
-            .zip(&exact)
-            .map(|(a, e)| (a - e).norm())
-            .fold(0.0, Real::max);
+        let err = max_error(&x, &exact);
         assert!(err < 1e-12, "direct error {err}");
         let inv = m.inverse_diagonal(&pattern);
         let mut y = vec![Vec3::zeros(); n];
@@ -611,11 +649,7 @@ mod tests {
             },
         );
         assert!(rep.converged, "{rep:?}");
-        let err = y
-            .iter()
-            .zip(&exact)
-            .map(|(a, e)| (a - e).norm())
-            .fold(0.0, Real::max);
+        let err = max_error(&y, &exact);
         assert!(err < 1e-10, "cg error {err}");
         // An indefinite matrix is refused by the factorization.
         let mut bad = m.clone();
@@ -633,36 +667,18 @@ mod tests {
     }
 
     /// The f32 factor: its solve is within f32 round-off of the exact solution; as CG's
-    /// preconditioner it reaches 1e-12 like the f64 one, in at most one more iteration; a
+    /// preconditioner it reaches 1e-12 like the f64 one, in at most 4 iterations (the f64
+    /// factor: 1); a
     /// matrix positive definite in f64 whose f32 rounding is singular is factored in f64.
     #[test]
     fn a_single_precision_factor_preconditions_and_falls_back_to_double() {
-        let n = 40;
-        let pattern = BlockPattern::new(n, (1..n as u32).map(|v| (v, v - 1)));
-        let mut m = BlockMatrix::zeros(&pattern);
-        for v in 0..n as u32 {
-            let d = [[4.0, 0.5, 0.0], [0.5, 3.0, 0.2], [0.0, 0.2, 2.5]];
-            m.add(&pattern, v, v, &d);
-            if v > 0 {
-                let o = [[-1.0, 0.1, 0.0], [0.0, -1.0, 0.0], [0.05, 0.0, -0.8]];
-                m.add(&pattern, v, v - 1, &o);
-            }
-        }
-        let exact: Vec<Vec3> = (0..n)
-            .map(|k| Vec3::new((k as Real).sin(), 1.0, 0.1 * k as Real))
-            .collect();
-        let mut b = vec![Vec3::zeros(); n];
-        m.apply(&pattern, &exact, &mut b);
+        let (n, pattern, m, exact, b) = chain();
         let mut single = Cholesky::analyse_with(&pattern, Precision::Single).unwrap();
         single.factor(&pattern, &m).unwrap();
         assert_eq!(single.factored_precision(), Some(Precision::Single));
         let mut x = b.clone();
         single.solve_in_place(&mut x);
-        let err = x
-            .iter()
-            .zip(&exact)
-            .map(|(a, e)| (a - e).norm())
-            .fold(0.0, Real::max);
+        let err = max_error(&x, &exact);
         // f32 round-off (2⁻²⁴ ≈ 6e-8) times the solution's size (≈ 4) and a small growth.
         assert!(err < 1e-5 && err > 1e-12, "f32 solve error {err}");
         let mut double = Cholesky::analyse(&pattern).unwrap();
@@ -682,11 +698,7 @@ mod tests {
                 },
             );
             assert!(rep.converged, "{rep:?}");
-            let err = y
-                .iter()
-                .zip(&exact)
-                .map(|(a, e)| (a - e).norm())
-                .fold(0.0, Real::max);
+            let err = max_error(&y, &exact);
             assert!(err < 1e-10, "pcg error {err} ({k})");
             iterations[k] = rep.iterations;
         }
