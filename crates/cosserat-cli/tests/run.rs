@@ -1330,6 +1330,37 @@ fn implicit_bench_quick_has_rows_and_iterations() {
         .map(|r| r["threads"].as_u64().unwrap())
         .collect();
     assert_eq!(threads, [1, 1, 2, 2]);
+    assert!(rows
+        .iter()
+        .all(|r| r["measured_wall_per_simulated_second"].is_null()));
+    // --whole-second: the implicit row times all 60 steps of one simulated second; their sum
+    // is at least 30 × their median (half of them are at least the median).
+    let o = cosserat(
+        tmp.path(),
+        &[
+            "bench",
+            "--integrator",
+            "implicit",
+            "--quick",
+            "--json",
+            "--threads",
+            "1",
+            "--whole-second",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = v["implicit"].as_array().unwrap();
+    assert_eq!(rows.len(), 2, "{v}");
+    let r = &rows[1];
+    assert_eq!(r["integrator"], "implicit");
+    assert_eq!(r["steps"], 60, "{r}");
+    let measured = num(r, "measured_wall_per_simulated_second");
+    assert!(
+        measured.is_finite() && measured >= 30.0 * num(r, "ms_per_step") * 1e-3,
+        "{r}"
+    );
+    assert!(rows[0]["measured_wall_per_simulated_second"].is_null());
 }
 
 /// A run with colliders, self-contact and `[drape]` audits every step into `contact.csv` and

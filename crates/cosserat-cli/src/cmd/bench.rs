@@ -55,6 +55,12 @@ pub struct BenchArgs {
     /// unless --steps).
     #[arg(long)]
     pub quick: bool,
+    /// Implicit bench: time every step of one simulated second from rest (1/dt steps, the
+    /// first one's sparse analysis included) instead of extrapolating from the median of
+    /// `--steps`; the wall time is then measured, and `--steps` is ignored for the implicit
+    /// rows (the explicit rows stay extrapolated: their steps cost the same).
+    #[arg(long)]
+    pub whole_second: bool,
     /// Segments per side of the irregular mesh (0: skip it).
     #[arg(long, default_value_t = 80)]
     pub irregular: usize,

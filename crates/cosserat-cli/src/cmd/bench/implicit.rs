@@ -10,7 +10,8 @@
 //! accepts), and the implicit one at each `--rates` dt = 1/rate s. Each case runs untimed
 //! warm-up steps (one for the implicit integrator: it makes the sparse analysis), then
 //! `--steps` timed steps; wall seconds per simulated second are **extrapolated** from the
-//! median step time: median × (1 / dt). The figure of merit is the ratio explicit / implicit.
+//! median step time: median × (1 / dt). With `--whole-second` the implicit rows instead time
+//! every step of one simulated second from rest, and report their sum as well. The figure of merit is the ratio explicit / implicit.
 
 use std::time::Instant;
 
@@ -70,6 +71,9 @@ pub struct ImplicitCase {
     pub ms_per_step: f64,
     /// Wall seconds per simulated second, extrapolated: median step time / dt.
     pub wall_per_simulated_second: f64,
+    /// With `--whole-second` (implicit rows): the wall seconds of all the steps of one
+    /// simulated second from rest, measured (the sum of their times).
+    pub measured_wall_per_simulated_second: Option<f64>,
     /// Mean Newton iterations per timed step (0 for explicit).
     pub newton_per_step: f64,
     /// Mean linear iterations per timed step (0 for explicit).
@@ -186,6 +190,7 @@ fn case(
         steps: samples.len(),
         ms_per_step: ms,
         wall_per_simulated_second: ms * 1e-3 / sim.dt(),
+        measured_wall_per_simulated_second: None,
         newton_per_step: mean(&|s| f64::from(s.1)),
         linear_per_step: mean(&|s| f64::from(s.2)),
         evaluations_per_step: mean(&|s| f64::from(s.3)),
@@ -249,9 +254,20 @@ pub fn run_implicit(
                         TimeStep::Fixed(1.0 / rate as Real),
                     )
                     .with_context(|| format!("implicit curtain {fabric} {n}"))?;
-                    let samples = time_steps(&mut sim, t, 1, steps)
+                    // One simulated second from rest, every step timed; or a warm-up step
+                    // (the sparse analysis) and `steps` timed ones.
+                    let (warmup, timed) = if args.whole_second {
+                        (0, (1.0 / sim.dt()).round().max(1.0) as usize)
+                    } else {
+                        (1, steps)
+                    };
+                    let samples = time_steps(&mut sim, t, warmup, timed)
                         .with_context(|| format!("implicit {fabric} {n}x{n} dt = 1/{rate}"))?;
                     let mut c = case(fabric, n, &sim, t, &samples, "implicit", None);
+                    if args.whole_second {
+                        c.measured_wall_per_simulated_second =
+                            Some(samples.iter().map(|s| s.0).sum());
+                    }
                     c.speedup_vs_explicit = Some(explicit_wall / c.wall_per_simulated_second);
                     out.push(c);
                 }
@@ -266,10 +282,11 @@ pub fn print_implicit(cases: &[ImplicitCase]) {
     println!("cosserat bench --integrator implicit: hanging curtain (1 m square, vertical, top edge pinned, gravity, 3 m/s draught),");
     println!("from rest. explicit: symplectic Euler at 0.9 x its critical dt estimate (rounded down); implicit: backward");
     println!("Euler, Newton with the implicit defaults (membrane-cholesky). ms/step = median of the timed steps; wall s per simulated s is");
-    println!("EXTRAPOLATED from it (median / dt), not measured over a whole simulated second. x = explicit / implicit");
-    println!("wall per simulated second (> 1: implicit faster). Fabrics: the presets of `cosserat materials`.\n");
+    println!("EXTRAPOLATED from it (median / dt); measured s/s (--whole-second) is the sum over every step of one simulated");
+    println!("second from rest. x = explicit / implicit wall per simulated second, extrapolated (> 1: implicit faster).");
+    println!("Fabrics: the presets of `cosserat materials`.\n");
     println!(
-        "{:<7} {:>4} {:>6} {:>3} {:<8} {:>10} {:>5} {:>10} {:>10} {:>7} {:>7} {:>6} {:>9} {:>7}",
+        "{:<7} {:>4} {:>6} {:>3} {:<8} {:>10} {:>5} {:>10} {:>10} {:>10} {:>7} {:>7} {:>6} {:>9} {:>7}",
         "fabric",
         "n",
         "verts",
@@ -279,6 +296,7 @@ pub fn print_implicit(cases: &[ImplicitCase]) {
         "steps",
         "ms/step",
         "wall s/s",
+        "measured",
         "Newton",
         "linear",
         "evals",
@@ -289,8 +307,11 @@ pub fn print_implicit(cases: &[ImplicitCase]) {
         let x = c
             .speedup_vs_explicit
             .map_or_else(|| "-".to_string(), |x| format!("{x:.2}"));
+        let measured = c
+            .measured_wall_per_simulated_second
+            .map_or_else(|| "-".to_string(), |x| format!("{x:.3}"));
         println!(
-            "{:<7} {:>4} {:>6} {:>3} {:<8} {:>10.3e} {:>5} {:>10.3} {:>10.3} {:>7.2} {:>7.2} {:>6.1} {:>9.2e} {:>7}",
+            "{:<7} {:>4} {:>6} {:>3} {:<8} {:>10.3e} {:>5} {:>10.3} {:>10.3} {:>10} {:>7.2} {:>7.2} {:>6.1} {:>9.2e} {:>7}",
             c.fabric,
             c.segments,
             c.vertices,
@@ -300,6 +321,7 @@ pub fn print_implicit(cases: &[ImplicitCase]) {
             c.steps,
             c.ms_per_step,
             c.wall_per_simulated_second,
+            measured,
             c.newton_per_step,
             c.linear_per_step,
             c.evaluations_per_step,
