@@ -252,6 +252,49 @@ fn kill_and_resume_matches(scene: &str, seed: u64, kills: usize) {
     assert!(resumed_mid_run > 0, "no kill landed inside the run");
 }
 
+/// A contact run: a cloth dropped on a ball above the ground, with self-contact (the lagged
+/// factor carries the contact's diagonal blocks, which the checkpoint must hold).
+const CONTACT: &str = r#"name = "small-contact"
+[mesh]
+generator = "grid"
+segments = 8
+size = [0.6, 0.6]
+origin = [-0.3, -0.3, 0.33]
+[material]
+preset = "cotton"
+damping = 0.05
+[[loads]]
+kind = "gravity"
+[[colliders]]
+shape = "sphere"
+center = [0.0, 0.0, 0.15]
+radius = 0.15
+thickness = 0.002
+friction = 0.3
+[[colliders]]
+shape = "plane"
+thickness = 0.002
+friction = 0.5
+[contact]
+self = true
+thickness = 0.002
+friction = 0.2
+[time]
+integrator = "implicit"
+dt = 0.016666666666666666
+duration = 0.6
+[output]
+every = 3
+png = false
+gif = false
+checkpoint_interval = 4
+"#;
+
+#[test]
+fn killed_contact_run_resumes_bitwise() {
+    kill_and_resume_matches(CONTACT, 13, 3);
+}
+
 #[test]
 fn killed_explicit_run_resumes_bitwise() {
     kill_and_resume_matches(EXPLICIT, 11, 4);

@@ -683,6 +683,10 @@ impl Recorder<'_> {
         w.word(self.log.as_ref().map_or(0, |l| l.count));
         w.word(self.log.as_ref().map_or(0, |l| l.bytes));
         w.word(self.snapshots.len() as u64);
+        w.flag(self.contact.is_some());
+        if let Some(c) = &self.contact {
+            c.save(w);
+        }
     }
 
     /// Reads [`Self::save`]'s words into a fresh recorder; reopens the snapshot log (when
@@ -776,6 +780,12 @@ impl Recorder<'_> {
             self.log = Some(log);
         } else if self.keep_snapshots && kept > 0 {
             bail!("the checkpoint's snapshots were not logged; rerun the scene with --force");
+        }
+        if r.flag()? != self.contact.is_some() {
+            bail!("the checkpoint's contact audit does not match the scene's contact");
+        }
+        if let Some(c) = self.contact.as_mut() {
+            c.load(r)?;
         }
         Ok(())
     }

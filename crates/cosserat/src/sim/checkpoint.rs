@@ -5,7 +5,8 @@
 //! stable-step estimate and the renewal's warm-start mode (sub-stepping), the blow-up guard's
 //! energy budget, BDF2's previous state, and the Newton solver's lagged factorization — not the
 //! factor itself but what rebuilds it exactly: the positions its stiffness model was assembled
-//! at and the diagonal (inertia + damping, kg/s² per vertex) added to it; the restore assembles
+//! at, the contact's diagonal blocks and the diagonal (inertia + damping, kg/s² per vertex)
+//! added to it; the restore assembles
 //! and factors it again (the same arithmetic, so the same factor bit for bit). The evaluation
 //! buffers (geometry, internal forces) are recomputed at the restored positions, which gives the
 //! same values the stopped run held there.
@@ -19,13 +20,18 @@
 //! front end's business.
 
 use crate::forces::InternalEnergy;
-use crate::math::{Point3, Real, Vec3};
+use crate::math::{Mat3, Point3, Real, Vec3};
 
 use super::integrator::newton::{FactorSource, NewtonRecord};
 use super::{Integrator, Simulation};
 
-/// First word of an encoded checkpoint ("COSSCKP2" in ASCII; 1 before the budget's gravity).
-const MAGIC: u64 = u64::from_be_bytes(*b"COSSCKP2");
+/// First word of an encoded checkpoint ("COSSCKP3" in ASCII; "COSSCKP2" before the contact
+/// blocks of the factor sources, still read, as sources without contact; 1 before the budget's
+/// gravity).
+const MAGIC: u64 = u64::from_be_bytes(*b"COSSCKP3");
+
+/// The previous format's first word: the same words but for the factor sources' contact blocks.
+const MAGIC_WITHOUT_CONTACT_BLOCKS: u64 = u64::from_be_bytes(*b"COSSCKP2");
 
 /// Why a checkpoint cannot be decoded or restored.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -148,6 +154,11 @@ impl Checkpoint {
                 if let Some(f) = f {
                     w.points(&f.positions);
                     w.reals(&f.diagonal);
+                    w.0.push(f.contact.len() as u64);
+                    for (i, b) in &f.contact {
+                        w.0.push(u64::from(*i));
+                        w.0.extend(b.iter().map(|x| x.to_bits()));
+                    }
                 }
             }
         }
@@ -168,11 +179,15 @@ impl Checkpoint {
     /// word, a list longer than the rest, a flag that is not 0 or 1, extra words).
     pub fn decode(words: &[u64]) -> Result<Self, CheckpointError> {
         let mut r = Reader { words, at: 0 };
-        if r.word()? != MAGIC {
-            return Err(CheckpointError::Malformed {
-                why: "the first word is not the checkpoint magic",
-            });
-        }
+        let with_contact_blocks = match r.word()? {
+            MAGIC => true,
+            MAGIC_WITHOUT_CONTACT_BLOCKS => false,
+            _ => {
+                return Err(CheckpointError::Malformed {
+                    why: "the first word is not the checkpoint magic",
+                })
+            }
+        };
         let integrator = r.word()?;
         let positions = r.points()?;
         let velocities = r.vecs()?;
@@ -219,9 +234,25 @@ impl Checkpoint {
             let mut sources = [None, None];
             for s in &mut sources {
                 if r.flag()? {
+                    let positions = r.points()?;
+                    let diagonal = r.reals()?;
+                    let count = if with_contact_blocks { r.len(10)? } else { 0 };
+                    let mut contact = Vec::with_capacity(count);
+                    for _ in 0..count {
+                        let i =
+                            u32::try_from(r.word()?).map_err(|_| CheckpointError::Malformed {
+                                why: "a contact block's vertex does not fit 32 bits",
+                            })?;
+                        let mut b = [0.0; 9];
+                        for x in &mut b {
+                            *x = Real::from_bits(r.word()?);
+                        }
+                        contact.push((i, Mat3::from_column_slice(&b)));
+                    }
                     *s = Some(FactorSource {
-                        positions: r.points()?,
-                        diagonal: r.reals()?,
+                        positions,
+                        diagonal,
+                        contact,
                     });
                 }
             }

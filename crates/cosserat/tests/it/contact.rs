@@ -652,3 +652,69 @@ fn the_self_friction_gradient_and_hessian_match_finite_differences() {
         }
     }
 }
+
+/// A contact run (two sheets, self-contact and a frictional ground, implicit with the lagged
+/// membrane Cholesky whose factor carries the contact's diagonal blocks) restored from
+/// checkpoints at two steps continues bitwise as the run that was never stopped.
+#[test]
+fn a_contact_run_resumes_bitwise_from_checkpoints() {
+    let t = 2e-3;
+    let contact = ContactOptions {
+        colliders: vec![ground(
+            t,
+            Friction {
+                static_coefficient: 0.5,
+                kinetic_coefficient: 0.3,
+            },
+        )],
+        self_contact: Some(SelfContact {
+            thickness: t,
+            friction: Friction {
+                static_coefficient: 0.4,
+                kinetic_coefficient: 0.2,
+            },
+        }),
+    };
+    let make = || {
+        simulation(
+            two_sheets(0.3, 0.01, 0.04),
+            Vec3::new(1.0, 0.0, -9.81),
+            contact.clone(),
+            implicit(),
+            DT,
+        )
+        .unwrap()
+    };
+    let total = 30;
+    let mut straight = make();
+    for _ in 0..total {
+        straight.step().unwrap();
+    }
+    // The run touches: the upper sheet lands on the lower one, the lower one on the ground.
+    assert!(straight.state().positions[36..].iter().all(|p| p.z < 0.03));
+    let mut sim = make();
+    for stop in [12, 22] {
+        while sim.state().step < stop {
+            sim.step().unwrap();
+        }
+        let words = sim.checkpoint().encode();
+        let c = cosserat::sim::Checkpoint::decode(&words).unwrap();
+        sim = make();
+        sim.restore(&c).unwrap();
+    }
+    while sim.state().step < total {
+        sim.step().unwrap();
+    }
+    let bits = |s: &Simulation| -> Vec<u64> {
+        s.state()
+            .positions
+            .iter()
+            .map(|p| p.coords)
+            .chain(s.state().velocities.iter().copied())
+            .flat_map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+            .collect()
+    };
+    let (a, b) = (bits(&sim), bits(&straight));
+    let differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+    assert_eq!(differ, 0, "of {} words", a.len());
+}

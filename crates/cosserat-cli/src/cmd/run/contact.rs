@@ -72,6 +72,55 @@ impl ContactTrack {
         });
     }
 
+    /// The audit so far as words, for a run checkpoint: every row and the first intersecting
+    /// pair (a resumed run continues the audit from the start, not from its checkpoint).
+    pub(super) fn save(&self, w: &mut super::resume::RunWords) {
+        w.word(self.rows.len() as u64);
+        for r in &self.rows {
+            w.word(r.step);
+            w.real(r.time);
+            w.word(r.intersections as u64);
+            w.real(r.min_clearance);
+            w.real(r.min_distance);
+            w.word(r.penetrating as u64);
+            w.word(r.within_thickness as u64);
+        }
+        w.flag(self.first_pair.is_some());
+        if let Some((step, a, b)) = self.first_pair {
+            w.word(step);
+            w.word(u64::from(a));
+            w.word(u64::from(b));
+        }
+    }
+
+    /// Reads [`Self::save`]'s words, replacing the rows and the first pair.
+    pub(super) fn load(&mut self, r: &mut super::resume::WordReader<'_>) -> anyhow::Result<()> {
+        let n = r.count()?;
+        let mut rows = Vec::with_capacity(n);
+        for _ in 0..n {
+            rows.push(Row {
+                step: r.word()?,
+                time: r.real()?,
+                intersections: usize::try_from(r.word()?)?,
+                min_clearance: r.real()?,
+                min_distance: r.real()?,
+                penetrating: usize::try_from(r.word()?)?,
+                within_thickness: usize::try_from(r.word()?)?,
+            });
+        }
+        self.rows = rows;
+        self.first_pair = if r.flag()? {
+            Some((
+                r.word()?,
+                u32::try_from(r.word()?)?,
+                u32::try_from(r.word()?)?,
+            ))
+        } else {
+            None
+        };
+        Ok(())
+    }
+
     /// `contact.csv`: one row per audited state.
     pub fn write_csv(&self, folder: &RunFolder) -> anyhow::Result<()> {
         let mut text = String::from(

@@ -237,14 +237,20 @@ pub(in crate::sim) struct NewtonRecord {
 }
 
 /// What a lagged factorization was made from: the positions its stiffness model K̃ was
-/// assembled at (m) and the diagonal s_i = inertia + damping per vertex (kg/s²) added to it.
-/// Assembling and factoring again from these gives the same factor bit for bit.
+/// assembled at (m), the diagonal s_i = inertia + damping per vertex (kg/s²) added to it, and
+/// the contact's diagonal blocks added before that (their state at the factorization is not
+/// recoverable from the positions alone: the active set and the barrier stiffness depend on
+/// the run's history). Assembling and factoring again from these gives the same factor bit for
+/// bit.
 #[derive(Debug, Clone, PartialEq)]
 pub(in crate::sim) struct FactorSource {
     /// Positions of the assembly (m), one per vertex.
     pub positions: Vec<Point3>,
     /// s_i (kg/s²), one per vertex.
     pub diagonal: Vec<Real>,
+    /// The contact's diagonal 3×3 blocks (N/m) in the order they were added, with their vertex
+    /// (empty without contact).
+    pub contact: Vec<(u32, Mat3)>,
 }
 
 /// A pattern with its matrix and sparse factorization, made on first use. A clone is empty (the
@@ -698,16 +704,11 @@ impl Simulation {
         let refresh =
             !lagged || !chol.is_factored() || state.refresh || state.factored_for != signature;
         if refresh {
-            if lagged {
-                let source = FactorSource {
-                    positions: self.state.positions.clone(),
-                    diagonal: (0..n).map(factor_diag).collect(),
-                };
-                if full {
-                    state.full_source = Some(source);
-                } else {
-                    state.membrane_source = Some(source);
-                }
+            let mut contact_blocks = Vec::new();
+            if let Some(c) = self.contact.as_deref() {
+                c.diagonal_blocks(&self.state.positions, |i, b| {
+                    contact_blocks.push((i as u32, b));
+                });
             }
             m.clear();
             let bending = if full {
@@ -716,10 +717,20 @@ impl Simulation {
                 BendingBlocks::Lumped
             };
             state.hessian.assemble_add(jet, pattern, bending, m);
-            if let Some(c) = self.contact.as_deref() {
-                c.diagonal_blocks(&self.state.positions, |i, b| {
-                    add_block(pattern, m, i, &b);
-                });
+            for (i, b) in &contact_blocks {
+                add_block(pattern, m, *i as usize, b);
+            }
+            if lagged {
+                let source = FactorSource {
+                    positions: self.state.positions.clone(),
+                    diagonal: (0..n).map(factor_diag).collect(),
+                    contact: contact_blocks,
+                };
+                if full {
+                    state.full_source = Some(source);
+                } else {
+                    state.membrane_source = Some(source);
+                }
             }
             if !lagged {
                 for (i, b) in p.drag.iter().enumerate() {
@@ -858,6 +869,9 @@ impl Simulation {
                 BendingBlocks::Lumped
             };
             state.hessian.assemble_add(&jet, &pattern, bending, &mut m);
+            for (i, b) in &source.contact {
+                add_block(&pattern, &mut m, *i as usize, b);
+            }
             let diag = |i: usize| source.diagonal[i];
             if let Ok(shift) =
                 factor_regularized(&pattern, &mut m, &mut chol, &state.fixed, &diag, n, None)
