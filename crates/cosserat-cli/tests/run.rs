@@ -1287,24 +1287,26 @@ fn static_bench_both_solvers_reach_the_navier_plate() {
 #[test]
 fn implicit_bench_quick_has_rows_and_iterations() {
     let tmp = tempfile::tempdir().unwrap();
-    let o = cosserat(
-        tmp.path(),
-        &[
+    let bench = |threads: &str, extra: &[&str]| -> Vec<Value> {
+        let mut args = vec![
             "bench",
             "--integrator",
             "implicit",
             "--quick",
             "--json",
             "--threads",
-            "2",
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
-    let rows = v["implicit"].as_array().unwrap();
+            threads,
+        ];
+        args.extend_from_slice(extra);
+        let o = cosserat(tmp.path(), &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["implicit"].as_array().unwrap().clone()
+    };
+    let rows = bench("2", &[]);
     // 1 size × 1 fabric × 2 thread counts × (explicit + 1 rate).
-    assert_eq!(rows.len(), 4, "{v}");
-    for r in rows {
+    assert_eq!(rows.len(), 4, "{rows:?}");
+    for r in &rows {
         assert_eq!(r["fabric"], "cotton");
         assert_eq!(r["vertices"], 81);
         for k in ["ms_per_step", "wall_per_simulated_second", "dt"] {
@@ -1335,23 +1337,8 @@ fn implicit_bench_quick_has_rows_and_iterations() {
         .all(|r| r["measured_wall_per_simulated_second"].is_null()));
     // --whole-second: the implicit row times all 60 steps of one simulated second; their sum
     // is at least 30 × their median (half of them are at least the median).
-    let o = cosserat(
-        tmp.path(),
-        &[
-            "bench",
-            "--integrator",
-            "implicit",
-            "--quick",
-            "--json",
-            "--threads",
-            "1",
-            "--whole-second",
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
-    let rows = v["implicit"].as_array().unwrap();
-    assert_eq!(rows.len(), 2, "{v}");
+    let rows = bench("1", &["--whole-second"]);
+    assert_eq!(rows.len(), 2, "{rows:?}");
     let r = &rows[1];
     assert_eq!(r["integrator"], "implicit");
     assert_eq!(r["steps"], 60, "{r}");

@@ -313,8 +313,9 @@ fn a_sheet_falling_on_another_stays_above_it_with_self_contact() {
     }
 }
 
-#[test]
-fn contact_runs_are_bitwise_the_same_on_one_and_two_threads() {
+/// [`two_sheets`] falling askew (gravity tilted along x) onto a ground of friction 0.5/0.3,
+/// with self-contact of friction `between` (both thicknesses 2 mm), implicit at 1/60 s.
+fn two_sheets_on_the_ground(between: Friction) -> Simulation {
     let t = 2e-3;
     let contact = ContactOptions {
         colliders: vec![ground(
@@ -326,19 +327,24 @@ fn contact_runs_are_bitwise_the_same_on_one_and_two_threads() {
         )],
         self_contact: Some(SelfContact {
             thickness: t,
-            friction: Friction::NONE,
+            friction: between,
         }),
     };
+    simulation(
+        two_sheets(0.3, 0.01, 0.04),
+        Vec3::new(1.0, 0.0, -9.81),
+        contact,
+        implicit(),
+        DT,
+    )
+    .unwrap()
+}
+
+#[test]
+fn contact_runs_are_bitwise_the_same_on_one_and_two_threads() {
     let run = |threads| {
         with_threads(threads, || {
-            let mut sim = simulation(
-                two_sheets(0.3, 0.01, 0.04),
-                Vec3::new(1.0, 0.0, -9.81),
-                contact.clone(),
-                implicit(),
-                DT,
-            )
-            .unwrap();
+            let mut sim = two_sheets_on_the_ground(Friction::NONE);
             for _ in 0..15 {
                 sim.step().unwrap();
             }
@@ -658,32 +664,11 @@ fn the_self_friction_gradient_and_hessian_match_finite_differences() {
 /// checkpoints at two steps continues bitwise as the run that was never stopped.
 #[test]
 fn a_contact_run_resumes_bitwise_from_checkpoints() {
-    let t = 2e-3;
-    let contact = ContactOptions {
-        colliders: vec![ground(
-            t,
-            Friction {
-                static_coefficient: 0.5,
-                kinetic_coefficient: 0.3,
-            },
-        )],
-        self_contact: Some(SelfContact {
-            thickness: t,
-            friction: Friction {
-                static_coefficient: 0.4,
-                kinetic_coefficient: 0.2,
-            },
-        }),
-    };
     let make = || {
-        simulation(
-            two_sheets(0.3, 0.01, 0.04),
-            Vec3::new(1.0, 0.0, -9.81),
-            contact.clone(),
-            implicit(),
-            DT,
-        )
-        .unwrap()
+        two_sheets_on_the_ground(Friction {
+            static_coefficient: 0.4,
+            kinetic_coefficient: 0.2,
+        })
     };
     let total = 30;
     let mut straight = make();
