@@ -245,7 +245,16 @@ fn checkpoint_of_another_simulation_or_damaged_words_is_refused() {
     let mut extra = words.clone();
     extra.push(0);
     assert!(Checkpoint::decode(&extra).is_err());
+    // The previous format's magic ("COSSCKP2": no contact blocks in the factor sources) is
+    // still read; this explicit checkpoint has no factor source, so its words are the same.
+    let mut previous = words.clone();
+    previous[0] = u64::from_be_bytes(*b"COSSCKP2");
+    assert_eq!(
+        Checkpoint::decode(&previous).unwrap().encode(),
+        words,
+        "the previous format decodes to the same checkpoint"
+    );
     let mut bad = words;
-    bad[0] ^= 1;
+    bad[0] ^= 1 << 8;
     assert!(Checkpoint::decode(&bad).is_err());
 }
