@@ -75,8 +75,9 @@ pub enum BendingBlocks {
     /// is lumped onto the two diagonal blocks as |s_jk| a_3 a_3ᵀ (s_jk = w̃_j · Q w̃_k, the pair's
     /// coefficient). The lumped matrix is ⪰ the bending model: what it adds, the sum of
     /// [[|s|, −s], [−s, |s|]] ⊗ a_3 a_3ᵀ over the dropped pairs, is PSD. The fold barrier's
-    /// blocks enter only on the diagonal. On the 81×81 cotton curtain this preconditioner
-    /// needed 23 CG iterations per step where the diagonal bending blocks alone needed 41
+    /// blocks enter only on the diagonal. On the 81×81 cotton curtain, with CG solved to a
+    /// relative residual of 1e-4, this preconditioner needed 23 CG iterations per step where
+    /// the diagonal bending blocks alone needed 41, at the same 3.1 Newton iterations
     /// (docs/performance.md).
     Lumped,
 }
