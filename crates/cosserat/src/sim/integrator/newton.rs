@@ -560,11 +560,11 @@ impl Simulation {
             // prediction −∇G·d (an exact quadratic model releases 1/2) met a potential nearly
             // linear along d, where the model K̃ is stiffer than G (the positive part of a
             // compressive stress: a sheet buckling within the step). The step is then doubled
-            // while G keeps decreasing (Armijo from the start), at most MAX_EXPANSIONS times;
-            // the first doubling that does not decrease G is undone.
+            // while G keeps decreasing (Armijo from the start), at most MAX_EXPANSIONS times,
+            // each doubling only where the fold barrier's bound and CCD allow all of it; the
+            // first doubling that does not decrease G is undone.
             if accepted
                 && curve.is_none()
-                && self.contact.is_none()
                 && alpha == 1.0
                 && alpha_start == 1.0
                 && g_start - g_val >= 0.75 * (-slope)
@@ -573,18 +573,27 @@ impl Simulation {
                 let mut a = 1.0;
                 for _ in 0..MAX_EXPANSIONS {
                     let trial = 2.0 * a;
-                    if let Some(fb) = &fold {
-                        let rest = &self.reference.rest.vertices;
+                    if fold.is_some() || self.contact.is_some() {
+                        // The longer step must be as safe as the line search's: the fold
+                        // barrier's bound and continuous collision detection allow all of it.
                         let scaled: Vec<Vec3> = state.direction.iter().map(|d| d * trial).collect();
-                        let cap = crate::forces::fold::max_step(
-                            jet,
-                            fb,
-                            |i| rest[i].metric.det,
-                            &state.start,
-                            &scaled,
-                        );
-                        if cap < 1.0 {
-                            break;
+                        if let Some(fb) = &fold {
+                            let rest = &self.reference.rest.vertices;
+                            let cap = crate::forces::fold::max_step(
+                                jet,
+                                fb,
+                                |i| rest[i].metric.det,
+                                &state.start,
+                                &scaled,
+                            );
+                            if cap < 1.0 {
+                                break;
+                            }
+                        }
+                        if let Some(c) = self.contact.as_mut() {
+                            if c.max_step(&state.start, &scaled) < 1.0 {
+                                break;
+                            }
                         }
                     }
                     for i in 0..self.state.positions.len() {
