@@ -112,10 +112,12 @@ pub struct Hessian {
     /// ([`Self::curvature_weights`]): vertex i's are `bend_rows[bend_start[i]..bend_start[i + 1]]`.
     bend_rows: Vec<(u32, [Real; 3])>,
     bend_start: Vec<u32>,
-    /// [`BendingBlocks::Lumped`]: per stencil pair (x, y), y < x (vertex i's pairs from
-    /// `pair_start[i]`, at x(x − 1)/2 + y), its block slot in the membrane pattern or
-    /// `u32::MAX` where the pattern lacks it; made on first use, with the pattern's block
-    /// count it was made for.
+    /// [`BendingBlocks::Lumped`]: per stencil pair (x, y), y < x (indices into the stencil,
+    /// the centre first; vertex i's pairs follow those of the vertices before it, at
+    /// x(x − 1)/2 + y), its block slot in the membrane pattern or `u32::MAX` where the pattern
+    /// lacks it; made on first use, with the pattern's block count it was made for (the only
+    /// pattern assembled with `Lumped` is the membrane pattern; a pattern of another block
+    /// count is looked up pair by pair instead).
     pair_slots: std::sync::OnceLock<(usize, Vec<u32>)>,
     /// The membrane's geometric term (default [`StressStiffness::PositivePart`]).
     stress: StressStiffness,
@@ -457,11 +459,14 @@ impl Hessian {
     }
 
     /// The membrane pattern's slot of every stencil pair (see `pair_slots`).
-    fn pair_slots(&self, pattern: &BlockPattern) -> Option<&[u32]> {
+    fn pair_slots(&self, jet: &JetOperator, pattern: &BlockPattern) -> Option<&[u32]> {
         let (blocks, slots) = self.pair_slots.get_or_init(|| {
             let mut slots = Vec::new();
             for i in 0..self.normals.len() {
-                let rows = &self.bend_rows_layout(i);
+                // The stencil in the order of its curvature weights, the centre first.
+                let rows: Vec<u32> = std::iter::once(i as u32)
+                    .chain(jet.stencil(i).0.iter().map(|j| j.0))
+                    .collect();
                 for x in 0..rows.len() {
                     for y in 0..x {
                         slots.push(
@@ -475,11 +480,6 @@ impl Hessian {
             (pattern.n_blocks(), slots)
         });
         (*blocks == pattern.n_blocks()).then_some(slots.as_slice())
-    }
-
-    /// Vertex i's stencil vertices in the order of its curvature weights, the centre first.
-    fn bend_rows_layout(&self, i: usize) -> Vec<u32> {
-        self.bend_weights(i).iter().map(|(j, _)| *j).collect()
     }
 
     /// Adds K̃ into `matrix` on `pattern` (which must hold the blocks: the membrane pattern for
@@ -502,7 +502,7 @@ impl Hessian {
             }
         }
         let lumped = match bending {
-            BendingBlocks::Lumped => Some(self.pair_slots(pattern)),
+            BendingBlocks::Lumped => Some(self.pair_slots(jet, pattern)),
             BendingBlocks::Full => None,
         };
         let mut pair = 0;
