@@ -576,7 +576,11 @@ impl Simulation {
                     if fold.is_some() || self.contact.is_some() {
                         // The longer step must be as safe as the line search's: the fold
                         // barrier's bound and continuous collision detection allow all of it.
-                        let scaled: Vec<Vec3> = state.direction.iter().map(|d| d * trial).collect();
+                        // The scaled step in `work`, which the evaluation below overwrites.
+                        for (w, d) in state.work.iter_mut().zip(&state.direction) {
+                            *w = d * trial;
+                        }
+                        let scaled = &state.work;
                         if let Some(fb) = &fold {
                             let rest = &self.reference.rest.vertices;
                             let cap = crate::forces::fold::max_step(
@@ -584,14 +588,14 @@ impl Simulation {
                                 fb,
                                 |i| rest[i].metric.det,
                                 &state.start,
-                                &scaled,
+                                scaled,
                             );
                             if cap < 1.0 {
                                 break;
                             }
                         }
                         if let Some(c) = self.contact.as_mut() {
-                            if c.max_step(&state.start, &scaled) < 1.0 {
+                            if c.max_step(&state.start, scaled) < 1.0 {
                                 break;
                             }
                         }
