@@ -1945,3 +1945,83 @@ fn a_sheet_falls_at_the_terminal_speed_in_air_and_bad_air_keys_are_refused() {
     }
     assert!(!dir.join("never").exists());
 }
+
+/// `cosserat wrinkles --starts --quick --membrane jet` (the shear case on 2 cm edges, grid and
+/// irregular mesh, seeds 1 and 2): every start reaches a wrinkled minimum (relative residual
+/// ≤ 1e-6, amplitude over 10× the perturbation's 2 µm, crests within 5° of 45°); the CSV has one
+/// row per start; the summary names, per mesh, the start of least E_h, and its λ apart is the
+/// two λ's ratio. The minima of one mesh differ in E_h by less than 0.1 % (neighbouring
+/// patterns of one sheet), and the two meshes' energies agree within 3 %. A bad `--edges` is
+/// refused with the flag and the range named.
+#[test]
+fn wrinkles_starts_ranks_the_minima_of_each_mesh_by_energy() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let o = cosserat(
+        dir,
+        &[
+            "wrinkles",
+            "--starts",
+            "--quick",
+            "--membrane",
+            "jet",
+            "--json",
+            "--out",
+            "st",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let starts = v["starts"].as_array().unwrap();
+    assert_eq!(starts.len(), 4, "{v}");
+    let csv = std::fs::read_to_string(dir.join("st/starts.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 5, "{csv}");
+    let mut energy = std::collections::BTreeMap::<(String, u64), f64>::new();
+    for s in starts {
+        let r = &s["result"];
+        assert!(num(r, "residual") <= 1e-6, "{s}");
+        assert!(num(r, "amplitude_m") > 10.0 * 2e-6, "{s}");
+        assert!((num(r, "angle_deg") - 45.0).abs() < 5.0, "{s}");
+        let e = num(r, "energy_j");
+        assert!(e.is_finite() && e > 0.0, "{s}");
+        let mesh = s["mesh"].as_str().unwrap().to_string();
+        energy.insert((mesh, s["seed"].as_u64().unwrap()), e);
+    }
+    let lowest = &v["lowest"].as_array().unwrap()[0];
+    assert_eq!(num(lowest, "edge_m"), 0.02);
+    let mut least = Vec::new();
+    for mesh in ["grid", "irregular"] {
+        let of: Vec<(u64, f64)> = energy
+            .iter()
+            .filter(|((m, _), _)| m == mesh)
+            .map(|((_, s), e)| (*s, *e))
+            .collect();
+        let (seed, e) = of
+            .iter()
+            .copied()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        assert_eq!(
+            lowest[mesh]["seed"].as_u64(),
+            Some(seed),
+            "{mesh}: {lowest}"
+        );
+        assert_eq!(num(&lowest[mesh], "energy_j"), e, "{mesh}");
+        let spread = of.iter().map(|x| x.1).fold(0.0_f64, f64::max) / e - 1.0;
+        assert!(spread < 1e-3, "{mesh}: energies {of:?}");
+        least.push((num(&lowest[mesh], "wavelength_m"), e));
+    }
+    let apart = num(lowest, "wavelength_apart");
+    assert!(
+        (apart - (least[1].0 / least[0].0 - 1.0)).abs() < 1e-12,
+        "{lowest}"
+    );
+    assert!((least[1].1 / least[0].1 - 1.0).abs() < 0.03, "{least:?}");
+    let bad = cosserat(
+        dir,
+        &["wrinkles", "--starts", "--edges", "0.5", "--out", "bad"],
+    );
+    assert!(!bad.status.success());
+    let err = stderr(&bad);
+    assert!(err.contains("--edges 0.5") && err.contains("0.1"), "{err}");
+}

@@ -12,13 +12,16 @@
 //! `profiles.png` (the wrinkle profile across the centre for r = −0.8, 0, 0.8). `--json`
 //! prints the JSON instead of the table. `--quick` runs a coarse, reduced study (edges of 2 cm,
 //! fewer points) for smoke tests; its wavelengths are under-resolved and are not results.
+//! `--bendability` runs the far-from-threshold study, `--starts` the multistability study
+//! (one case from several seeded starts per mesh, ranked by their energy).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context;
 use cosserat::experiments::wrinkle::{
-    power_fit, study, study_cases, BendabilityPlan, PowerFit, SheetMesh, StudyPlan, Sweep, Wrinkles,
+    lowest_energy, power_fit, study, study_cases, BendabilityPlan, PowerFit, SheetMesh, StartsPlan,
+    StudyPlan, Sweep, Wrinkles,
 };
 use cosserat::forces::Membrane;
 use serde_json::json;
@@ -59,6 +62,18 @@ pub struct WrinklesArgs {
     /// 0.05,0.07,0.1,0.14,0.2).
     #[arg(long, requires = "bendability", value_delimiter = ',')]
     pub strains: Option<Vec<f64>>,
+    /// Run the multistability study instead: the shear case (γ = 0.05) solved from several
+    /// seeded starts on the grid and the irregular mesh at each edge, with each start's E_h
+    /// and, per mesh, the lowest-energy minimum; writes `starts.json`/`.csv` (`--quick`: 2 cm
+    /// edges, seeds 1 and 2, a smoke test).
+    #[arg(long, conflicts_with = "bendability")]
+    pub starts: bool,
+    /// With `--starts`: the mesh edges (m), comma-separated (default 0.01,0.007).
+    #[arg(long, requires = "starts", value_delimiter = ',')]
+    pub edges: Option<Vec<f64>>,
+    /// With `--starts`: the perturbation seeds, comma-separated (default 1,2,3).
+    #[arg(long, requires = "starts", value_delimiter = ',')]
+    pub seeds: Option<Vec<u64>>,
     /// Output folder.
     #[arg(long, default_value = "runs/wrinkles")]
     pub out: PathBuf,
@@ -141,7 +156,7 @@ enum Measure {
 
 /// The names of [`measures`], the CSV's columns after `sweep,loading,value,mesh` (the JSON rows
 /// use the same names, and add `edges_per_wavelength`).
-const COLUMNS: [&str; 14] = [
+const COLUMNS: [&str; 15] = [
     "vertices",
     "mean_edge_m",
     "wavelength_m",
@@ -154,12 +169,13 @@ const COLUMNS: [&str; 14] = [
     "amplitude_m",
     "asymmetry",
     "angle_deg",
+    "energy_j",
     "newton_iterations",
     "residual",
 ];
 
 /// The measures of one solved case, in the order of [`COLUMNS`].
-fn measures(w: &Wrinkles) -> [Measure; 14] {
+fn measures(w: &Wrinkles) -> [Measure; 15] {
     use Measure::{Count, Real};
     [
         Count(w.vertices as u64),
@@ -174,6 +190,7 @@ fn measures(w: &Wrinkles) -> [Measure; 14] {
         Real(w.amplitude),
         Real(w.asymmetry),
         Real(w.angle_deg),
+        Real(w.energy),
         Count(u64::from(w.iterations)),
         Real(w.residual),
     ]
@@ -203,6 +220,9 @@ fn row_json(w: &Wrinkles) -> serde_json::Value {
 pub fn run(args: &WrinklesArgs) -> anyhow::Result<()> {
     if args.bendability {
         return bendability(args);
+    }
+    if args.starts {
+        return starts(args);
     }
     let plan = plan(args)?;
     std::fs::create_dir_all(&args.out)
@@ -307,21 +327,26 @@ fn csv(sweeps: &[Sweep]) -> String {
     for sw in sweeps {
         for (v, c, r) in &sw.points {
             let _ = write!(s, "{},{},{v},{}", sw.name, sw.loading, c.mesh.name());
-            match r {
-                Ok(w) => {
-                    for m in measures(w) {
-                        let _ = match m {
-                            Measure::Count(n) => write!(s, ",{n}"),
-                            Measure::Real(x) => write!(s, ",{x}"),
-                        };
-                    }
-                }
-                Err(_) => s.push_str(&",".repeat(COLUMNS.len())),
-            }
-            s.push('\n');
+            push_measures(&mut s, r);
         }
     }
     s
+}
+
+/// Appends `,` and the [`COLUMNS`] of `r` (empty fields for a failed solve) and a newline.
+fn push_measures(s: &mut String, r: &Result<Wrinkles, String>) {
+    match r {
+        Ok(w) => {
+            for m in measures(w) {
+                let _ = match m {
+                    Measure::Count(n) => write!(s, ",{n}"),
+                    Measure::Real(x) => write!(s, ",{x}"),
+                };
+            }
+        }
+        Err(_) => s.push_str(&",".repeat(COLUMNS.len())),
+    }
+    s.push('\n');
 }
 
 const COLORS: [[u8; 3]; 4] = [
@@ -702,4 +727,164 @@ fn bendability(args: &WrinklesArgs) -> anyhow::Result<()> {
 fn mean(xs: impl Iterator<Item = f64>) -> Option<f64> {
     let v: Vec<f64> = xs.collect();
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// `cosserat wrinkles --starts`: the cases of [`StartsPlan::shear`] (or `--edges`, `--seeds`),
+/// one line per start, then per edge the lowest-energy minimum of each mesh and their λ apart.
+fn starts(args: &WrinklesArgs) -> anyhow::Result<()> {
+    let mut plan = StartsPlan::shear(membrane(args));
+    if args.quick {
+        plan.edges = vec![0.02];
+        plan.seeds = vec![1, 2];
+    }
+    if let Some(e) = &args.edges {
+        anyhow::ensure!(
+            !e.is_empty(),
+            "--edges: give at least one edge in m (e.g. 0.01)"
+        );
+        plan.edges = e
+            .iter()
+            .map(|&e| {
+                checked_edge(e).map_err(|_| {
+                    anyhow::anyhow!(
+                        "--edges {e}: each must be a length in m between 1e-4 and 0.1 (e.g. 0.01,0.007)"
+                    )
+                })
+            })
+            .collect::<anyhow::Result<_>>()?;
+    }
+    if let Some(s) = &args.seeds {
+        anyhow::ensure!(
+            !s.is_empty(),
+            "--seeds: give at least one seed (e.g. 1,2,3)"
+        );
+        plan.seeds.clone_from(s);
+    }
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating the output folder {}", args.out.display()))?;
+    let quiet = args.json;
+    if !quiet {
+        println!(
+            "{:>7} {:<9} {:>5} {:>7} {:>7} {:>10} {:>5} {:>10} {:>6} {:>21} {:>5}",
+            "edge",
+            "mesh",
+            "seed",
+            "verts",
+            "e/λ",
+            "λ (m)",
+            "zeros",
+            "amp (m)",
+            "angle",
+            "E_h (J)",
+            "iter"
+        );
+    }
+    let sweeps = study_cases(plan.cases(), |_, _, edge, c, r| {
+        if quiet {
+            return;
+        }
+        match r {
+            Ok(w) => println!(
+                "{edge:>7.4} {:<9} {:>5} {:>7} {:>7.1} {:>10.4e} {:>5} {:>10.3e} {:>6.1} {:>21.15e} {:>5}",
+                c.mesh.name(),
+                c.seed,
+                w.vertices,
+                w.edges_per_wavelength(),
+                w.wavelength,
+                w.crossings,
+                w.amplitude,
+                w.angle_deg,
+                w.energy,
+                w.iterations
+            ),
+            Err(e) => println!("{edge:>7.4} {:<9} {:>5} failed: {e}", c.mesh.name(), c.seed),
+        }
+    });
+    let points: Vec<&(f64, _, Result<Wrinkles, String>)> =
+        sweeps.iter().flat_map(|s| s.points.iter()).collect();
+    // Per edge and mesh, the start of least energy.
+    let mut summary = Vec::new();
+    let mut lines = Vec::new();
+    for &edge in &plan.edges {
+        let best = |mesh: &str| {
+            let of: Vec<_> = points
+                .iter()
+                .filter(|(e, c, _)| *e == edge && c.mesh.name() == mesh)
+                .collect();
+            lowest_energy(of.iter().map(|(_, _, r)| r)).map(|k| {
+                let (_, c, r) = of[k];
+                (
+                    c.seed,
+                    r.as_ref().expect("lowest_energy picks a solved start"),
+                )
+            })
+        };
+        let (grid, irregular) = (best("grid"), best("irregular"));
+        let apart = match (grid, irregular) {
+            (Some((_, g)), Some((_, i))) => i.wavelength / g.wavelength - 1.0,
+            _ => f64::NAN,
+        };
+        let side = |b: Option<(u64, &Wrinkles)>| match b {
+            Some((seed, w)) => json!({
+                "seed": seed,
+                "wavelength_m": w.wavelength.is_finite().then_some(w.wavelength),
+                "crossings": w.crossings,
+                "energy_j": w.energy,
+            }),
+            None => serde_json::Value::Null,
+        };
+        summary.push(json!({
+            "edge_m": edge,
+            "grid": side(grid),
+            "irregular": side(irregular),
+            "wavelength_apart": apart.is_finite().then_some(apart),
+        }));
+        let show = |b: Option<(u64, &Wrinkles)>| match b {
+            Some((seed, w)) => format!(
+                "λ = {:.4} m, {} crossings (seed {seed})",
+                w.wavelength, w.crossings
+            ),
+            None => "no start solved".into(),
+        };
+        lines.push(format!(
+            "edge {edge}: lowest energy on the grid {}, on the irregular mesh {}; λ apart {:+.1} %",
+            show(grid),
+            show(irregular),
+            100.0 * apart
+        ));
+    }
+    let mut csv = format!("edge_m,mesh,seed,{}\n", COLUMNS.join(","));
+    for (edge, c, r) in &points {
+        let _ = write!(csv, "{edge},{},{}", c.mesh.name(), c.seed);
+        push_measures(&mut csv, r);
+    }
+    let doc = json!({
+        "membrane": plan.base.membrane.name(),
+        "quick": args.quick,
+        "loading": "shear",
+        "shear": match plan.base.loading {
+            cosserat::experiments::wrinkle::Loading::Shear { shear } => shear,
+            cosserat::experiments::wrinkle::Loading::Stretch { strain } => strain,
+        },
+        "irregular_seed": plan.irregular_seed,
+        "lowest": summary,
+        "starts": points.iter().map(|(edge, c, r)| json!({
+            "edge_m": edge,
+            "mesh": c.mesh.name(),
+            "seed": c.seed,
+            "result": match r { Ok(w) => row_json(w), Err(e) => json!({ "error": e }) },
+        })).collect::<Vec<_>>(),
+    });
+    let text = serde_json::to_string_pretty(&doc)?;
+    write_atomic_bytes(&args.out.join("starts.json"), text.as_bytes())?;
+    write_atomic_bytes(&args.out.join("starts.csv"), csv.as_bytes())?;
+    if args.json {
+        println!("{text}");
+    } else {
+        for l in &lines {
+            println!("{l}");
+        }
+        println!("wrote {}", args.out.display());
+    }
+    Ok(())
 }

@@ -185,6 +185,10 @@ pub struct Wrinkles {
     /// λ_CM with the wrinkled zone's length L_w in place of L (m): λ_CM (L_w / L)^½
     /// (NaN where [`Self::zone_length`] is).
     pub zone_reference: Real,
+    /// E_h at the equilibrium (J): the internal energy of the solved sheet (no loads act, so it
+    /// is the potential the static solve minimised). On one mesh it ranks the minima that
+    /// different starts (seeds, solver paths) reach: the lower one is the more stable pattern.
+    pub energy: Real,
     /// Newton iterations of the solve.
     pub iterations: u32,
     /// Final relative residual of the solve.
@@ -302,6 +306,7 @@ pub fn solve(case: &WrinkleCase) -> Result<Solved, SimError> {
         );
     }
     let report = sim.solve_static(&newton)?;
+    let energy = sim.energies().internal.total();
     let positions = sim.state().positions.clone();
     let field = Field::new(&rest, &faces, &positions);
     let angle = field.crest_angle(l, w);
@@ -368,6 +373,7 @@ pub fn solve(case: &WrinkleCase) -> Result<Solved, SimError> {
             zone_length,
             zone_length_half,
             zone_reference: case.cerda_mahadevan() * (zone_length / l).sqrt(),
+            energy,
             iterations: report.stats.newton_iterations,
             residual: report.stats.residual,
             profile,
@@ -838,6 +844,84 @@ impl BendabilityPlan {
     }
 }
 
+/// The multistability study: one case solved from several seeded starts (the perturbation's
+/// seed, [`WrinkleCase::seed`]) on the grid and on an irregular mesh at each of several edges.
+/// A wrinkled sheet has many minima (patterns of neighbouring wrinkle counts whose energies
+/// differ by 10⁻⁵–10⁻¹² of E_h, docs/method.md §5.3); which one a solve reaches depends on its
+/// start and path. Comparing the lowest-energy minimum of each mesh, instead of whichever one a
+/// single start reached, separates the mesh's effect on λ from that choice.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StartsPlan {
+    /// The case; each solve replaces its edge, mesh and seed.
+    pub base: WrinkleCase,
+    /// Mesh edges (m), the case's own (no 1.4 factor).
+    pub edges: Vec<Real>,
+    /// The perturbation seeds of the starts.
+    pub seeds: Vec<u64>,
+    /// The seed of the irregular mesh ([`SheetMesh::Irregular`]).
+    pub irregular_seed: u64,
+}
+
+impl StartsPlan {
+    /// The shear case of [`StudyPlan::standard`] (γ = 0.05) with the stretching energy of
+    /// `membrane`, at edges of 1.0 and 0.7 cm (6–7 and 9–10 edges per λ with the jet membrane),
+    /// from seeds 1, 2, 3, the irregular mesh of seed 1.
+    #[must_use]
+    pub fn shear(membrane: Membrane) -> Self {
+        Self {
+            base: WrinkleCase {
+                membrane,
+                ..StudyPlan::standard(0.01).shear
+            },
+            edges: vec![0.01, 0.007],
+            seeds: vec![1, 2, 3],
+            irregular_seed: 1,
+        }
+    }
+
+    /// The cases, edge by edge, grid then irregular, then seed: (`"starts"`, the loading's
+    /// name, the edge in m, case).
+    #[must_use]
+    pub fn cases(&self) -> Vec<(&'static str, &'static str, Real, WrinkleCase)> {
+        let loading = match self.base.loading {
+            Loading::Stretch { .. } => "stretch",
+            Loading::Shear { .. } => "shear",
+        };
+        let mut out = Vec::new();
+        for &edge in &self.edges {
+            for mesh in [SheetMesh::Grid, SheetMesh::Irregular(self.irregular_seed)] {
+                for &seed in &self.seeds {
+                    let c = WrinkleCase {
+                        edge,
+                        mesh,
+                        seed,
+                        ..self.base
+                    };
+                    out.push(("starts", loading, edge, c));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The index of the solved result of least [`Wrinkles::energy`] among `results` (failed
+/// solves and non-finite energies skipped; the first of equal ones); `None` if none solved.
+#[must_use]
+pub fn lowest_energy<'a, E: 'a>(
+    results: impl IntoIterator<Item = &'a Result<Wrinkles, E>>,
+) -> Option<usize> {
+    let mut best: Option<(usize, Real)> = None;
+    for (k, r) in results.into_iter().enumerate() {
+        if let Ok(w) = r {
+            if w.energy.is_finite() && best.is_none_or(|(_, e)| w.energy < e) {
+                best = Some((k, w.energy));
+            }
+        }
+    }
+    best.map(|(k, _)| k)
+}
+
 /// Runs every case of `plan` ([`StudyPlan::cases`]) and groups them into sweeps; `progress`
 /// sees each case and its result as it comes.
 pub fn study(
@@ -876,6 +960,63 @@ pub fn study_cases(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The least energy among solved results, failures and NaN skipped.
+    #[test]
+    fn lowest_energy_picks_the_least_solved_energy() {
+        let w = |energy: Real| Wrinkles {
+            vertices: 0,
+            mean_edge: 0.0,
+            wavelength: 0.0,
+            crossings: 0,
+            amplitude: 0.0,
+            asymmetry: 0.0,
+            angle_deg: 0.0,
+            reference: 0.0,
+            zone_length: 0.0,
+            zone_length_half: 0.0,
+            zone_reference: 0.0,
+            energy,
+            iterations: 0,
+            residual: 0.0,
+            profile: Vec::new(),
+        };
+        let r: Vec<Result<Wrinkles, String>> = vec![
+            Ok(w(3.0)),
+            Err("failed".into()),
+            Ok(w(Real::NAN)),
+            Ok(w(2.0)),
+            Ok(w(2.0)),
+            Ok(w(2.5)),
+        ];
+        assert_eq!(lowest_energy(&r), Some(3));
+        assert_eq!(lowest_energy(&r[..3]), Some(0));
+        assert_eq!(lowest_energy(&r[1..3]), None);
+    }
+
+    /// The starts plan: every edge, both meshes, every seed, the rest of the case kept.
+    #[test]
+    fn the_starts_plan_covers_edges_meshes_and_seeds() {
+        let p = StartsPlan::shear(Membrane::Faces);
+        let c = p.cases();
+        assert_eq!(c.len(), 2 * 2 * 3);
+        assert!(c.iter().all(|(n, l, _, k)| *n == "starts"
+            && *l == "shear"
+            && k.loading == p.base.loading
+            && k.thickness == p.base.thickness));
+        assert_eq!(
+            (c[0].2, c[0].3.mesh, c[0].3.seed),
+            (0.01, SheetMesh::Grid, 1)
+        );
+        assert_eq!(
+            (c[5].2, c[5].3.mesh, c[5].3.seed),
+            (0.01, SheetMesh::Irregular(1), 3)
+        );
+        assert_eq!(
+            (c[6].2, c[6].3.mesh, c[6].3.edge),
+            (0.007, SheetMesh::Grid, 0.007)
+        );
+    }
 
     /// A sampled sine of wavelength 0.1 gives λ = 0.1, amplitude 1, asymmetry 0.
     #[test]

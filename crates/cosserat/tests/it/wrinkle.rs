@@ -81,7 +81,7 @@ fn the_jet_membrane_wrinkles_an_irregular_mesh_like_the_grid() {
 /// four zero crossings across the centre line. Scaling every length by ½ (L, W, t and the
 /// mesh) leaves the energy per area and the strains unchanged, so the solution is the same
 /// sheet at half size: the wavelength and the amplitude halve (to 10⁻⁶ relative; the solves
-/// differ only in round-off).
+/// differ only in round-off), and the energy at the equilibrium quarters (to 10⁻⁸).
 #[test]
 fn tension_wrinkles_form_and_scale_exactly() {
     let full = solve(&case(1.0))
@@ -115,6 +115,13 @@ fn tension_wrinkles_form_and_scale_exactly() {
         "amplitude {} vs {}",
         half.amplitude,
         full.amplitude
+    );
+    // The energy per area is the same, the area a quarter: E_h quarters.
+    assert!(
+        full.energy > 0.0 && (half.energy / full.energy - 0.25).abs() < 1e-8,
+        "E {} vs {} J",
+        half.energy,
+        full.energy
     );
     // The wrinkled zone lies inside the sheet, away from the clamps, and scales with it.
     assert!(

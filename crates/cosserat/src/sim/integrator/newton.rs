@@ -30,6 +30,14 @@ pub const MAX_HALVINGS: u32 = 12;
 /// Doublings of a full Newton step that met a nearly linear potential (see `newton_iterate`).
 pub const MAX_EXPANSIONS: u32 = 4;
 
+/// A curvilinear step (full stress model, past buckling) accepted at α below this fraction of
+/// its start (six halvings) is followed by the straight search along the Newton direction,
+/// which is kept where it lowers G further (`newton_iterate`). On the jet membrane's shear
+/// case (γ = 0.05, 1.4 cm grid) the solve took 173 iterations without it, 91 with it, the same
+/// minimum (λ, crossings, amplitude, angle to four digits); after every halving (1/2 here)
+/// 117 iterations to another minimum, after three (1/8) 129 (docs/method.md §5.3).
+pub const SHORT_CURVILINEAR: Real = 1.0 / 64.0;
+
 /// Inverse iterations of [`negative_curvature`] per indefinite model.
 const NEGATIVE_CURVATURE_ITERATIONS: usize = 6;
 
@@ -578,7 +586,15 @@ impl Simulation {
             // straight search along d (a descent direction: the shifted model is positive
             // definite) is tried then, and kept where it lowers G.
             let round_off = 1e-12 * (g_start.abs() + internal_start.abs());
-            if curve.is_some() && !stationary && (!accepted || g_start - g_val <= round_off) {
+            // So is one that had to shrink α below [`SHORT_CURVILINEAR`] of its start: the
+            // negative curvature is too weak for the path's scale ℓ (a nearly neutral mode of a
+            // wrinkled state), and the straight search, tried as well, is kept where it lowers G
+            // further.
+            let short = accepted && alpha < SHORT_CURVILINEAR * alpha_start;
+            if curve.is_some()
+                && !stationary
+                && (!accepted || g_start - g_val <= round_off || short)
+            {
                 let g_candidate = if accepted { g_val } else { g_start };
                 let mut a = alpha_start;
                 let mut straight = false;
