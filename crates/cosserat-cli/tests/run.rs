@@ -1952,7 +1952,7 @@ fn a_sheet_falls_at_the_terminal_speed_in_air_and_bad_air_keys_are_refused() {
 /// row per start; the summary names, per mesh, the start of least E_h, and its λ apart is the
 /// two λ's ratio. The minima of one mesh differ in E_h by less than 0.1 % (neighbouring
 /// patterns of one sheet), and the two meshes' energies agree within 3 %. A bad `--edges` is
-/// refused with the flag and the range named.
+/// refused with the flag and the range named, and `--edge` beside `--starts` is refused.
 #[test]
 fn wrinkles_starts_ranks_the_minima_of_each_mesh_by_energy() {
     let tmp = tempfile::tempdir().unwrap();
@@ -2024,4 +2024,13 @@ fn wrinkles_starts_ranks_the_minima_of_each_mesh_by_energy() {
     assert!(!bad.status.success());
     let err = stderr(&bad);
     assert!(err.contains("--edges 0.5") && err.contains("0.1"), "{err}");
+    // `--edge` (the study's) does not apply to the starts: refused, not ignored.
+    let both = cosserat(
+        dir,
+        &["wrinkles", "--starts", "--edge", "0.01", "--out", "both"],
+    );
+    assert!(!both.status.success());
+    let err = stderr(&both);
+    assert!(err.contains("--edge") && err.contains("--starts"), "{err}");
+    assert!(!dir.join("both").exists());
 }

@@ -66,7 +66,7 @@ pub struct WrinklesArgs {
     /// seeded starts on the grid and the irregular mesh at each edge, with each start's E_h
     /// and, per mesh, the lowest-energy minimum; writes `starts.json`/`.csv` (`--quick`: 2 cm
     /// edges, seeds 1 and 2, a smoke test).
-    #[arg(long, conflicts_with = "bendability")]
+    #[arg(long, conflicts_with_all = ["bendability", "edge"])]
     pub starts: bool,
     /// With `--starts`: the mesh edges (m), comma-separated (default 0.01,0.007).
     #[arg(long, requires = "starts", value_delimiter = ',')]
@@ -863,8 +863,8 @@ fn starts(args: &WrinklesArgs) -> anyhow::Result<()> {
         "quick": args.quick,
         "loading": "shear",
         "shear": match plan.base.loading {
-            cosserat::experiments::wrinkle::Loading::Shear { shear } => shear,
-            cosserat::experiments::wrinkle::Loading::Stretch { strain } => strain,
+            cosserat::experiments::wrinkle::Loading::Shear { shear } => Some(shear),
+            cosserat::experiments::wrinkle::Loading::Stretch { .. } => None,
         },
         "irregular_seed": plan.irregular_seed,
         "lowest": summary,
