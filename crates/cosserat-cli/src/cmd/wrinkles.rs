@@ -861,7 +861,7 @@ fn starts(args: &WrinklesArgs) -> anyhow::Result<()> {
     let doc = json!({
         "membrane": plan.base.membrane.name(),
         "quick": args.quick,
-        "loading": "shear",
+        "loading": plan.base.loading.name(),
         "shear": match plan.base.loading {
             cosserat::experiments::wrinkle::Loading::Shear { shear } => Some(shear),
             cosserat::experiments::wrinkle::Loading::Stretch { .. } => None,

@@ -63,6 +63,17 @@ pub enum Loading {
     },
 }
 
+impl Loading {
+    /// `"stretch"` or `"shear"` (the [`Sweep::loading`] names).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Stretch { .. } => "stretch",
+            Self::Shear { .. } => "shear",
+        }
+    }
+}
+
 /// The mesh of the sheet.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SheetMesh {
@@ -883,10 +894,7 @@ impl StartsPlan {
     /// name, the edge in m, case).
     #[must_use]
     pub fn cases(&self) -> Vec<(&'static str, &'static str, Real, WrinkleCase)> {
-        let loading = match self.base.loading {
-            Loading::Stretch { .. } => "stretch",
-            Loading::Shear { .. } => "shear",
-        };
+        let loading = self.base.loading.name();
         let mut out = Vec::new();
         for &edge in &self.edges {
             for mesh in [SheetMesh::Grid, SheetMesh::Irregular(self.irregular_seed)] {

@@ -147,7 +147,10 @@ fn tension_wrinkles_form_and_scale_exactly() {
 /// straight search was tried there (`sim/integrator/newton.rs`), it stalled for 200 Newton
 /// iterations (relative residual 1.8e-5 in the release build, 8.3e-5 in the tests'), and with
 /// the study's cap of 400 it still stops there (400 iterations, 8.4e-5 in the tests'). Measured
-/// since (release): 86 iterations, crests at 43.6°, 13 crossings (tension-field theory: 45°).
+/// since (release): 86 iterations, crests at 43.6°, 13 crossings before the short-step rule
+/// (`newton::SHORT_CURVILINEAR`), 68 iterations, 44.2°, 14 crossings with it (the same case is
+/// `cosserat wrinkles --starts --quick --membrane jet`'s grid, seed 1; tension-field theory:
+/// 45°).
 #[test]
 fn the_jet_membranes_shear_case_reaches_a_minimum() {
     let sheared = solve(&WrinkleCase {
